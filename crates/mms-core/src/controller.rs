@@ -1,0 +1,153 @@
+//! The distributed estimator-based inverse-dynamics controller (eqs. 1.5–1.8, SPEC §5) and
+//! its two sampled-data discretisations (SPEC §6), for one agent.
+//!
+//! [`agent_command`] is what runs on agent i's board: its arguments are exactly the
+//! information the law allows it — its own measurement, its neighbours' (q_j, q̇_j, a_j, η_j)
+//! with the weights w_ij, and the leader's (x0, v0, a0) only if it is pinned.
+
+use crate::model::Manipulator;
+use crate::root::solve_velocity_root;
+use crate::scalar::{sgn, sig};
+use crate::shaping::Shaping;
+use crate::Vector;
+use nalgebra::RealField;
+
+/// What an agent knows of itself or hears from a neighbour.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AgentMeasurement<T: RealField + Copy, const M: usize> {
+    /// Joint positions q.
+    pub q: Vector<T, M>,
+    /// Joint velocities q̇.
+    pub qd: Vector<T, M>,
+    /// Estimate a of the leader's acceleration.
+    pub a: Vector<T, M>,
+    /// Formation offset η in force.
+    pub eta: Vector<T, M>,
+}
+
+/// A neighbour j of agent i: the weight w_ij > 0 and what j shares.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Neighbor<T: RealField + Copy, const M: usize> {
+    /// w_ij.
+    pub weight: T,
+    /// (q_j, q̇_j, a_j, η_j).
+    pub state: AgentMeasurement<T, M>,
+}
+
+/// The leader as a pinned agent hears it: pinning gain p_i > 0 and (x0, v0, a0).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PinnedLeader<T: RealField + Copy, const M: usize> {
+    /// p_i.
+    pub pinning: T,
+    /// x0.
+    pub position: Vector<T, M>,
+    /// v0.
+    pub velocity: Vector<T, M>,
+    /// a0.
+    pub acceleration: Vector<T, M>,
+}
+
+/// How the discontinuous and non-Lipschitz terms are sampled (SPEC §6).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Discretization {
+    /// The plain sampled-data law: a⁺ = a − hβ sgn(s_a). Chatters at the paper's 10 ms.
+    Explicit,
+    /// Chattering-free and still distributed: each agent solves its own terms implicitly,
+    /// treating its neighbours' values as fixed over the step.
+    ImplicitLocal,
+}
+
+/// Gains of the law (eq. 1.6–1.8): 0 < α1 < 1, α2 = 2α1/(α1 + 1), β > sup‖ȧ0‖, φ, ψ.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ControlLaw<T: RealField + Copy> {
+    /// α1 (paper: 0.2).
+    pub alpha1: T,
+    /// α2 (paper: 1/3).
+    pub alpha2: T,
+    /// Estimator gain β (paper: 4).
+    pub beta: T,
+    /// φ, applied to sig(s_q)^α1.
+    pub phi: Shaping<T>,
+    /// ψ, applied to sig(s_v)^α2.
+    pub psi: Shaping<T>,
+    /// The sampled-data discretisation.
+    pub discretization: Discretization,
+}
+
+/// What one agent's law produces at t_k.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AgentCommand<T: RealField + Copy, const M: usize> {
+    /// τ_i, held over [t_k, t_k + h).
+    pub torque: Vector<T, M>,
+    /// a_i at t_k + h.
+    pub next_estimate: Vector<T, M>,
+    /// The reference acceleration q̈_ri.
+    pub reference_acceleration: Vector<T, M>,
+}
+
+/// Agent i's control law at one sampling instant, period `h` (eqs. 1.5–1.8, SPEC §5–§6).
+#[inline]
+pub fn agent_command<T, A, I, const M: usize>(
+    law: &ControlLaw<T>,
+    model: &A,
+    own: &AgentMeasurement<T, M>,
+    neighbors: I,
+    leader: Option<&PinnedLeader<T, M>>,
+    h: T,
+) -> AgentCommand<T, M>
+where
+    T: RealField + Copy,
+    A: Manipulator<T, M> + ?Sized,
+    I: IntoIterator<Item = Neighbor<T, M>>,
+{
+    let mut s_q = Vector::<T, M>::zeros();
+    let mut s_v = Vector::<T, M>::zeros();
+    let mut s_a = Vector::<T, M>::zeros();
+    let mut degree = T::zero();
+    for nb in neighbors {
+        let w = nb.weight;
+        let j = &nb.state;
+        s_q += (own.q - j.q - own.eta + j.eta) * w;
+        s_v += (own.qd - j.qd) * w;
+        s_a += (own.a - j.a) * w;
+        degree += w;
+    }
+    if let Some(l) = leader {
+        let p = l.pinning;
+        s_q += (own.q - own.eta - l.position) * p;
+        s_v += (own.qd - l.velocity) * p;
+        s_a += (own.a - l.acceleration) * p;
+        degree += p;
+    }
+
+    let mut qdd_r = own.a;
+    let mut next = own.a;
+    let hb = h * law.beta;
+    for k in 0..M {
+        let f = law.phi.apply(sig(s_q[k], law.alpha1));
+        let v = match law.discretization {
+            Discretization::Explicit => law.psi.apply(sig(s_v[k], law.alpha2)),
+            Discretization::ImplicitLocal => {
+                let gain = h * degree;
+                let (_, y) = solve_velocity_root(s_v[k] - gain * f, gain, law.alpha2, &law.psi);
+                law.psi.apply(y)
+            }
+        };
+        qdd_r[k] = qdd_r[k] - f - v;
+        next[k] -= match law.discretization {
+            Discretization::Explicit => hb * sgn(s_a[k]),
+            Discretization::ImplicitLocal => {
+                if degree > T::zero() {
+                    hb * (s_a[k] / (degree * hb)).clamp(-T::one(), T::one())
+                } else {
+                    T::zero()
+                }
+            }
+        };
+    }
+    AgentCommand {
+        torque: model.inverse_dynamics(&own.q, &own.qd, &qdd_r),
+        next_estimate: next,
+        reference_acceleration: qdd_r,
+    }
+}

@@ -1,0 +1,41 @@
+//! Initial states of Monte-Carlo runs (SPEC §8): run k of a sweep with seed S draws from a
+//! ChaCha20 generator seeded by (S, k) alone, one stream per variable, so results do not
+//! depend on thread count, run order, or which other variables are given explicitly.
+
+use crate::Vector;
+use nalgebra::RealField;
+use rand_chacha::ChaCha20Rng;
+use rand_core::{RngCore, SeedableRng};
+
+/// Which variable a generator stream draws.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum InitialStream {
+    /// Joint positions q_i.
+    Positions = 0,
+    /// Joint velocities q̇_i.
+    Velocities = 1,
+    /// Estimates a_i.
+    Estimates = 2,
+}
+
+/// The generator of run `run` of a sweep with seed `seed`, for one variable: the 32-byte
+/// ChaCha key is (seed, run) little-endian followed by zeros, the stream id the variable.
+pub fn initial_rng(seed: u64, run: u64, stream: InitialStream) -> ChaCha20Rng {
+    let mut key = [0u8; 32];
+    key[..8].copy_from_slice(&seed.to_le_bytes());
+    key[8..16].copy_from_slice(&run.to_le_bytes());
+    let mut rng = ChaCha20Rng::from_seed(key);
+    rng.set_stream(stream as u64);
+    rng
+}
+
+/// Fills `out` agent by agent, joint by joint, with low + (high − low)·u, u uniform on
+/// [0, 1) with 53 random bits.
+pub fn uniform_fill<T: RealField + Copy, R: RngCore, const M: usize>(rng: &mut R, low: T, high: T, out: &mut [Vector<T, M>]) {
+    for v in out.iter_mut() {
+        for x in v.iter_mut() {
+            let u = (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64);
+            *x = low + (high - low) * nalgebra::convert::<f64, T>(u);
+        }
+    }
+}

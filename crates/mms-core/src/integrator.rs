@@ -1,0 +1,63 @@
+//! Fixed-step plant integration with the torque held over the sampling period (SPEC §6).
+
+use crate::model::Manipulator;
+use crate::scalar::real;
+use crate::Vector;
+use nalgebra::RealField;
+
+/// The plant integrator.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Integrator {
+    /// Classical fourth-order Runge-Kutta (the default).
+    Rk4,
+    /// Semi-implicit (symplectic) Euler: q̇⁺ = q̇ + δ q̈(q, q̇), then q⁺ = q + δ q̇⁺.
+    SemiImplicitEuler,
+    /// Explicit Euler: both from the old values.
+    Euler,
+}
+
+/// Advances one arm's (q, q̇) over one sampling period h = `substeps` · δ with τ held.
+#[inline]
+pub fn integrate_held_torque<T, A, const M: usize>(
+    integrator: Integrator,
+    model: &A,
+    q: &mut Vector<T, M>,
+    qd: &mut Vector<T, M>,
+    tau: &Vector<T, M>,
+    h: T,
+    substeps: u32,
+) where
+    T: RealField + Copy,
+    A: Manipulator<T, M> + ?Sized,
+{
+    let delta = h / real::<T>(substeps as f64);
+    let half = delta * real::<T>(0.5);
+    let sixth = delta / real::<T>(6.0);
+    let two = real::<T>(2.0);
+    for _ in 0..substeps {
+        match integrator {
+            Integrator::Rk4 => {
+                let (q0, v0) = (*q, *qd);
+                let a1 = model.forward_dynamics(&q0, &v0, tau);
+                let (q2, v2) = (q0 + v0 * half, v0 + a1 * half);
+                let a2 = model.forward_dynamics(&q2, &v2, tau);
+                let (q3, v3) = (q0 + v2 * half, v0 + a2 * half);
+                let a3 = model.forward_dynamics(&q3, &v3, tau);
+                let (q4, v4) = (q0 + v3 * delta, v0 + a3 * delta);
+                let a4 = model.forward_dynamics(&q4, &v4, tau);
+                *q = q0 + (v0 + v2 * two + v3 * two + v4) * sixth;
+                *qd = v0 + (a1 + a2 * two + a3 * two + a4) * sixth;
+            }
+            Integrator::SemiImplicitEuler => {
+                let acc = model.forward_dynamics(q, qd, tau);
+                *qd += acc * delta;
+                *q += *qd * delta;
+            }
+            Integrator::Euler => {
+                let acc = model.forward_dynamics(q, qd, tau);
+                *q += *qd * delta;
+                *qd += acc * delta;
+            }
+        }
+    }
+}

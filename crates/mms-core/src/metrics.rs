@@ -1,0 +1,100 @@
+//! The five errors of SPEC §7, measured at every recorded instant against the formation and
+//! leader in force there.
+
+use crate::leader::LeaderState;
+use crate::scalar::real;
+use crate::Vector;
+use nalgebra::RealField;
+
+/// The metrics, in the order of [`Errors::values`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Metric {
+    /// e_F = max_i ‖(q_i − η_i) − mean_j (q_j − η_j)‖.
+    Formation,
+    /// e_C = ‖mean_i q_i − x0‖.
+    Centroid,
+    /// e_V = max_i ‖q̇_i − v0‖.
+    Velocity,
+    /// e_A = max_i ‖a_i − a0‖.
+    Estimator,
+    /// e_Q = max_i ‖q_i − η_i − x0‖ (the paper's Fig. 3).
+    Tracking,
+}
+
+impl Metric {
+    /// All five, in order.
+    pub const ALL: [Metric; 5] = [Metric::Formation, Metric::Centroid, Metric::Velocity, Metric::Estimator, Metric::Tracking];
+
+    /// The lower-case name used in scenario files and outputs.
+    pub fn name(self) -> &'static str {
+        match self {
+            Metric::Formation => "formation",
+            Metric::Centroid => "centroid",
+            Metric::Velocity => "velocity",
+            Metric::Estimator => "estimator",
+            Metric::Tracking => "tracking",
+        }
+    }
+}
+
+/// The five errors at one instant.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Errors<T> {
+    /// e_F.
+    pub formation: T,
+    /// e_C.
+    pub centroid: T,
+    /// e_V.
+    pub velocity: T,
+    /// e_A.
+    pub estimator: T,
+    /// e_Q.
+    pub tracking: T,
+}
+
+impl<T: Copy> Errors<T> {
+    /// In the order of [`Metric::ALL`].
+    pub fn values(&self) -> [T; 5] {
+        [self.formation, self.centroid, self.velocity, self.estimator, self.tracking]
+    }
+
+    /// One of them.
+    pub fn get(&self, metric: Metric) -> T {
+        self.values()[metric as usize]
+    }
+}
+
+/// The five errors of the state (q, q̇, a) against formation `eta` and the leader. O(n).
+pub fn record_errors<T: RealField + Copy, const M: usize>(
+    q: &[Vector<T, M>],
+    qd: &[Vector<T, M>],
+    a: &[Vector<T, M>],
+    eta: &[Vector<T, M>],
+    leader: &LeaderState<T, M>,
+) -> Errors<T> {
+    let n = q.len();
+    let mut mean_rel = Vector::<T, M>::zeros();
+    let mut mean_q = Vector::<T, M>::zeros();
+    for i in 0..n {
+        mean_rel += q[i] - eta[i];
+        mean_q += q[i];
+    }
+    let inv_n = real::<T>(1.0) / real::<T>(n as f64);
+    mean_rel *= inv_n;
+    mean_q *= inv_n;
+    let mut e = Errors {
+        formation: T::zero(),
+        centroid: (mean_q - leader.position).norm(),
+        velocity: T::zero(),
+        estimator: T::zero(),
+        tracking: T::zero(),
+    };
+    for i in 0..n {
+        let rel = q[i] - eta[i];
+        e.formation = e.formation.max((rel - mean_rel).norm());
+        e.velocity = e.velocity.max((qd[i] - leader.velocity).norm());
+        e.estimator = e.estimator.max((a[i] - leader.acceleration).norm());
+        e.tracking = e.tracking.max((rel - leader.position).norm());
+    }
+    e
+}

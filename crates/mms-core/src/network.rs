@@ -1,0 +1,182 @@
+//! The whole network stepped in sampled data (SPEC §6): at t_k = k·h every agent measures
+//! and computes τ_i and its estimator update from the state at t_k; τ is held over
+//! [t_k, t_{k+1}) while each arm is integrated; the estimator advances once per period.
+//!
+//! Everything here is borrowed: the step reads the problem from slices and writes the state
+//! into caller-owned buffers, and allocates nothing.
+
+use crate::controller::{AgentMeasurement, ControlLaw, Neighbor, PinnedLeader, agent_command};
+use crate::formation::FormationSchedule;
+use crate::integrator::{Integrator, integrate_held_torque};
+use crate::leader::Leader;
+use crate::metrics::{Errors, record_errors};
+use crate::model::Manipulator;
+use crate::scalar::real;
+use crate::topology::TopologySchedule;
+use crate::Vector;
+use nalgebra::RealField;
+
+/// Time stepping: period h, plant sub-steps per period, plant integrator, horizon.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Stepping<T> {
+    /// Sampling period h (s).
+    pub dt: T,
+    /// Equal plant sub-steps per period (≥ 1).
+    pub substeps: u32,
+    /// Plant integrator.
+    pub integrator: Integrator,
+    /// Simulated horizon (s): `periods()` = round(duration / dt).
+    pub duration: T,
+}
+
+impl<T: RealField + Copy> Stepping<T> {
+    /// t_k = k·h, by multiplication (never by accumulation).
+    #[inline]
+    pub fn time(&self, k: u64) -> T {
+        real::<T>(k as f64) * self.dt
+    }
+
+    /// The number of periods of the horizon, round(duration / dt).
+    pub fn periods(&self) -> u64 {
+        let p = (self.duration / self.dt).round();
+        nalgebra::try_convert::<T, f64>(p).map_or(0, |p| if p > 0.0 { p as u64 } else { 0 })
+    }
+}
+
+/// A run left the finite numbers: the first agent with a non-finite q, q̇ or a, and when.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Diverged<T> {
+    /// The recorded instant at which the state was first non-finite.
+    pub time: T,
+    /// The first such agent (0-based).
+    pub agent: usize,
+}
+
+/// The network problem, borrowed: one model per agent, the leader, the graph and formation
+/// schedules, the law and the time stepping.
+#[derive(Debug)]
+pub struct Network<'a, T: RealField + Copy, A, L, const M: usize> {
+    /// Agent i's arm.
+    pub models: &'a [A],
+    /// The leader.
+    pub leader: &'a L,
+    /// Graphs and pinning over time.
+    pub topology: TopologySchedule<'a, T>,
+    /// Formations over time.
+    pub formations: FormationSchedule<'a, T, M>,
+    /// The control law's gains and discretisation.
+    pub law: ControlLaw<T>,
+    /// Time stepping.
+    pub stepping: Stepping<T>,
+}
+
+impl<'a, T: RealField + Copy, A, L, const M: usize> Clone for Network<'a, T, A, L, M> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+impl<'a, T: RealField + Copy, A, L, const M: usize> Copy for Network<'a, T, A, L, M> {}
+
+impl<'a, T, A, L, const M: usize> Network<'a, T, A, L, M>
+where
+    T: RealField + Copy,
+    A: Manipulator<T, M>,
+    L: Leader<T, M>,
+{
+    /// Number of agents n.
+    pub fn agents(&self) -> usize {
+        self.models.len()
+    }
+
+    /// Every agent's law at t_k: τ_i into `tau`, a_i(t_{k+1}) into `next_estimate`.
+    pub fn control(
+        &self,
+        k: u64,
+        q: &[Vector<T, M>],
+        qd: &[Vector<T, M>],
+        a: &[Vector<T, M>],
+        tau: &mut [Vector<T, M>],
+        next_estimate: &mut [Vector<T, M>],
+    ) {
+        let h = self.stepping.dt;
+        let t = self.stepping.time(k);
+        let graph = self.topology.at(t, h);
+        let eta = self.formations.at(t, h);
+        let x0 = self.leader.state(t);
+        for i in 0..self.agents() {
+            let own = AgentMeasurement { q: q[i], qd: qd[i], a: a[i], eta: eta[i] };
+            let neighbors = graph.neighbors(i).map(|(j, w)| Neighbor {
+                weight: w,
+                state: AgentMeasurement { q: q[j], qd: qd[j], a: a[j], eta: eta[j] },
+            });
+            let p = graph.pinning[i];
+            let leader = PinnedLeader { pinning: p, position: x0.position, velocity: x0.velocity, acceleration: x0.acceleration };
+            let pinned = if p > T::zero() { Some(&leader) } else { None };
+            let cmd = agent_command(&self.law, &self.models[i], &own, neighbors, pinned, h);
+            tau[i] = cmd.torque;
+            next_estimate[i] = cmd.next_estimate;
+        }
+    }
+
+    /// Integrates every arm over one period with its torque held.
+    pub fn advance_plant(&self, q: &mut [Vector<T, M>], qd: &mut [Vector<T, M>], tau: &[Vector<T, M>]) {
+        let s = &self.stepping;
+        for i in 0..self.agents() {
+            integrate_held_torque(s.integrator, &self.models[i], &mut q[i], &mut qd[i], &tau[i], s.dt, s.substeps);
+        }
+    }
+
+    /// The five errors of a state at t_k, against the formation and leader in force then.
+    pub fn errors(&self, k: u64, q: &[Vector<T, M>], qd: &[Vector<T, M>], a: &[Vector<T, M>]) -> Errors<T> {
+        let t = self.stepping.time(k);
+        let eta = self.formations.at(t, self.stepping.dt);
+        record_errors(q, qd, a, eta, &self.leader.state(t))
+    }
+
+    /// The dwell interval (formation piece) that the recorded instant t_k belongs to.
+    pub fn dwell_interval(&self, k: u64) -> usize {
+        self.formations.switching.piece_at(self.stepping.time(k), self.stepping.dt)
+    }
+
+    /// `Err` with the first agent whose state is not finite.
+    pub fn check_finite(&self, k: u64, q: &[Vector<T, M>], qd: &[Vector<T, M>], a: &[Vector<T, M>]) -> Result<(), Diverged<T>> {
+        let finite = |v: &Vector<T, M>| v.iter().all(|x| x.is_finite());
+        match (0..self.agents()).find(|&i| !(finite(&q[i]) && finite(&qd[i]) && finite(&a[i]))) {
+            None => Ok(()),
+            Some(agent) => Err(Diverged { time: self.stepping.time(k), agent }),
+        }
+    }
+
+    /// One whole period from t_k to t_{k+1}: control, plant, estimator; returns the errors
+    /// at t_{k+1}. `tau` and `next_estimate` are scratch (they hold the period's values after).
+    #[allow(clippy::too_many_arguments)]
+    pub fn step(
+        &self,
+        k: u64,
+        q: &mut [Vector<T, M>],
+        qd: &mut [Vector<T, M>],
+        a: &mut [Vector<T, M>],
+        tau: &mut [Vector<T, M>],
+        next_estimate: &mut [Vector<T, M>],
+    ) -> Result<Errors<T>, Diverged<T>> {
+        self.control(k, q, qd, a, tau, next_estimate);
+        self.finish_step(k, q, qd, a, tau, next_estimate)
+    }
+
+    /// The second half of [`Network::step`], after [`Network::control`] (and after the caller
+    /// replaced any torques it wants to apply itself).
+    pub fn finish_step(
+        &self,
+        k: u64,
+        q: &mut [Vector<T, M>],
+        qd: &mut [Vector<T, M>],
+        a: &mut [Vector<T, M>],
+        tau: &[Vector<T, M>],
+        next_estimate: &[Vector<T, M>],
+    ) -> Result<Errors<T>, Diverged<T>> {
+        self.advance_plant(q, qd, tau);
+        a.copy_from_slice(next_estimate);
+        self.check_finite(k + 1, q, qd, a)?;
+        Ok(self.errors(k + 1, q, qd, a))
+    }
+}

@@ -1,0 +1,53 @@
+//! Streaming settle times (SPEC §7): in each dwell interval [t_s, t_{s+1}), the earliest
+//! recorded t after which the metric stays ≤ tol at every recorded instant up to the
+//! interval's end, minus t_s; not settled if the last recorded instant of the interval is
+//! above tol. Constant memory: nothing of the trajectory is stored.
+
+use nalgebra::RealField;
+
+/// Settle-time detection for the five metrics over consecutive dwell intervals.
+#[derive(Clone, Copy, Debug)]
+pub struct SettleDetector<T> {
+    tolerance: [T; 5],
+    interval: Option<(usize, T)>,
+    candidate: [Option<T>; 5],
+}
+
+impl<T: RealField + Copy> SettleDetector<T> {
+    /// With one tolerance per metric, in the order of [`crate::Metric::ALL`].
+    pub fn new(tolerance: [T; 5]) -> Self {
+        SettleDetector { tolerance, interval: None, candidate: [None; 5] }
+    }
+
+    /// Records the errors `e` at instant t, which lies in dwell interval `interval` starting
+    /// at `start`. Intervals must come in increasing order; when one ends, its settle times
+    /// are written to `out[interval]` (`None`: not settled).
+    pub fn observe(&mut self, interval: usize, start: T, t: T, e: &[T; 5], out: &mut [[Option<T>; 5]]) {
+        if self.interval.map(|(s, _)| s) != Some(interval) {
+            self.finish(out);
+            self.interval = Some((interval, start));
+        }
+        for m in 0..5 {
+            // A NaN counts as a violation.
+            if e[m] <= self.tolerance[m] {
+                if self.candidate[m].is_none() {
+                    self.candidate[m] = Some(t);
+                }
+            } else {
+                self.candidate[m] = None;
+            }
+        }
+    }
+
+    /// Closes the interval in progress, writing its settle times to `out`.
+    pub fn finish(&mut self, out: &mut [[Option<T>; 5]]) {
+        if let Some((s, start)) = self.interval.take() {
+            if let Some(slot) = out.get_mut(s) {
+                for m in 0..5 {
+                    slot[m] = self.candidate[m].map(|c| c - start);
+                }
+            }
+        }
+        self.candidate = [None; 5];
+    }
+}
