@@ -4,7 +4,10 @@
 For one random initial state (each element of q, q̇, a uniform on [-6, 6]) the
 paper scenario is run over [0, 50] s with each discretisation and period h;
 printed is the max of e_F, e_V, e_A (SPEC §7) over the recorded instants in the
-last second of each dwell interval: [14, 15), [34, 35), [49, 50].
+last second of each dwell interval: [14, 15), [34, 35), [49, 50], and then
+their values at the last recorded instant of each interval (14.99, 34.99, 50
+at 10 ms).  On the real plant the residual is a forced steady state set by the
+leader's motion, so it hardly depends on the initial state.
 
 Usage:  python tests/reference/residual_table.py [SCENARIO.json] [--seed N]
             [--dt 0.01 0.001] [--schemes explicit implicit-local]
@@ -39,6 +42,7 @@ def residuals(spec: dict, initial: rm.State, dt: float, scheme: str):
     bounds = [(int(round(lo / dt)), int(round(hi / dt)) + (1 if closed else 0))
               for lo, hi, closed in WINDOWS]
     worst = [dict.fromkeys(KEYS, 0.0) for _ in WINDOWS]
+    last = [dict.fromkeys(KEYS, 0.0) for _ in WINDOWS]
 
     def record(k, t, st):
         for w, (k_lo, k_hi) in enumerate(bounds):
@@ -46,9 +50,11 @@ def residuals(spec: dict, initial: rm.State, dt: float, scheme: str):
                 m = sc.metrics(t, st)
                 for key in KEYS:
                     worst[w][key] = max(worst[w][key], m[key])
+                if k == k_hi - 1:
+                    last[w] = m
 
     sc.simulate(initial, int(round(50.0 / dt)), record)
-    return worst
+    return worst, last
 
 
 def main(argv=None) -> int:
@@ -63,17 +69,17 @@ def main(argv=None) -> int:
     rng = np.random.default_rng(args.seed)
     initial = rm.State(*(rng.uniform(-6.0, 6.0, (n, m)) for _ in range(3)))
 
-    print(f"seed {args.seed}; max over the last second of each dwell interval "
-          f"[14,15) / [34,35) / [49,50]")
-    print("| h | scheme | e_F | e_V | e_A |")
-    print("|---|---|---|---|---|")
+    print(f"seed {args.seed}; each cell: intervals [14,15) / [34,35) / [49,50]")
+    print("| h | scheme | measure | e_F | e_V | e_A |")
+    print("|---|---|---|---|---|---|")
     for dt in args.dt:
         for scheme in args.schemes:
             t0 = time.time()
-            worst = residuals(spec, initial, dt, scheme)
-            cells = [" / ".join(f"{w[key]:.2e}" for w in worst) for key in KEYS]
-            print(f"| {dt * 1000:g} ms | {scheme} | " + " | ".join(cells)
-                  + f" |  ({time.time() - t0:.0f} s)", flush=True)
+            worst, last = residuals(spec, initial, dt, scheme)
+            for label, table in (("max last 1 s", worst), ("last instant", last)):
+                cells = [" / ".join(f"{w[key]:.2e}" for w in table) for key in KEYS]
+                print(f"| {dt * 1000:g} ms | {scheme} | {label} | " + " | ".join(cells) + " |")
+            print(f"<!-- {dt * 1000:g} ms {scheme}: {time.time() - t0:.0f} s -->", flush=True)
     return 0
 
 

@@ -74,8 +74,9 @@ def test_hdot_minus_2c_skew_symmetric():
         Hdot = (ARM.H(q + eps * qd) - ARM.H(q - eps * qd)) / (2 * eps)
         N = Hdot - 2.0 * ARM.C(q, qd)
         assert np.max(np.abs(N + N.T)) < 1e-7 * (1 + np.max(np.abs(N)))
-        # and C is not trivially skew itself: the identity is not vacuous
-    assert np.max(np.abs(ARM.C(q, qd))) > 0
+        # not vacuous: Ḣ itself is nonzero whenever sin q2 · q̇2 is
+        if abs(math.sin(q[1]) * qd[1]) > 1e-2:
+            assert np.max(np.abs(Hdot)) > 1e-3
 
 
 def test_forward_dynamics_inverts_inverse_dynamics():
@@ -159,8 +160,7 @@ def test_interval_rule():
     # a time a hair (< 1e-9 h) before the boundary already belongs to the next piece
     assert sc.formations.index(15.0 - 0.5e-9 * h, h) == 1
     assert sc.formations.index(15.0 - 2e-9 * h, h) == 0
-    # accumulation would be wrong: Σ 0.01 (1500 times) < 15 by more than 1e-9 h? it
-    # must not matter -- time is k*h by multiplication
+    # time is k*h by multiplication, never by accumulation
     assert sc.time(1500) == 1500 * 0.01
 
 

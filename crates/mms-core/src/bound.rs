@@ -1,8 +1,8 @@
 //! The estimator's finite settling bound (proof of Theorem 1, SPEC §5):
 //! T_f = t0 + sqrt(2 λmax(M) V0(t0)) / (λmin(M) (β − sup‖ȧ0‖)), V0 = ½ āᵀ M ā.
 
-use crate::topology::Topology;
 use crate::Vector;
+use crate::topology::Topology;
 use nalgebra::RealField;
 
 /// V0 = ½ āᵀ M ā with ā_i = a_i − a0, computed through the graph without forming M.
@@ -25,7 +25,14 @@ pub fn estimator_lyapunov<T: RealField + Copy, const M: usize>(
 
 /// T_f, or `None` when the bound does not hold (β ≤ sup‖ȧ0‖ or λmin ≤ 0, i.e. A1 or A2
 /// fails).
-pub fn estimator_bound<T: RealField + Copy>(t0: T, lambda_min: T, lambda_max: T, v0: T, beta: T, jerk_sup: T) -> Option<T> {
+pub fn estimator_bound<T: RealField + Copy>(
+    t0: T,
+    lambda_min: T,
+    lambda_max: T,
+    v0: T,
+    beta: T,
+    jerk_sup: T,
+) -> Option<T> {
     let margin = beta - jerk_sup;
     if !(margin > T::zero() && lambda_min > T::zero()) {
         return None;

@@ -5,11 +5,11 @@
 //! information the law allows it — its own measurement, its neighbours' (q_j, q̇_j, a_j, η_j)
 //! with the weights w_ij, and the leader's (x0, v0, a0) only if it is pinned.
 
+use crate::Vector;
 use crate::model::Manipulator;
 use crate::root::solve_velocity_root;
 use crate::scalar::{sgn, sig};
 use crate::shaping::Shaping;
-use crate::Vector;
 use nalgebra::RealField;
 
 /// What an agent knows of itself or hears from a neighbour.

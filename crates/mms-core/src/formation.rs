@@ -3,9 +3,9 @@
 
 use crate::Vector;
 use crate::switching::Switching;
-use nalgebra::RealField;
 #[cfg(feature = "alloc")]
 use alloc::vec::Vec;
+use nalgebra::RealField;
 
 /// Borrowed formations: `offsets` holds piece after piece, `n` offsets each.
 #[derive(Clone, Copy, Debug)]
@@ -67,6 +67,12 @@ impl<T: RealField + Copy, const M: usize> FormationBuf<T, M> {
 
     /// The borrowed view the step uses.
     pub fn view(&self) -> FormationSchedule<'_, T, M> {
-        FormationSchedule { switching: Switching { untils: &self.untils }, offsets: &self.offsets, agents: self.agents }
+        FormationSchedule {
+            switching: Switching {
+                untils: &self.untils,
+            },
+            offsets: &self.offsets,
+            agents: self.agents,
+        }
     }
 }

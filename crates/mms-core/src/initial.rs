@@ -31,7 +31,12 @@ pub fn initial_rng(seed: u64, run: u64, stream: InitialStream) -> ChaCha20Rng {
 
 /// Fills `out` agent by agent, joint by joint, with low + (high − low)·u, u uniform on
 /// [0, 1) with 53 random bits.
-pub fn uniform_fill<T: RealField + Copy, R: RngCore, const M: usize>(rng: &mut R, low: T, high: T, out: &mut [Vector<T, M>]) {
+pub fn uniform_fill<T: RealField + Copy, R: RngCore, const M: usize>(
+    rng: &mut R,
+    low: T,
+    high: T,
+    out: &mut [Vector<T, M>],
+) {
     for v in out.iter_mut() {
         for x in v.iter_mut() {
             let u = (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64);

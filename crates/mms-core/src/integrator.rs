@@ -1,8 +1,8 @@
 //! Fixed-step plant integration with the torque held over the sampling period (SPEC §6).
 
+use crate::Vector;
 use crate::model::Manipulator;
 use crate::scalar::real;
-use crate::Vector;
 use nalgebra::RealField;
 
 /// The plant integrator.

@@ -69,10 +69,19 @@ impl<T: RealField + Copy, const M: usize> Leader<T, M> for StandardLeader<T, M> 
     fn state(&self, t: T) -> LeaderState<T, M> {
         let zero = Vector::<T, M>::zeros();
         match self {
-            StandardLeader::Circle { center, radius, omega } => {
+            StandardLeader::Circle {
+                center,
+                radius,
+                omega,
+            } => {
                 let (s, c) = (*omega * t).sin_cos();
                 let (r, w) = (*radius, *omega);
-                let mut st = LeaderState { position: *center, velocity: zero, acceleration: zero, jerk: zero };
+                let mut st = LeaderState {
+                    position: *center,
+                    velocity: zero,
+                    acceleration: zero,
+                    jerk: zero,
+                };
                 let axes = [(c, -s), (s, c)];
                 for (k, (cos_like, sin_like)) in axes.into_iter().enumerate().take(M) {
                     // d/dt of (cos, sin) is ω (−sin, cos).
@@ -83,11 +92,19 @@ impl<T: RealField + Copy, const M: usize> Leader<T, M> for StandardLeader<T, M> 
                 }
                 st
             }
-            StandardLeader::Constant { position } => {
-                LeaderState { position: *position, velocity: zero, acceleration: zero, jerk: zero }
-            }
+            StandardLeader::Constant { position } => LeaderState {
+                position: *position,
+                velocity: zero,
+                acceleration: zero,
+                jerk: zero,
+            },
             StandardLeader::Polynomial { coefficients } => {
-                let mut st = LeaderState { position: zero, velocity: zero, acceleration: zero, jerk: zero };
+                let mut st = LeaderState {
+                    position: zero,
+                    velocity: zero,
+                    acceleration: zero,
+                    jerk: zero,
+                };
                 for k in 0..M {
                     let d = poly_derivatives(coefficients, k, t);
                     st.position[k] = d[0];
@@ -97,8 +114,18 @@ impl<T: RealField + Copy, const M: usize> Leader<T, M> for StandardLeader<T, M> 
                 }
                 st
             }
-            StandardLeader::Sinusoid { amplitude, omega, phase, offset } => {
-                let mut st = LeaderState { position: *offset, velocity: zero, acceleration: zero, jerk: zero };
+            StandardLeader::Sinusoid {
+                amplitude,
+                omega,
+                phase,
+                offset,
+            } => {
+                let mut st = LeaderState {
+                    position: *offset,
+                    velocity: zero,
+                    acceleration: zero,
+                    jerk: zero,
+                };
                 for k in 0..M {
                     let (s, c) = (omega[k] * t + phase[k]).sin_cos();
                     let (a, w) = (amplitude[k], omega[k]);
@@ -116,7 +143,9 @@ impl<T: RealField + Copy, const M: usize> Leader<T, M> for StandardLeader<T, M> 
         match self {
             StandardLeader::Circle { radius, omega, .. } => radius.abs() * omega.abs().powi(3),
             StandardLeader::Constant { .. } => T::zero(),
-            StandardLeader::Sinusoid { amplitude, omega, .. } => {
+            StandardLeader::Sinusoid {
+                amplitude, omega, ..
+            } => {
                 let mut sum = T::zero();
                 for k in 0..M {
                     let j = amplitude[k] * omega[k].powi(3);
@@ -124,7 +153,9 @@ impl<T: RealField + Copy, const M: usize> Leader<T, M> for StandardLeader<T, M> 
                 }
                 sum.sqrt()
             }
-            StandardLeader::Polynomial { coefficients } => polynomial_jerk_bound(coefficients, horizon),
+            StandardLeader::Polynomial { coefficients } => {
+                polynomial_jerk_bound(coefficients, horizon)
+            }
         }
     }
 }

@@ -45,12 +45,12 @@ pub use controller::{
     AgentCommand, AgentMeasurement, ControlLaw, Discretization, Neighbor, PinnedLeader,
     agent_command,
 };
-pub use formation::FormationSchedule;
 #[cfg(feature = "alloc")]
 pub use formation::FormationBuf;
+pub use formation::FormationSchedule;
 pub use initial::{InitialStream, initial_rng, uniform_fill};
 pub use integrator::{Integrator, integrate_held_torque};
-pub use leader::{Leader, LeaderState, StandardLeader, MAX_POLY_COEFFS};
+pub use leader::{Leader, LeaderState, MAX_POLY_COEFFS, StandardLeader};
 pub use metrics::{Errors, Metric, record_errors};
 pub use model::Manipulator;
 pub use network::{Diverged, Network, Stepping};

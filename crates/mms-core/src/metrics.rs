@@ -1,9 +1,9 @@
 //! The five errors of SPEC §7, measured at every recorded instant against the formation and
 //! leader in force there.
 
+use crate::Vector;
 use crate::leader::LeaderState;
 use crate::scalar::real;
-use crate::Vector;
 use nalgebra::RealField;
 
 /// The metrics, in the order of [`Errors::values`].
@@ -23,7 +23,13 @@ pub enum Metric {
 
 impl Metric {
     /// All five, in order.
-    pub const ALL: [Metric; 5] = [Metric::Formation, Metric::Centroid, Metric::Velocity, Metric::Estimator, Metric::Tracking];
+    pub const ALL: [Metric; 5] = [
+        Metric::Formation,
+        Metric::Centroid,
+        Metric::Velocity,
+        Metric::Estimator,
+        Metric::Tracking,
+    ];
 
     /// The lower-case name used in scenario files and outputs.
     pub fn name(self) -> &'static str {
@@ -55,7 +61,13 @@ pub struct Errors<T> {
 impl<T: Copy> Errors<T> {
     /// In the order of [`Metric::ALL`].
     pub fn values(&self) -> [T; 5] {
-        [self.formation, self.centroid, self.velocity, self.estimator, self.tracking]
+        [
+            self.formation,
+            self.centroid,
+            self.velocity,
+            self.estimator,
+            self.tracking,
+        ]
     }
 
     /// One of them.

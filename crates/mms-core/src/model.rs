@@ -14,13 +14,23 @@ pub trait Manipulator<T: RealField + Copy, const M: usize> {
     fn gravity(&self, q: &Vector<T, M>) -> Vector<T, M>;
 
     /// Inverse dynamics τ = H(q) q̈ + C(q, q̇) q̇ + g(q) (the controller's eq. 1.6).
-    fn inverse_dynamics(&self, q: &Vector<T, M>, qd: &Vector<T, M>, qdd: &Vector<T, M>) -> Vector<T, M> {
+    fn inverse_dynamics(
+        &self,
+        q: &Vector<T, M>,
+        qd: &Vector<T, M>,
+        qdd: &Vector<T, M>,
+    ) -> Vector<T, M> {
         self.inertia(q) * qdd + self.coriolis(q, qd) * qd + self.gravity(q)
     }
 
     /// Forward dynamics q̈ = H(q)⁻¹ (τ − C(q, q̇) q̇ − g(q)); all zeros if H is singular
     /// (which a valid model never is).
-    fn forward_dynamics(&self, q: &Vector<T, M>, qd: &Vector<T, M>, tau: &Vector<T, M>) -> Vector<T, M> {
+    fn forward_dynamics(
+        &self,
+        q: &Vector<T, M>,
+        qd: &Vector<T, M>,
+        tau: &Vector<T, M>,
+    ) -> Vector<T, M> {
         let rhs = tau - self.coriolis(q, qd) * qd - self.gravity(q);
         match self.inertia(q).cholesky() {
             Some(chol) => chol.solve(&rhs),

@@ -5,6 +5,7 @@
 //! Everything here is borrowed: the step reads the problem from slices and writes the state
 //! into caller-owned buffers, and allocates nothing.
 
+use crate::Vector;
 use crate::controller::{AgentMeasurement, ControlLaw, Neighbor, PinnedLeader, agent_command};
 use crate::formation::FormationSchedule;
 use crate::integrator::{Integrator, integrate_held_torque};
@@ -13,7 +14,6 @@ use crate::metrics::{Errors, record_errors};
 use crate::model::Manipulator;
 use crate::scalar::real;
 use crate::topology::TopologySchedule;
-use crate::Vector;
 use nalgebra::RealField;
 
 /// Time stepping: period h, plant sub-steps per period, plant integrator, horizon.
@@ -104,13 +104,28 @@ where
         let eta = self.formations.at(t, h);
         let x0 = self.leader.state(t);
         for i in 0..self.agents() {
-            let own = AgentMeasurement { q: q[i], qd: qd[i], a: a[i], eta: eta[i] };
+            let own = AgentMeasurement {
+                q: q[i],
+                qd: qd[i],
+                a: a[i],
+                eta: eta[i],
+            };
             let neighbors = graph.neighbors(i).map(|(j, w)| Neighbor {
                 weight: w,
-                state: AgentMeasurement { q: q[j], qd: qd[j], a: a[j], eta: eta[j] },
+                state: AgentMeasurement {
+                    q: q[j],
+                    qd: qd[j],
+                    a: a[j],
+                    eta: eta[j],
+                },
             });
             let p = graph.pinning[i];
-            let leader = PinnedLeader { pinning: p, position: x0.position, velocity: x0.velocity, acceleration: x0.acceleration };
+            let leader = PinnedLeader {
+                pinning: p,
+                position: x0.position,
+                velocity: x0.velocity,
+                acceleration: x0.acceleration,
+            };
             let pinned = if p > T::zero() { Some(&leader) } else { None };
             let cmd = agent_command(&self.law, &self.models[i], &own, neighbors, pinned, h);
             tau[i] = cmd.torque;
@@ -119,15 +134,34 @@ where
     }
 
     /// Integrates every arm over one period with its torque held.
-    pub fn advance_plant(&self, q: &mut [Vector<T, M>], qd: &mut [Vector<T, M>], tau: &[Vector<T, M>]) {
+    pub fn advance_plant(
+        &self,
+        q: &mut [Vector<T, M>],
+        qd: &mut [Vector<T, M>],
+        tau: &[Vector<T, M>],
+    ) {
         let s = &self.stepping;
         for i in 0..self.agents() {
-            integrate_held_torque(s.integrator, &self.models[i], &mut q[i], &mut qd[i], &tau[i], s.dt, s.substeps);
+            integrate_held_torque(
+                s.integrator,
+                &self.models[i],
+                &mut q[i],
+                &mut qd[i],
+                &tau[i],
+                s.dt,
+                s.substeps,
+            );
         }
     }
 
     /// The five errors of a state at t_k, against the formation and leader in force then.
-    pub fn errors(&self, k: u64, q: &[Vector<T, M>], qd: &[Vector<T, M>], a: &[Vector<T, M>]) -> Errors<T> {
+    pub fn errors(
+        &self,
+        k: u64,
+        q: &[Vector<T, M>],
+        qd: &[Vector<T, M>],
+        a: &[Vector<T, M>],
+    ) -> Errors<T> {
         let t = self.stepping.time(k);
         let eta = self.formations.at(t, self.stepping.dt);
         record_errors(q, qd, a, eta, &self.leader.state(t))
@@ -135,15 +169,26 @@ where
 
     /// The dwell interval (formation piece) that the recorded instant t_k belongs to.
     pub fn dwell_interval(&self, k: u64) -> usize {
-        self.formations.switching.piece_at(self.stepping.time(k), self.stepping.dt)
+        self.formations
+            .switching
+            .piece_at(self.stepping.time(k), self.stepping.dt)
     }
 
     /// `Err` with the first agent whose state is not finite.
-    pub fn check_finite(&self, k: u64, q: &[Vector<T, M>], qd: &[Vector<T, M>], a: &[Vector<T, M>]) -> Result<(), Diverged<T>> {
+    pub fn check_finite(
+        &self,
+        k: u64,
+        q: &[Vector<T, M>],
+        qd: &[Vector<T, M>],
+        a: &[Vector<T, M>],
+    ) -> Result<(), Diverged<T>> {
         let finite = |v: &Vector<T, M>| v.iter().all(|x| x.is_finite());
         match (0..self.agents()).find(|&i| !(finite(&q[i]) && finite(&qd[i]) && finite(&a[i]))) {
             None => Ok(()),
-            Some(agent) => Err(Diverged { time: self.stepping.time(k), agent }),
+            Some(agent) => Err(Diverged {
+                time: self.stepping.time(k),
+                agent,
+            }),
         }
     }
 

@@ -65,7 +65,14 @@ impl<T: RealField + Copy> Planar2<T> {
             + self.i2;
         let g2 = self.m2 * self.lc2 * self.g * c12;
         let g1 = (self.m1 * self.lc1 + self.m2 * self.l1) * self.g * c1 + g2;
-        Terms { h11, h12, h22, h: m2l1lc2 * s2, g1, g2 }
+        Terms {
+            h11,
+            h12,
+            h22,
+            h: m2l1lc2 * s2,
+            g1,
+            g2,
+        }
     }
 }
 
@@ -107,7 +114,12 @@ impl<T: RealField + Copy> Manipulator<T, 2> for Planar2<T> {
     }
 
     #[inline]
-    fn inverse_dynamics(&self, q: &Vector<T, 2>, qd: &Vector<T, 2>, qdd: &Vector<T, 2>) -> Vector<T, 2> {
+    fn inverse_dynamics(
+        &self,
+        q: &Vector<T, 2>,
+        qd: &Vector<T, 2>,
+        qdd: &Vector<T, 2>,
+    ) -> Vector<T, 2> {
         let t = self.terms(q);
         let cqd = t.coriolis_times(qd);
         Vector::<T, 2>::new(
@@ -117,12 +129,20 @@ impl<T: RealField + Copy> Manipulator<T, 2> for Planar2<T> {
     }
 
     #[inline]
-    fn forward_dynamics(&self, q: &Vector<T, 2>, qd: &Vector<T, 2>, tau: &Vector<T, 2>) -> Vector<T, 2> {
+    fn forward_dynamics(
+        &self,
+        q: &Vector<T, 2>,
+        qd: &Vector<T, 2>,
+        tau: &Vector<T, 2>,
+    ) -> Vector<T, 2> {
         let t = self.terms(q);
         let cqd = t.coriolis_times(qd);
         let r1 = tau[0] - cqd[0] - t.g1;
         let r2 = tau[1] - cqd[1] - t.g2;
         let det = t.h11 * t.h22 - t.h12 * t.h12;
-        Vector::<T, 2>::new((t.h22 * r1 - t.h12 * r2) / det, (t.h11 * r2 - t.h12 * r1) / det)
+        Vector::<T, 2>::new(
+            (t.h22 * r1 - t.h12 * r2) / det,
+            (t.h11 * r2 - t.h12 * r1) / det,
+        )
     }
 }

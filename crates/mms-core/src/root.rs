@@ -28,10 +28,10 @@ pub fn solve_velocity_root<T: RealField + Copy>(r: T, k: T, alpha2: T, psi: &Sha
     let p = T::one() / alpha2;
     let mut lo = zero;
     let mut hi = w.powf(alpha2);
-    if let Some(bound) = psi.upper_inverse(w / k) {
-        if bound < hi {
-            hi = bound;
-        }
+    if let Some(bound) = psi.upper_inverse(w / k)
+        && bound < hi
+    {
+        hi = bound;
     }
     let eps = T::default_epsilon();
     let two = T::one() + T::one();

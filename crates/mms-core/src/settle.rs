@@ -16,36 +16,45 @@ pub struct SettleDetector<T> {
 impl<T: RealField + Copy> SettleDetector<T> {
     /// With one tolerance per metric, in the order of [`crate::Metric::ALL`].
     pub fn new(tolerance: [T; 5]) -> Self {
-        SettleDetector { tolerance, interval: None, candidate: [None; 5] }
+        SettleDetector {
+            tolerance,
+            interval: None,
+            candidate: [None; 5],
+        }
     }
 
     /// Records the errors `e` at instant t, which lies in dwell interval `interval` starting
     /// at `start`. Intervals must come in increasing order; when one ends, its settle times
     /// are written to `out[interval]` (`None`: not settled).
-    pub fn observe(&mut self, interval: usize, start: T, t: T, e: &[T; 5], out: &mut [[Option<T>; 5]]) {
+    pub fn observe(
+        &mut self,
+        interval: usize,
+        start: T,
+        t: T,
+        e: &[T; 5],
+        out: &mut [[Option<T>; 5]],
+    ) {
         if self.interval.map(|(s, _)| s) != Some(interval) {
             self.finish(out);
             self.interval = Some((interval, start));
         }
-        for m in 0..5 {
+        for ((candidate, &value), &tol) in self.candidate.iter_mut().zip(e).zip(&self.tolerance) {
             // A NaN counts as a violation.
-            if e[m] <= self.tolerance[m] {
-                if self.candidate[m].is_none() {
-                    self.candidate[m] = Some(t);
-                }
+            if value <= tol {
+                candidate.get_or_insert(t);
             } else {
-                self.candidate[m] = None;
+                *candidate = None;
             }
         }
     }
 
     /// Closes the interval in progress, writing its settle times to `out`.
     pub fn finish(&mut self, out: &mut [[Option<T>; 5]]) {
-        if let Some((s, start)) = self.interval.take() {
-            if let Some(slot) = out.get_mut(s) {
-                for m in 0..5 {
-                    slot[m] = self.candidate[m].map(|c| c - start);
-                }
+        if let Some((s, start)) = self.interval.take()
+            && let Some(slot) = out.get_mut(s)
+        {
+            for (settle, candidate) in slot.iter_mut().zip(&self.candidate) {
+                *settle = candidate.map(|c| c - start);
             }
         }
         self.candidate = [None; 5];

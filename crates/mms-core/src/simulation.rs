@@ -1,6 +1,7 @@
 //! An owned simulation: the buffers of a [`Network`] and its state, with a two-phase step
 //! (compute the law, optionally override torques, advance) for bindings and tools.
 
+use crate::Vector;
 use crate::controller::ControlLaw;
 use crate::formation::FormationBuf;
 use crate::leader::Leader;
@@ -8,7 +9,6 @@ use crate::metrics::Errors;
 use crate::model::Manipulator;
 use crate::network::{Diverged, Network, Stepping};
 use crate::topology::TopologyBuf;
-use crate::Vector;
 use alloc::vec;
 use alloc::vec::Vec;
 use nalgebra::RealField;
@@ -69,7 +69,14 @@ where
         let n = models.len();
         let zero = vec![Vector::<T, M>::zeros(); n];
         Simulation {
-            problem: Problem { models, leader, topology, formations, law, stepping },
+            problem: Problem {
+                models,
+                leader,
+                topology,
+                formations,
+                law,
+                stepping,
+            },
             k: 0,
             q: zero.clone(),
             qd: zero.clone(),
@@ -135,7 +142,13 @@ where
     }
 
     /// Sets the state and time index k (t = k·h). Slices must have n entries.
-    pub fn set_state(&mut self, k: u64, q: &[Vector<T, M>], qd: &[Vector<T, M>], a: &[Vector<T, M>]) {
+    pub fn set_state(
+        &mut self,
+        k: u64,
+        q: &[Vector<T, M>],
+        qd: &[Vector<T, M>],
+        a: &[Vector<T, M>],
+    ) {
         self.k = k;
         self.q.copy_from_slice(q);
         self.qd.copy_from_slice(qd);
@@ -143,25 +156,48 @@ where
     }
 
     /// Mutable state (q, q̇, a) for filling in place.
-    pub fn state_mut(&mut self) -> (&mut [Vector<T, M>], &mut [Vector<T, M>], &mut [Vector<T, M>]) {
+    #[allow(clippy::type_complexity)]
+    pub fn state_mut(
+        &mut self,
+    ) -> (
+        &mut [Vector<T, M>],
+        &mut [Vector<T, M>],
+        &mut [Vector<T, M>],
+    ) {
         (&mut self.q, &mut self.qd, &mut self.a)
     }
 
     /// The five errors of the current state.
     pub fn errors(&self) -> Errors<T> {
-        self.problem.view().errors(self.k, &self.q, &self.qd, &self.a)
+        self.problem
+            .view()
+            .errors(self.k, &self.q, &self.qd, &self.a)
     }
 
     /// Phase 1: every agent's law at t_k (torques into [`Simulation::tau`], estimator
     /// updates kept for [`Simulation::advance`]).
     pub fn control(&mut self) {
-        self.problem.view().control(self.k, &self.q, &self.qd, &self.a, &mut self.tau, &mut self.next_estimate);
+        self.problem.view().control(
+            self.k,
+            &self.q,
+            &self.qd,
+            &self.a,
+            &mut self.tau,
+            &mut self.next_estimate,
+        );
     }
 
     /// Phase 2: integrate the plant over the period with the torques in
     /// [`Simulation::tau`], advance the estimators, and return the errors at t_{k+1}.
     pub fn advance(&mut self) -> Result<Errors<T>, Diverged<T>> {
-        let out = self.problem.view().finish_step(self.k, &mut self.q, &mut self.qd, &mut self.a, &self.tau, &self.next_estimate);
+        let out = self.problem.view().finish_step(
+            self.k,
+            &mut self.q,
+            &mut self.qd,
+            &mut self.a,
+            &self.tau,
+            &self.next_estimate,
+        );
         self.k += 1;
         out
     }

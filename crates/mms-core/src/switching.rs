@@ -8,7 +8,10 @@ use nalgebra::RealField;
 #[inline]
 pub fn piece_at<T: RealField + Copy>(untils: &[T], t: T, h: T) -> usize {
     let slack = h * nalgebra::convert::<f64, T>(1e-9);
-    untils.iter().take_while(|&&until| t >= until - slack).count()
+    untils
+        .iter()
+        .take_while(|&&until| t >= until - slack)
+        .count()
 }
 
 /// A switching signal: the end times of all pieces but the last.
@@ -32,7 +35,11 @@ impl<'a, T: RealField + Copy> Switching<'a, T> {
 
     /// Start time of piece s (0 for the first).
     pub fn start(&self, s: usize) -> T {
-        if s == 0 { T::zero() } else { self.untils[s - 1] }
+        if s == 0 {
+            T::zero()
+        } else {
+            self.untils[s - 1]
+        }
     }
 
     /// End time of piece s, `None` for the last.

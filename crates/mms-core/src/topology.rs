@@ -6,9 +6,9 @@
 //! without owning or allocating anything.
 
 use crate::switching::Switching;
-use nalgebra::RealField;
 #[cfg(feature = "alloc")]
 use alloc::vec::Vec;
+use nalgebra::RealField;
 
 /// One graph: neighbour lists in compressed rows and pinning gains.
 #[derive(Clone, Copy, Debug)]
@@ -46,7 +46,11 @@ impl<'a, T: RealField + Copy> Topology<'a, T> {
 
     /// (M x)_i = d_i x_i − Σ_j w_ij x_j for one agent, with x given per agent: the action of
     /// L + diag P without forming it.
-    pub fn apply<const M: usize>(&self, x: &[crate::Vector<T, M>], i: usize) -> crate::Vector<T, M> {
+    pub fn apply<const M: usize>(
+        &self,
+        x: &[crate::Vector<T, M>],
+        i: usize,
+    ) -> crate::Vector<T, M> {
         let mut out = x[i] * self.pinning[i];
         for (j, w) in self.neighbors(i) {
             out += (x[i] - x[j]) * w;
@@ -57,7 +61,10 @@ impl<'a, T: RealField + Copy> Topology<'a, T> {
 
 /// Marks in `reached` the agents that have a path from the leader (assumption A1: all of
 /// them). No allocation; O(n · edges) at worst.
-pub fn unreachable_from_leader<T: RealField + Copy>(topology: &Topology<'_, T>, reached: &mut [bool]) -> usize {
+pub fn unreachable_from_leader<T: RealField + Copy>(
+    topology: &Topology<'_, T>,
+    reached: &mut [bool],
+) -> usize {
     let n = topology.agents();
     for (i, r) in reached.iter_mut().enumerate().take(n) {
         *r = topology.pinning[i] > T::zero();
@@ -65,7 +72,11 @@ pub fn unreachable_from_leader<T: RealField + Copy>(topology: &Topology<'_, T>, 
     loop {
         let mut changed = false;
         for i in 0..n {
-            if !reached[i] && topology.neighbors(i).any(|(j, w)| w > T::zero() && reached[j]) {
+            if !reached[i]
+                && topology
+                    .neighbors(i)
+                    .any(|(j, w)| w > T::zero() && reached[j])
+            {
                 reached[i] = true;
                 changed = true;
             }
@@ -177,7 +188,9 @@ impl<T: RealField + Copy> TopologyBuf<T> {
     /// The borrowed view the step uses.
     pub fn view(&self) -> TopologySchedule<'_, T> {
         TopologySchedule {
-            switching: Switching { untils: &self.untils },
+            switching: Switching {
+                untils: &self.untils,
+            },
             row_start: &self.row_start,
             neighbor: &self.neighbor,
             weight: &self.weight,

@@ -1,0 +1,160 @@
+//! The paper's scenario (SPEC §1–§5, §10) built by hand for the core's tests, without the
+//! scenario loader.
+#![allow(dead_code)]
+
+use mms_core::*;
+use nalgebra::Vector2;
+
+pub type PaperSim = Simulation<f64, Planar2<f64>, StandardLeader<f64, 2>, 2>;
+
+pub const SQRT3: f64 = 1.7320508075688772;
+
+/// Table 1 of the paper, agents 0..6.
+pub fn paper_formations() -> Vec<(Option<f64>, Vec<Vector2<f64>>)> {
+    let v = |pts: [(f64, f64); 6]| {
+        pts.iter()
+            .map(|&(x, y)| Vector2::new(x, y))
+            .collect::<Vec<_>>()
+    };
+    vec![
+        (
+            Some(15.0),
+            v([
+                (1.0, SQRT3),
+                (2.0, 0.0),
+                (1.0, -SQRT3),
+                (-1.0, -SQRT3),
+                (-2.0, 0.0),
+                (-1.0, SQRT3),
+            ]),
+        ),
+        (
+            Some(35.0),
+            v([
+                (2.0, SQRT3),
+                (2.0, 0.0),
+                (2.0, -SQRT3),
+                (-2.0, -SQRT3),
+                (-2.0, 0.0),
+                (-2.0, SQRT3),
+            ]),
+        ),
+        (
+            None,
+            v([
+                (0.6666666666666666, 0.8660254037844386),
+                (2.6666666666666665, 0.0),
+                (0.6666666666666666, -0.8660254037844386),
+                (-1.3333333333333333, -SQRT3),
+                (-1.3333333333333333, 0.0),
+                (-1.3333333333333333, SQRT3),
+            ]),
+        ),
+    ]
+}
+
+pub fn paper_graph(pinning: [f64; 6]) -> TopologyPiece<f64> {
+    TopologyPiece {
+        until: None,
+        edges: vec![(0, 2, 1.0), (0, 3, 1.0), (4, 5, 1.0)],
+        pinning: pinning.to_vec(),
+    }
+}
+
+pub const PAPER_PINNING: [f64; 6] = [1.0, 1.0, 0.0, 0.0, 1.0, 0.0];
+
+pub fn paper_leader() -> StandardLeader<f64, 2> {
+    StandardLeader::Circle {
+        center: Vector2::zeros(),
+        radius: 30.0,
+        omega: 0.05 * core::f64::consts::PI,
+    }
+}
+
+pub fn paper_law(discretization: Discretization) -> ControlLaw<f64> {
+    ControlLaw {
+        alpha1: 0.2,
+        alpha2: 2.0 * 0.2 / 1.2,
+        beta: 4.0,
+        phi: Shaping::Linear { gain: 100.0 },
+        psi: Shaping::Linear { gain: 100.0 },
+        discretization,
+    }
+}
+
+pub fn stepping(dt: f64, duration: f64) -> Stepping<f64> {
+    Stepping {
+        dt,
+        substeps: 1,
+        integrator: Integrator::Rk4,
+        duration,
+    }
+}
+
+/// The paper's simulation with the given discretisation, period and pinning.
+pub fn paper_sim_with(discretization: Discretization, dt: f64, pinning: [f64; 6]) -> PaperSim {
+    Simulation::new(
+        vec![Planar2::uniform(); 6],
+        paper_leader(),
+        TopologyBuf::new(6, &[paper_graph(pinning)]),
+        FormationBuf::new(&paper_formations()),
+        paper_law(discretization),
+        stepping(dt, 50.0),
+    )
+}
+
+pub fn paper_sim(discretization: Discretization, dt: f64) -> PaperSim {
+    paper_sim_with(discretization, dt, PAPER_PINNING)
+}
+
+/// Run `run` of seed `seed`: each element of q, q̇, a uniform on [−6, 6] (SPEC §8).
+pub fn draw_initial(sim: &mut PaperSim, seed: u64, run: u64) {
+    let (q, qd, a) = sim.state_mut();
+    uniform_fill(
+        &mut initial_rng(seed, run, InitialStream::Positions),
+        -6.0,
+        6.0,
+        q,
+    );
+    uniform_fill(
+        &mut initial_rng(seed, run, InitialStream::Velocities),
+        -6.0,
+        6.0,
+        qd,
+    );
+    uniform_fill(
+        &mut initial_rng(seed, run, InitialStream::Estimates),
+        -6.0,
+        6.0,
+        a,
+    );
+}
+
+/// Runs to the end of the horizon; returns the settle times per dwell interval and the max of
+/// each metric over the last second of each dwell interval.
+pub fn run_with_settle(
+    sim: &mut PaperSim,
+    tol: [f64; 5],
+) -> (Vec<[Option<f64>; 5]>, Vec<[f64; 5]>) {
+    let ends = [15.0, 35.0, 50.0];
+    let starts = [0.0, 15.0, 35.0];
+    let mut settle = vec![[None; 5]; 3];
+    let mut tail = vec![[0.0f64; 5]; 3];
+    let mut det = SettleDetector::new(tol);
+    let periods = sim.stepping().periods();
+    for _ in 0..periods {
+        let e = sim.step().expect("finite");
+        let k = sim.period();
+        let net = sim.network();
+        let s = net.dwell_interval(k);
+        let t = sim.time();
+        det.observe(s, starts[s], t, &e.values(), &mut settle);
+        if t >= ends[s] - 1.0 - 1e-9 {
+            for (m, v) in e.values().iter().enumerate() {
+                tail[s][m] = tail[s][m].max(*v);
+            }
+        }
+    }
+    det.finish(&mut settle);
+    (settle, tail)
+}
