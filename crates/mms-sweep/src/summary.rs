@@ -1,0 +1,271 @@
+//! The sweep's result as stable JSON (the CLI's `--out`, Python's `sweep(...).summary`):
+//! everything but `timing` depends only on the scenario, the seed and the run count.
+
+use crate::run::RunOutcome;
+use crate::stats::settle_stats;
+use mms_core::{Discretization, Metric};
+use mms_scenario::Scenario;
+use serde::Serialize;
+
+/// One value per metric, in the order of [`Metric::ALL`].
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PerMetric<T> {
+    /// e_F.
+    pub formation: T,
+    /// e_C.
+    pub centroid: T,
+    /// e_V.
+    pub velocity: T,
+    /// e_A.
+    pub estimator: T,
+    /// e_Q.
+    pub tracking: T,
+}
+
+impl<T> PerMetric<T> {
+    fn from_fn(mut f: impl FnMut(Metric) -> T) -> Self {
+        PerMetric {
+            formation: f(Metric::Formation),
+            centroid: f(Metric::Centroid),
+            velocity: f(Metric::Velocity),
+            estimator: f(Metric::Estimator),
+            tracking: f(Metric::Tracking),
+        }
+    }
+
+    /// The value of one metric.
+    pub fn get(&self, m: Metric) -> &T {
+        match m {
+            Metric::Formation => &self.formation,
+            Metric::Centroid => &self.centroid,
+            Metric::Velocity => &self.velocity,
+            Metric::Estimator => &self.estimator,
+            Metric::Tracking => &self.tracking,
+        }
+    }
+}
+
+/// Settle statistics of one metric in one dwell interval.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct MetricSummary {
+    /// The tolerance.
+    pub tol: f64,
+    /// Runs that settled.
+    pub settled: usize,
+    /// Smallest settle time (s after the interval's start), `null` if none settled.
+    pub min: Option<f64>,
+    /// Median settle time.
+    pub median: Option<f64>,
+    /// 95th percentile (nearest rank).
+    pub p95: Option<f64>,
+    /// Largest settle time.
+    pub max: Option<f64>,
+}
+
+/// One dwell interval [start, end).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct IntervalSummary {
+    /// t_s.
+    pub start: f64,
+    /// t_{s+1} (the horizon for the last).
+    pub end: f64,
+    /// Per metric.
+    pub metrics: PerMetric<MetricSummary>,
+}
+
+/// The estimator bound T_f of SPEC §5 against the runs' estimator settle times.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct EstimatorBoundSummary {
+    /// Runs whose estimator error settled in the first dwell interval by their own T_f.
+    pub within: usize,
+    /// Runs for which T_f exists (A1 and A2 hold).
+    pub runs_with_bound: usize,
+    /// The largest settle time / T_f over the runs (≤ 1: the bound held everywhere).
+    pub max_ratio: Option<f64>,
+}
+
+/// A run that left the finite numbers.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct DivergedRun {
+    /// Run index.
+    pub run: u64,
+    /// First recorded instant with a non-finite state.
+    pub time: f64,
+    /// First agent with a non-finite state.
+    pub agent: usize,
+}
+
+/// One run's row.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PerRun {
+    /// Run index k.
+    pub run: u64,
+    /// Per metric, one settle time per dwell interval (`null`: not settled).
+    pub settle: PerMetric<Vec<Option<f64>>>,
+    /// T_f for this run (`null` where A1 or A2 fails).
+    pub bound: Option<f64>,
+}
+
+/// Wall-clock figures: the only part of a summary that varies between identical sweeps.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Timing {
+    /// Wall time of the sweep (s).
+    pub wall_seconds: f64,
+    /// Runs per second.
+    pub runs_per_second: f64,
+    /// Wall time per agent-step (all threads together), ns.
+    pub ns_per_agent_step: f64,
+    /// Threads used.
+    pub threads: usize,
+}
+
+/// A sweep's result.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Summary {
+    /// The scenario's name.
+    pub scenario: String,
+    /// Number of runs.
+    pub runs: u64,
+    /// The sweep's seed.
+    pub seed: u64,
+    /// Per dwell interval.
+    pub intervals: Vec<IntervalSummary>,
+    /// T_f against the estimator settle times.
+    pub estimator_bound: EstimatorBoundSummary,
+    /// Runs that diverged.
+    pub diverged: Vec<DivergedRun>,
+    /// What the numbers mean where metrics did not settle (e.g. the explicit scheme's
+    /// chattering) and what to do.
+    pub notes: Vec<String>,
+    /// One row per run.
+    pub per_run: Vec<PerRun>,
+    /// Wall-clock figures.
+    pub timing: Timing,
+}
+
+impl Summary {
+    /// Summarises the outcomes (in run order) of a sweep of `scenario`.
+    pub fn new(scenario: &Scenario, seed: u64, outcomes: &[RunOutcome], timing: Timing) -> Summary {
+        let intervals = scenario.dwell_intervals();
+        let tol = scenario.tolerances();
+        let interval_summaries: Vec<IntervalSummary> = intervals
+            .iter()
+            .enumerate()
+            .map(|(s, iv)| IntervalSummary {
+                start: iv.start,
+                end: iv.end,
+                metrics: PerMetric::from_fn(|m| {
+                    let mut times: Vec<f64> = outcomes
+                        .iter()
+                        .filter_map(|o| o.settle.get(s).and_then(|x| x[m as usize]))
+                        .collect();
+                    let stats = settle_stats(&mut times);
+                    MetricSummary {
+                        tol: tol[m as usize],
+                        settled: stats.map_or(0, |s| s.settled),
+                        min: stats.map(|s| s.min),
+                        median: stats.map(|s| s.median),
+                        p95: stats.map(|s| s.p95),
+                        max: stats.map(|s| s.max),
+                    }
+                }),
+            })
+            .collect();
+
+        let ratios: Vec<Option<f64>> = outcomes.iter().map(RunOutcome::bound_ratio).collect();
+        let estimator_bound = EstimatorBoundSummary {
+            within: ratios
+                .iter()
+                .filter(|r| r.is_some_and(|r| r <= 1.0))
+                .count(),
+            runs_with_bound: outcomes.iter().filter(|o| o.bound.is_some()).count(),
+            max_ratio: ratios.iter().flatten().copied().reduce(f64::max),
+        };
+        let diverged: Vec<DivergedRun> = outcomes
+            .iter()
+            .filter_map(|o| {
+                o.diverged.map(|d| DivergedRun {
+                    run: o.run,
+                    time: d.time,
+                    agent: d.agent,
+                })
+            })
+            .collect();
+        let per_run = outcomes
+            .iter()
+            .map(|o| PerRun {
+                run: o.run,
+                settle: PerMetric::from_fn(|m| o.settle.iter().map(|s| s[m as usize]).collect()),
+                bound: o.bound,
+            })
+            .collect();
+        let runs = outcomes.len() as u64;
+        let notes = notes(scenario, runs, &interval_summaries, &diverged);
+        Summary {
+            scenario: scenario.name.clone(),
+            runs,
+            seed,
+            intervals: interval_summaries,
+            estimator_bound,
+            diverged,
+            notes,
+            per_run,
+            timing,
+        }
+    }
+
+    /// The summary as JSON without `timing`: identical for identical sweeps.
+    pub fn to_json_without_timing(&self) -> serde_json::Value {
+        let mut v = serde_json::to_value(self).unwrap_or(serde_json::Value::Null);
+        if let Some(obj) = v.as_object_mut() {
+            obj.remove("timing");
+        }
+        v
+    }
+}
+
+/// Explains unsettled metrics: the explicit scheme's chattering (SPEC §6) and its remedy, or
+/// otherwise the usual suspects.
+fn notes(
+    scenario: &Scenario,
+    runs: u64,
+    intervals: &[IntervalSummary],
+    diverged: &[DivergedRun],
+) -> Vec<String> {
+    let sim = scenario.build();
+    let explicit = sim.law().discretization == Discretization::Explicit;
+    let dt = sim.stepping().dt;
+    let finite_runs = runs as usize - diverged.len();
+    let mut notes = Vec::new();
+    let mut unsettled: Vec<&'static str> = Vec::new();
+    for m in Metric::ALL {
+        if intervals
+            .iter()
+            .any(|iv| iv.metrics.get(m).settled < finite_runs)
+        {
+            unsettled.push(m.name());
+        }
+    }
+    if !unsettled.is_empty() {
+        let list = unsettled.join(", ");
+        if explicit {
+            notes.push(format!(
+                "{list} did not settle in every run and interval: the explicit discretisation chatters at dt = {dt} \
+                 (SPEC §6: velocity residual of order 1 at 10 ms). Remedy: --set simulation.discretization=implicit-local, \
+                 or a smaller simulation.dt."
+            ));
+        } else {
+            notes.push(format!(
+                "{list} did not settle in every run and interval: check the scenario's warnings (A1, A2), \
+                 the tolerances against the dwell intervals' lengths, or try a smaller simulation.dt."
+            ));
+        }
+    }
+    if !diverged.is_empty() {
+        notes.push(format!(
+            "{} of {runs} runs diverged (non-finite state); see `diverged` for run, time and agent",
+            diverged.len()
+        ));
+    }
+    notes
+}

@@ -1,0 +1,95 @@
+//! The parallel Monte-Carlo sweep.
+
+use crate::run::{RunOutcome, run_one};
+use crate::summary::{Summary, Timing};
+use mms_scenario::Scenario;
+use rayon::prelude::*;
+use std::num::NonZeroUsize;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+/// Overrides of the scenario's `sweep` block and the thread count.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct SweepOptions {
+    /// Number of runs (default: `sweep.runs`).
+    pub runs: Option<u64>,
+    /// Seed (default: `sweep.seed`).
+    pub seed: Option<u64>,
+    /// Worker threads (default: the machine's available parallelism).
+    pub threads: Option<NonZeroUsize>,
+}
+
+/// Why a sweep produced no summary.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum SweepError {
+    /// `cancel` was set (Ctrl-C).
+    #[error("sweep cancelled")]
+    Cancelled,
+    /// The worker pool could not be started.
+    #[error("cannot start {threads} worker threads: {message}")]
+    ThreadPool {
+        /// Threads asked for.
+        threads: usize,
+        /// The pool's error.
+        message: String,
+    },
+    /// `runs` was 0.
+    #[error("runs: must be >= 1, got 0")]
+    NoRuns,
+}
+
+/// Runs the sweep on its own rayon pool (never the global one, so it is safe after a fork).
+/// `progress` is called once per finished run; setting `cancel` stops the sweep between runs.
+pub fn sweep(
+    scenario: &Scenario,
+    options: SweepOptions,
+    progress: &(dyn Fn() + Sync),
+    cancel: &AtomicBool,
+) -> Result<Summary, SweepError> {
+    let runs = options.runs.unwrap_or(scenario.sweep.runs);
+    let seed = options.seed.unwrap_or(scenario.sweep.seed);
+    if runs == 0 {
+        return Err(SweepError::NoRuns);
+    }
+    let threads = options
+        .threads
+        .or_else(|| std::thread::available_parallelism().ok())
+        .map_or(1, NonZeroUsize::get);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .thread_name(|i| format!("mms-sweep-{i}"))
+        .build()
+        .map_err(|e| SweepError::ThreadPool {
+            threads,
+            message: e.to_string(),
+        })?;
+    let template = scenario.build();
+    let start = Instant::now();
+    let outcomes: Vec<Option<RunOutcome>> = pool.install(|| {
+        (0..runs)
+            .into_par_iter()
+            .map(|k| {
+                if cancel.load(Ordering::Relaxed) {
+                    return None;
+                }
+                let out = run_one(scenario, &template, seed, k);
+                progress();
+                Some(out)
+            })
+            .collect()
+    });
+    let wall = start.elapsed().as_secs_f64();
+    let outcomes: Vec<RunOutcome> = outcomes
+        .into_iter()
+        .collect::<Option<_>>()
+        .ok_or(SweepError::Cancelled)?;
+    let agent_steps = runs as f64 * scenario.periods() as f64 * scenario.agents() as f64;
+    let timing = Timing {
+        wall_seconds: wall,
+        runs_per_second: runs as f64 / wall.max(1e-12),
+        ns_per_agent_step: wall * 1e9 / agent_steps.max(1.0),
+        threads,
+    };
+    Ok(Summary::new(scenario, seed, &outcomes, timing))
+}
