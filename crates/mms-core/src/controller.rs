@@ -7,7 +7,7 @@
 
 use crate::Vector;
 use crate::model::Manipulator;
-use crate::root::solve_velocity_root;
+use crate::root::velocity_root_argument;
 use crate::scalar::{sgn, sig};
 use crate::shaping::Shaping;
 use nalgebra::RealField;
@@ -129,7 +129,7 @@ where
             Discretization::Explicit => law.psi.apply(sig(s_v[k], law.alpha2)),
             Discretization::ImplicitLocal => {
                 let gain = h * degree;
-                let (_, y) = solve_velocity_root(s_v[k] - gain * f, gain, law.alpha2, &law.psi);
+                let y = velocity_root_argument(s_v[k] - gain * f, gain, law.alpha2, &law.psi);
                 law.psi.apply(y)
             }
         };

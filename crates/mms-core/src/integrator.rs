@@ -30,6 +30,27 @@ pub fn integrate_held_torque<T, A, const M: usize>(
     T: RealField + Copy,
     A: Manipulator<T, M> + ?Sized,
 {
+    integrate_held_torque_from(integrator, model, q, qd, tau, None, h, substeps);
+}
+
+/// As [`integrate_held_torque`], with the acceleration at the initial (q, q̇) given when the
+/// caller already knows it (`Some(q̈)`: the first stage of the first sub-step uses it instead
+/// of evaluating the forward dynamics).
+#[inline]
+#[allow(clippy::too_many_arguments)]
+pub fn integrate_held_torque_from<T, A, const M: usize>(
+    integrator: Integrator,
+    model: &A,
+    q: &mut Vector<T, M>,
+    qd: &mut Vector<T, M>,
+    tau: &Vector<T, M>,
+    mut first_acceleration: Option<Vector<T, M>>,
+    h: T,
+    substeps: u32,
+) where
+    T: RealField + Copy,
+    A: Manipulator<T, M> + ?Sized,
+{
     let delta = h / real::<T>(substeps as f64);
     let half = delta * real::<T>(0.5);
     let sixth = delta / real::<T>(6.0);
@@ -38,7 +59,9 @@ pub fn integrate_held_torque<T, A, const M: usize>(
         match integrator {
             Integrator::Rk4 => {
                 let (q0, v0) = (*q, *qd);
-                let a1 = model.forward_dynamics(&q0, &v0, tau);
+                let a1 = first_acceleration
+                    .take()
+                    .unwrap_or_else(|| model.forward_dynamics(&q0, &v0, tau));
                 let (q2, v2) = (q0 + v0 * half, v0 + a1 * half);
                 let a2 = model.forward_dynamics(&q2, &v2, tau);
                 let (q3, v3) = (q0 + v2 * half, v0 + a2 * half);
@@ -49,12 +72,16 @@ pub fn integrate_held_torque<T, A, const M: usize>(
                 *qd = v0 + (a1 + a2 * two + a3 * two + a4) * sixth;
             }
             Integrator::SemiImplicitEuler => {
-                let acc = model.forward_dynamics(q, qd, tau);
+                let acc = first_acceleration
+                    .take()
+                    .unwrap_or_else(|| model.forward_dynamics(q, qd, tau));
                 *qd += acc * delta;
                 *q += *qd * delta;
             }
             Integrator::Euler => {
-                let acc = model.forward_dynamics(q, qd, tau);
+                let acc = first_acceleration
+                    .take()
+                    .unwrap_or_else(|| model.forward_dynamics(q, qd, tau));
                 *q += *qd * delta;
                 *qd += acc * delta;
             }

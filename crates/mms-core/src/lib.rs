@@ -50,7 +50,7 @@ pub use controller::{
 pub use formation::FormationBuf;
 pub use formation::FormationSchedule;
 pub use initial::{InitialStream, initial_rng, uniform_fill};
-pub use integrator::{Integrator, integrate_held_torque};
+pub use integrator::{Integrator, integrate_held_torque, integrate_held_torque_from};
 pub use leader::{Leader, LeaderState, MAX_POLY_COEFFS, StandardLeader};
 pub use metrics::{Errors, Metric, record_errors};
 pub use model::Manipulator;

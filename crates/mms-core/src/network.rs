@@ -6,9 +6,11 @@
 //! into caller-owned buffers, and allocates nothing.
 
 use crate::Vector;
-use crate::controller::{AgentMeasurement, ControlLaw, Neighbor, PinnedLeader, agent_command};
+use crate::controller::{
+    AgentCommand, AgentMeasurement, ControlLaw, Neighbor, PinnedLeader, agent_command,
+};
 use crate::formation::FormationSchedule;
-use crate::integrator::{Integrator, integrate_held_torque};
+use crate::integrator::{Integrator, integrate_held_torque_from};
 use crate::leader::Leader;
 use crate::metrics::{Errors, record_errors};
 use crate::model::Manipulator;
@@ -88,7 +90,8 @@ where
         self.models.len()
     }
 
-    /// Every agent's law at t_k: τ_i into `tau`, a_i(t_{k+1}) into `next_estimate`.
+    /// Every agent's law at t_k: τ_i into `tau`, the whole command (τ_i, a_i(t_{k+1}),
+    /// q̈_ri) into `commands`.
     pub fn control(
         &self,
         k: u64,
@@ -96,7 +99,7 @@ where
         qd: &[Vector<T, M>],
         a: &[Vector<T, M>],
         tau: &mut [Vector<T, M>],
-        next_estimate: &mut [Vector<T, M>],
+        commands: &mut [AgentCommand<T, M>],
     ) {
         let h = self.stepping.dt;
         let t = self.stepping.time(k);
@@ -127,27 +130,33 @@ where
                 acceleration: x0.acceleration,
             };
             let pinned = if p > T::zero() { Some(&leader) } else { None };
-            let cmd = agent_command(&self.law, &self.models[i], &own, neighbors, pinned, h);
-            tau[i] = cmd.torque;
-            next_estimate[i] = cmd.next_estimate;
+            commands[i] = agent_command(&self.law, &self.models[i], &own, neighbors, pinned, h);
+            tau[i] = commands[i].torque;
         }
     }
 
-    /// Integrates every arm over one period with its torque held.
+    /// Integrates every arm over one period with its torque `tau[i]` held. Where that torque
+    /// is the law's own (`commands[i].torque`), the first RK4 stage takes q̈ = q̈_ri, which
+    /// is what H⁻¹(τ − C q̇ − g) equals for τ = H q̈_ri + C q̇ + g (exact inverse dynamics), and
+    /// saves one forward-dynamics evaluation per period.
     pub fn advance_plant(
         &self,
         q: &mut [Vector<T, M>],
         qd: &mut [Vector<T, M>],
         tau: &[Vector<T, M>],
+        commands: &[AgentCommand<T, M>],
     ) {
         let s = &self.stepping;
         for i in 0..self.agents() {
-            integrate_held_torque(
+            let first =
+                (tau[i] == commands[i].torque).then_some(commands[i].reference_acceleration);
+            integrate_held_torque_from(
                 s.integrator,
                 &self.models[i],
                 &mut q[i],
                 &mut qd[i],
                 &tau[i],
+                first,
                 s.dt,
                 s.substeps,
             );
@@ -193,8 +202,7 @@ where
     }
 
     /// One whole period from t_k to t_{k+1}: control, plant, estimator; returns the errors
-    /// at t_{k+1}. `tau` and `next_estimate` are scratch (they hold the period's values after).
-    #[allow(clippy::too_many_arguments)]
+    /// at t_{k+1}. `tau` and `commands` are scratch (they hold the period's values after).
     pub fn step(
         &self,
         k: u64,
@@ -202,14 +210,14 @@ where
         qd: &mut [Vector<T, M>],
         a: &mut [Vector<T, M>],
         tau: &mut [Vector<T, M>],
-        next_estimate: &mut [Vector<T, M>],
+        commands: &mut [AgentCommand<T, M>],
     ) -> Result<Errors<T>, Diverged<T>> {
-        self.control(k, q, qd, a, tau, next_estimate);
-        self.finish_step(k, q, qd, a, tau, next_estimate)
+        self.control(k, q, qd, a, tau, commands);
+        self.finish_step(k, q, qd, a, tau, commands)
     }
 
     /// The second half of [`Network::step`], after [`Network::control`] (and after the caller
-    /// replaced any torques it wants to apply itself).
+    /// replaced any torques in `tau` it wants to apply itself).
     pub fn finish_step(
         &self,
         k: u64,
@@ -217,10 +225,12 @@ where
         qd: &mut [Vector<T, M>],
         a: &mut [Vector<T, M>],
         tau: &[Vector<T, M>],
-        next_estimate: &[Vector<T, M>],
+        commands: &[AgentCommand<T, M>],
     ) -> Result<Errors<T>, Diverged<T>> {
-        self.advance_plant(q, qd, tau);
-        a.copy_from_slice(next_estimate);
+        self.advance_plant(q, qd, tau, commands);
+        for (ai, c) in a.iter_mut().zip(commands) {
+            *ai = c.next_estimate;
+        }
         self.check_finite(k + 1, q, qd, a)?;
         Ok(self.errors(k + 1, q, qd, a))
     }

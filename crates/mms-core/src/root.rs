@@ -17,13 +17,25 @@ pub const ROOT_ITERATIONS: usize = 80;
 /// Solves x + k ψ(sig(x)^α2) = r for x. Returns `(x, y)` with y = sig(x)^α2, so that the
 /// caller can use ψ(y) without re-raising x to a power. k = 0 gives x = r.
 pub fn solve_velocity_root<T: RealField + Copy>(r: T, k: T, alpha2: T, psi: &Shaping<T>) -> (T, T) {
+    let y = velocity_root_argument(r, k, alpha2, psi);
+    let x = if k == T::zero() {
+        r
+    } else {
+        r.signum() * y.abs().powf(T::one() / alpha2)
+    };
+    (x, y)
+}
+
+/// The y = sig(x)^α2 of [`solve_velocity_root`] alone: what the law feeds to ψ.
+#[inline]
+pub fn velocity_root_argument<T: RealField + Copy>(r: T, k: T, alpha2: T, psi: &Shaping<T>) -> T {
     let zero = T::zero();
     if r == zero {
-        return (zero, zero);
+        return zero;
     }
     let w = r.abs();
     if k == zero {
-        return (r, r.signum() * w.powf(alpha2));
+        return r.signum() * w.powf(alpha2);
     }
     let p = T::one() / alpha2;
     let mut lo = zero;
@@ -34,6 +46,7 @@ pub fn solve_velocity_root<T: RealField + Copy>(r: T, k: T, alpha2: T, psi: &Sha
         hi = bound;
     }
     let eps = T::default_epsilon();
+    let quadratic_stop = eps.sqrt() * nalgebra::convert::<f64, T>(0.5);
     let two = T::one() + T::one();
     // Newton from the upper end: for convex g (linear ψ with α2 < 1) it descends
     // monotonically onto the root.
@@ -50,16 +63,21 @@ pub fn solve_velocity_root<T: RealField + Copy>(r: T, k: T, alpha2: T, psi: &Sha
             lo = y;
         }
         let dg = if y > zero { p * yp / y } else { zero } + k * psi.derivative(y);
-        let mut next = y - g / dg;
-        if !(next > lo && next < hi) {
-            next = (lo + hi) / two;
+        let newton = y - g / dg;
+        if newton > lo && newton < hi {
+            let step = (newton - y).abs();
+            y = newton;
+            // Quadratic convergence: after a Newton step of relative size δ the error is
+            // of order δ², below an ulp once δ ≤ 1e-8.
+            if step <= quadratic_stop * y {
+                break;
+            }
+        } else {
+            y = (lo + hi) / two;
         }
-        let step = (next - y).abs();
-        y = next;
-        if step <= two * eps * y.abs() || hi - lo <= two * eps * hi {
+        if hi - lo <= two * eps * hi {
             break;
         }
     }
-    let x = y.powf(p);
-    (r.signum() * x, r.signum() * y)
+    r.signum() * y
 }

@@ -2,7 +2,7 @@
 //! (compute the law, optionally override torques, advance) for bindings and tools.
 
 use crate::Vector;
-use crate::controller::ControlLaw;
+use crate::controller::{AgentCommand, ControlLaw};
 use crate::formation::FormationBuf;
 use crate::leader::Leader;
 use crate::metrics::Errors;
@@ -47,7 +47,7 @@ pub struct Simulation<T: RealField + Copy, A, L, const M: usize> {
     qd: Vec<Vector<T, M>>,
     a: Vec<Vector<T, M>>,
     tau: Vec<Vector<T, M>>,
-    next_estimate: Vec<Vector<T, M>>,
+    commands: Vec<AgentCommand<T, M>>,
 }
 
 impl<T, A, L, const M: usize> Simulation<T, A, L, M>
@@ -81,8 +81,15 @@ where
             q: zero.clone(),
             qd: zero.clone(),
             a: zero.clone(),
-            tau: zero.clone(),
-            next_estimate: zero,
+            tau: zero,
+            commands: vec![
+                AgentCommand {
+                    torque: Vector::<T, M>::zeros(),
+                    next_estimate: Vector::<T, M>::zeros(),
+                    reference_acceleration: Vector::<T, M>::zeros(),
+                };
+                n
+            ],
         }
     }
 
@@ -183,7 +190,7 @@ where
             &self.qd,
             &self.a,
             &mut self.tau,
-            &mut self.next_estimate,
+            &mut self.commands,
         );
     }
 
@@ -196,7 +203,7 @@ where
             &mut self.qd,
             &mut self.a,
             &self.tau,
-            &self.next_estimate,
+            &self.commands,
         );
         self.k += 1;
         out
