@@ -1,0 +1,107 @@
+//! The keys of the format (SPEC §10) at each place in a scenario, shared by the validator
+//! (unknown keys are errors) and the overrides (a path outside the format is an error).
+
+/// Top level.
+pub(crate) const TOP: &[&str] = &[
+    "name",
+    "description",
+    "agents",
+    "graph",
+    "leader",
+    "formations",
+    "controller",
+    "simulation",
+    "initial",
+    "settle",
+    "sweep",
+];
+/// `agents`.
+pub(crate) const AGENTS: &[&str] = &["count", "model"];
+/// `agents.model.type`.
+pub(crate) const MODEL_TYPES: &[&str] = &["planar2"];
+/// `agents.model` of type `planar2`.
+pub(crate) const PLANAR2: &[&str] = &[
+    "type", "m1", "m2", "l1", "l2", "lc1", "lc2", "i1", "i2", "g",
+];
+/// `graph` as one object.
+pub(crate) const GRAPH: &[&str] = &["edges", "pinning"];
+/// `graph[s]` of a switching graph.
+pub(crate) const GRAPH_PIECE: &[&str] = &["until", "edges", "pinning"];
+/// `leader.type`.
+pub(crate) const LEADER_TYPES: &[&str] = &["circle", "constant", "polynomial", "sinusoid"];
+/// `leader` of type `circle`.
+pub(crate) const CIRCLE: &[&str] = &["type", "radius", "omega", "center"];
+/// `leader` of type `constant`.
+pub(crate) const CONSTANT: &[&str] = &["type", "position"];
+/// `leader` of type `polynomial`.
+pub(crate) const POLYNOMIAL: &[&str] = &["type", "coefficients"];
+/// `leader` of type `sinusoid`.
+pub(crate) const SINUSOID: &[&str] = &["type", "amplitude", "omega", "phase", "offset"];
+/// Every leader key, for a leader whose type is not (yet) known.
+const LEADER_ANY: &[&str] = &[
+    "type",
+    "radius",
+    "omega",
+    "center",
+    "position",
+    "coefficients",
+    "amplitude",
+    "phase",
+    "offset",
+];
+/// `formations[s]`.
+pub(crate) const FORMATION: &[&str] = &["until", "offsets"];
+/// `controller`.
+pub(crate) const CONTROLLER: &[&str] = &["alpha1", "alpha2", "beta", "phi", "psi"];
+/// `controller.phi`, `controller.psi`.
+pub(crate) const SHAPING: &[&str] = &["type", "gain"];
+/// `controller.phi.type`.
+pub(crate) const SHAPING_TYPES: &[&str] = &["linear", "tanh", "sat"];
+/// `simulation`.
+pub(crate) const SIMULATION: &[&str] =
+    &["dt", "duration", "integrator", "substeps", "discretization"];
+/// `simulation.integrator`.
+pub(crate) const INTEGRATORS: &[&str] = &["rk4", "semi-implicit-euler", "euler"];
+/// `simulation.discretization`.
+pub(crate) const DISCRETIZATIONS: &[&str] = &["explicit", "implicit-local"];
+/// `initial`.
+pub(crate) const INITIAL: &[&str] = &["q", "qd", "a"];
+/// `initial.q` as a distribution.
+pub(crate) const UNIFORM: &[&str] = &["uniform"];
+/// `settle`, in the order of `mms_core::Metric::ALL`.
+pub(crate) const SETTLE: &[&str] = &["formation", "centroid", "velocity", "estimator", "tracking"];
+/// `sweep`.
+pub(crate) const SWEEP: &[&str] = &["runs", "seed"];
+
+/// The keys an object at `path` may hold (`path` with array indices written `#`), given the
+/// object's `type` as it stands (it picks the keys of a leader). `None`: the format has no
+/// object there.
+pub(crate) fn object_keys(
+    path: &[&str],
+    type_name: Option<&str>,
+) -> Option<&'static [&'static str]> {
+    let type_of = || type_name;
+    Some(match path {
+        [] => TOP,
+        ["agents"] => AGENTS,
+        ["agents", "model"] => PLANAR2,
+        ["graph"] => GRAPH,
+        ["graph", "#"] => GRAPH_PIECE,
+        ["leader"] => match type_of() {
+            Some("circle") => CIRCLE,
+            Some("constant") => CONSTANT,
+            Some("polynomial") => POLYNOMIAL,
+            Some("sinusoid") => SINUSOID,
+            _ => LEADER_ANY,
+        },
+        ["formations", "#"] => FORMATION,
+        ["controller"] => CONTROLLER,
+        ["controller", "phi" | "psi"] => SHAPING,
+        ["simulation"] => SIMULATION,
+        ["initial"] => INITIAL,
+        ["initial", "q" | "qd" | "a"] => UNIFORM,
+        ["settle"] => SETTLE,
+        ["sweep"] => SWEEP,
+        _ => return None,
+    })
+}

@@ -1,0 +1,303 @@
+//! The scenario as plain data (SPEC §10): what the loader returns after validation. Every
+//! type serialises back to the file format, so [`crate::Scenario::to_value`] round-trips
+//! through [`crate::Scenario::from_value`].
+
+use serde::Serialize;
+use serde::ser::{SerializeMap, Serializer};
+
+/// A validated scenario: one experiment, as described in its file.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Scenario {
+    /// `name`: a short identifier.
+    pub name: String,
+    /// `description`: free text (default empty).
+    pub description: String,
+    /// `agents`: how many arms and their model.
+    pub agents: AgentsSpec,
+    /// `graph`: the graph and pinning, piece after piece (one piece for a fixed graph).
+    #[serde(serialize_with = "serialize_graph")]
+    pub graph: Vec<GraphPieceSpec>,
+    /// `leader`: the leader's trajectory x0(t).
+    pub leader: LeaderSpec,
+    /// `formations`: the formations, in the order they are in force.
+    pub formations: Vec<FormationSpec>,
+    /// `controller`: the gains of the law (eqs. 1.6–1.8).
+    pub controller: ControllerSpec,
+    /// `simulation`: time stepping (SPEC §6).
+    pub simulation: SimulationSpec,
+    /// `initial`: how the initial states are drawn.
+    pub initial: InitialSpec,
+    /// `settle`: the settle tolerances of the five errors.
+    pub settle: SettleSpec,
+    /// `sweep`: Monte-Carlo size and seed.
+    pub sweep: SweepSpec,
+}
+
+/// A fixed graph is written as one object, a switching one as a list.
+fn serialize_graph<S: Serializer>(pieces: &[GraphPieceSpec], s: S) -> Result<S::Ok, S::Error> {
+    match pieces {
+        [one] if one.until.is_none() => one.serialize(s),
+        _ => pieces.serialize(s),
+    }
+}
+
+/// `agents`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct AgentsSpec {
+    /// `count`: the number of agents n (≥ 1).
+    pub count: usize,
+    /// `model`: every agent's arm.
+    pub model: ModelSpec,
+}
+
+/// `agents.model`, tagged by `type`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(tag = "type", rename_all = "kebab-case")]
+pub enum ModelSpec {
+    /// `planar2`: the paper's 2-link planar arm (SPEC §1).
+    Planar2(Planar2Spec),
+}
+
+impl ModelSpec {
+    /// The number of joints m of the model.
+    pub fn joints(&self) -> usize {
+        match self {
+            ModelSpec::Planar2(_) => 2,
+        }
+    }
+}
+
+/// The parameters of a `planar2` arm (SPEC §1), SI units.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Planar2Spec {
+    /// Mass of link 1 (kg, > 0).
+    pub m1: f64,
+    /// Mass of link 2 (kg, > 0).
+    pub m2: f64,
+    /// Length of link 1 (m, > 0).
+    pub l1: f64,
+    /// Length of link 2 (m, > 0).
+    pub l2: f64,
+    /// Joint 1 to the centre of mass of link 1 (m, > 0).
+    pub lc1: f64,
+    /// Joint 2 to the centre of mass of link 2 (m, > 0).
+    pub lc2: f64,
+    /// Inertia of link 1 about its centre of mass (kg·m², ≥ 0).
+    pub i1: f64,
+    /// Inertia of link 2 about its centre of mass (kg·m², ≥ 0).
+    pub i2: f64,
+    /// Gravitational acceleration (m/s²).
+    pub g: f64,
+}
+
+/// One graph of the schedule: W and P on [previous until, `until`).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct GraphPieceSpec {
+    /// `until`: end of the interval (s); `None` for the last graph.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub until: Option<f64>,
+    /// `edges`: undirected weighted edges.
+    pub edges: Vec<EdgeSpec>,
+    /// `pinning`: p_i ≥ 0 per agent (p_i > 0: agent i hears the leader).
+    pub pinning: Vec<f64>,
+}
+
+/// An undirected edge i–j with weight w_ij = w_ji ≥ 0, written `[i, j, w]`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EdgeSpec {
+    /// Agent i (0-based).
+    pub i: usize,
+    /// Agent j (0-based, ≠ i).
+    pub j: usize,
+    /// w_ij (default 1).
+    pub weight: f64,
+}
+
+impl Serialize for EdgeSpec {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        (self.i, self.j, self.weight).serialize(s)
+    }
+}
+
+/// `leader`, tagged by `type`: x0(t) in joint space (rad).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(tag = "type", rename_all = "kebab-case")]
+pub enum LeaderSpec {
+    /// x0 = center + R (cos ωt, sin ωt) (the paper: R = 30, ω = 0.05π).
+    Circle {
+        /// R (rad).
+        radius: f64,
+        /// ω (rad/s).
+        omega: f64,
+        /// Centre (rad, m entries; default 0).
+        center: Vec<f64>,
+    },
+    /// x0 = position.
+    Constant {
+        /// The position (rad, m entries).
+        position: Vec<f64>,
+    },
+    /// x0,k(t) = Σ_i c_ki tⁱ.
+    Polynomial {
+        /// Per axis (m rows), lowest order first, at most `MAX_POLY_COEFFS` each.
+        coefficients: Vec<Vec<f64>>,
+    },
+    /// x0,k(t) = offset_k + A_k sin(ω_k t + φ_k).
+    Sinusoid {
+        /// A_k (rad).
+        amplitude: Vec<f64>,
+        /// ω_k (rad/s).
+        omega: Vec<f64>,
+        /// φ_k (rad, default 0).
+        phase: Vec<f64>,
+        /// offset_k (rad, default 0).
+        offset: Vec<f64>,
+    },
+}
+
+/// One formation F_s and the end of its dwell interval.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct FormationSpec {
+    /// `until`: end of the dwell interval (s); `None` for the last formation.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub until: Option<f64>,
+    /// `offsets`: η_si per agent (n rows of m; rad), summing to 0.
+    pub offsets: Vec<Vec<f64>>,
+}
+
+/// `controller`: the gains of eqs. 1.6–1.8.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ControllerSpec {
+    /// α1 (> 0; the paper's theorem wants 0 < α1 < 1).
+    pub alpha1: f64,
+    /// α2 if given (> 0); else 2α1/(α1 + 1).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub alpha2: Option<f64>,
+    /// Estimator gain β (> 0; A2 wants β > sup‖ȧ0‖).
+    pub beta: f64,
+    /// φ.
+    pub phi: ShapingSpec,
+    /// ψ.
+    pub psi: ShapingSpec,
+}
+
+/// A shaping function φ or ψ: `{"type": linear|tanh|sat, "gain": c}`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct ShapingSpec {
+    /// `type`.
+    #[serde(rename = "type")]
+    pub kind: ShapingKind,
+    /// `gain`: the slope c > 0 at 0.
+    pub gain: f64,
+}
+
+/// The kinds of shaping function (Remark 3).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ShapingKind {
+    /// c·z.
+    Linear,
+    /// c·tanh z.
+    Tanh,
+    /// c·clamp(z, −1, 1).
+    Sat,
+}
+
+/// `simulation`: time stepping (SPEC §6).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct SimulationSpec {
+    /// Sampling period h (s, > 0).
+    pub dt: f64,
+    /// Horizon (s, ≥ dt).
+    pub duration: f64,
+    /// Plant integrator (default rk4).
+    pub integrator: IntegratorKind,
+    /// Plant sub-steps per period (≥ 1, default 1).
+    pub substeps: u32,
+    /// Discretisation of the law (default explicit).
+    pub discretization: DiscretizationKind,
+}
+
+/// `simulation.integrator`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum IntegratorKind {
+    /// `rk4`.
+    Rk4,
+    /// `semi-implicit-euler`.
+    SemiImplicitEuler,
+    /// `euler`.
+    Euler,
+}
+
+/// `simulation.discretization`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DiscretizationKind {
+    /// `explicit`: the plain sampled-data law.
+    Explicit,
+    /// `implicit-local`: chattering-free, still distributed.
+    ImplicitLocal,
+}
+
+/// `initial`: q_i, q̇_i, a_i at t = 0.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct InitialSpec {
+    /// Joint positions (rad).
+    pub q: InitialValueSpec,
+    /// Joint velocities (rad/s).
+    pub qd: InitialValueSpec,
+    /// Estimates of the leader's acceleration (rad/s²).
+    pub a: InitialValueSpec,
+}
+
+/// One initial variable: every element uniform on [low, high], or given.
+#[derive(Clone, Debug, PartialEq)]
+pub enum InitialValueSpec {
+    /// `{"uniform": [low, high]}`, low ≤ high.
+    Uniform {
+        /// Lower end.
+        low: f64,
+        /// Upper end.
+        high: f64,
+    },
+    /// An explicit n × m array.
+    Explicit(Vec<Vec<f64>>),
+}
+
+impl Serialize for InitialValueSpec {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            InitialValueSpec::Uniform { low, high } => {
+                let mut map = s.serialize_map(Some(1))?;
+                map.serialize_entry("uniform", &[low, high])?;
+                map.end()
+            }
+            InitialValueSpec::Explicit(rows) => rows.serialize(s),
+        }
+    }
+}
+
+/// `settle`: the tolerance of each error (SPEC §7), all > 0, in the units of the error.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct SettleSpec {
+    /// e_F (rad).
+    pub formation: f64,
+    /// e_C (rad).
+    pub centroid: f64,
+    /// e_V (rad/s).
+    pub velocity: f64,
+    /// e_A (rad/s²).
+    pub estimator: f64,
+    /// e_Q (rad).
+    pub tracking: f64,
+}
+
+/// `sweep`: Monte-Carlo size and seed (SPEC §8).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub struct SweepSpec {
+    /// Number of runs (≥ 1).
+    pub runs: u64,
+    /// Seed S (≥ 0).
+    pub seed: u64,
+}

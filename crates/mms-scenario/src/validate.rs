@@ -1,0 +1,430 @@
+//! From a JSON value to a [`Scenario`]: every key, type, count, shape and range of the
+//! format is checked here, and the first problem found is returned with its field path.
+//! Breaking one of the paper's assumptions is not an error (see `warnings.rs`).
+
+use crate::error::ScenarioError;
+use crate::reader::{Node, Obj, num};
+use crate::schema;
+use crate::spec::*;
+use mms_core::MAX_POLY_COEFFS;
+use serde_json::Value;
+
+type Result<T> = core::result::Result<T, ScenarioError>;
+
+/// Validates a whole scenario.
+pub(crate) fn scenario(value: &Value) -> Result<Scenario> {
+    let root = Node::root(value);
+    let top = root.object(schema::TOP)?;
+    let name = top.req("name")?.string()?.to_owned();
+    let description = match top.opt("description") {
+        Some(d) => d.string()?.to_owned(),
+        None => String::new(),
+    };
+    let agents = agents(&top.req("agents")?)?;
+    let (n, m) = (agents.count, agents.model.joints());
+    let graph = graph(&top.req("graph")?, n)?;
+    let leader = leader(&top.req("leader")?, m)?;
+    let formations = formations(&top.req("formations")?, n, m)?;
+    let controller = controller(&top.req("controller")?)?;
+    let simulation = simulation(&top.req("simulation")?)?;
+    let initial = initial(&top.req("initial")?, n, m)?;
+    let settle = settle(&top.req("settle")?)?;
+    let sweep = sweep(&top.req("sweep")?)?;
+    Ok(Scenario {
+        name,
+        description,
+        agents,
+        graph,
+        leader,
+        formations,
+        controller,
+        simulation,
+        initial,
+        settle,
+        sweep,
+    })
+}
+
+/// The largest number of agents (indices are stored as u32 in the core's graphs).
+const MAX_AGENTS: u64 = 1 << 24;
+
+fn agents(node: &Node<'_>) -> Result<AgentsSpec> {
+    let obj = node.object(schema::AGENTS)?;
+    let count_node = obj.req("count")?;
+    let count = count_node.integer_at_least(1)?;
+    if count > MAX_AGENTS {
+        return Err(count_node.range_error(format!("must be <= {MAX_AGENTS}, got {count}")));
+    }
+    let model_node = obj.req("model")?;
+    let model = model_node.map()?;
+    // `planar2` is the only model so far.
+    model.req("type")?.variant(schema::MODEL_TYPES)?;
+    model.only(schema::PLANAR2)?;
+    let model = ModelSpec::Planar2(Planar2Spec {
+        m1: model.req("m1")?.positive()?,
+        m2: model.req("m2")?.positive()?,
+        l1: model.req("l1")?.positive()?,
+        l2: model.req("l2")?.positive()?,
+        lc1: model.req("lc1")?.positive()?,
+        lc2: model.req("lc2")?.positive()?,
+        i1: model.req("i1")?.non_negative()?,
+        i2: model.req("i2")?.non_negative()?,
+        g: model.req("g")?.number()?,
+    });
+    Ok(AgentsSpec {
+        count: count as usize,
+        model,
+    })
+}
+
+/// `graph`: one object `{edges, pinning}`, or a list of `{until, edges, pinning}`.
+fn graph(node: &Node<'_>, n: usize) -> Result<Vec<GraphPieceSpec>> {
+    match node.value {
+        Value::Object(_) => {
+            let obj = node.object(schema::GRAPH)?;
+            Ok(vec![graph_piece(&obj, None, n)?])
+        }
+        Value::Array(_) => {
+            let items = node.array()?;
+            let untils = schedule(node, &items, "graph", schema::GRAPH_PIECE)?;
+            items
+                .iter()
+                .zip(untils)
+                .map(|(item, until)| graph_piece(&item.map()?, until, n))
+                .collect()
+        }
+        _ => {
+            Err(node
+                .type_error("an object {\"edges\", \"pinning\"} or a list of them with \"until\""))
+        }
+    }
+}
+
+/// The `until`s of a switching list (graphs or formations): every piece but the last has
+/// one, > 0 and strictly increasing; the last has none.
+fn schedule(
+    node: &Node<'_>,
+    items: &[Node<'_>],
+    what: &str,
+    keys: &[&str],
+) -> Result<Vec<Option<f64>>> {
+    if items.is_empty() {
+        return Err(ScenarioError::Shape {
+            path: node.path.clone(),
+            expected: format!("at least 1 {what} piece"),
+            found: 0,
+        });
+    }
+    let mut out = Vec::with_capacity(items.len());
+    let mut previous: Option<(f64, String)> = None;
+    for (s, item) in items.iter().enumerate() {
+        let obj = item.object(keys)?;
+        let last = s + 1 == items.len();
+        let until = match (obj.opt("until"), last) {
+            (Some(u), true) => {
+                return Err(u.inconsistent(format!(
+                    "the last {what} must not have \"until\" (it lasts to the end of the run)"
+                )));
+            }
+            (None, true) => None,
+            (None, false) => {
+                return Err(ScenarioError::MissingField {
+                    path: item.path.clone(),
+                    field: "until".to_owned(),
+                });
+            }
+            (Some(u), false) => {
+                let t = u.positive()?;
+                if let Some((p, ppath)) = &previous
+                    && t <= *p
+                {
+                    return Err(u.range_error(format!(
+                        "must be > {ppath} = {}, got {}",
+                        num(*p),
+                        num(t)
+                    )));
+                }
+                previous = Some((t, u.path.clone()));
+                Some(t)
+            }
+        };
+        out.push(until);
+    }
+    Ok(out)
+}
+
+fn graph_piece(obj: &Obj<'_>, until: Option<f64>, n: usize) -> Result<GraphPieceSpec> {
+    let edges_node = obj.req("edges")?;
+    let mut edges: Vec<EdgeSpec> = Vec::new();
+    let mut seen = std::collections::HashMap::new();
+    for (e, item) in edges_node.array()?.iter().enumerate() {
+        let parts = item.array()?;
+        if !(parts.len() == 2 || parts.len() == 3) {
+            return Err(ScenarioError::Shape {
+                path: item.path.clone(),
+                expected: "2 or 3 entries ([i, j] or [i, j, weight])".to_owned(),
+                found: parts.len(),
+            });
+        }
+        let mut ends = [0usize; 2];
+        for (slot, part) in ends.iter_mut().zip(&parts) {
+            let k = part.integer()?;
+            if k >= n as u64 {
+                return Err(item.range_error(format!("agent {k} out of range 0..{n}")));
+            }
+            *slot = k as usize;
+        }
+        let [i, j] = ends;
+        if i == j {
+            return Err(item.inconsistent(format!(
+                "self-loop at agent {i} (an agent is not its own neighbour)"
+            )));
+        }
+        let weight = match parts.get(2) {
+            Some(w) => w.non_negative()?,
+            None => 1.0,
+        };
+        if let Some(first) = seen.insert((i.min(j), i.max(j)), e) {
+            return Err(item.inconsistent(format!(
+                "duplicate edge {i}-{j} (also {}[{first}])",
+                edges_node.path
+            )));
+        }
+        edges.push(EdgeSpec { i, j, weight });
+    }
+    let pinning_node = obj.req("pinning")?;
+    let pinning = pinning_node
+        .array_of_len(n, &format!("{n} entries (agents.count)"))?
+        .iter()
+        .map(Node::non_negative)
+        .collect::<Result<Vec<f64>>>()?;
+    Ok(GraphPieceSpec {
+        until,
+        edges,
+        pinning,
+    })
+}
+
+fn leader(node: &Node<'_>, m: usize) -> Result<LeaderSpec> {
+    let obj = node.map()?;
+    let kind = obj.req("type")?.variant(schema::LEADER_TYPES)?;
+    let optional = |key: &str| -> Result<Vec<f64>> {
+        match obj.opt(key) {
+            Some(v) => v.coordinates(m),
+            None => Ok(vec![0.0; m]),
+        }
+    };
+    Ok(match kind {
+        "circle" => {
+            obj.only(schema::CIRCLE)?;
+            if m < 2 {
+                return Err(node.inconsistent(format!(
+                    "a circle needs at least 2 joints, the model has {m}"
+                )));
+            }
+            LeaderSpec::Circle {
+                radius: obj.req("radius")?.non_negative()?,
+                omega: obj.req("omega")?.number()?,
+                center: optional("center")?,
+            }
+        }
+        "constant" => {
+            obj.only(schema::CONSTANT)?;
+            LeaderSpec::Constant {
+                position: obj.req("position")?.coordinates(m)?,
+            }
+        }
+        "polynomial" => {
+            obj.only(schema::POLYNOMIAL)?;
+            let rows = obj.req("coefficients")?;
+            let mut coefficients = Vec::with_capacity(m);
+            for axis in rows.array_of_len(m, &format!("{m} axes (joints of the model)"))? {
+                let c = axis.array()?;
+                if c.len() > MAX_POLY_COEFFS {
+                    return Err(ScenarioError::Shape {
+                        path: axis.path.clone(),
+                        expected: format!(
+                            "at most {MAX_POLY_COEFFS} coefficients (degree {})",
+                            MAX_POLY_COEFFS - 1
+                        ),
+                        found: c.len(),
+                    });
+                }
+                coefficients.push(c.iter().map(Node::number).collect::<Result<Vec<f64>>>()?);
+            }
+            LeaderSpec::Polynomial { coefficients }
+        }
+        _ => {
+            obj.only(schema::SINUSOID)?;
+            LeaderSpec::Sinusoid {
+                amplitude: obj.req("amplitude")?.coordinates(m)?,
+                omega: obj.req("omega")?.coordinates(m)?,
+                phase: optional("phase")?,
+                offset: optional("offset")?,
+            }
+        }
+    })
+}
+
+/// Relative tolerance of the closedness check Σ_i η_si = 0.
+pub(crate) const CLOSURE_TOLERANCE: f64 = 1e-9;
+
+fn formations(node: &Node<'_>, n: usize, m: usize) -> Result<Vec<FormationSpec>> {
+    let items = node.array()?;
+    let untils = schedule(node, &items, "formation", schema::FORMATION)?;
+    let mut out = Vec::with_capacity(items.len());
+    for (item, until) in items.iter().zip(untils) {
+        let obj = item.map()?;
+        let offsets_node = obj.req("offsets")?;
+        let offsets = offsets_node.matrix(n, m, &format!("{n} offsets (agents.count)"))?;
+        let mut sum = vec![0.0f64; m];
+        let mut scale = 1.0f64;
+        for row in &offsets {
+            for (s, x) in sum.iter_mut().zip(row) {
+                *s += x;
+                scale = scale.max(x.abs());
+            }
+        }
+        if sum
+            .iter()
+            .any(|s| s.abs() > CLOSURE_TOLERANCE * scale * n as f64)
+        {
+            let shown: Vec<String> = sum.iter().map(|s| num(*s)).collect();
+            return Err(offsets_node.inconsistent(format!(
+                "formation is not closed: the offsets sum to [{}], they must sum to 0 (SPEC §4)",
+                shown.join(", ")
+            )));
+        }
+        out.push(FormationSpec { until, offsets });
+    }
+    Ok(out)
+}
+
+fn shaping(node: &Node<'_>) -> Result<ShapingSpec> {
+    let obj = node.object(schema::SHAPING)?;
+    let kind = match obj.req("type")?.variant(schema::SHAPING_TYPES)? {
+        "linear" => ShapingKind::Linear,
+        "tanh" => ShapingKind::Tanh,
+        _ => ShapingKind::Sat,
+    };
+    Ok(ShapingSpec {
+        kind,
+        gain: obj.req("gain")?.positive()?,
+    })
+}
+
+fn controller(node: &Node<'_>) -> Result<ControllerSpec> {
+    let obj = node.object(schema::CONTROLLER)?;
+    Ok(ControllerSpec {
+        alpha1: obj.req("alpha1")?.positive()?,
+        alpha2: obj.opt("alpha2").map(|a| a.positive()).transpose()?,
+        beta: obj.req("beta")?.positive()?,
+        phi: shaping(&obj.req("phi")?)?,
+        psi: shaping(&obj.req("psi")?)?,
+    })
+}
+
+fn simulation(node: &Node<'_>) -> Result<SimulationSpec> {
+    let obj = node.object(schema::SIMULATION)?;
+    let dt = obj.req("dt")?.positive()?;
+    let duration_node = obj.req("duration")?;
+    let duration = duration_node.positive()?;
+    if duration < dt {
+        return Err(duration_node.range_error(format!(
+            "must be >= simulation.dt = {}, got {}",
+            num(dt),
+            num(duration)
+        )));
+    }
+    let integrator = match obj
+        .opt("integrator")
+        .map(|i| i.variant(schema::INTEGRATORS))
+        .transpose()?
+    {
+        None | Some("rk4") => IntegratorKind::Rk4,
+        Some("semi-implicit-euler") => IntegratorKind::SemiImplicitEuler,
+        Some(_) => IntegratorKind::Euler,
+    };
+    let substeps = match obj.opt("substeps") {
+        None => 1,
+        Some(s) => {
+            let k = s.integer_at_least(1)?;
+            u32::try_from(k)
+                .map_err(|_| s.range_error(format!("must be <= {}, got {k}", u32::MAX)))?
+        }
+    };
+    let discretization = match obj
+        .opt("discretization")
+        .map(|d| d.variant(schema::DISCRETIZATIONS))
+        .transpose()?
+    {
+        None | Some("explicit") => DiscretizationKind::Explicit,
+        Some(_) => DiscretizationKind::ImplicitLocal,
+    };
+    Ok(SimulationSpec {
+        dt,
+        duration,
+        integrator,
+        substeps,
+        discretization,
+    })
+}
+
+fn initial(node: &Node<'_>, n: usize, m: usize) -> Result<InitialSpec> {
+    let obj = node.object(schema::INITIAL)?;
+    let one = |key: &str| -> Result<InitialValueSpec> {
+        let v = obj.req(key)?;
+        match v.value {
+            Value::Object(_) => {
+                let u = v.object(schema::UNIFORM)?.req("uniform")?;
+                let ends = u.array_of_len(2, "2 numbers [low, high]")?;
+                let (low, high) = (ends[0].number()?, ends[1].number()?);
+                if low > high {
+                    return Err(u.inconsistent(format!(
+                        "low = {} is above high = {}",
+                        num(low),
+                        num(high)
+                    )));
+                }
+                if !(high - low).is_finite() {
+                    return Err(u.inconsistent(format!(
+                        "high - low overflows: [{}, {}] is too wide to draw from",
+                        num(low),
+                        num(high)
+                    )));
+                }
+                Ok(InitialValueSpec::Uniform { low, high })
+            }
+            Value::Array(_) => Ok(InitialValueSpec::Explicit(v.matrix(
+                n,
+                m,
+                &format!("{n} rows (agents.count)"),
+            )?)),
+            _ => Err(v.type_error("{\"uniform\": [low, high]} or an n×m array")),
+        }
+    };
+    Ok(InitialSpec {
+        q: one("q")?,
+        qd: one("qd")?,
+        a: one("a")?,
+    })
+}
+
+fn settle(node: &Node<'_>) -> Result<SettleSpec> {
+    let obj = node.object(schema::SETTLE)?;
+    Ok(SettleSpec {
+        formation: obj.req("formation")?.positive()?,
+        centroid: obj.req("centroid")?.positive()?,
+        velocity: obj.req("velocity")?.positive()?,
+        estimator: obj.req("estimator")?.positive()?,
+        tracking: obj.req("tracking")?.positive()?,
+    })
+}
+
+fn sweep(node: &Node<'_>) -> Result<SweepSpec> {
+    let obj = node.object(schema::SWEEP)?;
+    Ok(SweepSpec {
+        runs: obj.req("runs")?.integer_at_least(1)?,
+        seed: obj.req("seed")?.integer()?,
+    })
+}

@@ -1,0 +1,111 @@
+//! Warnings for the paper's assumptions: breaking them is legitimate to study (Corollary 1
+//! drops A1 on purpose), so the loader accepts the scenario and says what is broken.
+
+use crate::facts::unreachable;
+use crate::reader::num;
+use crate::spec::Scenario;
+use core::fmt;
+use serde::Serialize;
+
+/// An assumption of the paper's Theorem 1.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
+pub enum Assumption {
+    /// A1: every agent has a path from the leader (in every graph interval).
+    A1,
+    /// A2: β > sup‖ȧ0‖.
+    A2,
+    /// 0 < α1 < 1.
+    Alpha1,
+    /// α2 = 2α1/(α1 + 1).
+    Alpha2,
+}
+
+impl fmt::Display for Assumption {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Assumption::A1 => "A1",
+            Assumption::A2 => "A2",
+            Assumption::Alpha1 => "alpha1",
+            Assumption::Alpha2 => "alpha2",
+        })
+    }
+}
+
+/// One broken assumption. `Display` is `<assumption>: <message>`, e.g.
+/// `A1: agents [1] cannot be reached from the leader in graph interval 0`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Warning {
+    /// Which assumption.
+    pub assumption: Assumption,
+    /// What is broken, with the numbers (without the assumption's name).
+    pub message: String,
+}
+
+impl fmt::Display for Warning {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}: {}", self.assumption, self.message)
+    }
+}
+
+/// Relative tolerance of the α2 = 2α1/(α1 + 1) check.
+const ALPHA2_TOLERANCE: f64 = 1e-12;
+
+impl Scenario {
+    /// The paper's assumptions this scenario breaks, in the order A1 (per graph interval),
+    /// A2, α1, α2.
+    pub fn warnings(&self) -> Vec<Warning> {
+        let mut out = Vec::new();
+        let buf = self.topology();
+        let view = buf.view();
+        for s in 0..self.graph.len() {
+            let lost = unreachable(&view.piece(s));
+            if !lost.is_empty() {
+                let list: Vec<String> = lost.iter().map(usize::to_string).collect();
+                out.push(Warning {
+                    assumption: Assumption::A1,
+                    message: format!(
+                        "agents [{}] cannot be reached from the leader in graph interval {s}",
+                        list.join(", ")
+                    ),
+                });
+            }
+        }
+        let (beta, jerk) = (self.controller.beta, self.jerk_sup());
+        if beta.partial_cmp(&jerk) != Some(core::cmp::Ordering::Greater) {
+            out.push(Warning {
+                assumption: Assumption::A2,
+                message: format!(
+                    "beta = {} is not above sup|jerk| = {}",
+                    num(beta),
+                    num(jerk)
+                ),
+            });
+        }
+        let alpha1 = self.controller.alpha1;
+        if !(alpha1 > 0.0 && alpha1 < 1.0) {
+            out.push(Warning {
+                assumption: Assumption::Alpha1,
+                message: format!("{} is not in (0, 1) (Theorem 1)", num(alpha1)),
+            });
+        }
+        if let Some(alpha2) = self.controller.alpha2 {
+            let want = theorem_alpha2(alpha1);
+            if (alpha2 - want).abs() > ALPHA2_TOLERANCE * want.abs().max(1.0) {
+                out.push(Warning {
+                    assumption: Assumption::Alpha2,
+                    message: format!(
+                        "{} differs from 2 alpha1/(alpha1 + 1) = {} (Theorem 1)",
+                        num(alpha2),
+                        num(want)
+                    ),
+                });
+            }
+        }
+        out
+    }
+}
+
+/// α2 = 2α1/(α1 + 1) of Theorem 1.
+pub(crate) fn theorem_alpha2(alpha1: f64) -> f64 {
+    2.0 * alpha1 / (alpha1 + 1.0)
+}

@@ -1,0 +1,141 @@
+//! `scenarios/paper.json` yields exactly the numbers of SPEC §1–§6.
+
+use mms_scenario::{DwellInterval, InitialValueSpec, LeaderSpec, Scenario};
+
+fn close(a: f64, b: f64, tol: f64) -> bool {
+    (a - b).abs() <= tol
+}
+
+#[test]
+fn paper_json_is_the_object_of_spec_section_10() {
+    // shared/SPEC.md lies beside the repository; skip where it is not at hand.
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/SPEC.md");
+    let Ok(spec) = std::fs::read_to_string(&path) else {
+        eprintln!("{} not found: skipped", path.display());
+        return;
+    };
+    let start = spec.find("## 10.").expect("SPEC §10");
+    let block = &spec[start..];
+    let open = block.find("```json\n").expect("json block") + "```json\n".len();
+    let close = block[open..].find("```").expect("end of block") + open;
+    let from_spec: serde_json::Value =
+        serde_json::from_str(&block[open..close]).expect("SPEC's JSON parses");
+    let file: serde_json::Value =
+        serde_json::from_str(mms_scenario::PAPER_JSON).expect("paper.json parses");
+    assert_eq!(file, from_spec);
+}
+
+#[test]
+fn paper_numbers() {
+    let s = Scenario::paper();
+    assert_eq!(s.agents(), 6);
+    assert_eq!(s.joints(), 2);
+    assert!(close(s.alpha2(), 1.0 / 3.0, 1e-15));
+    assert_eq!(s.periods(), 5000);
+    assert_eq!(s.tolerances(), [0.05; 5]);
+    assert_eq!(s.sweep.runs, 1000);
+    assert_eq!(s.sweep.seed, 1);
+    assert_eq!(
+        s.initial.q,
+        InitialValueSpec::Uniform {
+            low: -6.0,
+            high: 6.0
+        }
+    );
+    assert!(matches!(s.leader, LeaderSpec::Circle { radius, .. } if radius == 30.0));
+
+    let f = s.facts();
+    assert_eq!((f.n, f.m), (6, 2));
+    assert!(close(f.alpha1, 0.2, 0.0) && close(f.beta, 4.0, 0.0));
+    // sup‖ȧ0‖ = R ω³ = 30 (0.05π)³.
+    assert!(close(
+        f.jerk_sup,
+        30.0 * (0.05 * core::f64::consts::PI).powi(3),
+        1e-15
+    ));
+    assert!(close(f.jerk_sup, 0.1163, 5e-5));
+    assert_eq!(f.graph_intervals.len(), 1);
+    let g = &f.graph_intervals[0];
+    assert_eq!((g.start, g.end), (0.0, None));
+    assert!(g.unreachable.is_empty());
+    let want = [0.268, 0.382, 1.0, 1.0, 2.618, 3.732];
+    assert_eq!(g.eigenvalues.len(), 6);
+    for (got, want) in g.eigenvalues.iter().zip(want) {
+        assert!(close(*got, want, 5e-4), "{:?}", g.eigenvalues);
+    }
+    // Exactly: 2 − √3, (3 − √5)/2, 1, 1, (3 + √5)/2, 2 + √3.
+    assert!(close(g.lambda_min, 2.0 - 3f64.sqrt(), 1e-12));
+    assert!(close(g.lambda_max, 2.0 + 3f64.sqrt(), 1e-12));
+    assert_eq!(
+        f.dwell_intervals,
+        vec![
+            DwellInterval {
+                start: 0.0,
+                end: 15.0
+            },
+            DwellInterval {
+                start: 15.0,
+                end: 35.0
+            },
+            DwellInterval {
+                start: 35.0,
+                end: 50.0
+            },
+        ]
+    );
+    assert!(f.worst_estimator_bound_exact);
+    assert!(f.worst_estimator_bound.is_some_and(|t| t > 0.0));
+    assert!(f.warnings.is_empty());
+}
+
+#[test]
+fn paper_builds_the_core_simulation() {
+    let s = Scenario::paper();
+    let sim = s.build();
+    assert_eq!(sim.agents(), 6);
+    assert_eq!(sim.period(), 0);
+    assert!(
+        sim.q()
+            .iter()
+            .chain(sim.qd())
+            .chain(sim.a())
+            .all(|v| v.iter().all(|x| *x == 0.0))
+    );
+    let law = sim.law();
+    assert!(close(law.alpha2, 1.0 / 3.0, 1e-15));
+    assert_eq!(law.beta, 4.0);
+    assert_eq!(law.discretization, mms_core::Discretization::Explicit);
+    assert_eq!(sim.stepping().dt, 0.01);
+    assert_eq!(sim.stepping().integrator, mms_core::Integrator::Rk4);
+    assert_eq!(sim.models()[0], mms_core::Planar2::uniform());
+    // The formation in force at t = 15 (1500 × 0.01) is F1: agent 0 at (2, √3).
+    let net = sim.network();
+    assert_eq!(net.dwell_interval(1500), 1);
+    assert_eq!(net.dwell_interval(1499), 0);
+}
+
+#[test]
+fn paper_to_value_is_the_file_up_to_number_types() {
+    let s = Scenario::paper();
+    let mut canonical = s.to_value();
+    // The one default the file leaves out.
+    assert_eq!(canonical["leader"]["center"], serde_json::json!([0.0, 0.0]));
+    canonical["leader"]
+        .as_object_mut()
+        .expect("object")
+        .remove("center");
+    let file: serde_json::Value = serde_json::from_str(mms_scenario::PAPER_JSON).expect("parses");
+    // Same keys everywhere, same numbers as f64.
+    fn same(a: &serde_json::Value, b: &serde_json::Value) -> bool {
+        use serde_json::Value::*;
+        match (a, b) {
+            (Number(x), Number(y)) => x.as_f64() == y.as_f64(),
+            (Array(x), Array(y)) => x.len() == y.len() && x.iter().zip(y).all(|(p, q)| same(p, q)),
+            (Object(x), Object(y)) => {
+                x.len() == y.len() && x.iter().all(|(k, v)| y.get(k).is_some_and(|w| same(v, w)))
+            }
+            _ => a == b,
+        }
+    }
+    assert!(same(&canonical, &file), "{canonical}");
+}
