@@ -57,7 +57,7 @@ pub use model::Manipulator;
 pub use network::{Diverged, Network, Stepping};
 pub use planar2::Planar2;
 pub use root::solve_velocity_root;
-pub use scalar::{real, sgn, sig};
+pub use scalar::{FastTrig, real, sgn, sig};
 pub use settle::SettleDetector;
 pub use shaping::Shaping;
 #[cfg(feature = "alloc")]

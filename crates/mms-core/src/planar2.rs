@@ -2,7 +2,7 @@
 //! plane, angles measured from the horizontal.
 
 use crate::model::Manipulator;
-use crate::scalar::real;
+use crate::scalar::{FastTrig, real};
 use crate::{Matrix, Vector};
 use nalgebra::RealField;
 
@@ -31,7 +31,7 @@ pub struct Planar2<T> {
     pub g: T,
 }
 
-impl<T: RealField + Copy> Planar2<T> {
+impl<T: FastTrig> Planar2<T> {
     /// The documented uniform arm of `scenarios/paper.json`: 1 kg, 1 m links, centres of mass
     /// at mid-length, I = 1/12 kg·m², g = 9.81 m/s².
     pub fn uniform() -> Self {
@@ -51,8 +51,8 @@ impl<T: RealField + Copy> Planar2<T> {
     /// The configuration-dependent terms, computed once per evaluation.
     #[inline(always)]
     fn terms(&self, q: &Vector<T, 2>) -> Terms<T> {
-        let (s1, c1) = q[0].sin_cos();
-        let (s2, c2) = q[1].sin_cos();
+        let (s1, c1) = q[0].fast_sin_cos();
+        let (s2, c2) = q[1].fast_sin_cos();
         let c12 = c1 * c2 - s1 * s2;
         let two = T::one() + T::one();
         let m2lc2sq = self.m2 * self.lc2 * self.lc2;
@@ -97,14 +97,14 @@ impl<T: RealField + Copy> Terms<T> {
     }
 }
 
-impl<T: RealField + Copy> Manipulator<T, 2> for Planar2<T> {
+impl<T: FastTrig> Manipulator<T, 2> for Planar2<T> {
     fn inertia(&self, q: &Vector<T, 2>) -> Matrix<T, 2> {
         let t = self.terms(q);
         Matrix::<T, 2>::new(t.h11, t.h12, t.h12, t.h22)
     }
 
     fn coriolis(&self, q: &Vector<T, 2>, qd: &Vector<T, 2>) -> Matrix<T, 2> {
-        let h = self.m2 * self.l1 * self.lc2 * q[1].sin();
+        let h = self.m2 * self.l1 * self.lc2 * q[1].fast_sin_cos().0;
         Matrix::<T, 2>::new(-h * qd[1], -h * (qd[0] + qd[1]), h * qd[0], T::zero())
     }
 

@@ -1,4 +1,5 @@
-//! Scalar helpers of SPEC §5: sgn with sgn(0) = 0 and sig(z)^κ = |z|^κ sign(z).
+//! Scalar helpers of SPEC §5: sgn with sgn(0) = 0 and sig(z)^κ = |z|^κ sign(z); the
+//! trigonometry the arm models evaluate in every RK4 stage.
 
 use nalgebra::RealField;
 
@@ -27,5 +28,27 @@ pub fn sig<T: RealField + Copy>(z: T, kappa: T) -> T {
         T::zero()
     } else {
         sgn(z) * z.abs().powf(kappa)
+    }
+}
+
+/// A scalar with a fast, accurate (< 1 ulp, fdlibm) sine-cosine pair: the models evaluate
+/// it in every RK4 stage, where glibc's correctly-rounded-in-most-cases `sincos` costs about
+/// twice as much.
+pub trait FastTrig: RealField + Copy {
+    /// (sin x, cos x).
+    fn fast_sin_cos(self) -> (Self, Self);
+}
+
+impl FastTrig for f64 {
+    #[inline(always)]
+    fn fast_sin_cos(self) -> (f64, f64) {
+        libm::sincos(self)
+    }
+}
+
+impl FastTrig for f32 {
+    #[inline(always)]
+    fn fast_sin_cos(self) -> (f32, f32) {
+        libm::sincosf(self)
     }
 }
