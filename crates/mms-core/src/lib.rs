@@ -61,7 +61,7 @@ pub use scalar::{FastTrig, real, sgn, sig};
 pub use settle::SettleDetector;
 pub use shaping::Shaping;
 #[cfg(feature = "alloc")]
-pub use simulation::Simulation;
+pub use simulation::{Simulation, StateMut};
 pub use switching::{Switching, piece_at};
 pub use topology::{Topology, TopologySchedule, unreachable_from_leader};
 #[cfg(feature = "alloc")]

@@ -101,6 +101,22 @@ where
         tau: &mut [Vector<T, M>],
         commands: &mut [AgentCommand<T, M>],
     ) {
+        self.commands(k, q, qd, a, commands);
+        for (t, c) in tau.iter_mut().zip(commands.iter()) {
+            *t = c.torque;
+        }
+    }
+
+    /// Every agent's command at t_k (τ_i, a_i(t_{k+1}), q̈_ri) into `commands`, leaving the
+    /// torques to apply to the caller.
+    pub fn commands(
+        &self,
+        k: u64,
+        q: &[Vector<T, M>],
+        qd: &[Vector<T, M>],
+        a: &[Vector<T, M>],
+        commands: &mut [AgentCommand<T, M>],
+    ) {
         let h = self.stepping.dt;
         let t = self.stepping.time(k);
         let graph = self.topology.at(t, h);
@@ -131,7 +147,6 @@ where
             };
             let pinned = if p > T::zero() { Some(&leader) } else { None };
             commands[i] = agent_command(&self.law, &self.models[i], &own, neighbors, pinned, h);
-            tau[i] = commands[i].torque;
         }
     }
 
@@ -216,8 +231,10 @@ where
         self.finish_step(k, q, qd, a, tau, commands)
     }
 
-    /// The second half of [`Network::step`], after [`Network::control`] (and after the caller
-    /// replaced any torques in `tau` it wants to apply itself).
+    /// The second half of [`Network::step`], after [`Network::control`] or
+    /// [`Network::commands`] at this same state (`commands` must be of the state at t_k:
+    /// their estimator updates are applied, and their q̈_ri starts RK4 where `tau` is theirs),
+    /// with any torques in `tau` the caller wants to apply itself.
     pub fn finish_step(
         &self,
         k: u64,

@@ -13,6 +13,13 @@ use alloc::vec;
 use alloc::vec::Vec;
 use nalgebra::RealField;
 
+/// Mutable (q, q̇, a), one entry per agent.
+pub type StateMut<'a, T, const M: usize> = (
+    &'a mut [Vector<T, M>],
+    &'a mut [Vector<T, M>],
+    &'a mut [Vector<T, M>],
+);
+
 /// The owned buffers of a [`Network`].
 #[derive(Clone, Debug)]
 struct Problem<T: RealField + Copy, A, L, const M: usize> {
@@ -48,6 +55,8 @@ pub struct Simulation<T: RealField + Copy, A, L, const M: usize> {
     a: Vec<Vector<T, M>>,
     tau: Vec<Vector<T, M>>,
     commands: Vec<AgentCommand<T, M>>,
+    /// `commands` were computed at the current state.
+    fresh: bool,
 }
 
 impl<T, A, L, const M: usize> Simulation<T, A, L, M>
@@ -90,6 +99,7 @@ where
                 };
                 n
             ],
+            fresh: false,
         }
     }
 
@@ -156,6 +166,7 @@ where
         qd: &[Vector<T, M>],
         a: &[Vector<T, M>],
     ) {
+        self.fresh = false;
         self.k = k;
         self.q.copy_from_slice(q);
         self.qd.copy_from_slice(qd);
@@ -163,14 +174,8 @@ where
     }
 
     /// Mutable state (q, q̇, a) for filling in place.
-    #[allow(clippy::type_complexity)]
-    pub fn state_mut(
-        &mut self,
-    ) -> (
-        &mut [Vector<T, M>],
-        &mut [Vector<T, M>],
-        &mut [Vector<T, M>],
-    ) {
+    pub fn state_mut(&mut self) -> StateMut<'_, T, M> {
+        self.fresh = false;
         (&mut self.q, &mut self.qd, &mut self.a)
     }
 
@@ -192,12 +197,20 @@ where
             &mut self.tau,
             &mut self.commands,
         );
+        self.fresh = true;
     }
 
     /// Phase 2: integrate the plant over the period with the torques in
-    /// [`Simulation::tau`], advance the estimators, and return the errors at t_{k+1}.
+    /// [`Simulation::tau`] held, advance the estimators by their law, and return the errors
+    /// at t_{k+1}. Without a [`Simulation::control`] at this state (e.g. to hold the last
+    /// torques another period), the law is evaluated for the estimators and the torques are
+    /// left as they are. On `Err` the state has still advanced (to the non-finite values).
     pub fn advance(&mut self) -> Result<Errors<T>, Diverged<T>> {
-        let out = self.problem.view().finish_step(
+        let net = self.problem.view();
+        if !self.fresh {
+            net.commands(self.k, &self.q, &self.qd, &self.a, &mut self.commands);
+        }
+        let out = net.finish_step(
             self.k,
             &mut self.q,
             &mut self.qd,
@@ -206,6 +219,7 @@ where
             &self.commands,
         );
         self.k += 1;
+        self.fresh = false;
         out
     }
 

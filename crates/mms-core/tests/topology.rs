@@ -1,0 +1,306 @@
+//! Graph, pinning, formations and switching signals (SPEC §3, §4, §6): the paper's spectrum,
+//! reachability against a breadth-first search written here, the action of L + diag P and
+//! V0 against a dense matrix, formation closure and the boundary rule of `piece_at`.
+
+mod common;
+use common::*;
+use mms_core::*;
+use nalgebra::{DMatrix, Vector2};
+use proptest::prelude::*;
+use std::collections::VecDeque;
+
+fn paper_topology(pinning: [f64; 6]) -> TopologyBuf<f64> {
+    TopologyBuf::new(6, &[paper_graph(pinning)])
+}
+
+/// Dense L + diag P from an edge list, independently of the CSR.
+fn dense_pinned_laplacian(
+    n: usize,
+    edges: &[(usize, usize, f64)],
+    pinning: &[f64],
+) -> DMatrix<f64> {
+    let mut m = DMatrix::zeros(n, n);
+    for &(i, j, w) in edges {
+        m[(i, j)] -= w;
+        m[(j, i)] -= w;
+        m[(i, i)] += w;
+        m[(j, j)] += w;
+    }
+    for i in 0..n {
+        m[(i, i)] += pinning[i];
+    }
+    m
+}
+
+/// Agents with a path from the leader, by breadth-first search over edges of positive weight.
+fn bfs_reached(n: usize, edges: &[(usize, usize, f64)], pinning: &[f64]) -> Vec<bool> {
+    let mut reached: Vec<bool> = pinning.iter().map(|&p| p > 0.0).collect();
+    let mut queue: VecDeque<usize> = (0..n).filter(|&i| reached[i]).collect();
+    while let Some(i) = queue.pop_front() {
+        for &(a, b, w) in edges {
+            if w <= 0.0 {
+                continue;
+            }
+            let other = if a == i {
+                b
+            } else if b == i {
+                a
+            } else {
+                continue;
+            };
+            if !reached[other] {
+                reached[other] = true;
+                queue.push_back(other);
+            }
+        }
+    }
+    reached
+}
+
+#[test]
+fn paper_spectrum() {
+    let buf = paper_topology(PAPER_PINNING);
+    let view = buf.view();
+    let eig = pinned_laplacian_eigenvalues(&view.piece(0));
+    // (3 ∓ √5)/2, 1, 1, (3 + √5)/2, 2 ± √3 as a set, ascending.
+    let expected = [0.268, 0.382, 1.0, 1.0, 2.618, 3.732];
+    assert_eq!(eig.len(), 6);
+    for (e, x) in eig.iter().zip(expected) {
+        assert!((e - x).abs() < 1e-3, "{eig:?}");
+    }
+    let (lo, hi) = laplacian_extremes(&view.piece(0));
+    assert!((lo - (2.0 - 3f64.sqrt())).abs() < 1e-12 && (hi - (2.0 + 3f64.sqrt())).abs() < 1e-12);
+}
+
+#[test]
+fn paper_csr_rows_and_degrees() {
+    let buf = paper_topology(PAPER_PINNING);
+    let g = buf.view().piece(0);
+    let rows: Vec<Vec<(usize, f64)>> = (0..6).map(|i| g.neighbors(i).collect()).collect();
+    assert_eq!(
+        rows,
+        vec![
+            vec![(2, 1.0), (3, 1.0)],
+            vec![],
+            vec![(0, 1.0)],
+            vec![(0, 1.0)],
+            vec![(5, 1.0)],
+            vec![(4, 1.0)],
+        ]
+    );
+    let degrees: Vec<f64> = (0..6).map(|i| g.degree(i)).collect();
+    assert_eq!(degrees, vec![3.0, 1.0, 1.0, 1.0, 2.0, 1.0]);
+}
+
+#[test]
+fn paper_reachability_and_corollary_1() {
+    let mut reached = [false; 6];
+    let buf = paper_topology(PAPER_PINNING);
+    assert_eq!(
+        unreachable_from_leader(&buf.view().piece(0), &mut reached),
+        0
+    );
+    assert!(reached.iter().all(|&r| r));
+    // SPEC's "agent 2" (index 1) has no neighbours: unpinned, nothing reaches it.
+    let buf = paper_topology([1.0, 0.0, 0.0, 0.0, 1.0, 0.0]);
+    let g = buf.view().piece(0);
+    assert_eq!(unreachable_from_leader(&g, &mut reached), 1);
+    assert_eq!(reached, [true, false, true, true, true, true]);
+    let (lo, _) = laplacian_extremes(&g);
+    assert!(lo.abs() < 1e-12, "λmin = {lo} with an unreachable agent");
+    // Unpinning agent 4 cuts off the component {4, 5}.
+    let buf = paper_topology([1.0, 1.0, 0.0, 0.0, 0.0, 0.0]);
+    assert_eq!(
+        unreachable_from_leader(&buf.view().piece(0), &mut reached),
+        2
+    );
+    assert_eq!(reached, [true, true, true, true, false, false]);
+}
+
+#[test]
+fn paper_formations_are_closed() {
+    let buf = FormationBuf::new(&paper_formations());
+    let view = buf.view();
+    assert_eq!(view.switching.pieces(), 3);
+    for s in 0..3 {
+        // Independently of closure_residual: sum the table here.
+        let sum: Vector2<f64> = view.piece(s).iter().sum();
+        assert!(sum.norm() < 1e-12, "formation {s}: Σ η = {sum}");
+        assert!(view.closure_residual(s) < 1e-12);
+    }
+    // closure_residual sees an open formation.
+    let mut open = paper_formations();
+    open[1].1[0].x += 0.5;
+    let buf = FormationBuf::new(&open);
+    assert!((buf.view().closure_residual(1) - 0.5).abs() < 1e-12);
+}
+
+#[test]
+fn paper_switching_instants() {
+    let untils = [15.0, 35.0];
+    let h = 0.01;
+    assert_eq!(piece_at(&untils, 1500.0 * h, h), 1);
+    assert_eq!(piece_at(&untils, 1499.0 * h, h), 0);
+    assert_eq!(piece_at(&untils, 3500.0 * h, h), 2);
+    assert_eq!(piece_at(&untils, 3499.0 * h, h), 1);
+    assert_eq!(piece_at(&untils, 0.0, h), 0);
+    assert_eq!(piece_at(&untils, 1e6, h), 2);
+    // Through the network, with t_k = k·h by multiplication.
+    let sim = paper_sim(Discretization::Explicit, h);
+    let net = sim.network();
+    assert_eq!(net.dwell_interval(1499), 0);
+    assert_eq!(net.dwell_interval(1500), 1);
+    assert_eq!(net.dwell_interval(3500), 2);
+    assert_eq!(
+        net.formations.at(net.stepping.time(1500), h)[0],
+        Vector2::new(2.0, SQRT3)
+    );
+    // At 1 ms too.
+    assert_eq!(piece_at(&untils, 15000.0 * 0.001, 0.001), 1);
+    assert_eq!(piece_at(&untils, 14999.0 * 0.001, 0.001), 0);
+    // Accumulated time would miss it: Σ 0.01 (1500 times) < 15.
+    let accumulated = (0..1500).fold(0.0, |t, _| t + h);
+    assert!(accumulated != 15.0);
+}
+
+#[test]
+fn switching_topology_schedule() {
+    let pieces = [
+        TopologyPiece {
+            until: Some(2.0),
+            edges: vec![(0, 1, 1.0)],
+            pinning: vec![1.0, 0.0, 0.0],
+        },
+        TopologyPiece {
+            until: None,
+            edges: vec![(1, 2, 0.5), (0, 2, 2.0)],
+            pinning: vec![0.0, 3.0, 0.0],
+        },
+    ];
+    let buf = TopologyBuf::new(3, &pieces);
+    let view = buf.view();
+    let g0 = view.at(1.99, 0.01);
+    assert_eq!(g0.neighbors(0).collect::<Vec<_>>(), vec![(1, 1.0)]);
+    assert_eq!(g0.neighbors(2).count(), 0);
+    assert_eq!(g0.pinning, &[1.0, 0.0, 0.0]);
+    let g1 = view.at(200.0 * 0.01, 0.01);
+    assert_eq!(g1.neighbors(0).collect::<Vec<_>>(), vec![(2, 2.0)]);
+    assert_eq!(
+        g1.neighbors(2).collect::<Vec<_>>(),
+        vec![(0, 2.0), (1, 0.5)]
+    );
+    assert_eq!(g1.pinning, &[0.0, 3.0, 0.0]);
+    assert_eq!(g1.degree(2), 2.5);
+}
+
+/// A random undirected graph: n agents, edges with weight 0 (present in the rows but
+/// ignored) or in [0.1, 3], pinning 0 or in [0.1, 3].
+fn random_graph() -> impl Strategy<Value = (usize, Vec<(usize, usize, f64)>, Vec<f64>)> {
+    (1usize..9).prop_flat_map(|n| {
+        let pairs: Vec<(usize, usize)> =
+            (0..n).flat_map(|i| (i + 1..n).map(move |j| (i, j))).collect();
+        let m = pairs.len();
+        (
+            Just(n),
+            proptest::collection::vec(
+                prop_oneof![3 => Just(None), 1 => Just(Some(0.0)), 2 => (0.1f64..3.0).prop_map(Some)],
+                m,
+            )
+            .prop_map(move |ws| {
+                pairs
+                    .iter()
+                    .zip(ws)
+                    .filter_map(|(&(i, j), w)| w.map(|w| (i, j, w)))
+                    .collect::<Vec<_>>()
+            }),
+            proptest::collection::vec(prop_oneof![2 => Just(0.0), 1 => 0.1f64..3.0], n),
+        )
+    })
+}
+
+proptest! {
+    #[test]
+    fn lambda_min_positive_iff_every_agent_reachable(g in random_graph()) {
+        let (n, edges, pinning) = g;
+        let buf = TopologyBuf::new(n, &[TopologyPiece { until: None, edges: edges.clone(), pinning: pinning.clone() }]);
+        let view = buf.view();
+        let topo = view.piece(0);
+        let expected = bfs_reached(n, &edges, &pinning);
+        let mut reached = vec![false; n];
+        let unreachable = unreachable_from_leader(&topo, &mut reached);
+        prop_assert_eq!(&reached, &expected);
+        prop_assert_eq!(unreachable, expected.iter().filter(|r| !**r).count());
+        let (lo, hi) = laplacian_extremes(&topo);
+        // Weights ≥ 0.1 on ≤ 8 agents keep λmin of a connected, pinned graph far above 1e-6.
+        prop_assert_eq!(lo > 1e-6, unreachable == 0, "λmin = {}, reached {:?}", lo, reached);
+        prop_assert!(lo > -1e-9);
+        // Against the dense matrix built here.
+        let dense = dense_pinned_laplacian(n, &edges, &pinning);
+        let mut eig: Vec<f64> = dense.symmetric_eigenvalues().iter().copied().collect();
+        eig.sort_by(f64::total_cmp);
+        let ours = pinned_laplacian_eigenvalues(&topo);
+        for (a, b) in ours.iter().zip(&eig) {
+            prop_assert!((a - b).abs() < 1e-9, "{ours:?} vs {eig:?}");
+        }
+        prop_assert!((hi - eig[n - 1]).abs() < 1e-9);
+    }
+
+    #[test]
+    fn apply_and_lyapunov_match_the_dense_matrix(
+        g in random_graph(),
+        xs in proptest::collection::vec((-5.0f64..5.0, -5.0f64..5.0), 8),
+        a0 in (-2.0f64..2.0, -2.0f64..2.0),
+    ) {
+        let (n, edges, pinning) = g;
+        let buf = TopologyBuf::new(n, &[TopologyPiece { until: None, edges: edges.clone(), pinning: pinning.clone() }]);
+        let view = buf.view();
+        let topo = view.piece(0);
+        let dense = dense_pinned_laplacian(n, &edges, &pinning);
+        let x: Vec<Vector2<f64>> = xs[..n].iter().map(|&(a, b)| Vector2::new(a, b)).collect();
+        let a0 = Vector2::new(a0.0, a0.1);
+        let mut v0 = 0.0;
+        for axis in 0..2 {
+            let col = nalgebra::DVector::from_iterator(n, x.iter().map(|v| v[axis]));
+            let mx = &dense * &col;
+            for i in 0..n {
+                prop_assert!((topo.apply(&x, i)[axis] - mx[i]).abs() < 1e-10);
+            }
+            let abar = nalgebra::DVector::from_iterator(n, x.iter().map(|v| v[axis] - a0[axis]));
+            v0 += 0.5 * abar.dot(&(&dense * &abar));
+        }
+        let ours = estimator_lyapunov(&topo, &x, &a0);
+        prop_assert!((ours - v0).abs() < 1e-10 * (1.0 + v0.abs()), "{ours} vs {v0}");
+    }
+
+    /// SPEC §6's rule: with t_k = k·h and a boundary at K·h however it was rounded (as the
+    /// product, as a quotient, or read from decimals as a scenario file gives it), k < K is
+    /// before the switch and k ≥ K after it.
+    #[test]
+    fn piece_at_boundary_rule(
+        big_k in 1u64..2_000_000, mantissa in 1u64..100, exponent in 1u32..5, how in 0usize..3
+    ) {
+        let h: f64 = format!("{mantissa}e-{exponent}").parse().unwrap();
+        let kf = big_k as f64;
+        let until = match how {
+            0 => kf * h,
+            1 => kf / (1.0 / h),
+            _ => format!("{}e-{exponent}", big_k * mantissa).parse::<f64>().unwrap(),
+        };
+        let untils = [until];
+        prop_assert_eq!(piece_at(&untils, kf * h, h), 1, "k = K = {}, h = {}, until = {}", big_k, h, until);
+        prop_assert_eq!(piece_at(&untils, (kf - 1.0) * h, h), 0);
+        prop_assert_eq!(piece_at(&untils, (kf + 1.0) * h, h), 1);
+    }
+
+    #[test]
+    fn piece_at_counts_passed_boundaries(
+        mut untils in proptest::collection::vec(0.0f64..100.0, 0..6),
+        t in -1.0f64..101.0,
+    ) {
+        untils.sort_by(f64::total_cmp);
+        untils.dedup();
+        let h = 0.01;
+        let expected = untils.iter().filter(|&&u| t >= u - 1e-9 * h).count();
+        prop_assert_eq!(piece_at(&untils, t, h), expected);
+    }
+}
