@@ -15,6 +15,7 @@ mod sweep;
 pub use run::{RunOutcome, run_one, simulate_run};
 pub use stats::{SettleStats, settle_stats};
 pub use summary::{
-    DivergedRun, EstimatorBoundSummary, IntervalSummary, MetricSummary, PerRun, Summary, Timing,
+    DivergedRun, EstimatorBoundSummary, IntervalSummary, MetricSummary, PerMetric, PerRun, Summary,
+    Timing,
 };
 pub use sweep::{SweepError, SweepOptions, sweep};

@@ -1,0 +1,144 @@
+//! The command line, as typed options (clap derive). Everything here is syntax: the values
+//! are checked against the scenario in the subcommands.
+
+use clap::{Args, Parser, Subcommand};
+use std::num::{NonZeroU64, NonZeroUsize};
+use std::path::PathBuf;
+
+/// Simulate networks of robot manipulators under distributed finite-time formation-tracking
+/// control (Ge et al., Neurocomputing 202, 2016).
+///
+/// A scenario is a JSON file (format: SPEC §10, e.g. scenarios/paper.json). Bad flags and bad
+/// scenarios exit with code 2 and one message naming the field; failures while writing
+/// output exit with code 1.
+#[derive(Debug, Parser)]
+#[command(name = "mms-cli", version, about, long_about, propagate_version = true)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Monte-Carlo sweep: many runs from random initial states, in parallel; settle-time
+    /// statistics per dwell interval and metric.
+    ///
+    /// Run k starts from the initial state drawn from (seed, k) alone, so the results do not
+    /// depend on --threads. The table goes to stdout, a progress bar to stderr when it is a
+    /// terminal, the scenario's warnings to stderr.
+    Sweep(SweepArgs),
+    /// One run: a short summary on stdout, optionally the trajectory, the final state and
+    /// the paper's figures.
+    Simulate(SimulateArgs),
+    /// Check a scenario and print what it implies (sizes, α2, graph spectra, A1/A2, dwell
+    /// intervals, the estimator bound T_f) and its warnings. Exit 0 if it is valid (even with
+    /// warnings), 2 if not.
+    Validate(ValidateArgs),
+}
+
+/// Where the scenario comes from: the file and `--set` overrides.
+#[derive(Debug, Args)]
+pub struct ScenarioArgs {
+    /// The scenario file (JSON, SPEC §10).
+    #[arg(value_name = "SCENARIO")]
+    pub scenario: PathBuf,
+
+    /// Override one scenario value by its dotted path, validated like the file; repeatable.
+    /// VALUE is JSON (a bare word is taken as a string), e.g. `--set simulation.dt=0.001
+    /// --set simulation.discretization=implicit-local --set sweep.runs=100`.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub overrides: Vec<String>,
+}
+
+/// `mms-cli sweep`.
+#[derive(Debug, Args)]
+pub struct SweepArgs {
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
+
+    /// Number of runs [default: the scenario's sweep.runs].
+    #[arg(long, value_name = "N")]
+    pub runs: Option<NonZeroU64>,
+
+    /// Seed S of the initial states [default: the scenario's sweep.seed].
+    #[arg(long, value_name = "S")]
+    pub seed: Option<u64>,
+
+    /// Worker threads [default: the number of CPUs]. Results are identical for any value.
+    #[arg(long, value_name = "T")]
+    pub threads: Option<NonZeroUsize>,
+
+    /// Write the whole summary as JSON (per interval and metric, the estimator bound,
+    /// diverged runs, one row per run, and wall-clock figures under `timing` only).
+    #[arg(long, value_name = "FILE.json")]
+    pub out: Option<PathBuf>,
+
+    /// Write one CSV row per run and dwell interval: the settle time of each metric (empty:
+    /// not settled) and the run's estimator bound T_f.
+    #[arg(long, value_name = "FILE.csv")]
+    pub csv: Option<PathBuf>,
+
+    /// No table on stdout and no progress bar (files and warnings are still written).
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+/// `mms-cli simulate`.
+#[derive(Debug, Args)]
+pub struct SimulateArgs {
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
+
+    /// Start from run K's initial state of the sweep with seed S [default: the scenario's
+    /// sweep.seed]. The same state as run K of `mms-cli sweep --seed S`.
+    #[arg(long, value_name = "S", conflicts_with = "initial")]
+    pub seed: Option<u64>,
+
+    /// Which run of the sweep to start from [default: 0].
+    #[arg(long, value_name = "K", conflicts_with = "initial")]
+    pub run: Option<u64>,
+
+    /// Start from an explicit state instead: a JSON file {"q": n×m, "qd": n×m, "a": n×m}
+    /// (joint positions, velocities, estimates of the leader's acceleration). A `t` key, as
+    /// --final writes it, is ignored: a run always starts at t = 0.
+    #[arg(long, value_name = "FILE.json")]
+    pub initial: Option<PathBuf>,
+
+    /// Write the state at the end of the run as JSON, {"t", "q", "qd", "a"} (readable by
+    /// --initial; floats round-trip exactly).
+    #[arg(long = "final", value_name = "FILE.json")]
+    pub final_state: Option<PathBuf>,
+
+    /// Write the trajectory: t, every agent's q, q̇, a, τ (the torque held from t on) and the
+    /// five errors, every N periods and at the end. CSV or JSON by the file's extension: CSV
+    /// columns t, q_i_j, qd_i_j, a_i_j, tau_i_j (agent i, joint j), e_formation … e_tracking;
+    /// JSON keys t, q, qd, a, tau (instant × agent × joint) and errors.{formation, centroid,
+    /// velocity, estimator, tracking}.
+    #[arg(long, value_name = "FILE.csv|FILE.json")]
+    pub out: Option<PathBuf>,
+
+    /// Record the trajectory every N periods (for --out).
+    #[arg(long, value_name = "N", default_value = "1")]
+    pub every: NonZeroU64,
+
+    /// Draw the paper's figures into DIR (created if missing), each as SVG and PNG:
+    /// fig3-tracking (q̄_i = q_i − η_i − x0 and q̄̇_i = q̇_i − v0 per component, switching
+    /// instants dashed), fig3-tracking-zoom (the same from just before the first switch),
+    /// fig5-paths (the agents' and the leader's paths in the plane with the formation at a
+    /// few instants), errors (the five errors and the tolerances, log scale).
+    #[arg(long, value_name = "DIR")]
+    pub plot: Option<PathBuf>,
+}
+
+/// `mms-cli validate`.
+#[derive(Debug, Args)]
+pub struct ValidateArgs {
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
+
+    /// Print the derived facts as JSON on stdout instead of text.
+    #[arg(long)]
+    pub json: bool,
+}

@@ -1,0 +1,97 @@
+//! `mms-cli sweep`: the Monte-Carlo sweep of mms-sweep, with a progress bar, the table on
+//! stdout and the summary as JSON / CSV.
+
+use crate::cli::SweepArgs;
+use crate::exit_codes::ExitCode;
+use crate::load;
+use crate::output::{cell, check_output_file, write_atomic, write_json};
+use crate::table;
+use anyhow::Result;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use mms_core::Metric;
+use mms_sweep::{Summary, SweepOptions};
+use std::io::{IsTerminal, Write};
+use std::path::Path;
+use std::sync::atomic::AtomicBool;
+
+/// Runs the subcommand.
+pub fn run(args: &SweepArgs) -> Result<ExitCode> {
+    let scenario = load::scenario(&args.scenario)?;
+    if let Some(out) = &args.out {
+        check_output_file("--out", out)?;
+    }
+    if let Some(csv) = &args.csv {
+        check_output_file("--csv", csv)?;
+    }
+    load::warn(&scenario);
+
+    let options = SweepOptions {
+        runs: args.runs.map(|r| r.get()),
+        seed: args.seed,
+        threads: args.threads,
+    };
+    let runs = options.runs.unwrap_or(scenario.sweep.runs);
+    let bar = progress_bar(runs, args.quiet);
+    let tick = || bar.inc(1);
+    let cancel = AtomicBool::new(false);
+    let summary = mms_sweep::sweep(&scenario, options, &tick, &cancel)?;
+    bar.finish_and_clear();
+
+    // Files first, so that a failure to write them is not hidden behind a long table.
+    if let Some(out) = &args.out {
+        write_json(out, &summary)?;
+    }
+    if let Some(csv) = &args.csv {
+        write_csv(csv, &summary)?;
+    }
+    if !args.quiet {
+        let dt = scenario.simulation.dt;
+        let text = table::sweep_report(&summary, &scenario.name, dt);
+        let mut stdout = std::io::stdout().lock();
+        stdout.write_all(text.as_bytes())?;
+        stdout.flush()?;
+    }
+    Ok(ExitCode::Success)
+}
+
+/// A bar on stderr if it is a terminal (and not `--quiet`), hidden otherwise.
+fn progress_bar(runs: u64, quiet: bool) -> ProgressBar {
+    if quiet || !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::with_draw_target(Some(runs), ProgressDrawTarget::stderr());
+    let style = ProgressStyle::with_template(
+        "{spinner} [{elapsed_precise}] {wide_bar} {pos}/{len} runs (eta {eta})",
+    )
+    .unwrap_or_else(|_| ProgressStyle::default_bar());
+    bar.set_style(style);
+    bar
+}
+
+/// One row per run and dwell interval: the settle time of each metric (empty: not settled)
+/// and the run's T_f.
+fn write_csv(path: &Path, summary: &Summary) -> Result<()> {
+    write_atomic(path, |w| {
+        let names: Vec<&str> = Metric::ALL.iter().map(|m| m.name()).collect();
+        writeln!(w, "run,interval,start,end,{},bound", names.join(","))?;
+        for row in &summary.per_run {
+            for (s, iv) in summary.intervals.iter().enumerate() {
+                let settle: Vec<String> = Metric::ALL
+                    .iter()
+                    .map(|&m| cell(row.settle.get(m).get(s).copied().flatten()))
+                    .collect();
+                writeln!(
+                    w,
+                    "{},{},{},{},{},{}",
+                    row.run,
+                    s,
+                    iv.start,
+                    iv.end,
+                    settle.join(","),
+                    cell(row.bound)
+                )?;
+            }
+        }
+        Ok(())
+    })
+}

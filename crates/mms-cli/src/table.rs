@@ -1,0 +1,159 @@
+//! Human-readable text: the sweep's table, the single run's summary. Presentation only.
+
+use mms_core::Metric;
+use mms_sweep::Summary;
+use std::fmt::Write;
+
+/// Diverged runs listed one by one up to this many; the rest are counted (all are in
+/// `--out` / `--csv`).
+const MAX_DIVERGED_LISTED: usize = 20;
+
+/// Decimal places for times on a grid of step `dt` (0.01 → 2).
+pub fn time_decimals(dt: f64) -> usize {
+    if dt > 0.0 && dt.is_finite() {
+        (-dt.log10() - 1e-9).ceil().clamp(0.0, 9.0) as usize
+    } else {
+        3
+    }
+}
+
+/// A time (s) with `decimals` places, or `-` when absent.
+pub fn time(x: Option<f64>, decimals: usize) -> String {
+    x.map_or_else(|| "-".to_owned(), |x| format!("{x:.decimals$}"))
+}
+
+/// An interval bound without trailing zeros (15, 0.5).
+pub fn instant(x: f64) -> String {
+    format!("{x}")
+}
+
+/// The sweep's report: per dwell interval a table of the five metrics, the estimator bound,
+/// diverged runs, notes, throughput.
+pub fn sweep_report(summary: &Summary, name: &str, dt: f64) -> String {
+    let d = time_decimals(dt);
+    let runs = summary.runs;
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "sweep of {name}: {runs} runs, seed {}; settle times in s after the start of each dwell interval",
+        summary.seed
+    );
+    for (s, iv) in summary.intervals.iter().enumerate() {
+        let _ = writeln!(
+            out,
+            "\ndwell interval {s}: [{}, {}) s",
+            instant(iv.start),
+            instant(iv.end)
+        );
+        let _ = writeln!(
+            out,
+            "  {:<10} {:>9} {:>13} {:>9} {:>9} {:>9} {:>9}",
+            "metric", "tol", "settled", "min", "median", "p95", "max"
+        );
+        for m in Metric::ALL {
+            let ms = iv.metrics.get(m);
+            let settled = format!("{}/{}", ms.settled, runs);
+            let _ = writeln!(
+                out,
+                "  {:<10} {:>9} {:>13} {:>9} {:>9} {:>9} {:>9}",
+                m.name(),
+                format!("{}", ms.tol),
+                settled,
+                time(ms.min, d),
+                time(ms.median, d),
+                time(ms.p95, d),
+                time(ms.max, d),
+            );
+        }
+    }
+
+    let b = &summary.estimator_bound;
+    let _ = writeln!(
+        out,
+        "\nestimator bound T_f (SPEC §5, per run from its own initial estimates):"
+    );
+    if b.runs_with_bound == 0 {
+        let _ = writeln!(
+            out,
+            "  no run has a bound (A1 or A2 fails in the first graph)"
+        );
+    } else {
+        let ratio = b
+            .max_ratio
+            .map_or_else(|| "-".to_owned(), |r| format!("{r:.3}"));
+        let _ = writeln!(
+            out,
+            "  {}/{} runs: estimator settled before their own T_f; worst settle time / T_f = {ratio}",
+            b.within, b.runs_with_bound
+        );
+        let unsettled = summary
+            .per_run
+            .iter()
+            .filter(|r| r.settle.estimator.first().is_some_and(Option::is_none))
+            .count();
+        if unsettled > 0 {
+            let _ = writeln!(
+                out,
+                "  ({unsettled} runs: estimator not settled in the first dwell interval, so not within)"
+            );
+        }
+    }
+
+    if summary.diverged.is_empty() {
+        let _ = writeln!(out, "\ndiverged: none");
+    } else {
+        let _ = writeln!(
+            out,
+            "\ndiverged: {} of {runs} runs (non-finite state)",
+            summary.diverged.len()
+        );
+        for dr in summary.diverged.iter().take(MAX_DIVERGED_LISTED) {
+            let _ = writeln!(
+                out,
+                "  run {} at t = {} s, agent {}",
+                dr.run,
+                time(Some(dr.time), d),
+                dr.agent
+            );
+        }
+        let rest = summary.diverged.len().saturating_sub(MAX_DIVERGED_LISTED);
+        if rest > 0 {
+            let _ = writeln!(out, "  … and {rest} more (all listed in --out and --csv)");
+        }
+    }
+
+    if !summary.notes.is_empty() {
+        let _ = writeln!(out, "\nnotes:");
+        for n in &summary.notes {
+            let _ = writeln!(out, "  - {n}");
+        }
+    }
+
+    let t = &summary.timing;
+    let _ = writeln!(
+        out,
+        "\ntiming: {:.3} s wall on {} threads, {:.1} runs/s, {:.1} ns per agent-step (wall; {:.1} ns of one thread)",
+        t.wall_seconds,
+        t.threads,
+        t.runs_per_second,
+        t.ns_per_agent_step,
+        t.ns_per_agent_step * t.threads as f64
+    );
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn decimals_follow_the_step() {
+        assert_eq!(time_decimals(0.01), 2);
+        assert_eq!(time_decimals(0.001), 3);
+        assert_eq!(time_decimals(0.005), 3);
+        assert_eq!(time_decimals(1.0), 0);
+        assert_eq!(time(Some(9.4251), 2), "9.43");
+        assert_eq!(time(None, 2), "-");
+        assert_eq!(instant(15.0), "15");
+    }
+}

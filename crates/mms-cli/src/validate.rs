@@ -1,0 +1,120 @@
+//! `mms-cli validate`: the scenario's derived facts and warnings.
+
+use crate::cli::ValidateArgs;
+use crate::exit_codes::ExitCode;
+use crate::load;
+use crate::table::instant;
+use anyhow::Result;
+use mms_scenario::Facts;
+use std::fmt::Write as _;
+use std::io::Write;
+
+/// Runs the subcommand: exit 0 if the scenario is valid, warnings or not.
+pub fn run(args: &ValidateArgs) -> Result<ExitCode> {
+    let scenario = load::scenario(&args.scenario)?;
+    let facts = scenario.facts();
+    let text = if args.json {
+        let mut s = serde_json::to_string_pretty(&facts)?;
+        s.push('\n');
+        s
+    } else {
+        describe(&facts, &scenario.description)
+    };
+    let mut stdout = std::io::stdout().lock();
+    stdout.write_all(text.as_bytes())?;
+    stdout.flush()?;
+    Ok(ExitCode::Success)
+}
+
+fn list(v: &[f64]) -> String {
+    let parts: Vec<String> = v.iter().map(|x| format!("{x:.4}")).collect();
+    format!("{{{}}}", parts.join(", "))
+}
+
+/// The facts as text.
+fn describe(f: &Facts, description: &str) -> String {
+    let mut out = String::new();
+    let _ = writeln!(out, "scenario {}: valid", f.name);
+    if !description.is_empty() {
+        let _ = writeln!(out, "  {description}");
+    }
+    let _ = writeln!(out, "agents n = {}, joints m = {}", f.n, f.m);
+    let _ = writeln!(
+        out,
+        "controller: α1 = {}, α2 = {} (Theorem 1 wants 2α1/(α1+1) = {:.6}), β = {}",
+        f.alpha1,
+        f.alpha2,
+        2.0 * f.alpha1 / (f.alpha1 + 1.0),
+        f.beta
+    );
+    let a2 = if f.jerk_sup < f.beta {
+        "holds"
+    } else {
+        "FAILS"
+    };
+    let _ = writeln!(
+        out,
+        "leader: sup‖ȧ0‖ = {:.6} vs β = {} (A2 {a2})",
+        f.jerk_sup, f.beta
+    );
+    let _ = writeln!(
+        out,
+        "time: dt = {} s, duration = {} s, {} periods",
+        f.dt, f.duration, f.periods
+    );
+    let _ = writeln!(out, "graph intervals:");
+    for (s, g) in f.graph_intervals.iter().enumerate() {
+        let end = g.end.map_or_else(|| "end".to_owned(), instant);
+        let reach = if g.unreachable.is_empty() {
+            "every agent reaches the leader (A1 holds)".to_owned()
+        } else {
+            format!(
+                "unreachable from the leader: {:?} (A1 FAILS)",
+                g.unreachable
+            )
+        };
+        let _ = writeln!(out, "  {s}: [{}, {end}): {reach}", instant(g.start));
+        let _ = writeln!(
+            out,
+            "     eig(L + diag P) = {} (λmin {:.4}, λmax {:.4})",
+            list(&g.eigenvalues),
+            g.lambda_min,
+            g.lambda_max
+        );
+    }
+    let _ = writeln!(out, "dwell intervals (formations):");
+    for (s, iv) in f.dwell_intervals.iter().enumerate() {
+        let _ = writeln!(
+            out,
+            "  {s}: [{}, {}) s, {} s",
+            instant(iv.start),
+            instant(iv.end),
+            iv.end - iv.start
+        );
+    }
+    match f.worst_estimator_bound {
+        Some(tf) => {
+            let how = if f.worst_estimator_bound_exact {
+                "worst initial estimates of the box"
+            } else {
+                "an upper bound over the box"
+            };
+            let _ = writeln!(out, "estimator bound T_f = {tf:.4} s ({how})");
+        }
+        None => {
+            let _ = writeln!(
+                out,
+                "estimator bound T_f: none (A1 or A2 fails in the first graph)"
+            );
+        }
+    }
+    if f.warnings.is_empty() {
+        let _ = writeln!(out, "warnings: none");
+    } else {
+        let _ = writeln!(out, "warnings:");
+        for w in &f.warnings {
+            let _ = writeln!(out, "  - {w}");
+        }
+    }
+    out
+}

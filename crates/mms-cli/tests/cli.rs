@@ -1,0 +1,587 @@
+//! The real binary: exit codes, output keys, thread-count independence, overrides, state
+//! files, figures, and that nothing is written on error. Sweeps are small (4 runs, 2 s).
+
+use assert_cmd::Command;
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+
+fn scenario(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../scenarios")
+        .join(name)
+}
+
+fn paper() -> PathBuf {
+    scenario("paper.json")
+}
+
+fn mms() -> Command {
+    Command::cargo_bin("mms-cli").unwrap()
+}
+
+fn read_json(path: &Path) -> Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+const SHORT: [&str; 2] = ["--set", "simulation.duration=2"];
+
+/// Runs `mms-cli sweep paper.json --runs 4` for 2 s with `extra` flags, returns the JSON.
+fn small_sweep(dir: &Path, name: &str, extra: &[&str]) -> Value {
+    let out = dir.join(name);
+    mms()
+        .arg("sweep")
+        .arg(paper())
+        .args(["--runs", "4", "--quiet", "--out"])
+        .arg(&out)
+        .args(SHORT)
+        .args(extra)
+        .assert()
+        .success();
+    read_json(&out)
+}
+
+#[test]
+fn help_documents_every_flag() {
+    for (sub, flags) in [
+        (
+            "sweep",
+            &[
+                "--runs",
+                "--seed",
+                "--threads",
+                "--out",
+                "--csv",
+                "--set",
+                "--quiet",
+            ][..],
+        ),
+        (
+            "simulate",
+            &[
+                "--seed",
+                "--run",
+                "--initial",
+                "--final",
+                "--out",
+                "--every",
+                "--plot",
+                "--set",
+            ][..],
+        ),
+        ("validate", &["--set", "--json"][..]),
+    ] {
+        let out = mms()
+            .args([sub, "--help"])
+            .assert()
+            .success()
+            .get_output()
+            .stdout
+            .clone();
+        let text = String::from_utf8(out).unwrap();
+        for flag in flags {
+            assert!(text.contains(flag), "{sub} --help lacks {flag}:\n{text}");
+        }
+    }
+    mms().arg("--help").assert().success();
+}
+
+#[test]
+fn bad_flags_exit_2() {
+    mms()
+        .args(["sweep", "--no-such-flag"])
+        .arg(paper())
+        .assert()
+        .code(2);
+    mms()
+        .arg("sweep")
+        .arg(paper())
+        .args(["--threads", "0"])
+        .assert()
+        .code(2);
+    mms()
+        .arg("sweep")
+        .arg(paper())
+        .args(["--runs", "x"])
+        .assert()
+        .code(2);
+    mms().arg("frobnicate").assert().code(2);
+    // --initial and --run exclude each other.
+    mms()
+        .arg("simulate")
+        .arg(paper())
+        .args(["--run", "1", "--initial", "x.json"])
+        .assert()
+        .code(2);
+}
+
+#[test]
+fn sweep_json_has_the_documented_keys() {
+    let dir = tempfile::tempdir().unwrap();
+    let v = small_sweep(dir.path(), "s.json", &[]);
+    for key in [
+        "scenario",
+        "runs",
+        "seed",
+        "intervals",
+        "estimator_bound",
+        "diverged",
+        "per_run",
+        "timing",
+    ] {
+        assert!(v.get(key).is_some(), "missing {key}");
+    }
+    assert_eq!(v["runs"], 4);
+    let intervals = v["intervals"].as_array().unwrap();
+    assert!(!intervals.is_empty());
+    for iv in intervals {
+        assert!(iv.get("start").is_some() && iv.get("end").is_some());
+        for m in ["formation", "centroid", "velocity", "estimator", "tracking"] {
+            let ms = &iv["metrics"][m];
+            for k in ["tol", "settled", "min", "median", "p95", "max"] {
+                assert!(ms.get(k).is_some(), "intervals[].metrics.{m}.{k}");
+            }
+        }
+    }
+    for k in ["within", "max_ratio"] {
+        assert!(v["estimator_bound"].get(k).is_some());
+    }
+    let per_run = v["per_run"].as_array().unwrap();
+    assert_eq!(per_run.len(), 4);
+    for (k, row) in per_run.iter().enumerate() {
+        assert_eq!(row["run"], k);
+        assert!(row.get("bound").is_some());
+        assert_eq!(
+            row["settle"]["velocity"].as_array().unwrap().len(),
+            intervals.len()
+        );
+    }
+    for k in ["wall_seconds", "runs_per_second", "ns_per_agent_step"] {
+        assert!(v["timing"][k].is_number());
+    }
+}
+
+#[test]
+fn threads_do_not_change_results() {
+    let dir = tempfile::tempdir().unwrap();
+    let one = dir.path().join("one.json");
+    let two = dir.path().join("two.json");
+    for (out, threads) in [(&one, "1"), (&two, "2")] {
+        mms()
+            .arg("sweep")
+            .arg(paper())
+            .args(["--runs", "4", "--threads", threads, "--out"])
+            .arg(out)
+            .args(SHORT)
+            .assert()
+            .success();
+    }
+    let strip = |p: &Path| {
+        let mut v = read_json(p);
+        v.as_object_mut().unwrap().remove("timing");
+        serde_json::to_string_pretty(&v).unwrap()
+    };
+    assert_eq!(strip(&one), strip(&two));
+    assert!(read_json(&one)["timing"].is_object());
+}
+
+#[test]
+fn sweep_table_and_csv() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("s.csv");
+    let out = mms()
+        .arg("sweep")
+        .arg(paper())
+        .args(["--runs", "4", "--csv"])
+        .arg(&csv)
+        .args(SHORT)
+        .assert()
+        .success()
+        .get_output()
+        .stdout
+        .clone();
+    let text = String::from_utf8(out).unwrap();
+    for needle in [
+        "formation",
+        "centroid",
+        "velocity",
+        "estimator",
+        "tracking",
+        "T_f",
+        "diverged",
+        "runs/s",
+        "ns per agent-step",
+    ] {
+        assert!(text.contains(needle), "table lacks {needle}:\n{text}");
+    }
+    let csv = std::fs::read_to_string(&csv).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(
+        lines[0],
+        "run,interval,start,end,formation,centroid,velocity,estimator,tracking,bound"
+    );
+    // 2 s lie in the first dwell interval only: one row per run.
+    assert_eq!(lines.len(), 1 + 4);
+}
+
+#[test]
+fn explicit_chattering_is_explained() {
+    // The paper's explicit law at 10 ms does not settle in velocity: say so, name the remedy.
+    let out = mms()
+        .arg("sweep")
+        .arg(paper())
+        .args(["--runs", "2", "--set", "simulation.duration=12"])
+        .assert()
+        .success()
+        .get_output()
+        .stdout
+        .clone();
+    let text = String::from_utf8(out).unwrap();
+    assert!(text.contains("implicit-local"), "{text}");
+}
+
+#[test]
+fn set_overrides_apply_and_are_validated() {
+    let dir = tempfile::tempdir().unwrap();
+    let v = small_sweep(
+        dir.path(),
+        "a.json",
+        &["--set", "settle.velocity=0.5", "--seed", "7"],
+    );
+    assert_eq!(v["intervals"][0]["end"], 2.0);
+    assert_eq!(v["intervals"][0]["metrics"]["velocity"]["tol"], 0.5);
+    assert_eq!(v["seed"], 7);
+
+    let bad = dir.path().join("bad.json");
+    let assert = mms()
+        .arg("sweep")
+        .arg(paper())
+        .args(["--set", "simulation.dt=-0.01", "--out"])
+        .arg(&bad)
+        .assert()
+        .code(2);
+    let stderr = String::from_utf8(assert.get_output().stderr.clone()).unwrap();
+    assert!(stderr.contains("simulation.dt"), "{stderr}");
+    assert!(!stderr.contains("backtrace"), "{stderr}");
+    assert!(!bad.exists());
+}
+
+#[test]
+fn bad_scenario_exits_2_names_the_field_and_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut v = read_json(&paper());
+    v["formations"][1]["offsets"][3] = serde_json::json!([1.0, 2.0, 3.0]);
+    let path = dir.path().join("bad-scenario.json");
+    std::fs::write(&path, serde_json::to_string(&v).unwrap()).unwrap();
+    let out = dir.path().join("out.json");
+    let csv = dir.path().join("out.csv");
+    let figs = dir.path().join("figs");
+    let fin = dir.path().join("final.json");
+    for args in [
+        vec![
+            "sweep".to_owned(),
+            "--out".into(),
+            out.display().to_string(),
+            "--csv".into(),
+            csv.display().to_string(),
+        ],
+        vec![
+            "simulate".to_owned(),
+            "--plot".into(),
+            figs.display().to_string(),
+            "--final".into(),
+            fin.display().to_string(),
+        ],
+        vec!["validate".to_owned()],
+    ] {
+        let assert = mms()
+            .arg(&args[0])
+            .arg(&path)
+            .args(&args[1..])
+            .assert()
+            .code(2);
+        let stderr = String::from_utf8(assert.get_output().stderr.clone()).unwrap();
+        assert!(stderr.contains("formations[1].offsets[3]"), "{stderr}");
+        assert_eq!(stderr.trim().lines().count(), 1, "one message: {stderr}");
+    }
+    for p in [&out, &csv, &figs, &fin] {
+        assert!(!p.exists(), "{} written", p.display());
+    }
+    // A missing file is bad input too.
+    mms()
+        .args(["validate", "/no/such/scenario.json"])
+        .assert()
+        .code(2);
+}
+
+#[test]
+fn unwritable_output_is_rejected_before_running() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("no-such-dir").join("s.json");
+    let assert = mms()
+        .arg("sweep")
+        .arg(paper())
+        .args(["--runs", "2", "--out"])
+        .arg(&out)
+        .args(SHORT)
+        .assert()
+        .code(2);
+    let stderr = String::from_utf8(assert.get_output().stderr.clone()).unwrap();
+    assert!(stderr.contains("--out"), "{stderr}");
+    mms()
+        .arg("simulate")
+        .arg(paper())
+        .args(["--out", "trajectory.txt"])
+        .args(SHORT)
+        .assert()
+        .code(2);
+}
+
+#[test]
+fn validate_prints_facts() {
+    let out = mms()
+        .arg("validate")
+        .arg(paper())
+        .assert()
+        .success()
+        .get_output()
+        .stdout
+        .clone();
+    let text = String::from_utf8(out).unwrap();
+    for needle in [
+        "n = 6",
+        "m = 2",
+        "α2",
+        "eig(L + diag P)",
+        "0.2679",
+        "β",
+        "T_f",
+        "[15, 35)",
+    ] {
+        assert!(text.contains(needle), "validate lacks {needle}:\n{text}");
+    }
+    let out = mms()
+        .arg("validate")
+        .arg(paper())
+        .arg("--json")
+        .assert()
+        .success()
+        .get_output()
+        .stdout
+        .clone();
+    let v: Value = serde_json::from_slice(&out).unwrap();
+    assert_eq!(v["n"], 6);
+    assert_eq!(
+        v["graph_intervals"][0]["eigenvalues"]
+            .as_array()
+            .unwrap()
+            .len(),
+        6
+    );
+}
+
+#[test]
+fn validate_warns_but_succeeds() {
+    // Corollary 1: agent 1 unpinned breaks A1, a warning, not an error.
+    let out = mms()
+        .arg("validate")
+        .arg(paper())
+        .args(["--set", "graph.pinning=[1,0,0,0,1,0]"])
+        .assert()
+        .success()
+        .get_output()
+        .stdout
+        .clone();
+    let text = String::from_utf8(out).unwrap();
+    assert!(text.contains("A1"), "{text}");
+    let assert = mms()
+        .arg("simulate")
+        .arg(paper())
+        .args(["--set", "graph.pinning=[1,0,0,0,1,0]"])
+        .args(SHORT)
+        .assert()
+        .success();
+    let stderr = String::from_utf8(assert.get_output().stderr.clone()).unwrap();
+    assert!(
+        stderr.contains("warning") && stderr.contains("A1"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn initial_and_final_round_trip() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    // Run 3's trajectory: its first row is run 3's initial state.
+    mms()
+        .arg("simulate")
+        .arg(paper())
+        .args(["--seed", "5", "--run", "3", "--out"])
+        .arg(d.join("traj.json"))
+        .arg("--final")
+        .arg(d.join("a.json"))
+        .args(SHORT)
+        .assert()
+        .success();
+    let traj = read_json(&d.join("traj.json"));
+    assert_eq!(traj["t"][0], 0.0);
+    let initial = serde_json::json!({"q": traj["q"][0], "qd": traj["qd"][0], "a": traj["a"][0]});
+    std::fs::write(d.join("init.json"), initial.to_string()).unwrap();
+    mms()
+        .arg("simulate")
+        .arg(paper())
+        .arg("--initial")
+        .arg(d.join("init.json"))
+        .arg("--final")
+        .arg(d.join("b.json"))
+        .args(SHORT)
+        .assert()
+        .success();
+    let (a, b) = (read_json(&d.join("a.json")), read_json(&d.join("b.json")));
+    assert_eq!(a, b, "bit-identical final states");
+    assert_eq!(a["t"], 2.0);
+    assert_eq!(a["q"].as_array().unwrap().len(), 6);
+    // The trajectory's last row is the final state.
+    let last = traj["t"].as_array().unwrap().len() - 1;
+    assert_eq!(traj["q"][last], a["q"]);
+    // A --final file is accepted by --initial (its t is ignored).
+    mms()
+        .arg("simulate")
+        .arg(paper())
+        .arg("--initial")
+        .arg(d.join("a.json"))
+        .args(SHORT)
+        .assert()
+        .success();
+    // A malformed state names its field.
+    std::fs::write(d.join("bad.json"), r#"{"q": [[0, 0]], "qd": [], "a": []}"#).unwrap();
+    let assert = mms()
+        .arg("simulate")
+        .arg(paper())
+        .arg("--initial")
+        .arg(d.join("bad.json"))
+        .assert()
+        .code(2);
+    let stderr = String::from_utf8(assert.get_output().stderr.clone()).unwrap();
+    assert!(stderr.contains("q"), "{stderr}");
+}
+
+#[test]
+fn simulate_matches_the_sweeps_run() {
+    // simulate --seed S --run K settles like run K of the sweep with seed S.
+    let dir = tempfile::tempdir().unwrap();
+    let v = small_sweep(
+        dir.path(),
+        "s.json",
+        &[
+            "--seed",
+            "9",
+            "--set",
+            "simulation.discretization=implicit-local",
+        ],
+    );
+    let out = mms()
+        .arg("simulate")
+        .arg(paper())
+        .args([
+            "--seed",
+            "9",
+            "--run",
+            "2",
+            "--set",
+            "simulation.discretization=implicit-local",
+        ])
+        .args(SHORT)
+        .assert()
+        .success()
+        .get_output()
+        .stdout
+        .clone();
+    let text = String::from_utf8(out).unwrap();
+    assert!(text.contains("run 2 of seed 9"), "{text}");
+    let est = &v["per_run"][2]["settle"]["estimator"][0];
+    if let Some(t) = est.as_f64() {
+        assert!(
+            text.contains(&format!("{t:.2}")),
+            "estimator settle {t} not in:\n{text}"
+        );
+    }
+}
+
+#[test]
+fn trajectory_csv_every_n() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("t.csv");
+    mms()
+        .arg("simulate")
+        .arg(paper())
+        .args(["--every", "10", "--out"])
+        .arg(&csv)
+        .args(SHORT)
+        .assert()
+        .success();
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    let header: Vec<&str> = lines[0].split(',').collect();
+    assert_eq!(header[0], "t");
+    assert!(
+        header.contains(&"q_0_0") && header.contains(&"tau_5_1") && header.contains(&"e_tracking")
+    );
+    assert_eq!(header.len(), 1 + 4 * 12 + 5);
+    // 200 periods every 10: t = 0, 0.1, …, 2.
+    assert_eq!(lines.len(), 1 + 21);
+    assert!(
+        lines
+            .iter()
+            .skip(1)
+            .all(|l| l.split(',').count() == header.len())
+    );
+}
+
+#[test]
+fn plots_are_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let figs = dir.path().join("figs");
+    mms()
+        .arg("simulate")
+        .arg(scenario("paper-implicit.json"))
+        .arg("--plot")
+        .arg(&figs)
+        .args(SHORT)
+        .assert()
+        .success();
+    for stem in [
+        "fig3-tracking",
+        "fig3-tracking-zoom",
+        "fig5-paths",
+        "errors",
+    ] {
+        for ext in ["svg", "png"] {
+            let p = figs.join(format!("{stem}.{ext}"));
+            let len = std::fs::metadata(&p).map(|m| m.len()).unwrap_or(0);
+            assert!(len > 1000, "{} missing or empty", p.display());
+        }
+    }
+    let png = std::fs::read(figs.join("errors.png")).unwrap();
+    assert_eq!(&png[..4], b"\x89PNG");
+    // No temporary files left behind.
+    let names: Vec<String> = std::fs::read_dir(&figs)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert!(names.iter().all(|n| !n.starts_with('.')), "{names:?}");
+}
+
+#[cfg(target_os = "linux")]
+#[test]
+fn io_failure_while_writing_exits_1() {
+    // /proc exists but holds no new files: the write itself fails.
+    let assert = mms()
+        .arg("sweep")
+        .arg(paper())
+        .args(["--runs", "1", "--quiet", "--out", "/proc/mms-cli-test.json"])
+        .args(SHORT)
+        .assert()
+        .code(1);
+    let stderr = String::from_utf8(assert.get_output().stderr.clone()).unwrap();
+    assert!(stderr.contains("/proc"), "{stderr}");
+}
