@@ -1,1 +1,144 @@
-//! placeholder
+//! # mms-py
+//!
+//! The Python binding of mms (`import mms`): [`Scenario`](scenario::PyScenario) loads and
+//! validates scenarios, [`Simulation`](simulation::PySimulation) steps one run with the state
+//! as NumPy arrays (optionally driving agents with the caller's torques and estimates),
+//! [`sweep`](sweep::sweep) runs the same Monte-Carlo sweep as `mms-cli sweep`.
+//!
+//! The crate only converts and calls the library: NumPy arrays are borrowed and read in
+//! place, the GIL is released while the library works (in chunks, so that Ctrl-C raises
+//! `KeyboardInterrupt`), results are converted back. Every simulation number comes from
+//! `mms-core`, `mms-scenario` and `mms-sweep`, exactly as the CLI computes it.
+//!
+//! Errors: one [`Error`] type, mapped to Python by one `From<Error> for PyErr` —
+//! `mms.ScenarioError` (a `ValueError`, with the field path), `mms.SimulationError` (a
+//! `RuntimeError`, with the time and agent of a diverged run), `ValueError` for wrongly
+//! shaped or typed arrays.
+#![warn(missing_docs)]
+
+mod convert;
+mod scenario;
+mod simulation;
+mod sweep;
+
+use mms_core::Diverged;
+use mms_scenario::ScenarioError as LibScenarioError;
+use mms_sweep::SweepError;
+use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+
+pyo3::create_exception!(
+    mms,
+    ScenarioError,
+    PyValueError,
+    "A scenario (or an initial state) that is malformed or inconsistent. `path` is the field \
+     path it is about (`formations[1].offsets[3]`), None where there is none."
+);
+pyo3::create_exception!(
+    mms,
+    SimulationError,
+    PyRuntimeError,
+    "A run left the finite numbers. `time` is the first recorded instant with a non-finite \
+     state, `agent` the first such agent (0-based)."
+);
+
+/// Everything the binding can fail with; converted to the Python exception in one place.
+#[derive(Debug)]
+pub(crate) enum Error {
+    /// A scenario (or initial state) that does not load.
+    Scenario(LibScenarioError),
+    /// A run diverged.
+    Diverged(Diverged<f64>),
+    /// A sweep produced no summary.
+    Sweep(SweepError),
+    /// A wrong argument (array shape, dtype, non-finite value, out-of-range count):
+    /// `ValueError` with this message.
+    Argument(String),
+}
+
+impl From<LibScenarioError> for Error {
+    fn from(e: LibScenarioError) -> Self {
+        Error::Scenario(e)
+    }
+}
+impl From<Diverged<f64>> for Error {
+    fn from(d: Diverged<f64>) -> Self {
+        Error::Diverged(d)
+    }
+}
+impl From<SweepError> for Error {
+    fn from(e: SweepError) -> Self {
+        Error::Sweep(e)
+    }
+}
+
+/// Raises `err` with attributes set on the exception instance.
+fn with_attributes(err: PyErr, attributes: &[(&str, Py<PyAny>)]) -> PyErr {
+    Python::attach(|py| {
+        let value = err.value(py);
+        for (name, v) in attributes {
+            // Setting an attribute on a fresh exception instance cannot fail in practice;
+            // if it did, the exception still carries its message.
+            let _ = value.setattr(*name, v.bind(py));
+        }
+    });
+    err
+}
+
+impl From<Error> for PyErr {
+    fn from(e: Error) -> PyErr {
+        match e {
+            Error::Scenario(LibScenarioError::Io { path, source }) => {
+                let message = format!("{}: {source}", path.display());
+                if source.kind() == std::io::ErrorKind::NotFound {
+                    PyFileNotFoundError::new_err(message)
+                } else {
+                    PyOSError::new_err(message)
+                }
+            }
+            Error::Scenario(e) => {
+                let path = Python::attach(|py| e.path().into_pyobject(py).map(|p| p.unbind()));
+                let err = ScenarioError::new_err(e.to_string());
+                match path {
+                    Ok(path) => with_attributes(err, &[("path", path)]),
+                    Err(_) => err,
+                }
+            }
+            Error::Diverged(d) => {
+                let err = SimulationError::new_err(format!(
+                    "the run diverged at t = {}: agent {} has a non-finite state (q, qd or a)",
+                    d.time, d.agent
+                ));
+                let attributes = Python::attach(|py| -> PyResult<_> {
+                    Ok([
+                        ("time", d.time.into_pyobject(py)?.into_any().unbind()),
+                        ("agent", d.agent.into_pyobject(py)?.into_any().unbind()),
+                    ])
+                });
+                match attributes {
+                    Ok(a) => with_attributes(err, &a),
+                    Err(_) => err,
+                }
+            }
+            Error::Sweep(SweepError::NoRuns) => PyValueError::new_err("runs: must be >= 1, got 0"),
+            Error::Sweep(e) => PyRuntimeError::new_err(e.to_string()),
+            Error::Argument(message) => PyValueError::new_err(message),
+        }
+    }
+}
+
+/// The extension module `mms._mms` (re-exported by the `mms` package).
+#[pymodule]
+fn _mms(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add("ScenarioError", py.get_type::<ScenarioError>())?;
+    m.add("SimulationError", py.get_type::<SimulationError>())?;
+    m.add_class::<scenario::PyScenario>()?;
+    m.add_class::<simulation::PySimulation>()?;
+    m.add_class::<simulation::Trajectory>()?;
+    m.add_class::<sweep::SweepResult>()?;
+    m.add_function(wrap_pyfunction!(sweep::sweep, m)?)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("METRICS", convert::metric_names().to_vec())?;
+    Ok(())
+}

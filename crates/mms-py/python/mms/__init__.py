@@ -1,0 +1,48 @@
+"""mms: exact, fast simulation of networked robot manipulators under distributed
+finite-time formation-tracking control (Ge et al., Neurocomputing 202, 2016).
+
+>>> import mms
+>>> sc = mms.Scenario.paper()
+>>> sim = mms.Simulation(sc, seed=1, run=0)
+>>> sim.q.shape
+(6, 2)
+>>> traj = sim.run(until=1.0, every=10)
+>>> traj.q.shape, float(traj.t[-1])
+((11, 6, 2), 1.0)
+
+- :class:`Scenario` loads and validates scenario files (``from_file``, ``from_json``,
+  ``from_dict``, ``paper``) and shows what they imply (``facts``, ``warnings``).
+- :class:`Simulation` steps one run: the state as NumPy arrays, ``step()`` under the
+  built-in law or ``step(torque=..., estimate=...)`` with your own, ``run()`` to a
+  :class:`Trajectory`. Everything is computed by the same library as ``mms-cli``, so the
+  numbers are the CLI's bit for bit.
+- :func:`sweep` runs the CLI's Monte-Carlo sweep and returns its summary and settle times.
+
+Errors: :class:`ScenarioError` (a ``ValueError``; ``.path`` names the field) for a bad
+scenario or initial state, :class:`SimulationError` (a ``RuntimeError``; ``.time``,
+``.agent``) for a diverged run, ``ValueError`` for arrays of the wrong shape or dtype.
+"""
+
+from mms._mms import (
+    METRICS,
+    Scenario,
+    ScenarioError,
+    Simulation,
+    SimulationError,
+    SweepResult,
+    Trajectory,
+    __version__,
+    sweep,
+)
+
+__all__ = [
+    "METRICS",
+    "Scenario",
+    "ScenarioError",
+    "Simulation",
+    "SimulationError",
+    "SweepResult",
+    "Trajectory",
+    "__version__",
+    "sweep",
+]

@@ -1,0 +1,262 @@
+//! `mms.Scenario`: a validated scenario (SPEC §10) and the facts it implies.
+
+use crate::Error;
+use crate::convert::{M, borrow_rows, metric_names, py_to_value, row, rows_to_array, value_to_py};
+use mms_core::Vector;
+use mms_scenario::Scenario;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use std::path::PathBuf;
+
+/// A validated scenario. Immutable: derive a changed one with `with_overrides` or
+/// `from_dict(s.to_dict() | ...)`.
+#[pyclass(name = "Scenario", module = "mms", frozen)]
+#[derive(Debug, Clone)]
+pub(crate) struct PyScenario {
+    pub(crate) inner: Scenario,
+}
+
+impl PyScenario {
+    fn wrap(inner: Result<Scenario, mms_scenario::ScenarioError>) -> PyResult<Self> {
+        Ok(PyScenario {
+            inner: inner.map_err(Error::from)?,
+        })
+    }
+}
+
+#[pymethods]
+impl PyScenario {
+    /// Reads and validates a scenario file, after `overrides` (`"simulation.dt=0.001"`, as
+    /// the CLI's `--set`).
+    #[staticmethod]
+    #[pyo3(signature = (path, overrides = Vec::new()))]
+    fn from_file(py: Python<'_>, path: PathBuf, overrides: Vec<String>) -> PyResult<Self> {
+        Self::wrap(py.detach(|| Scenario::from_path_with_overrides(&path, &overrides)))
+    }
+
+    /// Parses and validates JSON text, after `overrides`.
+    #[staticmethod]
+    #[pyo3(signature = (text, overrides = Vec::new()))]
+    fn from_json(text: &str, overrides: Vec<String>) -> PyResult<Self> {
+        Self::wrap(Scenario::from_json_with_overrides(text, &overrides))
+    }
+
+    /// Validates a scenario given as a dict (the JSON format's structure; NumPy arrays
+    /// allowed where the format has arrays), after `overrides`.
+    #[staticmethod]
+    #[pyo3(signature = (d, overrides = Vec::new()))]
+    fn from_dict(d: &Bound<'_, PyAny>, overrides: Vec<String>) -> PyResult<Self> {
+        let value = py_to_value(d, "")?;
+        if overrides.is_empty() {
+            Self::wrap(Scenario::from_value(value))
+        } else {
+            Self::wrap(Scenario::from_json_with_overrides(
+                &value.to_string(),
+                &overrides,
+            ))
+        }
+    }
+
+    /// The paper's scenario (`scenarios/paper.json`).
+    #[staticmethod]
+    fn paper() -> Self {
+        PyScenario {
+            inner: Scenario::paper(),
+        }
+    }
+
+    /// This scenario with `overrides` applied (`["simulation.duration=2"]`).
+    fn with_overrides(&self, overrides: Vec<String>) -> PyResult<Self> {
+        Self::wrap(Scenario::from_json_with_overrides(
+            &self.inner.to_value().to_string(),
+            &overrides,
+        ))
+    }
+
+    /// The canonical form as a dict (every default filled in); `from_dict` takes it back.
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        value_to_py(py, &self.inner.to_value())
+    }
+
+    /// The canonical form as JSON text.
+    #[pyo3(signature = (indent = true))]
+    fn to_json(&self, indent: bool) -> String {
+        let v = self.inner.to_value();
+        if indent {
+            serde_json::to_string_pretty(&v).unwrap_or_default()
+        } else {
+            v.to_string()
+        }
+    }
+
+    /// The broken assumptions of the paper (A1, A2, α1, α2), one line each.
+    #[getter]
+    fn warnings(&self) -> Vec<String> {
+        self.inner
+            .warnings()
+            .iter()
+            .map(ToString::to_string)
+            .collect()
+    }
+
+    /// Everything derived (n, m, α2, eigenvalues of L + diag P and unreachable agents per
+    /// graph interval, sup‖ȧ0‖, dwell intervals, the estimator bound, warnings) as a dict.
+    #[getter]
+    fn facts<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let v = serde_json::to_value(self.inner.facts())
+            .map_err(|e| Error::Argument(format!("facts: {e}")))?;
+        value_to_py(py, &v)
+    }
+
+    /// `name`.
+    #[getter]
+    fn name(&self) -> &str {
+        &self.inner.name
+    }
+    /// `description`.
+    #[getter]
+    fn description(&self) -> &str {
+        &self.inner.description
+    }
+    /// Number of agents n.
+    #[getter]
+    fn n(&self) -> usize {
+        self.inner.agents()
+    }
+    /// Joints per agent m.
+    #[getter]
+    fn m(&self) -> usize {
+        self.inner.joints()
+    }
+    /// α1.
+    #[getter]
+    fn alpha1(&self) -> f64 {
+        self.inner.controller.alpha1
+    }
+    /// α2 (given, or 2α1/(α1 + 1)).
+    #[getter]
+    fn alpha2(&self) -> f64 {
+        self.inner.alpha2()
+    }
+    /// β.
+    #[getter]
+    fn beta(&self) -> f64 {
+        self.inner.controller.beta
+    }
+    /// Sampling period h (s).
+    #[getter]
+    fn dt(&self) -> f64 {
+        self.inner.simulation.dt
+    }
+    /// Horizon (s).
+    #[getter]
+    fn duration(&self) -> f64 {
+        self.inner.simulation.duration
+    }
+    /// Periods of the horizon, round(duration / dt).
+    #[getter]
+    fn periods(&self) -> u64 {
+        self.inner.periods()
+    }
+    /// sup‖ȧ0‖ over the horizon.
+    #[getter]
+    fn jerk_sup(&self) -> f64 {
+        self.inner.jerk_sup()
+    }
+    /// The settle tolerance of each metric.
+    #[getter]
+    fn tolerances<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        for (name, tol) in metric_names().into_iter().zip(self.inner.tolerances()) {
+            d.set_item(name, tol)?;
+        }
+        Ok(d)
+    }
+    /// The formations' dwell intervals within the horizon, as (start, end) pairs.
+    #[getter]
+    fn dwell_intervals(&self) -> Vec<(f64, f64)> {
+        self.inner
+            .dwell_intervals()
+            .iter()
+            .map(|d| (d.start, d.end))
+            .collect()
+    }
+    /// `sweep.runs`.
+    #[getter]
+    fn runs(&self) -> u64 {
+        self.inner.sweep.runs
+    }
+    /// `sweep.seed`.
+    #[getter]
+    fn seed(&self) -> u64 {
+        self.inner.sweep.seed
+    }
+
+    /// The initial state of run `run` of a sweep with `seed` (default `sweep.seed`), as
+    /// `{"q", "qd", "a"}` arrays of shape (n, m).
+    #[pyo3(signature = (seed = None, run = 0))]
+    fn initial_state<'py>(
+        &self,
+        py: Python<'py>,
+        seed: Option<u64>,
+        run: u64,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let s = self
+            .inner
+            .initial_state(seed.unwrap_or(self.inner.sweep.seed), run);
+        let d = PyDict::new(py);
+        d.set_item("q", rows_to_array(py, &s.q)?)?;
+        d.set_item("qd", rows_to_array(py, &s.qd)?)?;
+        d.set_item("a", rows_to_array(py, &s.a)?)?;
+        Ok(d)
+    }
+
+    /// T_f of SPEC §5 for initial estimates `a` (n, m): None where A1 or A2 fails.
+    fn estimator_bound(&self, a: &Bound<'_, PyAny>) -> PyResult<Option<f64>> {
+        let n = self.inner.agents();
+        let borrowed = borrow_rows(a, "a", n)?;
+        let view = borrowed.as_array();
+        let rows: Vec<Vector<f64, M>> = (0..n).map(|i| row(&view, i)).collect();
+        Ok(self.inner.estimator_bound(&rows))
+    }
+
+    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
+        other
+            .cast::<PyScenario>()
+            .is_ok_and(|o| o.get().inner == self.inner)
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Scenario(name={:?}, n={}, m={}, dt={}, duration={}, discretization={:?})",
+            self.inner.name,
+            self.inner.agents(),
+            self.inner.joints(),
+            self.inner.simulation.dt,
+            self.inner.simulation.duration,
+            discretization_name(&self.inner),
+        )
+    }
+
+    fn __copy__(slf: PyRef<'_, Self>) -> PyRef<'_, Self> {
+        slf
+    }
+
+    fn __deepcopy__<'py>(slf: PyRef<'py, Self>, _memo: &Bound<'py, PyAny>) -> PyRef<'py, Self> {
+        slf
+    }
+
+    /// Pickling: the scenario's canonical JSON.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, (String,))> {
+        let cls = py.get_type::<PyScenario>().getattr("from_json")?;
+        Ok((cls, (self.inner.to_value().to_string(),)))
+    }
+}
+
+/// `explicit` or `implicit-local`.
+pub(crate) fn discretization_name(s: &Scenario) -> &'static str {
+    match s.control_law().discretization {
+        mms_core::Discretization::Explicit => "explicit",
+        mms_core::Discretization::ImplicitLocal => "implicit-local",
+    }
+}

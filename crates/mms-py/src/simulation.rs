@@ -1,0 +1,666 @@
+//! `mms.Simulation` and `mms.Trajectory`: one run of a scenario, stepped from Python with
+//! the core's two-phase step (the built-in law, then optionally the caller's torques and
+//! estimates, then the plant), the state as NumPy arrays.
+
+use crate::Error;
+use crate::convert::{
+    M, borrow_rows, errors_to_dict, metric_names, row, rows_to_array, vector_to_array,
+};
+use crate::scenario::PyScenario;
+use mms_core::{Discretization, Errors, Integrator, Leader, Shaping, Vector};
+use mms_scenario::{ScenarioError, Sim};
+use numpy::ndarray::ArrayView2;
+use numpy::prelude::*;
+use numpy::{PyArray1, PyArray2, PyArray3};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyString};
+
+/// Agent-periods stepped with the GIL released between two checks for Ctrl-C (about a
+/// millisecond of work).
+const CHUNK_AGENT_PERIODS: u64 = 8192;
+
+/// One run of a scenario: the state (q, q̇, a) of every agent at t_k = k·h.
+#[pyclass(name = "Simulation", module = "mms")]
+#[derive(Debug)]
+pub(crate) struct PySimulation {
+    sim: Sim,
+    scenario: Py<PyScenario>,
+}
+
+/// Which rows of an override apply: all-finite rows do, all-NaN rows leave the built-in
+/// value; anything else is a `ValueError`.
+fn check_override(view: &ArrayView2<'_, f64>, name: &str) -> Result<(), Error> {
+    for (i, r) in view.rows().into_iter().enumerate() {
+        let nan = r.iter().filter(|x| x.is_nan()).count();
+        if nan == r.len() {
+            continue;
+        }
+        if nan > 0 || r.iter().any(|x| !x.is_finite()) {
+            return Err(Error::Argument(format!(
+                "{name}[{i}]: expected finite numbers (the agent is driven by them) or all NaN \
+                 (the built-in law drives it), got {}",
+                r.iter()
+                    .map(|x| format!("{x}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// Writes the applying rows of a checked override into `dest`.
+fn apply_override(view: &ArrayView2<'_, f64>, dest: &mut [Vector<f64, M>]) {
+    for (i, d) in dest.iter_mut().enumerate() {
+        if !view[(i, 0)].is_nan() {
+            *d = row(view, i);
+        }
+    }
+}
+
+/// The period index of time `until` (the first t_k ≥ until, up to SPEC §6's 1e-9·h).
+fn period_of(until: f64, dt: f64) -> Result<u64, Error> {
+    let k = (until / dt - 1e-9).ceil();
+    if !(0.0..9.0e15).contains(&k) {
+        return Err(Error::Argument(format!(
+            "until: expected a time >= 0, got {until}"
+        )));
+    }
+    Ok(k as u64)
+}
+
+/// Steps `sim` under the built-in law up to period `end` with the GIL released, in chunks,
+/// checking for Ctrl-C between chunks; `observe` sees the state after every period.
+fn step_to(
+    py: Python<'_>,
+    sim: &mut Sim,
+    end: u64,
+    mut observe: impl FnMut(&Sim, &Errors<f64>) + Send,
+) -> PyResult<Option<Errors<f64>>> {
+    let chunk = (CHUNK_AGENT_PERIODS / sim.agents().max(1) as u64).max(1);
+    let mut last = None;
+    while sim.period() < end {
+        let stop = end.min(sim.period() + chunk);
+        let out = py.detach(|| -> Result<Option<Errors<f64>>, Error> {
+            let mut last = None;
+            while sim.period() < stop {
+                let e = sim.step()?;
+                observe(sim, &e);
+                last = Some(e);
+            }
+            Ok(last)
+        })?;
+        last = out.or(last);
+        py.check_signals()?;
+    }
+    Ok(last)
+}
+
+fn flatten(out: &mut Vec<f64>, rows: &[Vector<f64, M>]) {
+    out.extend(rows.iter().flat_map(|r| r.iter().copied()));
+}
+
+/// A recorded trajectory, in flat buffers until it becomes NumPy arrays.
+struct Recorder {
+    n: usize,
+    k: Vec<u64>,
+    t: Vec<f64>,
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    a: Vec<f64>,
+    tau: Vec<f64>,
+    errors: [Vec<f64>; 5],
+}
+
+impl Recorder {
+    fn new(n: usize, samples: usize) -> Self {
+        let state = || Vec::with_capacity(samples * n * M);
+        Recorder {
+            n,
+            k: Vec::with_capacity(samples),
+            t: Vec::with_capacity(samples),
+            q: state(),
+            qd: state(),
+            a: state(),
+            tau: state(),
+            errors: core::array::from_fn(|_| Vec::with_capacity(samples)),
+        }
+    }
+
+    /// Records the state at t_k (its torque comes with [`Recorder::push_torque`]).
+    fn push_state(&mut self, sim: &Sim, errors: &Errors<f64>) {
+        self.k.push(sim.period());
+        self.t.push(sim.time());
+        flatten(&mut self.q, sim.q());
+        flatten(&mut self.qd, sim.qd());
+        flatten(&mut self.a, sim.a());
+        for (buf, v) in self.errors.iter_mut().zip(errors.values()) {
+            buf.push(v);
+        }
+    }
+
+    /// Records the torque held from the last recorded instant on.
+    fn push_torque(&mut self, tau: &[Vector<f64, M>]) {
+        flatten(&mut self.tau, tau);
+    }
+
+    fn into_trajectory(self, py: Python<'_>) -> PyResult<Trajectory> {
+        let samples = self.t.len();
+        let shape = [samples, self.n, M];
+        let cube = |v: Vec<f64>| -> PyResult<Py<PyArray3<f64>>> {
+            Ok(PyArray1::from_vec(py, v).reshape(shape)?.unbind())
+        };
+        let errors = PyDict::new(py);
+        for (name, v) in metric_names().into_iter().zip(self.errors) {
+            errors.set_item(name, PyArray1::from_vec(py, v))?;
+        }
+        Ok(Trajectory {
+            k: PyArray1::from_vec(py, self.k).unbind(),
+            t: PyArray1::from_vec(py, self.t).unbind(),
+            q: cube(self.q)?,
+            qd: cube(self.qd)?,
+            a: cube(self.a)?,
+            tau: cube(self.tau)?,
+            errors: errors.unbind(),
+        })
+    }
+}
+
+fn shaping_dict<'py>(py: Python<'py>, s: &Shaping<f64>) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let kind = match s {
+        Shaping::Linear { .. } => "linear",
+        Shaping::Tanh { .. } => "tanh",
+        Shaping::Sat { .. } => "sat",
+    };
+    d.set_item("type", kind)?;
+    d.set_item("gain", s.gain())?;
+    Ok(d)
+}
+
+fn leader_dict<'py>(py: Python<'py>, sim: &Sim, t: f64) -> PyResult<Bound<'py, PyDict>> {
+    let s = sim.leader().state(t);
+    let d = PyDict::new(py);
+    d.set_item("position", vector_to_array(py, &s.position))?;
+    d.set_item("velocity", vector_to_array(py, &s.velocity))?;
+    d.set_item("acceleration", vector_to_array(py, &s.acceleration))?;
+    d.set_item("jerk", vector_to_array(py, &s.jerk))?;
+    Ok(d)
+}
+
+impl PySimulation {
+    /// Replaces q, q̇ or a (those given) from `(n, m)` arrays, checked finite.
+    fn fill_state(
+        sim: &mut Sim,
+        q: Option<&Bound<'_, PyAny>>,
+        qd: Option<&Bound<'_, PyAny>>,
+        a: Option<&Bound<'_, PyAny>>,
+        prefix: &str,
+    ) -> Result<(), Error> {
+        let n = sim.agents();
+        let parts = [("q", q), ("qd", qd), ("a", a)];
+        let mut borrowed = Vec::with_capacity(3);
+        for (key, obj) in parts {
+            let Some(obj) = obj else {
+                borrowed.push(None);
+                continue;
+            };
+            let name = format!("{prefix}{key}");
+            let arr = borrow_rows(obj, &name, n)?;
+            let view = arr.as_array();
+            for ((i, k), x) in view.indexed_iter() {
+                if !x.is_finite() {
+                    return Err(Error::Scenario(ScenarioError::Range {
+                        path: format!("{name}[{i}][{k}]"),
+                        message: format!("must be a finite number, got {x}"),
+                    }));
+                }
+            }
+            borrowed.push(Some(arr));
+        }
+        let (sq, sqd, sa) = sim.state_mut();
+        for (dest, arr) in [sq, sqd, sa].into_iter().zip(&borrowed) {
+            if let Some(arr) = arr {
+                let view = arr.as_array();
+                for (i, d) in dest.iter_mut().enumerate() {
+                    *d = row(&view, i);
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+#[pymethods]
+impl PySimulation {
+    /// A run of `scenario` at t = 0 from the initial state of run `run` of a sweep with
+    /// `seed` (default: the scenario's `sweep.seed`, as the CLI), or from `initial`
+    /// (`{"q": (n, m), "qd": (n, m), "a": (n, m)}`; keys left out are drawn from
+    /// (seed, run)).
+    #[new]
+    #[pyo3(signature = (scenario, seed = None, run = 0, initial = None))]
+    fn new(
+        scenario: Bound<'_, PyScenario>,
+        seed: Option<u64>,
+        run: u64,
+        initial: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let sc = &scenario.get().inner;
+        let mut sim = sc.build();
+        let start = sc.initial_state(seed.unwrap_or(sc.sweep.seed), run);
+        sim.set_state(0, &start.q, &start.qd, &start.a);
+        if let Some(initial) = initial {
+            let dict = initial.cast::<PyDict>().map_err(|_| {
+                Error::Argument("initial: expected a dict with keys \"q\", \"qd\", \"a\"".into())
+            })?;
+            for key in dict.keys() {
+                let known = key
+                    .cast::<PyString>()
+                    .ok()
+                    .and_then(|k| k.to_str().ok())
+                    .is_some_and(|k| matches!(k, "q" | "qd" | "a"));
+                if !known {
+                    return Err(Error::Scenario(ScenarioError::UnknownField {
+                        path: "initial".into(),
+                        field: key.str().map(|s| s.to_string()).unwrap_or_default(),
+                        expected: vec!["q".into(), "qd".into(), "a".into()],
+                    })
+                    .into());
+                }
+            }
+            let q = dict.get_item("q")?;
+            let qd = dict.get_item("qd")?;
+            let a = dict.get_item("a")?;
+            Self::fill_state(&mut sim, q.as_ref(), qd.as_ref(), a.as_ref(), "initial.")?;
+        }
+        Ok(PySimulation {
+            sim,
+            scenario: scenario.unbind(),
+        })
+    }
+
+    /// The scenario.
+    #[getter]
+    fn scenario(&self, py: Python<'_>) -> Py<PyScenario> {
+        self.scenario.clone_ref(py)
+    }
+    /// t_k = k·h (s).
+    #[getter]
+    fn t(&self) -> f64 {
+        self.sim.time()
+    }
+    /// The period index k of the state.
+    #[getter]
+    fn k(&self) -> u64 {
+        self.sim.period()
+    }
+    /// Periods of the scenario's horizon.
+    #[getter]
+    fn periods(&self) -> u64 {
+        self.sim.stepping().periods()
+    }
+    /// Number of agents n.
+    #[getter]
+    fn n(&self) -> usize {
+        self.sim.agents()
+    }
+    /// Joints per agent m.
+    #[getter]
+    fn m(&self) -> usize {
+        M
+    }
+    /// Sampling period h (s).
+    #[getter]
+    fn dt(&self) -> f64 {
+        self.sim.stepping().dt
+    }
+    /// q_i at t (rad), a new (n, m) array.
+    #[getter]
+    fn q<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        rows_to_array(py, self.sim.q())
+    }
+    /// q̇_i at t (rad/s), a new (n, m) array.
+    #[getter]
+    fn qd<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        rows_to_array(py, self.sim.qd())
+    }
+    /// a_i, the estimates of the leader's acceleration at t, a new (n, m) array.
+    #[getter]
+    fn a<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        rows_to_array(py, self.sim.a())
+    }
+    /// τ_i held over the period that ended at t (zeros before the first step), a new
+    /// (n, m) array.
+    #[getter]
+    fn tau<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        rows_to_array(py, self.sim.tau())
+    }
+    /// The formation offsets η_i in force at t, (n, m).
+    #[getter]
+    fn formation<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let net = self.sim.network();
+        rows_to_array(
+            py,
+            net.formations.at(self.sim.time(), self.sim.stepping().dt),
+        )
+    }
+    /// Index of the formation (dwell interval) in force at t.
+    #[getter]
+    fn dwell_interval(&self) -> usize {
+        self.sim.network().dwell_interval(self.sim.period())
+    }
+    /// The graph's weights w_ij in force at t, a dense (n, n) array.
+    #[getter]
+    fn weights<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let n = self.sim.agents();
+        let graph = self
+            .sim
+            .network()
+            .topology
+            .at(self.sim.time(), self.sim.stepping().dt);
+        let mut w = vec![0.0; n * n];
+        for i in 0..n {
+            for (j, wij) in graph.neighbors(i) {
+                w[i * n + j] = wij;
+            }
+        }
+        PyArray1::from_vec(py, w).reshape([n, n])
+    }
+    /// The pinning gains p_i in force at t, (n,).
+    #[getter]
+    fn pinning<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let net = self.sim.network();
+        let graph = net.topology.at(self.sim.time(), self.sim.stepping().dt);
+        PyArray1::from_slice(py, graph.pinning)
+    }
+    /// The leader at t: `{"position", "velocity", "acceleration", "jerk"}`, each (m,).
+    #[getter]
+    fn leader<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        leader_dict(py, &self.sim, self.sim.time())
+    }
+    /// The leader at any time t.
+    fn leader_at<'py>(&self, py: Python<'py>, t: f64) -> PyResult<Bound<'py, PyDict>> {
+        leader_dict(py, &self.sim, t)
+    }
+    /// The law: `{"alpha1", "alpha2", "beta", "phi": {"type", "gain"}, "psi": {...},
+    /// "discretization"}`.
+    #[getter]
+    fn law<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let law = self.sim.law();
+        let d = PyDict::new(py);
+        d.set_item("alpha1", law.alpha1)?;
+        d.set_item("alpha2", law.alpha2)?;
+        d.set_item("beta", law.beta)?;
+        d.set_item("phi", shaping_dict(py, &law.phi)?)?;
+        d.set_item("psi", shaping_dict(py, &law.psi)?)?;
+        let disc = match law.discretization {
+            Discretization::Explicit => "explicit",
+            Discretization::ImplicitLocal => "implicit-local",
+        };
+        d.set_item("discretization", disc)?;
+        Ok(d)
+    }
+    /// Time stepping: `{"dt", "substeps", "integrator", "duration"}`.
+    #[getter]
+    fn stepping<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let s = self.sim.stepping();
+        let d = PyDict::new(py);
+        d.set_item("dt", s.dt)?;
+        d.set_item("substeps", s.substeps)?;
+        let integrator = match s.integrator {
+            Integrator::Rk4 => "rk4",
+            Integrator::SemiImplicitEuler => "semi-implicit-euler",
+            Integrator::Euler => "euler",
+        };
+        d.set_item("integrator", integrator)?;
+        d.set_item("duration", s.duration)?;
+        Ok(d)
+    }
+
+    /// The five errors at t: `{"formation", "centroid", "velocity", "estimator",
+    /// "tracking"}`.
+    fn errors<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        errors_to_dict(py, &self.sim.errors())
+    }
+
+    /// Advances `n` periods under the built-in law and returns the errors at the new t. With
+    /// `torque` (n_agents, m), one period with those torques held instead of the built-in
+    /// law's; with `estimate` (n_agents, m), a_i at the end of the period set to it instead
+    /// of the built-in estimator's update. An all-NaN row leaves that agent to the built-in
+    /// law. Without `estimate`, the estimators advance by the built-in estimator law (they
+    /// depend only on the a_j, not on the torques).
+    #[pyo3(signature = (n = 1, *, torque = None, estimate = None))]
+    fn step<'py>(
+        mut slf: PyRefMut<'py, Self>,
+        n: u64,
+        torque: Option<&Bound<'py, PyAny>>,
+        estimate: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let py = slf.py();
+        let sim = &mut slf.sim;
+        let agents = sim.agents();
+        if torque.is_none() && estimate.is_none() {
+            let errors = match n {
+                0 => sim.errors(),
+                1 => sim.step().map_err(Error::from)?,
+                _ => {
+                    let end = sim.period().saturating_add(n);
+                    step_to(py, sim, end, |_, _| {})?.unwrap_or_else(|| sim.errors())
+                }
+            };
+            return errors_to_dict(py, &errors);
+        }
+        if n != 1 {
+            return Err(Error::Argument(format!(
+                "n: torque and estimate drive exactly one period, got n = {n}"
+            ))
+            .into());
+        }
+        let torque = torque
+            .map(|t| borrow_rows(t, "torque", agents))
+            .transpose()?;
+        let estimate = estimate
+            .map(|e| borrow_rows(e, "estimate", agents))
+            .transpose()?;
+        if let Some(t) = &torque {
+            check_override(&t.as_array(), "torque")?;
+        }
+        if let Some(e) = &estimate {
+            check_override(&e.as_array(), "estimate")?;
+        }
+        sim.control();
+        if let Some(t) = &torque {
+            apply_override(&t.as_array(), sim.tau_mut());
+        }
+        let mut errors = sim.advance().map_err(Error::from)?;
+        if let Some(e) = &estimate {
+            apply_override(&e.as_array(), sim.state_mut().2);
+            errors = sim.errors();
+        }
+        errors_to_dict(py, &errors)
+    }
+
+    /// Runs under the built-in law to time `until` (default: the end of the scenario's
+    /// horizon), with the GIL released, and returns the trajectory recorded at the current
+    /// instant, every `every` periods after it, and at the last instant. Ctrl-C stops it
+    /// with `KeyboardInterrupt`, leaving the simulation at the period it reached.
+    #[pyo3(signature = (until = None, every = 1))]
+    fn run(mut slf: PyRefMut<'_, Self>, until: Option<f64>, every: u64) -> PyResult<Trajectory> {
+        let py = slf.py();
+        let sim = &mut slf.sim;
+        if every == 0 {
+            return Err(Error::Argument("every: must be >= 1, got 0".into()).into());
+        }
+        let k0 = sim.period();
+        let end = match until {
+            None => sim.stepping().periods().max(k0),
+            Some(t) => {
+                let end = period_of(t, sim.stepping().dt)?;
+                if end < k0 {
+                    return Err(Error::Argument(format!(
+                        "until: {t} is before the current time {}",
+                        sim.time()
+                    ))
+                    .into());
+                }
+                end
+            }
+        };
+        let span = end - k0;
+        let samples = 1 + span / every + u64::from(!span.is_multiple_of(every));
+        // Reserve up front for ordinary runs; longer ones grow as they go.
+        let reserve = usize::try_from(samples.min(1 << 20)).unwrap_or(0);
+        let mut rec = Recorder::new(sim.agents(), reserve);
+        rec.push_state(sim, &sim.errors());
+        // As the CLI's trajectory: the row at t_k holds the torque held over [t_k, t_{k+1}),
+        // known after the step from t_k.
+        step_to(py, sim, end, |s, e| {
+            let k = s.period();
+            if (k - 1 - k0).is_multiple_of(every) {
+                rec.push_torque(s.tau());
+            }
+            if (k - k0).is_multiple_of(every) || k == end {
+                rec.push_state(s, e);
+            }
+        })?;
+        // The last instant: the torque the law would hold from it on (the CLI's last row).
+        // `Simulation.tau` keeps its meaning (the last period's torques) afterwards.
+        let last_period = sim.tau().to_vec();
+        sim.control();
+        rec.push_torque(sim.tau());
+        sim.tau_mut().copy_from_slice(&last_period);
+        rec.into_trajectory(py)
+    }
+
+    /// Replaces q, q̇, a (those given, (n, m) each) and the period index k.
+    #[pyo3(signature = (*, q = None, qd = None, a = None, k = None))]
+    fn set_state(
+        &mut self,
+        q: Option<&Bound<'_, PyAny>>,
+        qd: Option<&Bound<'_, PyAny>>,
+        a: Option<&Bound<'_, PyAny>>,
+        k: Option<u64>,
+    ) -> PyResult<()> {
+        Self::fill_state(&mut self.sim, q, qd, a, "")?;
+        if let Some(k) = k {
+            let (q, qd, a) = (
+                self.sim.q().to_vec(),
+                self.sim.qd().to_vec(),
+                self.sim.a().to_vec(),
+            );
+            self.sim.set_state(k, &q, &qd, &a);
+        }
+        Ok(())
+    }
+
+    /// An independent copy (state and all).
+    fn copy(&self, py: Python<'_>) -> Self {
+        PySimulation {
+            sim: self.sim.clone(),
+            scenario: self.scenario.clone_ref(py),
+        }
+    }
+
+    fn __copy__(&self, py: Python<'_>) -> Self {
+        self.copy(py)
+    }
+
+    fn __deepcopy__(&self, py: Python<'_>, _memo: &Bound<'_, PyAny>) -> Self {
+        self.copy(py)
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Simulation(scenario={:?}, n={}, t={}, k={}/{})",
+            self.scenario.get().inner.name,
+            self.sim.agents(),
+            self.sim.time(),
+            self.sim.period(),
+            self.sim.stepping().periods()
+        )
+    }
+}
+
+/// A recorded run: `t` (K,), `k` (K,), `q`, `qd`, `a`, `tau` (K, n, m) and `errors`, a dict
+/// metric → (K,). As in `mms-cli simulate --out`, `tau[j]` is the torque held from `t[j]` on
+/// (over [t_j, t_j + h)).
+#[pyclass(module = "mms", frozen)]
+#[derive(Debug)]
+pub(crate) struct Trajectory {
+    /// Period indices.
+    #[pyo3(get)]
+    k: Py<PyArray1<u64>>,
+    /// Times (s).
+    #[pyo3(get)]
+    t: Py<PyArray1<f64>>,
+    /// q_i.
+    #[pyo3(get)]
+    q: Py<PyArray3<f64>>,
+    /// q̇_i.
+    #[pyo3(get)]
+    qd: Py<PyArray3<f64>>,
+    /// a_i.
+    #[pyo3(get)]
+    a: Py<PyArray3<f64>>,
+    /// τ_i.
+    #[pyo3(get)]
+    tau: Py<PyArray3<f64>>,
+    /// metric → (K,) array.
+    #[pyo3(get)]
+    errors: Py<PyDict>,
+}
+
+#[pymethods]
+impl Trajectory {
+    fn __len__(&self, py: Python<'_>) -> usize {
+        self.t.bind(py).len()
+    }
+
+    fn __repr__(&self, py: Python<'_>) -> String {
+        let t = self.t.bind(py);
+        let shape = self.q.bind(py).shape().to_vec();
+        format!(
+            "Trajectory(samples={}, n={}, m={})",
+            t.len(),
+            shape.get(1).copied().unwrap_or(0),
+            shape.get(2).copied().unwrap_or(0)
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use numpy::ndarray::array;
+
+    #[test]
+    fn override_rows_are_all_finite_or_all_nan() {
+        let nan = f64::NAN;
+        let ok = array![[1.0, 2.0], [nan, nan], [-3.0, 0.0]];
+        assert!(check_override(&ok.view(), "torque").is_ok());
+        let mut dest = vec![Vector::<f64, M>::new(9.0, 9.0); 3];
+        apply_override(&ok.view(), &mut dest);
+        assert_eq!(dest[0], Vector::<f64, M>::new(1.0, 2.0));
+        assert_eq!(dest[1], Vector::<f64, M>::new(9.0, 9.0));
+        assert_eq!(dest[2], Vector::<f64, M>::new(-3.0, 0.0));
+
+        for bad in [array![[1.0, nan]], array![[f64::INFINITY, 0.0]]] {
+            match check_override(&bad.view(), "torque") {
+                Err(Error::Argument(m)) => {
+                    assert!(m.starts_with("torque[0]: expected finite"), "{m}")
+                }
+                other => panic!("{other:?}"),
+            }
+        }
+    }
+
+    #[test]
+    fn until_lands_on_the_period_like_the_switching_rule() {
+        assert_eq!(period_of(15.0, 0.01).ok(), Some(1500));
+        assert_eq!(period_of(0.0, 0.01).ok(), Some(0));
+        assert_eq!(period_of(0.015, 0.01).ok(), Some(2));
+        assert!(period_of(-1.0, 0.01).is_err());
+        assert!(period_of(f64::NAN, 0.01).is_err());
+        assert!(period_of(f64::INFINITY, 0.01).is_err());
+    }
+}

@@ -1,0 +1,161 @@
+//! `mms.sweep`: the Monte-Carlo sweep of `mms-sweep`, run on its own thread with the GIL
+//! released while the caller's thread waits for it, checking for Ctrl-C.
+
+use crate::Error;
+use crate::convert::{metric_names, value_to_py};
+use crate::scenario::PyScenario;
+use core::num::NonZeroUsize;
+use core::sync::atomic::{AtomicBool, Ordering};
+use core::time::Duration;
+use mms_core::Metric;
+use mms_sweep::{Summary, SweepError, SweepOptions};
+use numpy::PyArray1;
+use numpy::prelude::*;
+use pyo3::exceptions::PyRuntimeError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use std::sync::Mutex;
+use std::sync::mpsc::{self, RecvTimeoutError};
+
+/// How long the waiting thread sleeps between two checks for Ctrl-C.
+const SIGNAL_POLL: Duration = Duration::from_millis(50);
+
+/// A sweep's result.
+#[pyclass(module = "mms", frozen)]
+#[derive(Debug)]
+pub(crate) struct SweepResult {
+    /// The summary, as the CLI's `--out` JSON (with `timing`).
+    #[pyo3(get)]
+    summary: Py<PyDict>,
+    /// metric → (runs, intervals) array of settle times (s after the interval's start),
+    /// NaN where not settled.
+    #[pyo3(get)]
+    settle: Py<PyDict>,
+}
+
+#[pymethods]
+impl SweepResult {
+    fn __repr__(&self, py: Python<'_>) -> String {
+        let s = self.summary.bind(py);
+        let get = |k: &str| {
+            s.get_item(k)
+                .ok()
+                .flatten()
+                .and_then(|v| v.repr().ok().map(|r| r.to_string()))
+                .unwrap_or_default()
+        };
+        format!(
+            "SweepResult(scenario={}, runs={}, seed={})",
+            get("scenario"),
+            get("runs"),
+            get("seed")
+        )
+    }
+}
+
+/// Runs `mms_sweep::sweep` on a scoped thread; this thread waits with the GIL released and
+/// checks for signals every [`SIGNAL_POLL`], cancelling the sweep on `KeyboardInterrupt`.
+fn run_interruptible(
+    py: Python<'_>,
+    scenario: &mms_scenario::Scenario,
+    options: SweepOptions,
+) -> PyResult<Result<Summary, SweepError>> {
+    let cancel = AtomicBool::new(false);
+    std::thread::scope(|scope| {
+        let (tx, rx) = mpsc::channel();
+        let rx = Mutex::new(rx);
+        let cancel = &cancel;
+        let worker = std::thread::Builder::new()
+            .name("mms-sweep".into())
+            .spawn_scoped(scope, move || {
+                let out = mms_sweep::sweep(scenario, options, &|| {}, cancel);
+                // The receiver outlives the scope; a failed send cannot happen.
+                let _ = tx.send(out);
+            })
+            .map_err(|e| PyRuntimeError::new_err(format!("cannot start the sweep thread: {e}")))?;
+        let wait = |timeout: Option<Duration>| {
+            py.detach(|| {
+                let rx = rx.lock().unwrap_or_else(|p| p.into_inner());
+                match timeout {
+                    Some(t) => rx.recv_timeout(t),
+                    None => rx.recv().map_err(|_| RecvTimeoutError::Disconnected),
+                }
+            })
+        };
+        let outcome = loop {
+            match wait(Some(SIGNAL_POLL)) {
+                Ok(out) => break Ok(out),
+                Err(RecvTimeoutError::Timeout) => {
+                    if let Err(interrupt) = py.check_signals() {
+                        cancel.store(true, Ordering::Relaxed);
+                        // Let the workers finish the runs in flight, then raise.
+                        let _ = wait(None);
+                        break Err(interrupt);
+                    }
+                }
+                Err(RecvTimeoutError::Disconnected) => {
+                    break Err(PyRuntimeError::new_err(
+                        "the sweep thread stopped without a result",
+                    ));
+                }
+            }
+        };
+        let joined = py.detach(|| worker.join());
+        match joined {
+            Ok(()) => outcome,
+            Err(_) => Err(PyRuntimeError::new_err(
+                "internal error: the sweep panicked (please report it)",
+            )),
+        }
+    })
+}
+
+/// Settle times per metric as (runs, intervals) arrays, NaN where not settled.
+fn settle_arrays<'py>(py: Python<'py>, summary: &Summary) -> PyResult<Bound<'py, PyDict>> {
+    let runs = summary.per_run.len();
+    let intervals = summary.intervals.len();
+    let d = PyDict::new(py);
+    for (m, name) in Metric::ALL.into_iter().zip(metric_names()) {
+        let flat = summary.per_run.iter().flat_map(|r| {
+            let row = r.settle.get(m);
+            (0..intervals).map(move |s| row.get(s).copied().flatten().unwrap_or(f64::NAN))
+        });
+        let arr = PyArray1::from_iter(py, flat).reshape([runs, intervals])?;
+        d.set_item(name, arr)?;
+    }
+    Ok(d)
+}
+
+/// Runs the Monte-Carlo sweep of `scenario` (SPEC §8), exactly as `mms-cli sweep`: `runs`
+/// and `seed` default to the scenario's `sweep` block, `threads` to the machine's cores.
+/// Releases the GIL; Ctrl-C cancels it with `KeyboardInterrupt`.
+#[pyfunction]
+#[pyo3(signature = (scenario, runs = None, seed = None, threads = None))]
+pub(crate) fn sweep(
+    py: Python<'_>,
+    scenario: &Bound<'_, PyScenario>,
+    runs: Option<u64>,
+    seed: Option<u64>,
+    threads: Option<usize>,
+) -> PyResult<SweepResult> {
+    let threads = match threads {
+        None => None,
+        Some(t) => Some(
+            NonZeroUsize::new(t)
+                .ok_or_else(|| Error::Argument("threads: must be >= 1, got 0".into()))?,
+        ),
+    };
+    let options = SweepOptions {
+        runs,
+        seed,
+        threads,
+    };
+    let summary = run_interruptible(py, &scenario.get().inner, options)?.map_err(Error::from)?;
+    let value =
+        serde_json::to_value(&summary).map_err(|e| Error::Argument(format!("summary: {e}")))?;
+    let summary_dict = value_to_py(py, &value)?.cast_into::<PyDict>()?;
+    Ok(SweepResult {
+        summary: summary_dict.unbind(),
+        settle: settle_arrays(py, &summary)?.unbind(),
+    })
+}
