@@ -1,8 +1,11 @@
-"""The examples in the package docstring and the binding's README run as written."""
+"""The examples in the package docstring and the READMEs (the repository's and the
+binding's) run as written."""
 
 from __future__ import annotations
 
 import doctest
+
+import pytest
 
 import mms
 
@@ -12,8 +15,10 @@ def test_package_docstring():
     assert result.attempted > 0 and result.failed == 0
 
 
-def test_readme(repo):
-    path = repo / "crates" / "mms-py" / "README.md"
+@pytest.mark.parametrize("readme", ["README.md", "crates/mms-py/README.md"])
+def test_readme(repo, readme, monkeypatch):
+    path = repo / readme
+    monkeypatch.chdir(repo)  # examples name scenario files relative to the repository
     text = path.read_text()
     # The ```python blocks hold doctest examples.
     blocks = [b.split("```", 1)[0] for b in text.split("```python")[1:]]

@@ -67,6 +67,11 @@ pub use topology::{Topology, TopologySchedule, unreachable_from_leader};
 #[cfg(feature = "alloc")]
 pub use topology::{TopologyBuf, TopologyPiece, laplacian_extremes, pinned_laplacian_eigenvalues};
 
+/// The repository README's Rust examples, compiled and run as doctests.
+#[cfg(doctest)]
+#[doc = include_str!("../../../README.md")]
+pub struct ReadmeDoctests;
+
 /// A joint-space vector of an arm with `M` joints.
 pub type Vector<T, const M: usize> = nalgebra::SVector<T, M>;
 /// An `M × M` joint-space matrix.

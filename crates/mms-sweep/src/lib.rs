@@ -12,7 +12,9 @@ mod stats;
 mod summary;
 mod sweep;
 
-pub use run::{RunOutcome, run_one, simulate_run};
+pub use run::{
+    RunOutcome, RunSettle, run_one, run_one_cancellable, simulate_run, simulate_run_cancellable,
+};
 pub use stats::{SettleStats, settle_stats};
 pub use summary::{
     DivergedRun, EstimatorBoundSummary, IntervalSummary, MetricSummary, PerMetric, PerRun, Summary,

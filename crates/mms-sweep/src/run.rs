@@ -1,8 +1,13 @@
 //! One Monte-Carlo run: initial state from (seed, run), the horizon stepped under the
 //! built-in law, settle times per dwell interval, the estimator bound T_f.
 
+use core::sync::atomic::{AtomicBool, Ordering};
 use mms_core::{Diverged, SettleDetector};
-use mms_scenario::{InitialState, Scenario, Sim};
+use mms_scenario::{Scenario, Sim};
+
+/// A run's settle times per dwell interval (metrics in the order of `mms_core::Metric::ALL`,
+/// `None`: not settled) and where it diverged, if it did.
+pub type RunSettle = (Vec<[Option<f64>; 5]>, Option<Diverged<f64>>);
 
 /// What one run leaves behind: no trajectory, only its settle times.
 #[derive(Clone, Debug, PartialEq)]
@@ -34,14 +39,33 @@ impl RunOutcome {
 pub fn simulate_run(
     scenario: &Scenario,
     sim: &mut Sim,
+    observe: impl FnMut(&Sim, &mms_core::Errors<f64>),
+) -> RunSettle {
+    let never = AtomicBool::new(false);
+    let out = simulate_run_cancellable(scenario, sim, observe, &never);
+    out.expect("a run that is never cancelled finishes")
+}
+
+/// How many periods a run steps between looks at its cancel flag.
+const CANCEL_CHECK_PERIODS: u64 = 1024;
+
+/// [`simulate_run`] that gives up (`None`) once `cancel` is set, looking at it every
+/// 1024 periods, so that Ctrl-C does not wait for long runs to finish.
+pub fn simulate_run_cancellable(
+    scenario: &Scenario,
+    sim: &mut Sim,
     mut observe: impl FnMut(&Sim, &mms_core::Errors<f64>),
-) -> (Vec<[Option<f64>; 5]>, Option<Diverged<f64>>) {
+    cancel: &AtomicBool,
+) -> Option<RunSettle> {
     let intervals = scenario.dwell_intervals();
     let mut settle = vec![[None; 5]; intervals.len()];
     let mut detector = SettleDetector::new(scenario.tolerances());
     let periods = scenario.periods();
     let mut diverged = None;
     while sim.period() < periods {
+        if sim.period().is_multiple_of(CANCEL_CHECK_PERIODS) && cancel.load(Ordering::Relaxed) {
+            return None;
+        }
         match sim.step() {
             Ok(errors) => {
                 let net = sim.network();
@@ -63,25 +87,34 @@ pub fn simulate_run(
     } else {
         detector.finish(&mut settle);
     }
-    (settle, diverged)
+    Some((settle, diverged))
 }
 
 /// Run `run` of a sweep with seed `seed`. `template` is `scenario.build()`, cloned per run
 /// so set-up happens once per sweep.
 pub fn run_one(scenario: &Scenario, template: &Sim, seed: u64, run: u64) -> RunOutcome {
-    let initial = scenario.initial_state(seed, run);
-    run_from(scenario, template, &initial, run)
+    let never = AtomicBool::new(false);
+    let out = run_one_cancellable(scenario, template, seed, run, &never);
+    out.expect("a run that is never cancelled finishes")
 }
 
-fn run_from(scenario: &Scenario, template: &Sim, initial: &InitialState, run: u64) -> RunOutcome {
+/// [`run_one`] that gives up (`None`) once `cancel` is set.
+pub fn run_one_cancellable(
+    scenario: &Scenario,
+    template: &Sim,
+    seed: u64,
+    run: u64,
+    cancel: &AtomicBool,
+) -> Option<RunOutcome> {
+    let initial = scenario.initial_state(seed, run);
     let mut sim = template.clone();
     sim.set_state(0, &initial.q, &initial.qd, &initial.a);
     let bound = scenario.estimator_bound(&initial.a);
-    let (settle, diverged) = simulate_run(scenario, &mut sim, |_, _| {});
-    RunOutcome {
+    let (settle, diverged) = simulate_run_cancellable(scenario, &mut sim, |_, _| {}, cancel)?;
+    Some(RunOutcome {
         run,
         settle,
         bound,
         diverged,
-    }
+    })
 }

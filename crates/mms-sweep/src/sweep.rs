@@ -1,6 +1,6 @@
 //! The parallel Monte-Carlo sweep.
 
-use crate::run::{RunOutcome, run_one};
+use crate::run::{RunOutcome, run_one_cancellable};
 use crate::summary::{Summary, Timing};
 use mms_scenario::Scenario;
 use rayon::prelude::*;
@@ -73,7 +73,7 @@ pub fn sweep(
                 if cancel.load(Ordering::Relaxed) {
                     return None;
                 }
-                let out = run_one(scenario, &template, seed, k);
+                let out = run_one_cancellable(scenario, &template, seed, k, cancel)?;
                 progress();
                 Some(out)
             })

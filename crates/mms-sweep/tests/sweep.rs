@@ -128,3 +128,27 @@ fn cancelled_sweep_reports_cancellation() {
     let err = sweep(&sc, opts, &|| {}, &AtomicBool::new(true)).unwrap_err();
     assert!(matches!(err, mms_sweep::SweepError::Cancelled));
 }
+
+/// A run gives up between its periods once cancel is set, not only between runs.
+#[test]
+fn cancel_stops_a_run_in_flight() {
+    let sc = short_paper("explicit", 50.0);
+    let template = sc.build();
+    let cancel = AtomicBool::new(false);
+    let mut sim = template.clone();
+    let mut steps = 0u64;
+    let out = mms_sweep::simulate_run_cancellable(
+        &sc,
+        &mut sim,
+        |_, _| {
+            steps += 1;
+            if steps == 1500 {
+                cancel.store(true, core::sync::atomic::Ordering::Relaxed);
+            }
+        },
+        &cancel,
+    );
+    assert!(out.is_none());
+    assert_eq!(sim.period(), 2048, "stops at the next check after the flag");
+    assert!(mms_sweep::run_one_cancellable(&sc, &template, 1, 0, &AtomicBool::new(true)).is_none());
+}
