@@ -15,6 +15,17 @@ fn paper() -> PathBuf {
     scenario("paper.json")
 }
 
+/// Runs a command that must succeed and returns its stdout.
+trait StdoutOk {
+    fn stdout_ok(&mut self) -> Vec<u8>;
+}
+
+impl StdoutOk for Command {
+    fn stdout_ok(&mut self) -> Vec<u8> {
+        self.assert().success().get_output().stdout.clone()
+    }
+}
+
 fn mms() -> Command {
     Command::cargo_bin("mms-cli").unwrap()
 }
@@ -70,13 +81,7 @@ fn help_documents_every_flag() {
         ),
         ("validate", &["--set", "--json"][..]),
     ] {
-        let out = mms()
-            .args([sub, "--help"])
-            .assert()
-            .success()
-            .get_output()
-            .stdout
-            .clone();
+        let out = mms().args([sub, "--help"]).stdout_ok();
         let text = String::from_utf8(out).unwrap();
         for flag in flags {
             assert!(text.contains(flag), "{sub} --help lacks {flag}:\n{text}");
@@ -194,11 +199,7 @@ fn sweep_table_and_csv() {
         .args(["--runs", "4", "--csv"])
         .arg(&csv)
         .args(SHORT)
-        .assert()
-        .success()
-        .get_output()
-        .stdout
-        .clone();
+        .stdout_ok();
     let text = String::from_utf8(out).unwrap();
     for needle in [
         "formation",
@@ -230,11 +231,7 @@ fn explicit_chattering_is_explained() {
         .arg("sweep")
         .arg(paper())
         .args(["--runs", "2", "--set", "simulation.duration=12"])
-        .assert()
-        .success()
-        .get_output()
-        .stdout
-        .clone();
+        .stdout_ok();
     let text = String::from_utf8(out).unwrap();
     assert!(text.contains("implicit-local"), "{text}");
 }
@@ -338,14 +335,7 @@ fn unwritable_output_is_rejected_before_running() {
 
 #[test]
 fn validate_prints_facts() {
-    let out = mms()
-        .arg("validate")
-        .arg(paper())
-        .assert()
-        .success()
-        .get_output()
-        .stdout
-        .clone();
+    let out = mms().arg("validate").arg(paper()).stdout_ok();
     let text = String::from_utf8(out).unwrap();
     for needle in [
         "n = 6",
@@ -359,15 +349,7 @@ fn validate_prints_facts() {
     ] {
         assert!(text.contains(needle), "validate lacks {needle}:\n{text}");
     }
-    let out = mms()
-        .arg("validate")
-        .arg(paper())
-        .arg("--json")
-        .assert()
-        .success()
-        .get_output()
-        .stdout
-        .clone();
+    let out = mms().arg("validate").arg(paper()).arg("--json").stdout_ok();
     let v: Value = serde_json::from_slice(&out).unwrap();
     assert_eq!(v["n"], 6);
     assert_eq!(
@@ -386,11 +368,7 @@ fn validate_warns_but_succeeds() {
         .arg("validate")
         .arg(paper())
         .args(["--set", "graph.pinning=[1,0,0,0,1,0]"])
-        .assert()
-        .success()
-        .get_output()
-        .stdout
-        .clone();
+        .stdout_ok();
     let text = String::from_utf8(out).unwrap();
     assert!(text.contains("A1"), "{text}");
     let assert = mms()
@@ -491,11 +469,7 @@ fn simulate_matches_the_sweeps_run() {
             "simulation.discretization=implicit-local",
         ])
         .args(SHORT)
-        .assert()
-        .success()
-        .get_output()
-        .stdout
-        .clone();
+        .stdout_ok();
     let text = String::from_utf8(out).unwrap();
     assert!(text.contains("run 2 of seed 9"), "{text}");
     let est = &v["per_run"][2]["settle"]["estimator"][0];
