@@ -70,9 +70,13 @@ pub fn simulate_run_cancellable(
             Ok(errors) => {
                 let net = sim.network();
                 let k = sim.period();
-                let s = net.dwell_interval(k).min(intervals.len().saturating_sub(1));
-                let start = intervals.get(s).map_or(0.0, |iv| iv.start);
-                detector.observe(s, start, sim.time(), &errors.values(), &mut settle);
+                // An instant past the last dwell interval (a horizon ending exactly at a
+                // switch records its final instant against the next formation) belongs to
+                // no interval of the summary.
+                let s = net.dwell_interval(k);
+                if let Some(iv) = intervals.get(s) {
+                    detector.observe(s, iv.start, sim.time(), &errors.values(), &mut settle);
+                }
                 observe(sim, &errors);
             }
             Err(d) => {

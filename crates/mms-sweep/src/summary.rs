@@ -4,7 +4,7 @@
 use crate::run::RunOutcome;
 use crate::stats::settle_stats;
 use mms_core::{Discretization, Metric};
-use mms_scenario::Scenario;
+use mms_scenario::{Assumption, Scenario};
 use serde::Serialize;
 
 /// One value per metric, in the order of [`Metric::ALL`].
@@ -246,18 +246,32 @@ fn notes(
             unsettled.push(m.name());
         }
     }
+    let broken: Vec<String> = scenario
+        .warnings()
+        .iter()
+        .filter(|w| matches!(w.assumption, Assumption::A1 | Assumption::A2))
+        .map(ToString::to_string)
+        .collect();
     if !unsettled.is_empty() {
         let list = unsettled.join(", ");
+        if !broken.is_empty() {
+            notes.push(format!(
+                "{list} did not settle in every run and interval, and the scenario breaks the paper's assumptions \
+                 ({}): without them nothing promises convergence (Corollary 1: an agent the leader cannot reach \
+                 does not track it).",
+                broken.join("; ")
+            ));
+        }
         if explicit {
             notes.push(format!(
                 "{list} did not settle in every run and interval: the explicit discretisation chatters at dt = {dt} \
                  (SPEC §6: velocity residual of order 1 at 10 ms). Remedy: --set simulation.discretization=implicit-local, \
                  or a smaller simulation.dt."
             ));
-        } else {
+        } else if broken.is_empty() {
             notes.push(format!(
-                "{list} did not settle in every run and interval: check the scenario's warnings (A1, A2), \
-                 the tolerances against the dwell intervals' lengths, or try a smaller simulation.dt."
+                "{list} did not settle in every run and interval: check the tolerances against the dwell \
+                 intervals' lengths, or try a smaller simulation.dt."
             ));
         }
     }

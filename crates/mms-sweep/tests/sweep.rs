@@ -152,3 +152,22 @@ fn cancel_stops_a_run_in_flight() {
     assert_eq!(sim.period(), 2048, "stops at the next check after the flag");
     assert!(mms_sweep::run_one_cancellable(&sc, &template, 1, 0, &AtomicBool::new(true)).is_none());
 }
+
+/// Unsettled metrics of a scenario that breaks A1 are explained by A1, the explicit scheme's
+/// chattering by its remedy; a paper sweep with implicit-local needs no explanation.
+#[test]
+fn notes_name_the_cause() {
+    let text = include_str!("../../../scenarios/corollary1-unpinned.json");
+    let sc = Scenario::from_json_with_overrides(text, &["simulation.duration=5".into()]).unwrap();
+    let notes = run_sweep(&sc, 2, 2).notes;
+    assert!(
+        notes.iter().any(|n| n.contains("A1: agents [1]")),
+        "{notes:?}"
+    );
+    assert!(
+        notes.iter().any(|n| n.contains("implicit-local")),
+        "{notes:?}"
+    );
+    let clean = run_sweep(&short_paper("implicit-local", 15.0), 2, 2).notes;
+    assert!(clean.is_empty(), "{clean:?}");
+}
