@@ -324,6 +324,9 @@ fn controller(node: &Node<'_>) -> Result<ControllerSpec> {
     })
 }
 
+/// The most periods one run may have (1e9: hours of computing per run).
+const MAX_PERIODS: f64 = 1e9;
+
 fn simulation(node: &Node<'_>) -> Result<SimulationSpec> {
     let obj = node.object(schema::SIMULATION)?;
     let dt = obj.req("dt")?.positive()?;
@@ -334,6 +337,12 @@ fn simulation(node: &Node<'_>) -> Result<SimulationSpec> {
             "must be >= simulation.dt = {}, got {}",
             num(dt),
             num(duration)
+        )));
+    }
+    let periods = (duration / dt).round();
+    if periods > MAX_PERIODS {
+        return Err(duration_node.range_error(format!(
+            "duration / dt = {periods:e} periods, at most {MAX_PERIODS:e} (is simulation.dt in seconds?)"
         )));
     }
     let integrator = match obj

@@ -129,6 +129,7 @@ fn cases() -> Vec<(Value, &'static str, &'static str)> {
         (set("/simulation/substeps", json!(5_000_000_000u64)), "simulation.substeps", "simulation.substeps: must be <= 4294967295, got 5000000000"),
         (set("/simulation/duration", json!(0.001)), "simulation.duration", "simulation.duration: must be >= simulation.dt = 0.01, got 0.001"),
         (set("/simulation/duration", json!(-50)), "simulation.duration", "simulation.duration: must be > 0, got -50"),
+        (set("/simulation/dt", json!(1e-300)), "simulation.duration", "simulation.duration: duration / dt = 4.999999999999999e301 periods, at most 1e9 (is simulation.dt in seconds?)"),
         (set("/initial/q/uniform", json!([6, -6])), "initial.q.uniform", "initial.q.uniform: low = 6 is above high = -6"),
         (set("/initial/qd/uniform", json!([-1e308, 1e308])), "initial.qd.uniform", "initial.qd.uniform: high - low overflows: [-1e308, 1e308] is too wide to draw from"),
         (set("/initial/q/uniform", json!([6])), "initial.q.uniform", "initial.q.uniform: expected 2 numbers [low, high], got 1"),
