@@ -10,7 +10,7 @@ use std::path::PathBuf;
 ///
 /// A scenario is a JSON file (format: SPEC §10, e.g. scenarios/paper.json). Bad flags and bad
 /// scenarios exit with code 2 and one message naming the field; failures while writing
-/// output exit with code 1.
+/// output exit with code 1; a sweep interrupted by Ctrl-C exits with code 130, writing nothing.
 #[derive(Debug, Parser)]
 #[command(name = "mms-cli", version, about, long_about, propagate_version = true)]
 pub struct Cli {

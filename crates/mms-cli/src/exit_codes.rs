@@ -12,6 +12,8 @@ pub enum ExitCode {
     /// Bad input: flags, the scenario, an initial-state file, an output path that cannot be
     /// used. Nothing is written.
     BadInput,
+    /// Interrupted (Ctrl-C) before the work was done; nothing written.
+    Interrupted,
 }
 
 impl From<ExitCode> for std::process::ExitCode {
@@ -20,6 +22,7 @@ impl From<ExitCode> for std::process::ExitCode {
             ExitCode::Success => std::process::ExitCode::SUCCESS,
             ExitCode::Failure => std::process::ExitCode::from(1),
             ExitCode::BadInput => std::process::ExitCode::from(2),
+            ExitCode::Interrupted => std::process::ExitCode::from(130),
         }
     }
 }

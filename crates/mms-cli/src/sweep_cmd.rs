@@ -12,7 +12,7 @@ use mms_core::Metric;
 use mms_sweep::{Summary, SweepOptions};
 use std::io::{IsTerminal, Write};
 use std::path::Path;
-use std::sync::atomic::AtomicBool;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Runs the subcommand.
 pub fn run(args: &SweepArgs) -> Result<ExitCode> {
@@ -33,8 +33,18 @@ pub fn run(args: &SweepArgs) -> Result<ExitCode> {
     let runs = options.runs.unwrap_or(scenario.sweep.runs);
     let bar = progress_bar(runs, args.quiet);
     let tick = || bar.inc(1);
-    let cancel = AtomicBool::new(false);
-    let summary = mms_sweep::sweep(&scenario, options, &tick, &cancel)?;
+    // Ctrl-C stops the runs in flight within 1024 periods; nothing is written then.
+    static CANCEL: AtomicBool = AtomicBool::new(false);
+    // A handler can only be installed once per process; failing to is not worth failing for.
+    let _ = ctrlc::set_handler(|| CANCEL.store(true, Ordering::Relaxed));
+    let summary = match mms_sweep::sweep(&scenario, options, &tick, &CANCEL) {
+        Err(mms_sweep::SweepError::Cancelled) => {
+            bar.finish_and_clear();
+            eprintln!("mms-cli: interrupted; nothing written");
+            return Ok(ExitCode::Interrupted);
+        }
+        other => other?,
+    };
     bar.finish_and_clear();
 
     // Files first, so that a failure to write them is not hidden behind a long table.

@@ -559,3 +559,30 @@ fn io_failure_while_writing_exits_1() {
     let stderr = String::from_utf8(assert.get_output().stderr.clone()).unwrap();
     assert!(stderr.contains("/proc"), "{stderr}");
 }
+
+/// Ctrl-C (SIGINT) stops a sweep: exit code 130, a message, and no output file.
+#[cfg(unix)]
+#[test]
+fn interrupted_sweep_exits_130_and_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("s.json");
+    let child = std::process::Command::new(Command::cargo_bin("mms-cli").unwrap().get_program())
+        .arg("sweep")
+        .arg(paper())
+        .args(["--runs", "100000", "--threads", "1", "--out"])
+        .arg(&out)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(700));
+    let killed = std::process::Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(killed.success());
+    let output = child.wait_with_output().unwrap();
+    assert_eq!(output.status.code(), Some(130));
+    assert!(String::from_utf8_lossy(&output.stderr).contains("interrupted"));
+    assert!(!out.exists());
+}
