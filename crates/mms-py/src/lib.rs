@@ -1,16 +1,16 @@
 //! # mms-py
 //!
-//! The Python binding of mms (`import mms`): [`Scenario`](scenario::PyScenario) loads and
-//! validates scenarios, [`Simulation`](simulation::PySimulation) steps one run with the state
+//! The Python binding of mms (`import mms`): `Scenario` loads and
+//! validates scenarios, `Simulation` steps one run with the state
 //! as NumPy arrays (optionally driving agents with the caller's torques and estimates),
-//! [`sweep`](sweep::sweep) runs the same Monte-Carlo sweep as `mms-cli sweep`.
+//! `sweep` runs the same Monte-Carlo sweep as `mms-cli sweep`.
 //!
 //! The crate only converts and calls the library: NumPy arrays are borrowed and read in
 //! place, the GIL is released while the library works (in chunks, so that Ctrl-C raises
 //! `KeyboardInterrupt`), results are converted back. Every simulation number comes from
 //! `mms-core`, `mms-scenario` and `mms-sweep`, exactly as the CLI computes it.
 //!
-//! Errors: one [`Error`] type, mapped to Python by one `From<Error> for PyErr` —
+//! Errors: one `Error` type, mapped to Python by one `From<Error> for PyErr` —
 //! `mms.ScenarioError` (a `ValueError`, with the field path), `mms.SimulationError` (a
 //! `RuntimeError`, with the time and agent of a diverged run), `ValueError` for wrongly
 //! shaped or typed arrays.
