@@ -215,6 +215,24 @@ proptest! {
     }
 }
 
+/// Integrates τ = 0 with RK4 at 1 ms for `steps` steps and returns the largest change of
+/// `energy` from its initial value.
+fn free_motion_drift<A: Manipulator<f64, 2>>(
+    arm: &A,
+    q: &mut Vector2<f64>,
+    qd: &mut Vector2<f64>,
+    steps: usize,
+    energy: impl Fn(&Vector2<f64>, &Vector2<f64>) -> f64,
+) -> f64 {
+    let e0 = energy(q, qd);
+    let mut drift: f64 = 0.0;
+    for _ in 0..steps {
+        integrate_held_torque(Integrator::Rk4, arm, q, qd, &Vector2::zeros(), 1e-3, 1);
+        drift = drift.max((energy(q, qd) - e0).abs());
+    }
+    drift
+}
+
 /// Total energy of the unforced arm, from link geometry, over 2 s of RK4 at 1 ms.
 #[test]
 fn total_energy_is_conserved_without_torque() {
@@ -224,19 +242,7 @@ fn total_energy_is_conserved_without_torque() {
     };
     let (mut q, mut qd) = (Vector2::new(0.3, -1.1), Vector2::new(1.5, -2.0));
     let e0 = energy(&q, &qd);
-    let mut drift: f64 = 0.0;
-    for _ in 0..2000 {
-        integrate_held_torque(
-            Integrator::Rk4,
-            &arm,
-            &mut q,
-            &mut qd,
-            &Vector2::zeros(),
-            1e-3,
-            1,
-        );
-        drift = drift.max((energy(&q, &qd) - e0).abs());
-    }
+    let drift = free_motion_drift(&arm, &mut q, &mut qd, 2000, energy);
     assert!(q.norm() > 0.5 && qd.norm() > 0.5, "the arm moved");
     assert!(
         drift < 1e-7 * (1.0 + e0.abs()),
@@ -251,19 +257,7 @@ fn kinetic_energy_is_conserved_in_free_motion() {
     let ke = |q: &Vector2<f64>, qd: &Vector2<f64>| 0.5 * qd.dot(&(arm.inertia(q) * qd));
     let (mut q, mut qd) = (Vector2::new(-0.7, 2.0), Vector2::new(3.0, -4.0));
     let e0 = ke(&q, &qd);
-    let mut drift: f64 = 0.0;
-    for _ in 0..1000 {
-        integrate_held_torque(
-            Integrator::Rk4,
-            &arm,
-            &mut q,
-            &mut qd,
-            &Vector2::zeros(),
-            1e-3,
-            1,
-        );
-        drift = drift.max((ke(&q, &qd) - e0).abs());
-    }
+    let drift = free_motion_drift(&arm, &mut q, &mut qd, 1000, ke);
     // The joint velocities change (the Coriolis terms act), the energy does not.
     assert!((qd - Vector2::new(3.0, -4.0)).norm() > 0.1);
     assert!(drift < 1e-8 * e0, "kinetic energy drift {drift} of {e0}");
