@@ -53,7 +53,7 @@ pub use initial::{InitialStream, initial_rng, uniform_fill};
 pub use integrator::{Integrator, integrate_held_torque, integrate_held_torque_from};
 pub use leader::{Leader, LeaderState, MAX_POLY_COEFFS, StandardLeader};
 pub use metrics::{Errors, Metric, record_errors};
-pub use model::Manipulator;
+pub use model::{CoriolisMatrix, Manipulator};
 pub use network::{Diverged, Network, Stepping};
 pub use planar2::Planar2;
 pub use root::solve_velocity_root;

@@ -1,7 +1,7 @@
 //! The paper's agent (SPEC §1): a planar arm with two revolute joints moving in a vertical
 //! plane, angles measured from the horizontal.
 
-use crate::model::Manipulator;
+use crate::model::{CoriolisMatrix, Manipulator};
 use crate::scalar::{FastTrig, real};
 use crate::{Matrix, Vector};
 use nalgebra::RealField;
@@ -98,14 +98,15 @@ impl<T: RealField + Copy> Terms<T> {
 }
 
 impl<T: FastTrig> Manipulator<T, 2> for Planar2<T> {
-    fn inertia(&self, q: &Vector<T, 2>) -> Matrix<T, 2> {
+    fn mass_matrix(&self, q: &Vector<T, 2>) -> Matrix<T, 2> {
         let t = self.terms(q);
         Matrix::<T, 2>::new(t.h11, t.h12, t.h12, t.h22)
     }
 
-    fn coriolis(&self, q: &Vector<T, 2>, qd: &Vector<T, 2>) -> Matrix<T, 2> {
-        let h = self.m2 * self.l1 * self.lc2 * q[1].fast_sin_cos().0;
-        Matrix::<T, 2>::new(-h * qd[1], -h * (qd[0] + qd[1]), h * qd[0], T::zero())
+    fn bias(&self, q: &Vector<T, 2>, qd: &Vector<T, 2>) -> Vector<T, 2> {
+        let t = self.terms(q);
+        let cqd = t.coriolis_times(qd);
+        Vector::<T, 2>::new(cqd[0] + t.g1, cqd[1] + t.g2)
     }
 
     fn gravity(&self, q: &Vector<T, 2>) -> Vector<T, 2> {
@@ -144,5 +145,12 @@ impl<T: FastTrig> Manipulator<T, 2> for Planar2<T> {
             (t.h22 * r1 - t.h12 * r2) / det,
             (t.h11 * r2 - t.h12 * r1) / det,
         )
+    }
+}
+
+impl<T: FastTrig> CoriolisMatrix<T, 2> for Planar2<T> {
+    fn coriolis(&self, q: &Vector<T, 2>, qd: &Vector<T, 2>) -> Matrix<T, 2> {
+        let h = self.m2 * self.l1 * self.lc2 * q[1].fast_sin_cos().0;
+        Matrix::<T, 2>::new(-h * qd[1], -h * (qd[0] + qd[1]), h * qd[0], T::zero())
     }
 }

@@ -261,7 +261,7 @@ proptest! {
             "a⁺ {} vs reference {}", cmd.next_estimate, next);
         // τ = H q̈_r + C q̇ + g (eq. 1.6), with the matrices.
         let arm = Planar2::<f64>::uniform();
-        let tau = arm.inertia(&c.own.q) * cmd.reference_acceleration
+        let tau = arm.mass_matrix(&c.own.q) * cmd.reference_acceleration
             + arm.coriolis(&c.own.q, &c.own.qd) * c.own.qd
             + arm.gravity(&c.own.q);
         prop_assert!(close_vec(&cmd.torque, &tau, 1e-12));

@@ -2,7 +2,9 @@
 //! computations that do not reuse the crate's formulas (link kinematics, potential energy
 //! from link heights, finite differences, the trait's generic defaults).
 
-use mms_core::{Integrator, Manipulator, Matrix, Planar2, Vector, integrate_held_torque};
+use mms_core::{
+    CoriolisMatrix, Integrator, Manipulator, Matrix, Planar2, Vector, integrate_held_torque,
+};
 use nalgebra::{Matrix2, Vector2};
 use proptest::prelude::*;
 
@@ -31,19 +33,17 @@ fn potential_energy_from_links(arm: &Planar2<f64>, q: &Vector2<f64>) -> f64 {
     arm.g * (arm.m1 * y1 + arm.m2 * y2)
 }
 
-/// Only the three primitive terms: inverse and forward dynamics come from the trait's
-/// generic defaults (matrix products and a Cholesky solve).
+/// Only the primitive terms, the bias formed from the closed-form C and g: inverse and
+/// forward dynamics come from the trait's generic defaults (matrix products and a Cholesky
+/// solve).
 struct GenericOnly(Planar2<f64>);
 
 impl Manipulator<f64, 2> for GenericOnly {
-    fn inertia(&self, q: &Vector<f64, 2>) -> Matrix<f64, 2> {
-        self.0.inertia(q)
+    fn mass_matrix(&self, q: &Vector<f64, 2>) -> Matrix<f64, 2> {
+        self.0.mass_matrix(q)
     }
-    fn coriolis(&self, q: &Vector<f64, 2>, qd: &Vector<f64, 2>) -> Matrix<f64, 2> {
-        self.0.coriolis(q, qd)
-    }
-    fn gravity(&self, q: &Vector<f64, 2>) -> Vector<f64, 2> {
-        self.0.gravity(q)
+    fn bias(&self, q: &Vector<f64, 2>, qd: &Vector<f64, 2>) -> Vector<f64, 2> {
+        self.0.coriolis(q, qd) * qd + self.0.gravity(q)
     }
 }
 
@@ -51,14 +51,11 @@ impl Manipulator<f64, 2> for GenericOnly {
 struct Weightless(Planar2<f64>);
 
 impl Manipulator<f64, 2> for Weightless {
-    fn inertia(&self, q: &Vector<f64, 2>) -> Matrix<f64, 2> {
-        self.0.inertia(q)
+    fn mass_matrix(&self, q: &Vector<f64, 2>) -> Matrix<f64, 2> {
+        self.0.mass_matrix(q)
     }
-    fn coriolis(&self, q: &Vector<f64, 2>, qd: &Vector<f64, 2>) -> Matrix<f64, 2> {
-        self.0.coriolis(q, qd)
-    }
-    fn gravity(&self, _q: &Vector<f64, 2>) -> Vector<f64, 2> {
-        Vector2::zeros()
+    fn bias(&self, q: &Vector<f64, 2>, qd: &Vector<f64, 2>) -> Vector<f64, 2> {
+        self.0.coriolis(q, qd) * qd
     }
 }
 
@@ -98,7 +95,7 @@ fn uniform_arm_matches_the_documented_parameters() {
     assert_eq!((arm.lc1, arm.lc2, arm.g), (0.5, 0.5, 9.81));
     assert!((arm.i1 - 1.0 / 12.0).abs() < 1e-16 && (arm.i2 - 1.0 / 12.0).abs() < 1e-16);
     // At q = 0: H11 = 0.25 + (1 + 0.25 + 1) + 1/6, H12 = 0.25 + 0.5 + 1/12, H22 = 1/3.
-    let h = arm.inertia(&Vector2::zeros());
+    let h = arm.mass_matrix(&Vector2::zeros());
     assert!((h[(0, 0)] - (2.5 + 1.0 / 6.0)).abs() < 1e-14);
     assert!((h[(0, 1)] - (0.75 + 1.0 / 12.0)).abs() < 1e-14);
     assert!((h[(1, 1)] - (0.25 + 1.0 / 12.0)).abs() < 1e-14);
@@ -113,7 +110,7 @@ fn uniform_arm_matches_the_documented_parameters() {
 proptest! {
     #[test]
     fn inertia_is_symmetric_positive_definite(arm in arm_strategy(), q in vec2(10.0)) {
-        let h = arm.inertia(&q);
+        let h = arm.mass_matrix(&q);
         prop_assert_eq!(h[(0, 1)], h[(1, 0)]);
         let eig = h.symmetric_eigenvalues();
         prop_assert!(eig.min() > 0.0, "eigenvalues {eig:?} of H = {h}");
@@ -125,7 +122,7 @@ proptest! {
     fn inertia_gives_the_kinetic_energy_of_the_links(
         arm in arm_strategy(), q in vec2(10.0), qd in vec2(10.0)
     ) {
-        let h = arm.inertia(&q);
+        let h = arm.mass_matrix(&q);
         let ke = 0.5 * qd.dot(&(h * qd));
         let links = kinetic_energy_from_links(&arm, &q, &qd);
         prop_assert!(close(ke, links, 1e-12), "½q̇ᵀHq̇ = {ke}, links: {links}");
@@ -136,7 +133,7 @@ proptest! {
         arm in arm_strategy(), q in vec2(10.0), qd in vec2(10.0)
     ) {
         let eps = 1e-6;
-        let hdot = (arm.inertia(&(q + qd * eps)) - arm.inertia(&(q - qd * eps))) / (2.0 * eps);
+        let hdot = (arm.mass_matrix(&(q + qd * eps)) - arm.mass_matrix(&(q - qd * eps))) / (2.0 * eps);
         let n: Matrix2<f64> = hdot - arm.coriolis(&q, &qd) * 2.0;
         let scale = 1.0 + hdot.norm() + arm.coriolis(&q, &qd).norm();
         let sym = n + n.transpose();
@@ -151,12 +148,12 @@ proptest! {
     ) {
         // C q̇ = Ḣ q̇ − ½ ∂/∂q (q̇ᵀ H q̇), both by central differences of H alone.
         let eps = 1e-6;
-        let hdot = (arm.inertia(&(q + qd * eps)) - arm.inertia(&(q - qd * eps))) / (2.0 * eps);
+        let hdot = (arm.mass_matrix(&(q + qd * eps)) - arm.mass_matrix(&(q - qd * eps))) / (2.0 * eps);
         let mut grad = Vector2::zeros();
         for k in 0..2 {
             let mut e = Vector2::zeros();
             e[k] = eps;
-            let ke = |q: Vector2<f64>| qd.dot(&(arm.inertia(&q) * qd));
+            let ke = |q: Vector2<f64>| qd.dot(&(arm.mass_matrix(&q) * qd));
             grad[k] = (ke(q + e) - ke(q - e)) / (2.0 * eps);
         }
         let expected = hdot * qd - grad * 0.5;
@@ -186,12 +183,12 @@ proptest! {
     ) {
         let tau = arm.inverse_dynamics(&q, &qd, &qdd);
         // τ = H q̈ + C q̇ + g, with the products formed here.
-        let direct = arm.inertia(&q) * qdd + arm.coriolis(&q, &qd) * qd + arm.gravity(&q);
+        let direct = arm.mass_matrix(&q) * qdd + arm.coriolis(&q, &qd) * qd + arm.gravity(&q);
         let scale = 1.0 + direct.norm();
         prop_assert!((tau - direct).norm() <= 1e-12 * scale);
         let back = arm.forward_dynamics(&q, &qd, &tau);
         // Conditioning: the error is amplified by cond(H) at most.
-        let eig = arm.inertia(&q).symmetric_eigenvalues();
+        let eig = arm.mass_matrix(&q).symmetric_eigenvalues();
         let cond = eig.max() / eig.min();
         prop_assert!(
             (back - qdd).norm() <= 1e-13 * cond * (1.0 + qdd.norm() + scale / eig.min()),
@@ -207,7 +204,7 @@ proptest! {
         let a = arm.inverse_dynamics(&q, &qd, &v);
         let b = generic.inverse_dynamics(&q, &qd, &v);
         prop_assert!((a - b).norm() <= 1e-12 * (1.0 + a.norm()), "{a} vs {b}");
-        let eig = arm.inertia(&q).symmetric_eigenvalues();
+        let eig = arm.mass_matrix(&q).symmetric_eigenvalues();
         let cond = eig.max() / eig.min();
         let a = arm.forward_dynamics(&q, &qd, &v);
         let b = generic.forward_dynamics(&q, &qd, &v);
@@ -254,7 +251,7 @@ fn total_energy_is_conserved_without_torque() {
 #[test]
 fn kinetic_energy_is_conserved_in_free_motion() {
     let arm = Weightless(Planar2::<f64>::uniform());
-    let ke = |q: &Vector2<f64>, qd: &Vector2<f64>| 0.5 * qd.dot(&(arm.inertia(q) * qd));
+    let ke = |q: &Vector2<f64>, qd: &Vector2<f64>| 0.5 * qd.dot(&(arm.mass_matrix(q) * qd));
     let (mut q, mut qd) = (Vector2::new(-0.7, 2.0), Vector2::new(3.0, -4.0));
     let e0 = ke(&q, &qd);
     let drift = free_motion_drift(&arm, &mut q, &mut qd, 1000, ke);
