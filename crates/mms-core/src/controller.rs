@@ -49,6 +49,11 @@ pub struct PinnedLeader<T: RealField + Copy, const M: usize> {
 
 /// How the discontinuous and non-Lipschitz terms are sampled (SPEC §6).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "kebab-case")
+)]
 pub enum Discretization {
     /// The plain sampled-data law: a⁺ = a − hβ sgn(s_a). Chatters at the paper's 10 ms.
     Explicit,

@@ -38,9 +38,20 @@ pub fn uniform_fill<T: RealField + Copy, R: RngCore, const M: usize>(
     out: &mut [Vector<T, M>],
 ) {
     for v in out.iter_mut() {
-        for x in v.iter_mut() {
-            let u = (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64);
-            *x = low + (high - low) * nalgebra::convert::<f64, T>(u);
-        }
+        uniform_fill_values(rng, low, high, v.iter_mut());
+    }
+}
+
+/// [`uniform_fill`] over values in the order given (for a flat row-major n × m array, the
+/// same draws in the same order).
+pub fn uniform_fill_values<'a, T: RealField + Copy, R: RngCore>(
+    rng: &mut R,
+    low: T,
+    high: T,
+    out: impl IntoIterator<Item = &'a mut T>,
+) {
+    for x in out {
+        let u = (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64);
+        *x = low + (high - low) * nalgebra::convert::<f64, T>(u);
     }
 }

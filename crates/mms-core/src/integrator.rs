@@ -7,6 +7,11 @@ use nalgebra::RealField;
 
 /// The plant integrator.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "kebab-case")
+)]
 pub enum Integrator {
     /// Classical fourth-order Runge-Kutta (the default).
     Rk4,

@@ -38,6 +38,8 @@ mod settle;
 mod shaping;
 #[cfg(feature = "alloc")]
 mod simulation;
+#[cfg(feature = "alloc")]
+mod spectrum;
 mod switching;
 mod topology;
 
@@ -49,7 +51,7 @@ pub use controller::{
 #[cfg(feature = "alloc")]
 pub use formation::FormationBuf;
 pub use formation::FormationSchedule;
-pub use initial::{InitialStream, initial_rng, uniform_fill};
+pub use initial::{InitialStream, initial_rng, uniform_fill, uniform_fill_values};
 pub use integrator::{Integrator, integrate_held_torque, integrate_held_torque_from};
 pub use leader::{Leader, LeaderState, MAX_POLY_COEFFS, StandardLeader};
 pub use metrics::{Errors, Metric, record_errors};
@@ -59,13 +61,18 @@ pub use planar2::Planar2;
 pub use root::solve_velocity_root;
 pub use scalar::{FastTrig, real, sgn, sig};
 pub use settle::SettleDetector;
-pub use shaping::Shaping;
+pub use shaping::{Shaping, ShapingKind};
 #[cfg(feature = "alloc")]
 pub use simulation::{Simulation, StateMut};
+#[cfg(feature = "alloc")]
+pub use spectrum::{
+    DENSE_MAX_AGENTS, Extremes, laplacian_extremes, pinned_laplacian_eigenvalues,
+    pinned_laplacian_extremes, pinned_laplacian_matrix, sparse_pinned_laplacian_extremes,
+};
 pub use switching::{Switching, piece_at};
 pub use topology::{Topology, TopologySchedule, unreachable_from_leader};
 #[cfg(feature = "alloc")]
-pub use topology::{TopologyBuf, TopologyPiece, laplacian_extremes, pinned_laplacian_eigenvalues};
+pub use topology::{TopologyBuf, TopologyPiece, unreachable_agents};
 
 /// The repository README's Rust examples, compiled and run as doctests.
 #[cfg(doctest)]
@@ -76,3 +83,52 @@ pub struct ReadmeDoctests;
 pub type Vector<T, const M: usize> = nalgebra::SVector<T, M>;
 /// An `M × M` joint-space matrix.
 pub type Matrix<T, const M: usize> = nalgebra::SMatrix<T, M, M>;
+
+/// The largest joint count the front ends instantiate the generic core for.
+pub const MAX_JOINTS: usize = 7;
+
+/// Runs `$body` with `const $M: usize` set to the run-time joint count `$m` (1 through
+/// [`MAX_JOINTS`]), so that code generic over the joint count can be reached from a count
+/// known only at run time; evaluates `$otherwise` for any other count.
+///
+/// ```
+/// fn zeros<const M: usize>() -> usize { mms_core::Vector::<f64, M>::zeros().len() }
+/// let m = 6;
+/// assert_eq!(mms_core::with_joints!(m, M => zeros::<M>(), otherwise => 0), 6);
+/// ```
+#[macro_export]
+macro_rules! with_joints {
+    ($m:expr, $M:ident => $body:expr, otherwise => $otherwise:expr) => {
+        match $m {
+            1 => {
+                const $M: usize = 1;
+                $body
+            }
+            2 => {
+                const $M: usize = 2;
+                $body
+            }
+            3 => {
+                const $M: usize = 3;
+                $body
+            }
+            4 => {
+                const $M: usize = 4;
+                $body
+            }
+            5 => {
+                const $M: usize = 5;
+                $body
+            }
+            6 => {
+                const $M: usize = 6;
+                $body
+            }
+            7 => {
+                const $M: usize = 7;
+                $body
+            }
+            _ => $otherwise,
+        }
+    };
+}

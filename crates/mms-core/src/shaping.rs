@@ -3,55 +3,86 @@
 
 use nalgebra::RealField;
 
-/// A shaping function φ or ψ: `Linear` c·z (the paper, c = 100), `Tanh` c·tanh z,
-/// `Sat` c·sat z with sat z = clamp(z, −1, 1).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Shaping<T> {
+/// Which shaping function: `linear` c·z (the paper, c = 100), `tanh` c·tanh z, `sat`
+/// c·sat z with sat z = clamp(z, −1, 1). The names are the scenario format's.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "kebab-case")
+)]
+pub enum ShapingKind {
     /// c·z.
-    Linear {
-        /// Slope c > 0.
-        gain: T,
-    },
+    Linear,
     /// c·tanh(z).
-    Tanh {
-        /// Slope at 0, c > 0.
-        gain: T,
-    },
+    Tanh,
     /// c·clamp(z, −1, 1).
-    Sat {
-        /// Slope at 0, c > 0.
-        gain: T,
-    },
+    Sat,
+}
+
+/// A shaping function φ or ψ: its kind and its slope c > 0 at 0.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Shaping<T> {
+    /// Which function.
+    #[cfg_attr(feature = "serde", serde(rename = "type"))]
+    pub kind: ShapingKind,
+    /// The slope c at 0.
+    pub gain: T,
 }
 
 impl<T: RealField + Copy> Shaping<T> {
+    /// c·z.
+    pub fn linear(gain: T) -> Self {
+        Shaping {
+            kind: ShapingKind::Linear,
+            gain,
+        }
+    }
+
+    /// c·tanh(z).
+    pub fn tanh(gain: T) -> Self {
+        Shaping {
+            kind: ShapingKind::Tanh,
+            gain,
+        }
+    }
+
+    /// c·clamp(z, −1, 1).
+    pub fn sat(gain: T) -> Self {
+        Shaping {
+            kind: ShapingKind::Sat,
+            gain,
+        }
+    }
+
     /// The slope c at 0.
     pub fn gain(&self) -> T {
-        match *self {
-            Shaping::Linear { gain } | Shaping::Tanh { gain } | Shaping::Sat { gain } => gain,
-        }
+        self.gain
     }
 
     /// The function's value at z.
     #[inline(always)]
     pub fn apply(&self, z: T) -> T {
-        match *self {
-            Shaping::Linear { gain } => gain * z,
-            Shaping::Tanh { gain } => gain * z.tanh(),
-            Shaping::Sat { gain } => gain * z.clamp(-T::one(), T::one()),
+        let gain = self.gain;
+        match self.kind {
+            ShapingKind::Linear => gain * z,
+            ShapingKind::Tanh => gain * z.tanh(),
+            ShapingKind::Sat => gain * z.clamp(-T::one(), T::one()),
         }
     }
 
     /// Its derivative at z (one-sided 0 outside the linear part of `Sat`).
     #[inline(always)]
     pub fn derivative(&self, z: T) -> T {
-        match *self {
-            Shaping::Linear { gain } => gain,
-            Shaping::Tanh { gain } => {
+        let gain = self.gain;
+        match self.kind {
+            ShapingKind::Linear => gain,
+            ShapingKind::Tanh => {
                 let t = z.tanh();
                 gain * (T::one() - t * t)
             }
-            Shaping::Sat { gain } => {
+            ShapingKind::Sat => {
                 if z.abs() <= T::one() {
                     gain
                 } else {
@@ -65,15 +96,22 @@ impl<T: RealField + Copy> Shaping<T> {
     /// function is invertible), used to bracket roots.
     #[inline(always)]
     pub fn upper_inverse(&self, w: T) -> Option<T> {
-        match *self {
-            Shaping::Linear { gain } => Some(w / gain),
-            Shaping::Tanh { gain } => {
-                let u = w / gain;
-                if u < T::one() { Some(u.atanh()) } else { None }
+        let u = w / self.gain;
+        match self.kind {
+            ShapingKind::Linear => Some(u),
+            ShapingKind::Tanh => {
+                if u < T::one() {
+                    Some(u.atanh())
+                } else {
+                    None
+                }
             }
-            Shaping::Sat { gain } => {
-                let u = w / gain;
-                if u <= T::one() { Some(u) } else { None }
+            ShapingKind::Sat => {
+                if u <= T::one() {
+                    Some(u)
+                } else {
+                    None
+                }
             }
         }
     }

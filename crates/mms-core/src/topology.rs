@@ -88,6 +88,27 @@ pub fn unreachable_from_leader<T: RealField + Copy>(
     reached[..n].iter().filter(|r| !**r).count()
 }
 
+/// The agents of `topology` with no path from the leader (A1 holds when empty), ascending:
+/// a breadth-first search from the pinned agents, O(n + edges).
+#[cfg(feature = "alloc")]
+pub fn unreachable_agents<T: RealField + Copy>(topology: &Topology<'_, T>) -> Vec<usize> {
+    let n = topology.agents();
+    let mut reached: Vec<bool> = topology.pinning.iter().map(|p| *p > T::zero()).collect();
+    let mut queue: Vec<usize> = (0..n).filter(|&i| reached[i]).collect();
+    let mut head = 0;
+    while head < queue.len() {
+        let i = queue[head];
+        head += 1;
+        for (j, w) in topology.neighbors(i) {
+            if w > T::zero() && !reached[j] {
+                reached[j] = true;
+                queue.push(j);
+            }
+        }
+    }
+    (0..n).filter(|&i| !reached[i]).collect()
+}
+
 /// A switching schedule of graphs, all pieces in shared arrays.
 #[derive(Clone, Copy, Debug)]
 pub struct TopologySchedule<'a, T> {
@@ -197,32 +218,5 @@ impl<T: RealField + Copy> TopologyBuf<T> {
             pinning: &self.pinning,
             agents: self.agents,
         }
-    }
-}
-
-/// The eigenvalues of L + diag P (per joint; M = (L + diag P) ⊗ I_m has the same ones),
-/// ascending. Set-up only: it allocates an n × n matrix.
-#[cfg(feature = "alloc")]
-pub fn pinned_laplacian_eigenvalues<T: RealField + Copy>(topology: &Topology<'_, T>) -> Vec<T> {
-    let n = topology.agents();
-    let mut m = nalgebra::DMatrix::<T>::zeros(n, n);
-    for i in 0..n {
-        m[(i, i)] = topology.degree(i);
-        for (j, w) in topology.neighbors(i) {
-            m[(i, j)] -= w;
-        }
-    }
-    let mut eig: Vec<T> = m.symmetric_eigenvalues().iter().copied().collect();
-    eig.sort_by(|a, b| a.partial_cmp(b).unwrap_or(core::cmp::Ordering::Equal));
-    eig
-}
-
-/// (λmin, λmax) of L + diag P; λmin > 0 exactly when A1 holds (Lemma 1).
-#[cfg(feature = "alloc")]
-pub fn laplacian_extremes<T: RealField + Copy>(topology: &Topology<'_, T>) -> (T, T) {
-    let eig = pinned_laplacian_eigenvalues(topology);
-    match (eig.first(), eig.last()) {
-        (Some(&lo), Some(&hi)) => (lo, hi),
-        _ => (T::zero(), T::zero()),
     }
 }

@@ -30,9 +30,9 @@ fn ref_shape(kind: u8, gain: f64, z: f64) -> f64 {
 
 fn shaping(kind: u8, gain: f64) -> Shaping<f64> {
     match kind {
-        0 => Shaping::Linear { gain },
-        1 => Shaping::Tanh { gain },
-        _ => Shaping::Sat { gain },
+        0 => Shaping::linear(gain),
+        1 => Shaping::tanh(gain),
+        _ => Shaping::sat(gain),
     }
 }
 
@@ -234,16 +234,16 @@ proptest! {
 
 #[test]
 fn velocity_root_degenerate_cases() {
-    let psi = Shaping::<f64>::Linear { gain: 100.0 };
+    let psi = Shaping::<f64>::linear(100.0);
     assert_eq!(solve_velocity_root(0.0, 1.0, 1.0 / 3.0, &psi), (0.0, 0.0));
     let (x, y) = solve_velocity_root(-8.0, 0.0, 1.0 / 3.0, &psi);
     assert_eq!(x, -8.0);
     assert!((y + 2.0).abs() < 1e-15);
     // x + 2 sig(x)^{1/2} = 3 with linear ψ, c = 1, k = 2: √x = 1, x = 1.
-    let (x, _) = solve_velocity_root(3.0f64, 2.0, 0.5, &Shaping::Linear { gain: 1.0 });
+    let (x, _) = solve_velocity_root(3.0f64, 2.0, 0.5, &Shaping::linear(1.0));
     assert!((x - 1.0).abs() < 1e-15, "{x}");
     // ψ saturated at the root: x + k c = r.
-    let (x, _) = solve_velocity_root(10.0f64, 1.0, 0.5, &Shaping::Sat { gain: 2.0 });
+    let (x, _) = solve_velocity_root(10.0f64, 1.0, 0.5, &Shaping::sat(2.0));
     assert!((x - 8.0).abs() < 1e-14, "{x}");
 }
 
@@ -371,8 +371,8 @@ fn on_formation_at_the_leader_the_command_is_the_leader_acceleration() {
                 alpha1: 0.2,
                 alpha2: 1.0 / 3.0,
                 beta: 4.0,
-                phi: Shaping::Linear { gain: 100.0 },
-                psi: Shaping::Linear { gain: 100.0 },
+                phi: Shaping::linear(100.0),
+                psi: Shaping::linear(100.0),
                 discretization: disc,
             };
             let own = agent(own_eta);

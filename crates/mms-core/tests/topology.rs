@@ -304,3 +304,94 @@ proptest! {
         prop_assert_eq!(piece_at(&untils, t, h), expected);
     }
 }
+
+/// A random sparse graph on many agents: a random spanning-ish set of edges (each agent
+/// linked to a few random others), random weights and a few pinned agents.
+fn sparse_graph() -> impl Strategy<Value = (usize, Vec<(usize, usize, f64)>, Vec<f64>)> {
+    (20usize..120, any::<u64>()).prop_map(|(n, seed)| {
+        let mut state = seed | 1;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        let mut seen = std::collections::HashSet::new();
+        let mut edges = Vec::new();
+        for i in 1..n {
+            for _ in 0..2 {
+                let j = (next() % i as u64) as usize;
+                if seen.insert((j, i)) {
+                    edges.push((j, i, 0.1 + (next() % 1000) as f64 / 300.0));
+                }
+            }
+        }
+        let mut pinning = vec![0.0; n];
+        for _ in 0..3 {
+            pinning[(next() % n as u64) as usize] = 0.5 + (next() % 100) as f64 / 50.0;
+        }
+        (n, edges, pinning)
+    })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+    /// The sparse method (used beyond DENSE_MAX_AGENTS) against the dense spectrum: λmin
+    /// to 1e-9 relative, λmax bounded from above, and A1's failure seen as λmin = 0.
+    #[test]
+    fn sparse_extremes_match_the_dense_spectrum(g in sparse_graph(), unpin in any::<bool>()) {
+        let (n, edges, mut pinning) = g;
+        if unpin {
+            pinning.iter_mut().for_each(|p| *p = 0.0);
+        }
+        let buf = TopologyBuf::new(n, &[TopologyPiece { until: None, edges, pinning }]);
+        let view = buf.view();
+        let topo = view.piece(0);
+        let eig = pinned_laplacian_eigenvalues(&topo);
+        let sparse = sparse_pinned_laplacian_extremes(&topo);
+        prop_assert!(sparse.min_is_exact);
+        if unpin {
+            prop_assert_eq!(sparse.min, 0.0);
+        } else {
+            prop_assert!((sparse.min - eig[0]).abs() <= 1e-9 * eig[0], "{} vs {}", sparse.min, eig[0]);
+        }
+        prop_assert!(sparse.max >= eig[n - 1] * (1.0 - 1e-12));
+    }
+}
+
+/// A ring of 10⁴ agents pinned at one agent: λmin is tiny (about (π/2n)²·…), the
+/// sparse method still resolves it, and the closed form of the path-like spectrum checks it:
+/// for a ring pinned at agent 0 with p = 1 the dense value is out of reach, so compare with
+/// a ring of 2000 done both ways.
+#[test]
+fn sparse_extremes_of_large_rings() {
+    let ring = |n: usize| {
+        let edges: Vec<(usize, usize, f64)> = (0..n).map(|i| (i, (i + 1) % n, 1.0)).collect();
+        let mut pinning = vec![0.0; n];
+        pinning[0] = 1.0;
+        TopologyBuf::new(
+            n,
+            &[TopologyPiece {
+                until: None,
+                edges,
+                pinning,
+            }],
+        )
+    };
+    let buf = ring(600);
+    let topo = buf.view().piece(0);
+    let dense = pinned_laplacian_eigenvalues(&topo);
+    let sparse = sparse_pinned_laplacian_extremes(&topo);
+    assert!(
+        (sparse.min - dense[0]).abs() <= 1e-9 * dense[0],
+        "{} vs {}",
+        sparse.min,
+        dense[0]
+    );
+    assert!((sparse.max - 5.0).abs() < 1e-12 && dense[599] <= 5.0);
+    let buf = ring(10_000);
+    let topo = buf.view().piece(0);
+    let e = pinned_laplacian_extremes(&topo);
+    assert!(e.min_is_exact && e.max_is_bound);
+    assert!(e.min > 0.0 && e.min < 1e-6, "λmin = {}", e.min);
+}

@@ -76,8 +76,8 @@ pub fn paper_law(discretization: Discretization) -> ControlLaw<f64> {
         alpha1: 0.2,
         alpha2: 2.0 * 0.2 / 1.2,
         beta: 4.0,
-        phi: Shaping::Linear { gain: 100.0 },
-        psi: Shaping::Linear { gain: 100.0 },
+        phi: Shaping::linear(100.0),
+        psi: Shaping::linear(100.0),
         discretization,
     }
 }
