@@ -95,8 +95,15 @@ def test_sweep_equals_cli(run_cli, scenario_file, tmp_path, paper, discretizatio
     d["simulation"]["discretization"] = discretization
     result = mms.sweep(mms.Scenario.from_dict(d), runs=6, seed=11, threads=2)
 
-    assert without_timing(result.summary) == without_timing(expected)
+    ours, theirs = without_timing(result.summary), without_timing(expected)
+    # The notes say the same but word remedies each front end's way.
+    assert len(ours.pop("notes")) == len(theirs.pop("notes"))
+    assert ours == theirs
     assert set(result.summary["timing"]) == set(expected["timing"])
+    for note in result.summary["notes"]:
+        assert "--set" not in note, note
+        if "Remedy" in note:
+            assert 'scenario.with_overrides(["simulation.discretization=implicit-local"])' in note
     # settle: the per-run rows as (runs, intervals) arrays, NaN where not settled.
     for metric in mms.METRICS:
         rows = [

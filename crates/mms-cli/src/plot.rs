@@ -9,10 +9,9 @@
 //! - `errors`: the five errors of SPEC §7 against time on a log scale, with the tolerances.
 
 use crate::output::write_atomic;
-use crate::simulate::Row;
 use anyhow::{Context, Result, anyhow};
-use mms_core::{Leader, Metric};
-use mms_scenario::Scenario;
+use mms_core::Metric;
+use mms_experiment::{Experiment, Trajectory};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
@@ -88,11 +87,15 @@ struct PlotData {
 }
 
 impl PlotData {
-    fn new(scenario: &Scenario, rows: &[Row]) -> PlotData {
-        let sim = scenario.build();
-        let net = sim.network();
-        let h = scenario.simulation.dt;
-        let n = scenario.agents();
+    /// From the samples `rows` of a recorded trajectory (the first two joints: the paper's
+    /// plane).
+    fn new(experiment: &Experiment, traj: &Trajectory, rows: &[usize]) -> PlotData {
+        let scenario = experiment.scenario();
+        // A throwaway run answers what the leader and the formation are at any t.
+        let sim = experiment.start_run(0, 0);
+        let n = traj.agents;
+        let m = traj.joints;
+        let mut eta = vec![0.0; n * m];
         let mut data = PlotData {
             n,
             t: Vec::with_capacity(rows.len()),
@@ -106,26 +109,33 @@ impl PlotData {
             tolerances: scenario.tolerances(),
             title: scenario.name.clone(),
         };
-        for r in rows {
-            let eta = net.formations.at(r.t, h);
-            let x0 = sim.leader().state(r.t);
+        let pair = |v: &[f64], i: usize| [v[i * m], v[i * m + 1]];
+        for &s in rows {
+            let t = traj.t[s];
+            sim.formation_at(t, &mut eta);
+            let x0 = sim.leader_at(t);
+            let (q, qd) = (traj.sample(&traj.q, s), traj.sample(&traj.qd, s));
             let qbar = (0..n)
                 .map(|i| {
+                    let (qi, ei) = (pair(q, i), pair(&eta, i));
                     [
-                        r.q[i][0] - eta[i][0] - x0.position[0],
-                        r.q[i][1] - eta[i][1] - x0.position[1],
+                        qi[0] - ei[0] - x0.position[0],
+                        qi[1] - ei[1] - x0.position[1],
                     ]
                 })
                 .collect();
             let qbar_dot = (0..n)
-                .map(|i| [r.qd[i][0] - x0.velocity[0], r.qd[i][1] - x0.velocity[1]])
+                .map(|i| {
+                    let v = pair(qd, i);
+                    [v[0] - x0.velocity[0], v[1] - x0.velocity[1]]
+                })
                 .collect();
-            data.t.push(r.t);
+            data.t.push(t);
             data.qbar.push(qbar);
             data.qbar_dot.push(qbar_dot);
-            data.q.push(r.q.clone());
+            data.q.push((0..n).map(|i| pair(q, i)).collect());
             data.leader.push([x0.position[0], x0.position[1]]);
-            data.errors.push(r.errors);
+            data.errors.push(traj.errors_at(s));
         }
         let end = data.t.last().copied().unwrap_or(0.0);
         let intervals = scenario.dwell_intervals();
@@ -158,9 +168,16 @@ impl PlotData {
 }
 
 /// The figures of one run into `dir` (which exists).
-pub fn figures(dir: &Path, scenario: &Scenario, rows: &[Row]) -> Result<()> {
+/// `rows` are the trajectory's samples to draw. The figures are of the paper's plane: the
+/// first two joints (m ≥ 2).
+pub fn figures(
+    dir: &Path,
+    experiment: &Experiment,
+    traj: &Trajectory,
+    rows: &[usize],
+) -> Result<()> {
     register_font()?;
-    let data = PlotData::new(scenario, rows);
+    let data = PlotData::new(experiment, traj, rows);
     for (name, figure, size) in [
         (FIGURES[0], Figure::Tracking { zoom: false }, (1400, 900)),
         (FIGURES[1], Figure::Tracking { zoom: true }, (1400, 900)),

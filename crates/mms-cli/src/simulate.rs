@@ -1,5 +1,6 @@
-//! `mms-cli simulate`: one run (the same stepping as a sweep's run, `mms_sweep::simulate_run`),
-//! its summary on stdout, the trajectory, the final state and the figures.
+//! `mms-cli simulate`: one run (the same stepping and recorder as a sweep's run and Python's,
+//! `mms_experiment::Experiment::simulate`), its summary on stdout, the trajectory, the final
+//! state and the figures.
 
 use crate::cli::SimulateArgs;
 use crate::exit_codes::{BadInput, ExitCode};
@@ -8,8 +9,9 @@ use crate::output::{check_output_dir, check_output_file, write_atomic, write_jso
 use crate::plot;
 use crate::table::{instant, time, time_decimals};
 use anyhow::{Context, Result};
-use mms_core::{Diverged, Metric};
-use mms_scenario::{InitialState, Scenario, Sim};
+use mms_core::Metric;
+use mms_experiment::{Experiment, RecordedRun, Trajectory};
+use mms_scenario::{InitialState, Scenario};
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::io::Write;
@@ -19,70 +21,16 @@ use std::time::Instant;
 /// Most recorded instants kept for the figures (longer runs are thinned evenly).
 const MAX_PLOT_POINTS: u64 = 20_000;
 
-/// The state and errors at one recorded instant t_k, and the torque held from t_k on.
-#[derive(Clone, Debug)]
-pub struct Row {
-    /// The period index k.
-    pub k: u64,
-    /// t_k.
-    pub t: f64,
-    /// q_i.
-    pub q: Vec<[f64; 2]>,
-    /// q̇_i.
-    pub qd: Vec<[f64; 2]>,
-    /// a_i.
-    pub a: Vec<[f64; 2]>,
-    /// τ_i over [t_k, t_{k+1}).
-    pub tau: Vec<[f64; 2]>,
-    /// The five errors (order of `Metric::ALL`).
-    pub errors: [f64; 5],
-}
-
-/// `[[x, y], …]` of the core's 2-vectors.
-fn plain(v: &[mms_core::Vector<f64, 2>]) -> Vec<[f64; 2]> {
-    v.iter().map(|x| [x[0], x[1]]).collect()
-}
-
-impl Row {
-    fn of(sim: &Sim, errors: &mms_core::Errors<f64>) -> Row {
-        Row {
-            k: sim.period(),
-            t: sim.time(),
-            q: plain(sim.q()),
-            qd: plain(sim.qd()),
-            a: plain(sim.a()),
-            tau: Vec::new(),
-            errors: errors.values(),
-        }
-    }
-}
-
-/// The state at the end, as `--final` writes it.
-#[derive(Serialize)]
-struct FinalState {
-    t: f64,
-    q: Vec<[f64; 2]>,
-    qd: Vec<[f64; 2]>,
-    a: Vec<[f64; 2]>,
-}
-
-/// What one run produced.
-struct RunResult {
-    settle: Vec<[Option<f64>; 5]>,
-    diverged: Option<Diverged<f64>>,
-    rows: Vec<Row>,
-    final_state: FinalState,
-    /// The errors at the last recorded instant with a finite state.
-    final_errors: [f64; 5],
-    /// That instant.
-    final_errors_t: f64,
-    wall: f64,
+fn gcd(a: u64, b: u64) -> u64 {
+    if b == 0 { a } else { gcd(b, a % b) }
 }
 
 /// Runs the subcommand.
 pub fn run(args: &SimulateArgs) -> Result<ExitCode> {
     let scenario = load::scenario(&args.scenario)?;
     let (initial, origin) = initial_state(&scenario, args)?;
+    let experiment = Experiment::new(scenario);
+    let scenario = experiment.scenario();
     if let Some(p) = &args.final_state {
         check_output_file("--final", p)?;
     }
@@ -93,37 +41,49 @@ pub fn run(args: &SimulateArgs) -> Result<ExitCode> {
     if let Some(d) = &args.plot {
         check_output_dir("--plot", d)?;
     }
-    load::warn(&scenario);
+    load::warn(scenario);
 
     let periods = scenario.periods();
     let every = args.every.get();
     let plot_stride = periods.div_ceil(MAX_PLOT_POINTS).max(1);
-    let want = |k: u64| {
-        (args.out.is_some() && k.is_multiple_of(every))
-            || (args.plot.is_some() && k.is_multiple_of(plot_stride))
+    // One recording serves both: its grid is every period either needs.
+    let grid = match (args.out.is_some(), args.plot.is_some()) {
+        (true, true) => gcd(every, plot_stride),
+        (true, false) => every,
+        (false, true) => plot_stride,
+        (false, false) => periods.saturating_add(1),
     };
-    let result = simulate(&scenario, &initial, want);
+    let start = Instant::now();
+    let run = experiment.simulate(&initial, grid);
+    let wall = start.elapsed().as_secs_f64();
+    let traj = &run.trajectory;
+    // The samples on a stride, and always the last one.
+    let on = |stride: u64| -> Vec<usize> {
+        (0..traj.len())
+            .filter(|&s| traj.k[s].is_multiple_of(stride) || s + 1 == traj.len())
+            .collect()
+    };
 
     // Everything is computed; now the files, each whole or not at all.
     if let Some(p) = &args.out {
-        let rows: Vec<&Row> = result
-            .rows
-            .iter()
-            .enumerate()
-            .filter(|(i, r)| r.k.is_multiple_of(every) || i + 1 == result.rows.len())
-            .map(|(_, r)| r)
-            .collect();
-        write_trajectory(p, &scenario, every, &rows)?;
+        write_trajectory(p, scenario, every, traj, &on(every))?;
     }
     if let Some(p) = &args.final_state {
-        write_json(p, &result.final_state)?;
+        write_json(p, &run.final_state)?;
     }
     if let Some(dir) = &args.plot {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-        plot::figures(dir, &scenario, &result.rows)?;
+        plot::figures(dir, &experiment, traj, &on(plot_stride))?;
     }
 
-    let text = report(&scenario, &origin, &initial, &result, args.plot.as_deref());
+    let text = report(
+        &experiment,
+        &origin,
+        &initial,
+        &run,
+        wall,
+        args.plot.as_deref(),
+    );
     let mut stdout = std::io::stdout().lock();
     stdout.write_all(text.as_bytes())?;
     stdout.flush()?;
@@ -158,47 +118,6 @@ fn initial_state(scenario: &Scenario, args: &SimulateArgs) -> Result<(InitialSta
     ))
 }
 
-/// One run from `initial`, keeping the rows `want(k)` asks for and always the last one.
-fn simulate(scenario: &Scenario, initial: &InitialState, want: impl Fn(u64) -> bool) -> RunResult {
-    let mut sim = scenario.build();
-    sim.set_state(0, &initial.q, &initial.qd, &initial.a);
-    let start = Instant::now();
-    let mut rows = Vec::new();
-    // The row at t_k is complete once τ over [t_k, t_{k+1}) is known, after the next step.
-    let mut pending = Row::of(&sim, &sim.errors());
-    let (settle, diverged) = mms_sweep::simulate_run(scenario, &mut sim, |sim, errors| {
-        let next = Row::of(sim, errors);
-        let mut done = core::mem::replace(&mut pending, next);
-        if want(done.k) {
-            done.tau = plain(sim.tau());
-            rows.push(done);
-        }
-    });
-    if diverged.is_none() {
-        // The torque the law would hold from the last instant on (the state is unchanged).
-        sim.control();
-    }
-    pending.tau = plain(sim.tau());
-    let (final_errors, final_errors_t) = (pending.errors, pending.t);
-    rows.push(pending);
-    let wall = start.elapsed().as_secs_f64();
-    let final_state = FinalState {
-        t: sim.time(),
-        q: plain(sim.q()),
-        qd: plain(sim.qd()),
-        a: plain(sim.a()),
-    };
-    RunResult {
-        settle,
-        diverged,
-        rows,
-        final_state,
-        final_errors,
-        final_errors_t,
-        wall,
-    }
-}
-
 /// `csv` or `json`, from the extension of `--out`.
 fn trajectory_format(path: &Path) -> Result<&'static str> {
     match path
@@ -226,10 +145,10 @@ struct TrajectoryJson<'a> {
     agents: usize,
     joints: usize,
     t: Vec<f64>,
-    q: Vec<&'a [[f64; 2]]>,
-    qd: Vec<&'a [[f64; 2]]>,
-    a: Vec<&'a [[f64; 2]]>,
-    tau: Vec<&'a [[f64; 2]]>,
+    q: Vec<Vec<&'a [f64]>>,
+    qd: Vec<Vec<&'a [f64]>>,
+    a: Vec<Vec<&'a [f64]>>,
+    tau: Vec<Vec<&'a [f64]>>,
     errors: ErrorColumns,
 }
 
@@ -242,22 +161,34 @@ struct ErrorColumns {
     tracking: Vec<f64>,
 }
 
-fn write_trajectory(path: &Path, scenario: &Scenario, every: u64, rows: &[&Row]) -> Result<()> {
+fn write_trajectory<'a>(
+    path: &Path,
+    scenario: &Scenario,
+    every: u64,
+    traj: &'a Trajectory,
+    rows: &[usize],
+) -> Result<()> {
     let n = scenario.agents();
     let m = scenario.joints();
     if trajectory_format(path)? == "json" {
-        let column = |m: Metric| rows.iter().map(|r| r.errors[m as usize]).collect();
+        let column = |metric: Metric| rows.iter().map(|&s| traj.metric(metric)[s]).collect();
+        // The samples of one of q, qd, a, tau, each as n rows of m.
+        let block = |values: &'a [f64]| -> Vec<Vec<&'a [f64]>> {
+            rows.iter()
+                .map(|&s| traj.sample(values, s).chunks(m).collect())
+                .collect()
+        };
         let doc = TrajectoryJson {
             scenario: &scenario.name,
             dt: scenario.simulation.dt,
             every,
             agents: n,
             joints: m,
-            t: rows.iter().map(|r| r.t).collect(),
-            q: rows.iter().map(|r| r.q.as_slice()).collect(),
-            qd: rows.iter().map(|r| r.qd.as_slice()).collect(),
-            a: rows.iter().map(|r| r.a.as_slice()).collect(),
-            tau: rows.iter().map(|r| r.tau.as_slice()).collect(),
+            t: rows.iter().map(|&s| traj.t[s]).collect(),
+            q: block(&traj.q),
+            qd: block(&traj.qd),
+            a: block(&traj.a),
+            tau: block(&traj.tau),
             errors: ErrorColumns {
                 formation: column(Metric::Formation),
                 centroid: column(Metric::Centroid),
@@ -280,17 +211,15 @@ fn write_trajectory(path: &Path, scenario: &Scenario, every: u64, rows: &[&Row])
         header.extend(Metric::ALL.iter().map(|m| format!("e_{}", m.name())));
         writeln!(w, "{}", header.join(","))?;
         let mut line = String::new();
-        for r in rows {
+        for &s in rows {
             line.clear();
-            let _ = write!(line, "{}", r.t);
-            for block in [&r.q, &r.qd, &r.a, &r.tau] {
-                for v in block.iter() {
-                    for x in v {
-                        let _ = write!(line, ",{x}");
-                    }
+            let _ = write!(line, "{}", traj.t[s]);
+            for block in [&traj.q, &traj.qd, &traj.a, &traj.tau] {
+                for x in traj.sample(block, s) {
+                    let _ = write!(line, ",{x}");
                 }
             }
-            for e in r.errors {
+            for e in traj.errors_at(s) {
                 let _ = write!(line, ",{e}");
             }
             writeln!(w, "{line}")?;
@@ -301,20 +230,22 @@ fn write_trajectory(path: &Path, scenario: &Scenario, every: u64, rows: &[&Row])
 
 /// The name of an enum value as in the scenario file (`implicit-local`).
 fn kebab(value: &impl Serialize) -> String {
-    match serde_json::to_value(value) {
-        Ok(serde_json::Value::String(s)) => s,
-        _ => "?".to_owned(),
-    }
+    mms_scenario::name_of(value)
 }
 
 /// The human summary: what was run, the final errors, settle times per interval, T_f.
 fn report(
-    scenario: &Scenario,
+    experiment: &Experiment,
     origin: &str,
     initial: &InitialState,
-    result: &RunResult,
+    result: &RecordedRun,
+    wall: f64,
     plot_dir: Option<&Path>,
 ) -> String {
+    let scenario = experiment.scenario();
+    let traj = &result.trajectory;
+    let last = traj.len().saturating_sub(1);
+    let (final_errors, final_errors_t) = (traj.errors_at(last), traj.t[last]);
     let dt = scenario.simulation.dt;
     let d = time_decimals(dt);
     let mut out = String::new();
@@ -325,7 +256,7 @@ fn report(
         scenario.periods(),
         kebab(&scenario.simulation.discretization),
         kebab(&scenario.simulation.integrator),
-        result.wall
+        wall
     );
     if let Some(dv) = &result.diverged {
         let _ = writeln!(
@@ -343,15 +274,10 @@ fn report(
     let _ = writeln!(
         out,
         "\n{which} errors at t = {} s:",
-        time(Some(result.final_errors_t), d)
+        time(Some(final_errors_t), d)
     );
     for m in Metric::ALL {
-        let _ = writeln!(
-            out,
-            "  {:<10} {:.3e}",
-            m.name(),
-            result.final_errors[m as usize]
-        );
+        let _ = writeln!(out, "  {:<10} {:.3e}", m.name(), final_errors[m as usize]);
     }
     let tol = scenario.tolerances();
     let _ = writeln!(
@@ -378,7 +304,7 @@ fn report(
         }
         out.push('\n');
     }
-    match scenario.estimator_bound(&initial.a) {
+    match experiment.estimator_bound(&initial.a) {
         Some(bound) => {
             let settled = result
                 .settle

@@ -1,5 +1,5 @@
-//! `mms-cli sweep`: the Monte-Carlo sweep of mms-sweep, with a progress bar, the table on
-//! stdout and the summary as JSON / CSV.
+//! `mms-cli sweep`: the Monte-Carlo sweep of the experiment layer, with a progress bar, the
+//! table on stdout and the summary as JSON / CSV.
 
 use crate::cli::SweepArgs;
 use crate::exit_codes::ExitCode;
@@ -9,7 +9,8 @@ use crate::table;
 use anyhow::Result;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use mms_core::Metric;
-use mms_sweep::{Summary, SweepOptions};
+use mms_experiment::Summary;
+use mms_experiment::{Experiment, SweepError, SweepOptions};
 use std::io::{IsTerminal, Write};
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -24,6 +25,8 @@ pub fn run(args: &SweepArgs) -> Result<ExitCode> {
         check_output_file("--csv", csv)?;
     }
     load::warn(&scenario);
+    let experiment = Experiment::new(scenario);
+    let scenario = experiment.scenario();
 
     let options = SweepOptions {
         runs: args.runs.map(|r| r.get()),
@@ -37,8 +40,8 @@ pub fn run(args: &SweepArgs) -> Result<ExitCode> {
     static CANCEL: AtomicBool = AtomicBool::new(false);
     // A handler can only be installed once per process; failing to is not worth failing for.
     let _ = ctrlc::set_handler(|| CANCEL.store(true, Ordering::Relaxed));
-    let summary = match mms_sweep::sweep(&scenario, options, &tick, &CANCEL) {
-        Err(mms_sweep::SweepError::Cancelled) => {
+    let summary = match experiment.sweep(options, &tick, &CANCEL) {
+        Err(SweepError::Cancelled) => {
             bar.finish_and_clear();
             eprintln!("mms-cli: interrupted; nothing written");
             return Ok(ExitCode::Interrupted);
@@ -49,7 +52,9 @@ pub fn run(args: &SweepArgs) -> Result<ExitCode> {
 
     // Files first, so that a failure to write them is not hidden behind a long table.
     if let Some(out) = &args.out {
-        write_json(out, &summary)?;
+        let mut json = serde_json::to_value(&summary)?;
+        json["notes"] = table::notes(&summary).into();
+        write_json(out, &json)?;
     }
     if let Some(csv) = &args.csv {
         write_csv(csv, &summary)?;

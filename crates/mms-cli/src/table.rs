@@ -1,7 +1,7 @@
 //! Human-readable text: the sweep's table, the single run's summary. Presentation only.
 
 use mms_core::Metric;
-use mms_sweep::Summary;
+use mms_experiment::Summary;
 use std::fmt::Write;
 
 /// Diverged runs listed one by one up to this many; the rest are counted (all are in
@@ -124,7 +124,7 @@ pub fn sweep_report(summary: &Summary, name: &str, dt: f64) -> String {
 
     if !summary.notes.is_empty() {
         let _ = writeln!(out, "\nnotes:");
-        for n in &summary.notes {
+        for n in &notes(summary) {
             let _ = writeln!(out, "  - {n}");
         }
     }
@@ -140,6 +140,20 @@ pub fn sweep_report(summary: &Summary, name: &str, dt: f64) -> String {
         t.ns_per_agent_step * t.threads as f64
     );
     out
+}
+
+/// How the CLI says "set this scenario value".
+pub fn set_flag(key: &str, value: &str) -> String {
+    format!("--set {key}={value}")
+}
+
+/// The summary's notes in the CLI's words (remedies as `--set` flags).
+pub fn notes(summary: &Summary) -> Vec<String> {
+    summary
+        .notes
+        .iter()
+        .map(|n| n.describe(&set_flag))
+        .collect()
 }
 
 #[cfg(test)]

@@ -1,23 +1,57 @@
-//! # mms-sweep
+//! # mms-experiment
 //!
-//! Monte-Carlo sweeps of an mms scenario (SPEC §8): run k of a sweep with seed S starts from
-//! the initial state drawn from (S, k) alone, every run is simulated over the horizon with
-//! streaming settle detection (SPEC §7), and the results are summarised per dwell interval
-//! and metric. Runs are spread over a rayon pool; results do not depend on the thread count
-//! or the order runs finish in. Memory grows only by one summary row per run.
+//! The layer between a scenario file and the front ends (the CLI and the Python module).
+//! An [`Experiment`] is built once from a validated scenario: it holds the dispatch to the
+//! concrete simulation (the arm type and the joint count, monomorphised behind the
+//! object-safe [`Runner`]), and the [`Setup`] every run borrows (sizes, the time grid, dwell
+//! intervals, tolerances, the estimator bound's inputs). With it:
+//!
+//! - [`Experiment::start`] gives one run behind [`AnySimulation`], stepped from any front
+//!   end, and [`Recorder`] records its [`Trajectory`] (the one recorder of mms);
+//! - [`Experiment::simulate`] runs one initial state to the end of the horizon with settle
+//!   times and its trajectory;
+//! - [`Experiment::sweep`] is the Monte-Carlo sweep: run k with seed S starts from the
+//!   initial state drawn from (S, k) alone, runs are spread over a rayon pool, and the
+//!   [`Summary`] (settle statistics per dwell interval and metric, the estimator bound, the
+//!   diverged runs, one row per run) does not depend on the thread count. Memory grows only
+//!   by one summary row per run.
+//!
+//! The math is described in the repository's `docs/model.md`.
+//!
+//! ```
+//! use mms_experiment::{Experiment, SweepOptions};
+//! let scenario = mms_scenario::Scenario::from_json_with_overrides(
+//!     mms_scenario::PAPER_JSON,
+//!     &["simulation.duration=0.5".to_owned()],
+//! )
+//! .unwrap();
+//! let experiment = Experiment::new(scenario);
+//! let options = SweepOptions { runs: Some(4), ..SweepOptions::default() };
+//! let never = std::sync::atomic::AtomicBool::new(false);
+//! let summary = experiment.sweep(options, &|| {}, &never).unwrap();
+//! assert_eq!(summary.per_run.len(), 4);
+//! ```
 #![warn(missing_docs)]
 
+mod dispatch;
+mod experiment;
+mod record;
 mod run;
+mod setup;
+mod simulation;
 mod stats;
 mod summary;
 mod sweep;
 
-pub use run::{
-    RunOutcome, RunSettle, run_one, run_one_cancellable, simulate_run, simulate_run_cancellable,
-};
+pub use dispatch::Runner;
+pub use experiment::{Experiment, FinalState, RecordedRun};
+pub use record::{Recorder, Trajectory};
+pub use run::{RunOutcome, RunSettle, drive, step_until};
+pub use setup::{Setup, setups_built};
+pub use simulation::{AnySimulation, LeaderValues, Var};
 pub use stats::{SettleStats, settle_stats};
 pub use summary::{
-    DivergedRun, EstimatorBoundSummary, IntervalSummary, MetricSummary, PerMetric, PerRun, Summary,
-    Timing,
+    DivergedRun, EstimatorBoundSummary, IntervalSummary, MetricSummary, Note, PerMetric, PerRun,
+    SetSyntax, Summary, Timing,
 };
-pub use sweep::{SweepError, SweepOptions, sweep};
+pub use sweep::{SweepError, SweepOptions};

@@ -2,9 +2,9 @@
 //! everything but `timing` depends only on the scenario, the seed and the run count.
 
 use crate::run::RunOutcome;
+use crate::setup::Setup;
 use crate::stats::settle_stats;
-use mms_core::{Discretization, Metric};
-use mms_scenario::{Assumption, Scenario};
+use mms_core::Metric;
 use serde::Serialize;
 
 /// One value per metric, in the order of [`Metric::ALL`].
@@ -135,8 +135,9 @@ pub struct Summary {
     /// Runs that diverged.
     pub diverged: Vec<DivergedRun>,
     /// What the numbers mean where metrics did not settle (e.g. the explicit scheme's
-    /// chattering) and what to do.
-    pub notes: Vec<String>,
+    /// chattering) and what to do; written as text ([`Note`]'s `Display`).
+    #[serde(serialize_with = "serialize_notes")]
+    pub notes: Vec<Note>,
     /// One row per run.
     pub per_run: Vec<PerRun>,
     /// Wall-clock figures.
@@ -144,10 +145,10 @@ pub struct Summary {
 }
 
 impl Summary {
-    /// Summarises the outcomes (in run order) of a sweep of `scenario`.
-    pub fn new(scenario: &Scenario, seed: u64, outcomes: &[RunOutcome], timing: Timing) -> Summary {
-        let intervals = scenario.dwell_intervals();
-        let tol = scenario.tolerances();
+    /// Summarises the outcomes (in run order) of a sweep of the experiment with `setup`.
+    pub fn new(setup: &Setup, seed: u64, outcomes: &[RunOutcome], timing: Timing) -> Summary {
+        let intervals = &setup.dwell_intervals;
+        let tol = setup.tolerances;
         let interval_summaries: Vec<IntervalSummary> = intervals
             .iter()
             .enumerate()
@@ -200,9 +201,9 @@ impl Summary {
             })
             .collect();
         let runs = outcomes.len() as u64;
-        let notes = notes(scenario, runs, &interval_summaries, &diverged);
+        let notes = notes(setup, runs, &interval_summaries, &diverged);
         Summary {
-            scenario: scenario.name.clone(),
+            scenario: setup.name.clone(),
             runs,
             seed,
             intervals: interval_summaries,
@@ -224,62 +225,127 @@ impl Summary {
     }
 }
 
-/// Explains unsettled metrics: the explicit scheme's chattering (SPEC §6) and its remedy, or
-/// otherwise the usual suspects.
+/// A note under a sweep's table: why metrics did not settle, or that runs diverged.
+#[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum Note {
+    /// Metrics did not settle and the scenario breaks A1 or A2.
+    BrokenAssumptions {
+        /// The metrics that did not settle in every run and interval.
+        unsettled: Vec<&'static str>,
+        /// The broken assumptions, as their warnings say.
+        broken: Vec<String>,
+    },
+    /// Metrics did not settle under the explicit discretisation, which chatters.
+    Chattering {
+        /// The metrics that did not settle in every run and interval.
+        unsettled: Vec<&'static str>,
+        /// The sampling period.
+        dt: f64,
+    },
+    /// Metrics did not settle for no reason the summary can name.
+    Unsettled {
+        /// The metrics that did not settle in every run and interval.
+        unsettled: Vec<&'static str>,
+    },
+    /// Runs left the finite numbers.
+    Diverged {
+        /// How many.
+        count: usize,
+        /// Of how many runs.
+        runs: u64,
+    },
+}
+
+/// How a front end writes "set this scenario value": the CLI says `--set key=value`.
+pub type SetSyntax<'a> = &'a dyn Fn(&str, &str) -> String;
+
+/// The scenario-file wording: `simulation.discretization = "implicit-local"`.
+fn plain_set(key: &str, value: &str) -> String {
+    format!("{key} = \"{value}\"")
+}
+
+impl Note {
+    /// The note's text, with remedies written as `set(key, value)` says.
+    pub fn describe(&self, set: SetSyntax<'_>) -> String {
+        match self {
+            Note::BrokenAssumptions { unsettled, broken } => format!(
+                "{} did not settle in every run and interval, and the scenario breaks the paper's assumptions \
+                 ({}): without them nothing promises convergence (Corollary 1: an agent the leader cannot reach \
+                 does not track it).",
+                unsettled.join(", "),
+                broken.join("; ")
+            ),
+            Note::Chattering { unsettled, dt } => format!(
+                "{} did not settle in every run and interval: the explicit discretisation chatters at dt = {dt} \
+                 (docs/model.md#discretisations: velocity residual of order 1 at 10 ms). Remedy: {}, \
+                 or a smaller simulation.dt.",
+                unsettled.join(", "),
+                set("simulation.discretization", "implicit-local")
+            ),
+            Note::Unsettled { unsettled } => format!(
+                "{} did not settle in every run and interval: check the tolerances against the dwell \
+                 intervals' lengths, or try a smaller simulation.dt.",
+                unsettled.join(", ")
+            ),
+            Note::Diverged { count, runs } => format!(
+                "{count} of {runs} runs diverged (non-finite state); see `diverged` for run, time and agent"
+            ),
+        }
+    }
+}
+
+impl core::fmt::Display for Note {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(&self.describe(&plain_set))
+    }
+}
+
+fn serialize_notes<S: serde::Serializer>(notes: &[Note], s: S) -> Result<S::Ok, S::Error> {
+    s.collect_seq(notes.iter().map(ToString::to_string))
+}
+
+/// Explains unsettled metrics: the explicit scheme's chattering and its remedy, or otherwise
+/// the usual suspects.
 fn notes(
-    scenario: &Scenario,
+    setup: &Setup,
     runs: u64,
     intervals: &[IntervalSummary],
     diverged: &[DivergedRun],
-) -> Vec<String> {
-    let sim = scenario.build();
-    let explicit = sim.law().discretization == Discretization::Explicit;
-    let dt = sim.stepping().dt;
+) -> Vec<Note> {
     let finite_runs = runs as usize - diverged.len();
     let mut notes = Vec::new();
-    let mut unsettled: Vec<&'static str> = Vec::new();
-    for m in Metric::ALL {
-        if intervals
-            .iter()
-            .any(|iv| iv.metrics.get(m).settled < finite_runs)
-        {
-            unsettled.push(m.name());
-        }
-    }
-    let broken: Vec<String> = scenario
-        .warnings()
-        .iter()
-        .filter(|w| matches!(w.assumption, Assumption::A1 | Assumption::A2))
-        .map(ToString::to_string)
+    let unsettled: Vec<&'static str> = Metric::ALL
+        .into_iter()
+        .filter(|&m| {
+            intervals
+                .iter()
+                .any(|iv| iv.metrics.get(m).settled < finite_runs)
+        })
+        .map(Metric::name)
         .collect();
+    let broken = &setup.broken_assumptions;
     if !unsettled.is_empty() {
-        let list = unsettled.join(", ");
         if !broken.is_empty() {
-            notes.push(format!(
-                "{list} did not settle in every run and interval, and the scenario breaks the paper's assumptions \
-                 ({}): without them nothing promises convergence (Corollary 1: an agent the leader cannot reach \
-                 does not track it).",
-                broken.join("; ")
-            ));
+            notes.push(Note::BrokenAssumptions {
+                unsettled: unsettled.clone(),
+                broken: broken.clone(),
+            });
         }
-        if explicit {
-            notes.push(format!(
-                "{list} did not settle in every run and interval: the explicit discretisation chatters at dt = {dt} \
-                 (SPEC §6: velocity residual of order 1 at 10 ms). Remedy: --set simulation.discretization=implicit-local, \
-                 or a smaller simulation.dt."
-            ));
+        if setup.explicit {
+            notes.push(Note::Chattering {
+                unsettled,
+                dt: setup.dt,
+            });
         } else if broken.is_empty() {
-            notes.push(format!(
-                "{list} did not settle in every run and interval: check the tolerances against the dwell \
-                 intervals' lengths, or try a smaller simulation.dt."
-            ));
+            notes.push(Note::Unsettled { unsettled });
         }
     }
     if !diverged.is_empty() {
-        notes.push(format!(
-            "{} of {runs} runs diverged (non-finite state); see `diverged` for run, time and agent",
-            diverged.len()
-        ));
+        notes.push(Note::Diverged {
+            count: diverged.len(),
+            runs,
+        });
     }
     notes
 }

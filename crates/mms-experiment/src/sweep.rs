@@ -1,8 +1,9 @@
-//! The parallel Monte-Carlo sweep.
+//! The parallel Monte-Carlo sweep: runs spread over a rayon pool of the sweep's own, every
+//! run borrowing the experiment's one set-up.
 
-use crate::run::{RunOutcome, run_one_cancellable};
+use crate::experiment::Experiment;
+use crate::run::RunOutcome;
 use crate::summary::{Summary, Timing};
-use mms_scenario::Scenario;
 use rayon::prelude::*;
 use std::num::NonZeroUsize;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -39,57 +40,60 @@ pub enum SweepError {
     NoRuns,
 }
 
-/// Runs the sweep on its own rayon pool (never the global one, so it is safe after a fork).
-/// `progress` is called once per finished run; setting `cancel` stops the sweep between runs.
-pub fn sweep(
-    scenario: &Scenario,
-    options: SweepOptions,
-    progress: &(dyn Fn() + Sync),
-    cancel: &AtomicBool,
-) -> Result<Summary, SweepError> {
-    let runs = options.runs.unwrap_or(scenario.sweep.runs);
-    let seed = options.seed.unwrap_or(scenario.sweep.seed);
-    if runs == 0 {
-        return Err(SweepError::NoRuns);
-    }
-    let threads = options
-        .threads
-        .or_else(|| std::thread::available_parallelism().ok())
-        .map_or(1, NonZeroUsize::get);
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .thread_name(|i| format!("mms-sweep-{i}"))
-        .build()
-        .map_err(|e| SweepError::ThreadPool {
+impl Experiment {
+    /// Runs the sweep on its own rayon pool (never the global one, so it is safe after a
+    /// fork). `progress` is called once per finished run; setting `cancel` stops the sweep
+    /// (runs in flight stop within 1024 periods).
+    pub fn sweep(
+        &self,
+        options: SweepOptions,
+        progress: &(dyn Fn() + Sync),
+        cancel: &AtomicBool,
+    ) -> Result<Summary, SweepError> {
+        let setup = self.setup();
+        let runs = options.runs.unwrap_or(setup.default_runs);
+        let seed = options.seed.unwrap_or(setup.default_seed);
+        if runs == 0 {
+            return Err(SweepError::NoRuns);
+        }
+        let threads = options
+            .threads
+            .or_else(|| std::thread::available_parallelism().ok())
+            .map_or(1, NonZeroUsize::get);
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .thread_name(|i| format!("mms-sweep-{i}"))
+            .build()
+            .map_err(|e| SweepError::ThreadPool {
+                threads,
+                message: e.to_string(),
+            })?;
+        let start = Instant::now();
+        let outcomes: Vec<Option<RunOutcome>> = pool.install(|| {
+            (0..runs)
+                .into_par_iter()
+                .map(|k| {
+                    if cancel.load(Ordering::Relaxed) {
+                        return None;
+                    }
+                    let out = self.run_one_cancellable(seed, k, cancel)?;
+                    progress();
+                    Some(out)
+                })
+                .collect()
+        });
+        let wall = start.elapsed().as_secs_f64();
+        let outcomes: Vec<RunOutcome> = outcomes
+            .into_iter()
+            .collect::<Option<_>>()
+            .ok_or(SweepError::Cancelled)?;
+        let agent_steps = runs as f64 * setup.periods as f64 * setup.agents as f64;
+        let timing = Timing {
+            wall_seconds: wall,
+            runs_per_second: runs as f64 / wall.max(1e-12),
+            ns_per_agent_step: wall * 1e9 / agent_steps.max(1.0),
             threads,
-            message: e.to_string(),
-        })?;
-    let template = scenario.build();
-    let start = Instant::now();
-    let outcomes: Vec<Option<RunOutcome>> = pool.install(|| {
-        (0..runs)
-            .into_par_iter()
-            .map(|k| {
-                if cancel.load(Ordering::Relaxed) {
-                    return None;
-                }
-                let out = run_one_cancellable(scenario, &template, seed, k, cancel)?;
-                progress();
-                Some(out)
-            })
-            .collect()
-    });
-    let wall = start.elapsed().as_secs_f64();
-    let outcomes: Vec<RunOutcome> = outcomes
-        .into_iter()
-        .collect::<Option<_>>()
-        .ok_or(SweepError::Cancelled)?;
-    let agent_steps = runs as f64 * scenario.periods() as f64 * scenario.agents() as f64;
-    let timing = Timing {
-        wall_seconds: wall,
-        runs_per_second: runs as f64 / wall.max(1e-12),
-        ns_per_agent_step: wall * 1e9 / agent_steps.max(1.0),
-        threads,
-    };
-    Ok(Summary::new(scenario, seed, &outcomes, timing))
+        };
+        Ok(Summary::new(setup, seed, &outcomes, timing))
+    }
 }

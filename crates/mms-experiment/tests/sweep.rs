@@ -1,9 +1,10 @@
 //! Sweeps: independent of the thread count, streaming settle times equal to a brute-force
-//! computation over the stored trajectory, the estimator bound held with implicit-local.
+//! computation over the stored trajectory, the estimator bound held with implicit-local,
+//! the set-up built once per sweep whatever n.
 
 use mms_core::Metric;
+use mms_experiment::{Experiment, SweepOptions, drive};
 use mms_scenario::Scenario;
-use mms_sweep::{SweepOptions, run_one, simulate_run, sweep};
 use std::num::NonZeroUsize;
 use std::sync::atomic::AtomicBool;
 
@@ -19,13 +20,15 @@ fn short_paper(discretization: &str, duration: f64) -> Scenario {
     .expect("paper.json with overrides")
 }
 
-fn run_sweep(sc: &Scenario, runs: u64, threads: usize) -> mms_sweep::Summary {
+fn run_sweep(sc: &Scenario, runs: u64, threads: usize) -> mms_experiment::Summary {
     let opts = SweepOptions {
         runs: Some(runs),
         seed: Some(7),
         threads: NonZeroUsize::new(threads),
     };
-    sweep(sc, opts, &|| {}, &AtomicBool::new(false)).expect("sweep")
+    Experiment::new(sc.clone())
+        .sweep(opts, &|| {}, &AtomicBool::new(false))
+        .expect("sweep")
 }
 
 #[test]
@@ -69,19 +72,22 @@ fn summary_has_the_documented_keys() {
     assert_eq!(v["per_run"][2]["run"], 2);
 }
 
-/// The streaming settle times equal the definition of SPEC §7 applied to the stored
-/// trajectory (scan each interval backwards for its last violation).
+/// The streaming settle times equal their definition (docs/model.md#errors-and-settle-times)
+/// applied to the stored trajectory (scan each interval backwards for its last violation).
 #[test]
 fn streaming_settle_matches_stored_trajectory() {
     let sc = short_paper("implicit-local", 20.0);
     let tol = sc.tolerances();
-    let mut sim = sc.build();
-    let init = sc.initial_state(3, 1);
-    sim.set_state(0, &init.q, &init.qd, &init.a);
+    let experiment = Experiment::new(sc.clone());
+    let mut sim = experiment.start_run(3, 1);
     let mut samples: Vec<(usize, f64, [f64; 5])> = Vec::new();
-    let (settle, diverged) = simulate_run(&sc, &mut sim, |s, e| {
-        samples.push((s.network().dwell_interval(s.period()), s.time(), e.values()));
-    });
+    let (settle, diverged) = drive(
+        sim.as_mut(),
+        experiment.setup(),
+        |s, e| samples.push((s.dwell_interval(), s.time(), e.values())),
+        &AtomicBool::new(false),
+    )
+    .unwrap();
     assert!(diverged.is_none());
     let intervals = sc.dwell_intervals();
     for (s, iv) in intervals.iter().enumerate() {
@@ -108,10 +114,9 @@ fn streaming_settle_matches_stored_trajectory() {
 
 #[test]
 fn estimator_settles_within_its_bound() {
-    let sc = short_paper("implicit-local", 15.0);
-    let template = sc.build();
+    let experiment = Experiment::new(short_paper("implicit-local", 15.0));
     for run in 0..5 {
-        let out = run_one(&sc, &template, 11, run);
+        let out = experiment.run_one(11, run);
         let ratio = out.bound_ratio().expect("bound and settle time exist");
         assert!(ratio > 0.0 && ratio <= 1.0, "run {run}: ratio {ratio}");
     }
@@ -125,21 +130,22 @@ fn cancelled_sweep_reports_cancellation() {
         seed: None,
         threads: NonZeroUsize::new(1),
     };
-    let err = sweep(&sc, opts, &|| {}, &AtomicBool::new(true)).unwrap_err();
-    assert!(matches!(err, mms_sweep::SweepError::Cancelled));
+    let err = Experiment::new(sc)
+        .sweep(opts, &|| {}, &AtomicBool::new(true))
+        .unwrap_err();
+    assert!(matches!(err, mms_experiment::SweepError::Cancelled));
 }
 
 /// A run gives up between its periods once cancel is set, not only between runs.
 #[test]
 fn cancel_stops_a_run_in_flight() {
-    let sc = short_paper("explicit", 50.0);
-    let template = sc.build();
+    let experiment = Experiment::new(short_paper("explicit", 50.0));
     let cancel = AtomicBool::new(false);
-    let mut sim = template.clone();
+    let mut sim = experiment.start_run(1, 0);
     let mut steps = 0u64;
-    let out = mms_sweep::simulate_run_cancellable(
-        &sc,
-        &mut sim,
+    let out = drive(
+        sim.as_mut(),
+        experiment.setup(),
         |_, _| {
             steps += 1;
             if steps == 1500 {
@@ -150,7 +156,11 @@ fn cancel_stops_a_run_in_flight() {
     );
     assert!(out.is_none());
     assert_eq!(sim.period(), 2048, "stops at the next check after the flag");
-    assert!(mms_sweep::run_one_cancellable(&sc, &template, 1, 0, &AtomicBool::new(true)).is_none());
+    assert!(
+        experiment
+            .run_one_cancellable(1, 0, &AtomicBool::new(true))
+            .is_none()
+    );
 }
 
 /// Unsettled metrics of a scenario that breaks A1 are explained by A1, the explicit scheme's
@@ -159,7 +169,11 @@ fn cancel_stops_a_run_in_flight() {
 fn notes_name_the_cause() {
     let text = include_str!("../../../scenarios/corollary1-unpinned.json");
     let sc = Scenario::from_json_with_overrides(text, &["simulation.duration=5".into()]).unwrap();
-    let notes = run_sweep(&sc, 2, 2).notes;
+    let notes: Vec<String> = run_sweep(&sc, 2, 2)
+        .notes
+        .iter()
+        .map(ToString::to_string)
+        .collect();
     assert!(
         notes.iter().any(|n| n.contains("A1: agents [1]")),
         "{notes:?}"
@@ -170,4 +184,68 @@ fn notes_name_the_cause() {
     );
     let clean = run_sweep(&short_paper("implicit-local", 15.0), 2, 2).notes;
     assert!(clean.is_empty(), "{clean:?}");
+}
+
+/// A sweep builds its set-up once, whatever its run count; and the set-up of a 10⁴-agent
+/// ring (graph, the extremes of L + diag P by the sparse method, dwell intervals, bound
+/// inputs) is a one-off that runs then only borrow.
+#[test]
+fn setup_is_built_once_per_sweep() {
+    let sc = short_paper("implicit-local", 0.05);
+    let before = mms_experiment::setups_built();
+    let experiment = Experiment::new(sc);
+    let opts = SweepOptions {
+        runs: Some(16),
+        seed: Some(1),
+        threads: NonZeroUsize::new(2),
+    };
+    experiment
+        .sweep(opts, &|| {}, &AtomicBool::new(false))
+        .unwrap();
+    experiment
+        .sweep(opts, &|| {}, &AtomicBool::new(false))
+        .unwrap();
+    // Other tests in this binary may build their own experiments concurrently, but this
+    // one's 32 runs must not have added one each.
+    assert!(mms_experiment::setups_built() - before < 16);
+
+    let n = 10_000;
+    let edges: Vec<[f64; 3]> = (0..n)
+        .map(|i| [i as f64, ((i + 1) % n) as f64, 1.0])
+        .collect();
+    let mut pinning = vec![0.0; n];
+    pinning[0] = 1.0;
+    let offsets: Vec<[f64; 2]> = (0..n)
+        .map(|i| {
+            let a = 2.0 * std::f64::consts::PI * i as f64 / n as f64;
+            [a.cos(), a.sin()]
+        })
+        .collect();
+    let mean = offsets
+        .iter()
+        .fold([0.0, 0.0], |s, o| [s[0] + o[0], s[1] + o[1]]);
+    let offsets: Vec<[f64; 2]> = offsets
+        .iter()
+        .map(|o| [o[0] - mean[0] / n as f64, o[1] - mean[1] / n as f64])
+        .collect();
+    let mut value = Scenario::paper().to_value();
+    value["agents"]["count"] = n.into();
+    value["graph"] = serde_json::json!({"edges": edges, "pinning": pinning});
+    value["formations"] = serde_json::json!([{"offsets": offsets}]);
+    value["simulation"]["duration"] = 0.02.into();
+    value["simulation"]["discretization"] = "implicit-local".into();
+    let ring = Scenario::from_value(value).unwrap();
+    let start = std::time::Instant::now();
+    let experiment = Experiment::new(ring);
+    let setup_time = start.elapsed();
+    let bound = &experiment.setup().bound;
+    assert!(bound.reachable && bound.lambda_min > 0.0 && bound.lambda_min < 1e-6);
+    let outcome = experiment.run_one(1, 0);
+    assert!(outcome.bound.is_some() && outcome.diverged.is_none());
+    // Not a timing test: a generous ceiling that a dense n × n decomposition (minutes)
+    // could not meet, even in a debug build.
+    assert!(
+        setup_time.as_secs_f64() < 30.0,
+        "set-up took {setup_time:?}"
+    );
 }

@@ -3,7 +3,7 @@
 //! anything about the system.
 
 use crate::Error;
-use mms_core::{Errors, Metric, Vector};
+use mms_core::{Errors, Metric};
 use mms_scenario::ScenarioError;
 use numpy::ndarray::ArrayView2;
 use numpy::prelude::*;
@@ -11,9 +11,6 @@ use numpy::{PyArray1, PyArray2, PyReadonlyArray2, PyUntypedArray, dtype};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 use serde_json::{Map, Number, Value};
-
-/// Joints per agent of the simulations a scenario builds (`mms_scenario::Sim`).
-pub(crate) const M: usize = 2;
 
 /// The metric names, in the order of `Metric::ALL`.
 pub(crate) fn metric_names() -> [&'static str; 5] {
@@ -169,18 +166,19 @@ pub(crate) fn shape_text(shape: &[usize]) -> String {
     }
 }
 
-/// Borrows `obj` as a `(rows, M)` float64 array (read in place, any strides); other
+/// Borrows `obj` as a `(rows, cols)` float64 array (read in place, any strides); other
 /// sequences go through `numpy.asarray(obj, dtype=float64)` first. A NumPy array of another
 /// dtype, or any other shape, is a `ValueError` naming `name` and the shape expected.
 pub(crate) fn borrow_rows<'py>(
     obj: &Bound<'py, PyAny>,
     name: &str,
     rows: usize,
+    cols: usize,
 ) -> Result<PyReadonlyArray2<'py, f64>, Error> {
     let py = obj.py();
     let expected = format!(
         "{name}: expected a float64 array of shape {}",
-        shape_text(&[rows, M])
+        shape_text(&[rows, cols])
     );
     let array: Bound<'py, PyUntypedArray> = match obj.cast::<PyUntypedArray>() {
         Ok(a) => a.clone(),
@@ -191,7 +189,7 @@ pub(crate) fn borrow_rows<'py>(
             .map_err(|_| Error::Argument(format!("{expected}, got a {}", type_name(obj))))?,
     };
     let is_f64 = array.dtype().is_equiv_to(&dtype::<f64>(py));
-    if !is_f64 || array.shape() != [rows, M] {
+    if !is_f64 || array.shape() != [rows, cols] {
         let dt = array
             .dtype()
             .str()
@@ -212,26 +210,25 @@ pub(crate) fn borrow_rows<'py>(
         .map_err(|e| Error::Argument(format!("{name}: cannot borrow the array: {e}")))
 }
 
-/// Row i of a `(n, M)` view as a vector.
+/// Row i of a `(n, m)` view.
 #[inline]
-pub(crate) fn row(view: &ArrayView2<'_, f64>, i: usize) -> Vector<f64, M> {
-    Vector::<f64, M>::from_fn(|k, _| view[(i, k)])
+pub(crate) fn row(view: &ArrayView2<'_, f64>, i: usize) -> Vec<f64> {
+    view.row(i).iter().copied().collect()
 }
 
-/// Per-agent vectors as a new `(n, M)` float64 array.
-pub(crate) fn rows_to_array<'py>(
+/// A `(n, m)` view as a row-major flat vector.
+pub(crate) fn flat(view: &ArrayView2<'_, f64>) -> Vec<f64> {
+    view.iter().copied().collect()
+}
+
+/// A row-major flat n × m array as a new `(n, m)` float64 array.
+pub(crate) fn flat_to_array<'py>(
     py: Python<'py>,
-    rows: &[Vector<f64, M>],
+    values: Vec<f64>,
+    m: usize,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    PyArray1::from_iter(py, rows.iter().flat_map(|r| r.iter().copied())).reshape([rows.len(), M])
-}
-
-/// One vector as a new `(M,)` float64 array.
-pub(crate) fn vector_to_array<'py>(
-    py: Python<'py>,
-    v: &Vector<f64, M>,
-) -> Bound<'py, PyArray1<f64>> {
-    PyArray1::from_slice(py, v.as_slice())
+    let n = values.len() / m.max(1);
+    PyArray1::from_vec(py, values).reshape([n, m])
 }
 
 /// The five errors as `{"formation": e_F, "centroid": e_C, "velocity": e_V, "estimator":

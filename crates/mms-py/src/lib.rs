@@ -22,8 +22,8 @@ mod simulation;
 mod sweep;
 
 use mms_core::Diverged;
+use mms_experiment::SweepError;
 use mms_scenario::ScenarioError as LibScenarioError;
-use mms_sweep::SweepError;
 use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 

@@ -1,12 +1,15 @@
-//! `mms.Scenario`: a validated scenario (SPEC §10) and the facts it implies.
+//! `mms.Scenario`: a validated scenario (the file format of docs/scenario.md) and the facts
+//! it implies; its experiment (set-up and simulation template) is built once, on first use,
+//! and shared by every `Simulation` and `sweep` of it.
 
 use crate::Error;
-use crate::convert::{M, borrow_rows, metric_names, py_to_value, row, rows_to_array, value_to_py};
-use mms_core::Vector;
+use crate::convert::{borrow_rows, flat, flat_to_array, metric_names, py_to_value, value_to_py};
+use mms_experiment::Experiment;
 use mms_scenario::Scenario;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::path::PathBuf;
+use std::sync::{Arc, OnceLock};
 
 /// A validated scenario. Immutable: derive a changed one with `with_overrides` or
 /// `from_dict(s.to_dict() | ...)`.
@@ -14,13 +17,26 @@ use std::path::PathBuf;
 #[derive(Debug, Clone)]
 pub(crate) struct PyScenario {
     pub(crate) inner: Scenario,
+    experiment: OnceLock<Arc<Experiment>>,
 }
 
 impl PyScenario {
+    fn new(inner: Scenario) -> Self {
+        PyScenario {
+            inner,
+            experiment: OnceLock::new(),
+        }
+    }
+
     fn wrap(inner: Result<Scenario, mms_scenario::ScenarioError>) -> PyResult<Self> {
-        Ok(PyScenario {
-            inner: inner.map_err(Error::from)?,
-        })
+        Ok(Self::new(inner.map_err(Error::from)?))
+    }
+
+    /// The experiment of this scenario, built on first use.
+    pub(crate) fn experiment(&self) -> Arc<Experiment> {
+        self.experiment
+            .get_or_init(|| Arc::new(Experiment::new(self.inner.clone())))
+            .clone()
     }
 }
 
@@ -60,9 +76,7 @@ impl PyScenario {
     /// The paper's scenario (`scenarios/paper.json`).
     #[staticmethod]
     fn paper() -> Self {
-        PyScenario {
-            inner: Scenario::paper(),
-        }
+        PyScenario::new(Scenario::paper())
     }
 
     /// This scenario with `overrides` applied (`["simulation.duration=2"]`).
@@ -204,20 +218,21 @@ impl PyScenario {
         let s = self
             .inner
             .initial_state(seed.unwrap_or(self.inner.sweep.seed), run);
+        let m = s.joints;
         let d = PyDict::new(py);
-        d.set_item("q", rows_to_array(py, &s.q)?)?;
-        d.set_item("qd", rows_to_array(py, &s.qd)?)?;
-        d.set_item("a", rows_to_array(py, &s.a)?)?;
+        d.set_item("q", flat_to_array(py, s.q, m)?)?;
+        d.set_item("qd", flat_to_array(py, s.qd, m)?)?;
+        d.set_item("a", flat_to_array(py, s.a, m)?)?;
         Ok(d)
     }
 
-    /// T_f of SPEC §5 for initial estimates `a` (n, m): None where A1 or A2 fails.
+    /// The estimator bound T_f (docs/model.md#estimator-bound) for initial estimates `a`
+    /// (n, m): None where A1 or A2 fails.
     fn estimator_bound(&self, a: &Bound<'_, PyAny>) -> PyResult<Option<f64>> {
-        let n = self.inner.agents();
-        let borrowed = borrow_rows(a, "a", n)?;
-        let view = borrowed.as_array();
-        let rows: Vec<Vector<f64, M>> = (0..n).map(|i| row(&view, i)).collect();
-        Ok(self.inner.estimator_bound(&rows))
+        let borrowed = borrow_rows(a, "a", self.inner.agents(), self.inner.joints())?;
+        Ok(self
+            .experiment()
+            .estimator_bound(&flat(&borrowed.as_array())))
     }
 
     fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
@@ -254,9 +269,6 @@ impl PyScenario {
 }
 
 /// `explicit` or `implicit-local`.
-pub(crate) fn discretization_name(s: &Scenario) -> &'static str {
-    match s.control_law().discretization {
-        mms_core::Discretization::Explicit => "explicit",
-        mms_core::Discretization::ImplicitLocal => "implicit-local",
-    }
+pub(crate) fn discretization_name(s: &Scenario) -> String {
+    mms_scenario::name_of(&s.simulation.discretization)
 }

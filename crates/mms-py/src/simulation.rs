@@ -3,17 +3,17 @@
 //! estimates, then the plant), the state as NumPy arrays.
 
 use crate::Error;
-use crate::convert::{
-    M, borrow_rows, errors_to_dict, metric_names, row, rows_to_array, vector_to_array,
-};
+use crate::convert::{borrow_rows, errors_to_dict, flat_to_array, metric_names, row};
 use crate::scenario::PyScenario;
-use mms_core::{Discretization, Errors, Integrator, Leader, Shaping, Vector};
-use mms_scenario::{ScenarioError, Sim};
+use mms_core::{Errors, Shaping};
+use mms_experiment::{AnySimulation, Experiment, Recorder, Var, step_until};
+use mms_scenario::{ScenarioError, name_of};
 use numpy::ndarray::ArrayView2;
 use numpy::prelude::*;
 use numpy::{PyArray1, PyArray2, PyArray3};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
+use std::sync::Arc;
 
 /// Agent-periods stepped with the GIL released between two checks for Ctrl-C (about a
 /// millisecond of work).
@@ -23,7 +23,8 @@ const CHUNK_AGENT_PERIODS: u64 = 8192;
 #[pyclass(name = "Simulation", module = "mms")]
 #[derive(Debug)]
 pub(crate) struct PySimulation {
-    sim: Sim,
+    sim: Box<dyn AnySimulation>,
+    experiment: Arc<Experiment>,
     scenario: Py<PyScenario>,
 }
 
@@ -49,11 +50,11 @@ fn check_override(view: &ArrayView2<'_, f64>, name: &str) -> Result<(), Error> {
     Ok(())
 }
 
-/// Writes the applying rows of a checked override into `dest`.
-fn apply_override(view: &ArrayView2<'_, f64>, dest: &mut [Vector<f64, M>]) {
-    for (i, d) in dest.iter_mut().enumerate() {
+/// Writes the applying rows of a checked override into `var` of `sim`.
+fn apply_override(view: &ArrayView2<'_, f64>, sim: &mut dyn AnySimulation, var: Var) {
+    for i in 0..view.nrows() {
         if !view[(i, 0)].is_nan() {
-            *d = row(view, i);
+            sim.write_row(var, i, &row(view, i));
         }
     }
 }
@@ -71,133 +72,77 @@ fn period_of(until: f64, dt: f64) -> Result<u64, Error> {
 
 /// Steps `sim` under the built-in law up to period `end` with the GIL released, in chunks,
 /// checking for Ctrl-C between chunks; `observe` sees the state after every period.
-fn step_to(
+fn step_to<S: AnySimulation + ?Sized>(
     py: Python<'_>,
-    sim: &mut Sim,
+    sim: &mut S,
     end: u64,
-    mut observe: impl FnMut(&Sim, &Errors<f64>) + Send,
+    mut observe: impl FnMut(&S, &Errors<f64>) + Send,
 ) -> PyResult<Option<Errors<f64>>> {
     let chunk = (CHUNK_AGENT_PERIODS / sim.agents().max(1) as u64).max(1);
     let mut last = None;
     while sim.period() < end {
         let stop = end.min(sim.period() + chunk);
-        let out = py.detach(|| -> Result<Option<Errors<f64>>, Error> {
-            let mut last = None;
-            while sim.period() < stop {
-                let e = sim.step()?;
-                observe(sim, &e);
-                last = Some(e);
-            }
-            Ok(last)
-        })?;
+        let out = py
+            .detach(|| step_until(sim, stop, &mut observe))
+            .map_err(Error::from)?;
         last = out.or(last);
         py.check_signals()?;
     }
     Ok(last)
 }
 
-fn flatten(out: &mut Vec<f64>, rows: &[Vector<f64, M>]) {
-    out.extend(rows.iter().flat_map(|r| r.iter().copied()));
-}
-
-/// A recorded trajectory, in flat buffers until it becomes NumPy arrays.
-struct Recorder {
-    n: usize,
-    k: Vec<u64>,
-    t: Vec<f64>,
-    q: Vec<f64>,
-    qd: Vec<f64>,
-    a: Vec<f64>,
-    tau: Vec<f64>,
-    errors: [Vec<f64>; 5],
-}
-
-impl Recorder {
-    fn new(n: usize, samples: usize) -> Self {
-        let state = || Vec::with_capacity(samples * n * M);
-        Recorder {
-            n,
-            k: Vec::with_capacity(samples),
-            t: Vec::with_capacity(samples),
-            q: state(),
-            qd: state(),
-            a: state(),
-            tau: state(),
-            errors: core::array::from_fn(|_| Vec::with_capacity(samples)),
-        }
+/// A recorded trajectory as NumPy arrays.
+fn trajectory_to_py(py: Python<'_>, traj: mms_experiment::Trajectory) -> PyResult<Trajectory> {
+    let shape = [traj.len(), traj.agents, traj.joints];
+    let cube = |v: Vec<f64>| -> PyResult<Py<PyArray3<f64>>> {
+        Ok(PyArray1::from_vec(py, v).reshape(shape)?.unbind())
+    };
+    let errors = PyDict::new(py);
+    for (name, v) in metric_names().into_iter().zip(traj.errors) {
+        errors.set_item(name, PyArray1::from_vec(py, v))?;
     }
-
-    /// Records the state at t_k (its torque comes with [`Recorder::push_torque`]).
-    fn push_state(&mut self, sim: &Sim, errors: &Errors<f64>) {
-        self.k.push(sim.period());
-        self.t.push(sim.time());
-        flatten(&mut self.q, sim.q());
-        flatten(&mut self.qd, sim.qd());
-        flatten(&mut self.a, sim.a());
-        for (buf, v) in self.errors.iter_mut().zip(errors.values()) {
-            buf.push(v);
-        }
-    }
-
-    /// Records the torque held from the last recorded instant on.
-    fn push_torque(&mut self, tau: &[Vector<f64, M>]) {
-        flatten(&mut self.tau, tau);
-    }
-
-    fn into_trajectory(self, py: Python<'_>) -> PyResult<Trajectory> {
-        let samples = self.t.len();
-        let shape = [samples, self.n, M];
-        let cube = |v: Vec<f64>| -> PyResult<Py<PyArray3<f64>>> {
-            Ok(PyArray1::from_vec(py, v).reshape(shape)?.unbind())
-        };
-        let errors = PyDict::new(py);
-        for (name, v) in metric_names().into_iter().zip(self.errors) {
-            errors.set_item(name, PyArray1::from_vec(py, v))?;
-        }
-        Ok(Trajectory {
-            k: PyArray1::from_vec(py, self.k).unbind(),
-            t: PyArray1::from_vec(py, self.t).unbind(),
-            q: cube(self.q)?,
-            qd: cube(self.qd)?,
-            a: cube(self.a)?,
-            tau: cube(self.tau)?,
-            errors: errors.unbind(),
-        })
-    }
+    Ok(Trajectory {
+        k: PyArray1::from_vec(py, traj.k).unbind(),
+        t: PyArray1::from_vec(py, traj.t).unbind(),
+        q: cube(traj.q)?,
+        qd: cube(traj.qd)?,
+        a: cube(traj.a)?,
+        tau: cube(traj.tau)?,
+        errors: errors.unbind(),
+    })
 }
 
 fn shaping_dict<'py>(py: Python<'py>, s: &Shaping<f64>) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    let kind = match s {
-        Shaping::Linear { .. } => "linear",
-        Shaping::Tanh { .. } => "tanh",
-        Shaping::Sat { .. } => "sat",
-    };
-    d.set_item("type", kind)?;
-    d.set_item("gain", s.gain())?;
+    d.set_item("type", name_of(&s.kind))?;
+    d.set_item("gain", s.gain)?;
     Ok(d)
 }
 
-fn leader_dict<'py>(py: Python<'py>, sim: &Sim, t: f64) -> PyResult<Bound<'py, PyDict>> {
-    let s = sim.leader().state(t);
+fn leader_dict<'py>(
+    py: Python<'py>,
+    sim: &dyn AnySimulation,
+    t: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let s = sim.leader_at(t);
     let d = PyDict::new(py);
-    d.set_item("position", vector_to_array(py, &s.position))?;
-    d.set_item("velocity", vector_to_array(py, &s.velocity))?;
-    d.set_item("acceleration", vector_to_array(py, &s.acceleration))?;
-    d.set_item("jerk", vector_to_array(py, &s.jerk))?;
+    d.set_item("position", PyArray1::from_vec(py, s.position))?;
+    d.set_item("velocity", PyArray1::from_vec(py, s.velocity))?;
+    d.set_item("acceleration", PyArray1::from_vec(py, s.acceleration))?;
+    d.set_item("jerk", PyArray1::from_vec(py, s.jerk))?;
     Ok(d)
 }
 
 impl PySimulation {
     /// Replaces q, q̇ or a (those given) from `(n, m)` arrays, checked finite.
     fn fill_state(
-        sim: &mut Sim,
+        sim: &mut dyn AnySimulation,
         q: Option<&Bound<'_, PyAny>>,
         qd: Option<&Bound<'_, PyAny>>,
         a: Option<&Bound<'_, PyAny>>,
         prefix: &str,
     ) -> Result<(), Error> {
-        let n = sim.agents();
+        let (n, m) = (sim.agents(), sim.joints());
         let parts = [("q", q), ("qd", qd), ("a", a)];
         let mut borrowed = Vec::with_capacity(3);
         for (key, obj) in parts {
@@ -206,7 +151,7 @@ impl PySimulation {
                 continue;
             };
             let name = format!("{prefix}{key}");
-            let arr = borrow_rows(obj, &name, n)?;
+            let arr = borrow_rows(obj, &name, n, m)?;
             let view = arr.as_array();
             for ((i, k), x) in view.indexed_iter() {
                 if !x.is_finite() {
@@ -218,12 +163,11 @@ impl PySimulation {
             }
             borrowed.push(Some(arr));
         }
-        let (sq, sqd, sa) = sim.state_mut();
-        for (dest, arr) in [sq, sqd, sa].into_iter().zip(&borrowed) {
+        for (var, arr) in [Var::Q, Var::Qd, Var::A].into_iter().zip(&borrowed) {
             if let Some(arr) = arr {
                 let view = arr.as_array();
-                for (i, d) in dest.iter_mut().enumerate() {
-                    *d = row(&view, i);
+                for i in 0..n {
+                    sim.write_row(var, i, &row(&view, i));
                 }
             }
         }
@@ -245,10 +189,9 @@ impl PySimulation {
         run: u64,
         initial: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let sc = &scenario.get().inner;
-        let mut sim = sc.build();
-        let start = sc.initial_state(seed.unwrap_or(sc.sweep.seed), run);
-        sim.set_state(0, &start.q, &start.qd, &start.a);
+        let experiment = scenario.get().experiment();
+        let sc = experiment.scenario();
+        let mut sim = experiment.start_run(seed.unwrap_or(sc.sweep.seed), run);
         if let Some(initial) = initial {
             let dict = initial.cast::<PyDict>().map_err(|_| {
                 Error::Argument("initial: expected a dict with keys \"q\", \"qd\", \"a\"".into())
@@ -271,10 +214,17 @@ impl PySimulation {
             let q = dict.get_item("q")?;
             let qd = dict.get_item("qd")?;
             let a = dict.get_item("a")?;
-            Self::fill_state(&mut sim, q.as_ref(), qd.as_ref(), a.as_ref(), "initial.")?;
+            Self::fill_state(
+                sim.as_mut(),
+                q.as_ref(),
+                qd.as_ref(),
+                a.as_ref(),
+                "initial.",
+            )?;
         }
         Ok(PySimulation {
             sim,
+            experiment,
             scenario: scenario.unbind(),
         })
     }
@@ -297,7 +247,7 @@ impl PySimulation {
     /// Periods of the scenario's horizon.
     #[getter]
     fn periods(&self) -> u64 {
-        self.sim.stepping().periods()
+        self.experiment.setup().periods
     }
     /// Number of agents n.
     #[getter]
@@ -307,57 +257,52 @@ impl PySimulation {
     /// Joints per agent m.
     #[getter]
     fn m(&self) -> usize {
-        M
+        self.sim.joints()
     }
     /// Sampling period h (s).
     #[getter]
     fn dt(&self) -> f64 {
-        self.sim.stepping().dt
+        self.experiment.setup().dt
     }
     /// q_i at t (rad), a new (n, m) array.
     #[getter]
     fn q<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        rows_to_array(py, self.sim.q())
+        flat_to_array(py, self.sim.to_vec(Var::Q), self.sim.joints())
     }
     /// q̇_i at t (rad/s), a new (n, m) array.
     #[getter]
     fn qd<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        rows_to_array(py, self.sim.qd())
+        flat_to_array(py, self.sim.to_vec(Var::Qd), self.sim.joints())
     }
     /// a_i, the estimates of the leader's acceleration at t, a new (n, m) array.
     #[getter]
     fn a<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        rows_to_array(py, self.sim.a())
+        flat_to_array(py, self.sim.to_vec(Var::A), self.sim.joints())
     }
     /// τ_i held over the period that ended at t (zeros before the first step), a new
     /// (n, m) array.
     #[getter]
     fn tau<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        rows_to_array(py, self.sim.tau())
+        flat_to_array(py, self.sim.to_vec(Var::Tau), self.sim.joints())
     }
     /// The formation offsets η_i in force at t, (n, m).
     #[getter]
     fn formation<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let net = self.sim.network();
-        rows_to_array(
-            py,
-            net.formations.at(self.sim.time(), self.sim.stepping().dt),
-        )
+        let mut eta = vec![0.0; self.sim.agents() * self.sim.joints()];
+        self.sim.formation_at(self.sim.time(), &mut eta);
+        flat_to_array(py, eta, self.sim.joints())
     }
     /// Index of the formation (dwell interval) in force at t.
     #[getter]
     fn dwell_interval(&self) -> usize {
-        self.sim.network().dwell_interval(self.sim.period())
+        self.sim.dwell_interval()
     }
     /// The graph's weights w_ij in force at t, a dense (n, n) array.
     #[getter]
     fn weights<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let n = self.sim.agents();
-        let graph = self
-            .sim
-            .network()
-            .topology
-            .at(self.sim.time(), self.sim.stepping().dt);
+        let schedule = self.sim.topology();
+        let graph = schedule.at(self.sim.time(), self.experiment.setup().dt);
         let mut w = vec![0.0; n * n];
         for i in 0..n {
             for (j, wij) in graph.neighbors(i) {
@@ -369,50 +314,41 @@ impl PySimulation {
     /// The pinning gains p_i in force at t, (n,).
     #[getter]
     fn pinning<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        let net = self.sim.network();
-        let graph = net.topology.at(self.sim.time(), self.sim.stepping().dt);
+        let schedule = self.sim.topology();
+        let graph = schedule.at(self.sim.time(), self.experiment.setup().dt);
         PyArray1::from_slice(py, graph.pinning)
     }
     /// The leader at t: `{"position", "velocity", "acceleration", "jerk"}`, each (m,).
     #[getter]
     fn leader<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        leader_dict(py, &self.sim, self.sim.time())
+        leader_dict(py, self.sim.as_ref(), self.sim.time())
     }
     /// The leader at any time t.
     fn leader_at<'py>(&self, py: Python<'py>, t: f64) -> PyResult<Bound<'py, PyDict>> {
-        leader_dict(py, &self.sim, t)
+        leader_dict(py, self.sim.as_ref(), t)
     }
     /// The law: `{"alpha1", "alpha2", "beta", "phi": {"type", "gain"}, "psi": {...},
     /// "discretization"}`.
     #[getter]
     fn law<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let law = self.sim.law();
+        let law = self.experiment.control_law();
         let d = PyDict::new(py);
         d.set_item("alpha1", law.alpha1)?;
         d.set_item("alpha2", law.alpha2)?;
         d.set_item("beta", law.beta)?;
         d.set_item("phi", shaping_dict(py, &law.phi)?)?;
         d.set_item("psi", shaping_dict(py, &law.psi)?)?;
-        let disc = match law.discretization {
-            Discretization::Explicit => "explicit",
-            Discretization::ImplicitLocal => "implicit-local",
-        };
-        d.set_item("discretization", disc)?;
+        d.set_item("discretization", name_of(&law.discretization))?;
         Ok(d)
     }
     /// Time stepping: `{"dt", "substeps", "integrator", "duration"}`.
     #[getter]
     fn stepping<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let s = self.sim.stepping();
+        let s = self.experiment.stepping();
         let d = PyDict::new(py);
         d.set_item("dt", s.dt)?;
         d.set_item("substeps", s.substeps)?;
-        let integrator = match s.integrator {
-            Integrator::Rk4 => "rk4",
-            Integrator::SemiImplicitEuler => "semi-implicit-euler",
-            Integrator::Euler => "euler",
-        };
-        d.set_item("integrator", integrator)?;
+        d.set_item("integrator", name_of(&s.integrator))?;
         d.set_item("duration", s.duration)?;
         Ok(d)
     }
@@ -437,8 +373,8 @@ impl PySimulation {
         estimate: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let py = slf.py();
-        let sim = &mut slf.sim;
-        let agents = sim.agents();
+        let sim = slf.sim.as_mut();
+        let (agents, m) = (sim.agents(), sim.joints());
         if torque.is_none() && estimate.is_none() {
             let errors = match n {
                 0 => sim.errors(),
@@ -457,10 +393,10 @@ impl PySimulation {
             .into());
         }
         let torque = torque
-            .map(|t| borrow_rows(t, "torque", agents))
+            .map(|t| borrow_rows(t, "torque", agents, m))
             .transpose()?;
         let estimate = estimate
-            .map(|e| borrow_rows(e, "estimate", agents))
+            .map(|e| borrow_rows(e, "estimate", agents, m))
             .transpose()?;
         if let Some(t) = &torque {
             check_override(&t.as_array(), "torque")?;
@@ -470,11 +406,11 @@ impl PySimulation {
         }
         sim.control();
         if let Some(t) = &torque {
-            apply_override(&t.as_array(), sim.tau_mut());
+            apply_override(&t.as_array(), sim, Var::Tau);
         }
         let mut errors = sim.advance().map_err(Error::from)?;
         if let Some(e) = &estimate {
-            apply_override(&e.as_array(), sim.state_mut().2);
+            apply_override(&e.as_array(), sim, Var::A);
             errors = sim.errors();
         }
         errors_to_dict(py, &errors)
@@ -487,15 +423,17 @@ impl PySimulation {
     #[pyo3(signature = (until = None, every = 1))]
     fn run(mut slf: PyRefMut<'_, Self>, until: Option<f64>, every: u64) -> PyResult<Trajectory> {
         let py = slf.py();
-        let sim = &mut slf.sim;
+        let periods = slf.experiment.setup().periods;
+        let dt = slf.experiment.setup().dt;
+        let sim = slf.sim.as_mut();
         if every == 0 {
             return Err(Error::Argument("every: must be >= 1, got 0".into()).into());
         }
         let k0 = sim.period();
         let end = match until {
-            None => sim.stepping().periods().max(k0),
+            None => periods.max(k0),
             Some(t) => {
-                let end = period_of(t, sim.stepping().dt)?;
+                let end = period_of(t, dt)?;
                 if end < k0 {
                     return Err(Error::Argument(format!(
                         "until: {t} is before the current time {}",
@@ -510,26 +448,9 @@ impl PySimulation {
         let samples = 1 + span / every + u64::from(!span.is_multiple_of(every));
         // Reserve up front for ordinary runs; longer ones grow as they go.
         let reserve = usize::try_from(samples.min(1 << 20)).unwrap_or(0);
-        let mut rec = Recorder::new(sim.agents(), reserve);
-        rec.push_state(sim, &sim.errors());
-        // As the CLI's trajectory: the row at t_k holds the torque held over [t_k, t_{k+1}),
-        // known after the step from t_k.
-        step_to(py, sim, end, |s, e| {
-            let k = s.period();
-            if (k - 1 - k0).is_multiple_of(every) {
-                rec.push_torque(s.tau());
-            }
-            if (k - k0).is_multiple_of(every) || k == end {
-                rec.push_state(s, e);
-            }
-        })?;
-        // The last instant: the torque the law would hold from it on (the CLI's last row).
-        // `Simulation.tau` keeps its meaning (the last period's torques) afterwards.
-        let last_period = sim.tau().to_vec();
-        sim.control();
-        rec.push_torque(sim.tau());
-        sim.tau_mut().copy_from_slice(&last_period);
-        rec.into_trajectory(py)
+        let mut rec = Recorder::start(&*sim, every, reserve);
+        step_to(py, sim, end, |s, e| rec.observe(s, e))?;
+        trajectory_to_py(py, rec.finish(sim, false))
     }
 
     /// Replaces q, q̇, a (those given, (n, m) each) and the period index k.
@@ -541,14 +462,9 @@ impl PySimulation {
         a: Option<&Bound<'_, PyAny>>,
         k: Option<u64>,
     ) -> PyResult<()> {
-        Self::fill_state(&mut self.sim, q, qd, a, "")?;
+        Self::fill_state(self.sim.as_mut(), q, qd, a, "")?;
         if let Some(k) = k {
-            let (q, qd, a) = (
-                self.sim.q().to_vec(),
-                self.sim.qd().to_vec(),
-                self.sim.a().to_vec(),
-            );
-            self.sim.set_state(k, &q, &qd, &a);
+            self.sim.set_period(k);
         }
         Ok(())
     }
@@ -557,6 +473,7 @@ impl PySimulation {
     fn copy(&self, py: Python<'_>) -> Self {
         PySimulation {
             sim: self.sim.clone(),
+            experiment: self.experiment.clone(),
             scenario: self.scenario.clone_ref(py),
         }
     }
@@ -576,7 +493,7 @@ impl PySimulation {
             self.sim.agents(),
             self.sim.time(),
             self.sim.period(),
-            self.sim.stepping().periods()
+            self.experiment.setup().periods
         )
     }
 }
@@ -638,11 +555,20 @@ mod tests {
         let nan = f64::NAN;
         let ok = array![[1.0, 2.0], [nan, nan], [-3.0, 0.0]];
         assert!(check_override(&ok.view(), "torque").is_ok());
-        let mut dest = vec![Vector::<f64, M>::new(9.0, 9.0); 3];
-        apply_override(&ok.view(), &mut dest);
-        assert_eq!(dest[0], Vector::<f64, M>::new(1.0, 2.0));
-        assert_eq!(dest[1], Vector::<f64, M>::new(9.0, 9.0));
-        assert_eq!(dest[2], Vector::<f64, M>::new(-3.0, 0.0));
+        let scenario = mms_scenario::Scenario::from_json_with_overrides(
+            mms_scenario::PAPER_JSON,
+            &[
+                "agents.count=3".into(),
+                "graph={\"edges\": [], \"pinning\": [1, 1, 1]}".into(),
+                "formations=[{\"offsets\": [[0, 0], [0, 0], [0, 0]]}]".into(),
+            ],
+        )
+        .unwrap();
+        let experiment = Experiment::new(scenario);
+        let mut sim = experiment.start_run(1, 0);
+        sim.write(Var::Tau, &[9.0; 6]);
+        apply_override(&ok.view(), sim.as_mut(), Var::Tau);
+        assert_eq!(sim.to_vec(Var::Tau), [1.0, 2.0, 9.0, 9.0, -3.0, 0.0]);
 
         for bad in [array![[1.0, nan]], array![[f64::INFINITY, 0.0]]] {
             match check_override(&bad.view(), "torque") {

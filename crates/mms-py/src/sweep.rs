@@ -1,5 +1,5 @@
-//! `mms.sweep`: the Monte-Carlo sweep of `mms-sweep`, run on its own thread with the GIL
-//! released while the caller's thread waits for it, checking for Ctrl-C.
+//! `mms.sweep`: the Monte-Carlo sweep of the experiment layer, run on its own thread with the
+//! GIL released while the caller's thread waits for it, checking for Ctrl-C.
 
 use crate::Error;
 use crate::convert::{metric_names, value_to_py};
@@ -8,7 +8,7 @@ use core::num::NonZeroUsize;
 use core::sync::atomic::{AtomicBool, Ordering};
 use core::time::Duration;
 use mms_core::Metric;
-use mms_sweep::{Summary, SweepError, SweepOptions};
+use mms_experiment::{Experiment, Summary, SweepError, SweepOptions};
 use numpy::PyArray1;
 use numpy::prelude::*;
 use pyo3::exceptions::PyRuntimeError;
@@ -53,11 +53,11 @@ impl SweepResult {
     }
 }
 
-/// Runs `mms_sweep::sweep` on a scoped thread; this thread waits with the GIL released and
+/// Runs the experiment's sweep on a scoped thread; this thread waits with the GIL released and
 /// checks for signals every [`SIGNAL_POLL`], cancelling the sweep on `KeyboardInterrupt`.
 fn run_interruptible(
     py: Python<'_>,
-    scenario: &mms_scenario::Scenario,
+    experiment: &Experiment,
     options: SweepOptions,
 ) -> PyResult<Result<Summary, SweepError>> {
     let cancel = AtomicBool::new(false);
@@ -68,7 +68,7 @@ fn run_interruptible(
         let worker = std::thread::Builder::new()
             .name("mms-sweep".into())
             .spawn_scoped(scope, move || {
-                let out = mms_sweep::sweep(scenario, options, &|| {}, cancel);
+                let out = experiment.sweep(options, &|| {}, cancel);
                 // The receiver outlives the scope; a failed send cannot happen.
                 let _ = tx.send(out);
             })
@@ -126,7 +126,8 @@ fn settle_arrays<'py>(py: Python<'py>, summary: &Summary) -> PyResult<Bound<'py,
     Ok(d)
 }
 
-/// Runs the Monte-Carlo sweep of `scenario` (SPEC §8), exactly as `mms-cli sweep`: `runs`
+/// Runs the Monte-Carlo sweep of `scenario` (docs/model.md#monte-carlo-runs), exactly as
+/// `mms-cli sweep`: `runs`
 /// and `seed` default to the scenario's `sweep` block, `threads` to the machine's cores.
 /// Releases the GIL; Ctrl-C cancels it with `KeyboardInterrupt`.
 #[pyfunction]
@@ -150,9 +151,17 @@ pub(crate) fn sweep(
         seed,
         threads,
     };
-    let summary = run_interruptible(py, &scenario.get().inner, options)?.map_err(Error::from)?;
-    let value =
+    let experiment = scenario.get().experiment();
+    let summary = run_interruptible(py, &experiment, options)?.map_err(Error::from)?;
+    let mut value =
         serde_json::to_value(&summary).map_err(|e| Error::Argument(format!("summary: {e}")))?;
+    // Remedies in Python's words.
+    let notes: Vec<String> = summary
+        .notes
+        .iter()
+        .map(|n| n.describe(&|key, v| format!("scenario.with_overrides([\"{key}={v}\"])")))
+        .collect();
+    value["notes"] = notes.into();
     let summary_dict = value_to_py(py, &value)?.cast_into::<PyDict>()?;
     Ok(SweepResult {
         summary: summary_dict.unbind(),

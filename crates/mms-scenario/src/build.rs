@@ -1,22 +1,18 @@
-//! From a validated [`Scenario`] to the core's types: the arm, the leader, the graph and
-//! formation schedules, the law and the time stepping, and the owned [`Sim`].
+//! From a validated [`Scenario`] to the core's types, for any joint count M: the leader, the
+//! graph and formation schedules, the law, the time stepping and the paper's arm. The
+//! simulation itself is assembled by the experiment layer (`mms-experiment`), which picks
+//! the concrete arm type and M once per scenario.
 
 use crate::spec::*;
 use mms_core::{
-    ControlLaw, Discretization, FormationBuf, Integrator, MAX_POLY_COEFFS, Planar2, Shaping,
-    Simulation, StandardLeader, Stepping, TopologyBuf, TopologyPiece,
+    ControlLaw, FormationBuf, MAX_POLY_COEFFS, Planar2, StandardLeader, Stepping, TopologyBuf,
+    TopologyPiece, Vector,
 };
-use nalgebra::{SMatrix, Vector2};
+use nalgebra::SMatrix;
 
-/// The simulation a scenario builds: `planar2` arms (m = 2), a standard leader.
-pub type Sim = Simulation<f64, Planar2<f64>, StandardLeader<f64, 2>, 2>;
-
-/// A 2-vector from a validated coordinate list (missing entries 0).
-pub(crate) fn vec2(v: &[f64]) -> Vector2<f64> {
-    Vector2::new(
-        v.first().copied().unwrap_or(0.0),
-        v.get(1).copied().unwrap_or(0.0),
-    )
+/// An M-vector from a validated coordinate list (missing entries 0).
+pub fn vector<const M: usize>(v: &[f64]) -> Vector<f64, M> {
+    Vector::<f64, M>::from_fn(|k, _| v.get(k).copied().unwrap_or(0.0))
 }
 
 impl Planar2Spec {
@@ -37,24 +33,24 @@ impl Planar2Spec {
 }
 
 impl LeaderSpec {
-    /// The core's leader.
-    pub fn standard(&self) -> StandardLeader<f64, 2> {
+    /// The core's leader in R^M.
+    pub fn standard<const M: usize>(&self) -> StandardLeader<f64, M> {
         match self {
             LeaderSpec::Circle {
                 radius,
                 omega,
                 center,
             } => StandardLeader::Circle {
-                center: vec2(center),
+                center: vector(center),
                 radius: *radius,
                 omega: *omega,
             },
             LeaderSpec::Constant { position } => StandardLeader::Constant {
-                position: vec2(position),
+                position: vector(position),
             },
             LeaderSpec::Polynomial { coefficients } => {
-                let mut c = SMatrix::<f64, 2, MAX_POLY_COEFFS>::zeros();
-                for (k, row) in coefficients.iter().enumerate().take(2) {
+                let mut c = SMatrix::<f64, M, MAX_POLY_COEFFS>::zeros();
+                for (k, row) in coefficients.iter().enumerate().take(M) {
                     for (i, x) in row.iter().enumerate().take(MAX_POLY_COEFFS) {
                         c[(k, i)] = *x;
                     }
@@ -67,43 +63,11 @@ impl LeaderSpec {
                 phase,
                 offset,
             } => StandardLeader::Sinusoid {
-                amplitude: vec2(amplitude),
-                omega: vec2(omega),
-                phase: vec2(phase),
-                offset: vec2(offset),
+                amplitude: vector(amplitude),
+                omega: vector(omega),
+                phase: vector(phase),
+                offset: vector(offset),
             },
-        }
-    }
-}
-
-impl ShapingSpec {
-    /// The core's shaping function.
-    pub fn shaping(&self) -> Shaping<f64> {
-        match self.kind {
-            ShapingKind::Linear => Shaping::Linear { gain: self.gain },
-            ShapingKind::Tanh => Shaping::Tanh { gain: self.gain },
-            ShapingKind::Sat => Shaping::Sat { gain: self.gain },
-        }
-    }
-}
-
-impl IntegratorKind {
-    /// The core's integrator.
-    pub fn integrator(self) -> Integrator {
-        match self {
-            IntegratorKind::Rk4 => Integrator::Rk4,
-            IntegratorKind::SemiImplicitEuler => Integrator::SemiImplicitEuler,
-            IntegratorKind::Euler => Integrator::Euler,
-        }
-    }
-}
-
-impl DiscretizationKind {
-    /// The core's discretisation.
-    pub fn discretization(self) -> Discretization {
-        match self {
-            DiscretizationKind::Explicit => Discretization::Explicit,
-            DiscretizationKind::ImplicitLocal => Discretization::ImplicitLocal,
         }
     }
 }
@@ -120,15 +84,8 @@ impl GraphPieceSpec {
 }
 
 impl Scenario {
-    /// Every agent's arm.
-    pub fn model(&self) -> Planar2<f64> {
-        match &self.agents.model {
-            ModelSpec::Planar2(p) => p.model(),
-        }
-    }
-
-    /// The leader x0(t).
-    pub fn leader_model(&self) -> StandardLeader<f64, 2> {
+    /// The leader x0(t) in R^M (M must be [`Scenario::joints`]).
+    pub fn leader_model<const M: usize>(&self) -> StandardLeader<f64, M> {
         self.leader.standard()
     }
 
@@ -139,12 +96,12 @@ impl Scenario {
         TopologyBuf::new(self.agents(), &pieces)
     }
 
-    /// The formation schedule.
-    pub fn formation_schedule(&self) -> FormationBuf<f64, 2> {
-        let pieces: Vec<(Option<f64>, Vec<Vector2<f64>>)> = self
+    /// The formation schedule in R^M (M must be [`Scenario::joints`]).
+    pub fn formation_schedule<const M: usize>(&self) -> FormationBuf<f64, M> {
+        let pieces: Vec<(Option<f64>, Vec<Vector<f64, M>>)> = self
             .formations
             .iter()
-            .map(|f| (f.until, f.offsets.iter().map(|o| vec2(o)).collect()))
+            .map(|f| (f.until, f.offsets.iter().map(|o| vector(o)).collect()))
             .collect();
         FormationBuf::new(&pieces)
     }
@@ -156,9 +113,9 @@ impl Scenario {
             alpha1: c.alpha1,
             alpha2: self.alpha2(),
             beta: c.beta,
-            phi: c.phi.shaping(),
-            psi: c.psi.shaping(),
-            discretization: self.simulation.discretization.discretization(),
+            phi: c.phi,
+            psi: c.psi,
+            discretization: self.simulation.discretization,
         }
     }
 
@@ -168,21 +125,8 @@ impl Scenario {
         Stepping {
             dt: s.dt,
             substeps: s.substeps,
-            integrator: s.integrator.integrator(),
+            integrator: s.integrator,
             duration: s.duration,
         }
-    }
-
-    /// The simulation at t = 0, every state zero (set it with
-    /// [`Scenario::initial_state`] and `Simulation::set_state`).
-    pub fn build(&self) -> Sim {
-        Simulation::new(
-            vec![self.model(); self.agents()],
-            self.leader_model(),
-            self.topology(),
-            self.formation_schedule(),
-            self.control_law(),
-            self.stepping(),
-        )
     }
 }

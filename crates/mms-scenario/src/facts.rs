@@ -2,13 +2,14 @@
 //! intervals with their unreachable agents and eig(L + diag P), sup‖ȧ0‖ against β, the
 //! dwell intervals, and the estimator's settling bound T_f of SPEC §5.
 
+use crate::initial::vectors;
 use crate::spec::{InitialValueSpec, Scenario};
 use crate::warnings::Warning;
 use mms_core::{
-    Leader, Topology, estimator_lyapunov, laplacian_extremes, pinned_laplacian_eigenvalues,
-    unreachable_from_leader,
+    DENSE_MAX_AGENTS, Leader, Topology, Vector, estimator_lyapunov, pinned_laplacian_eigenvalues,
+    pinned_laplacian_extremes, pinned_laplacian_matrix, unreachable_agents, with_joints,
 };
-use nalgebra::{DMatrix, Vector2};
+use nalgebra::DMatrix;
 use serde::Serialize;
 
 /// A formation's dwell interval [start, end) within the run (s).
@@ -29,12 +30,62 @@ pub struct GraphFacts {
     pub end: Option<f64>,
     /// Agents with no path from the leader (A1 holds when empty), ascending.
     pub unreachable: Vec<usize>,
-    /// eig(L + diag P), ascending.
+    /// eig(L + diag P), ascending (empty beyond `mms_core::DENSE_MAX_AGENTS` agents, where
+    /// only the extremes are computed).
     pub eigenvalues: Vec<f64>,
     /// λmin(L + diag P) (> 0 exactly under A1).
     pub lambda_min: f64,
-    /// λmax(L + diag P).
+    /// λmax(L + diag P), or its Gershgorin upper bound beyond
+    /// `mms_core::DENSE_MAX_AGENTS` agents.
     pub lambda_max: f64,
+}
+
+/// What the estimator bound T_f needs of a scenario, computed once: the extremes of
+/// L + diag P in graph 0, whether A1 holds there, sup‖ȧ0‖, β and a0(0).
+#[derive(Clone, Debug, PartialEq)]
+pub struct BoundSetup {
+    /// λmin(L + diag P) of graph 0.
+    pub lambda_min: f64,
+    /// λmax(L + diag P) of graph 0 (or an upper bound, for large teams).
+    pub lambda_max: f64,
+    /// Every agent has a path from the leader in graph 0.
+    pub reachable: bool,
+    /// sup‖ȧ0‖ over the horizon.
+    pub jerk_sup: f64,
+    /// β.
+    pub beta: f64,
+    /// a0(0), m entries.
+    pub a0: Vec<f64>,
+}
+
+impl BoundSetup {
+    /// T_f at t0 = 0 for V0, `None` where A1 or A2 fails.
+    pub fn bound(&self, v0: f64) -> Option<f64> {
+        if !self.reachable {
+            return None;
+        }
+        mms_core::estimator_bound(
+            0.0,
+            self.lambda_min,
+            self.lambda_max,
+            v0,
+            self.beta,
+            self.jerk_sup,
+        )
+    }
+
+    /// T_f for initial estimates `a` (n vectors) in graph 0 of `topology`.
+    pub fn bound_for<const M: usize>(
+        &self,
+        topology: &Topology<'_, f64>,
+        a: &[Vector<f64, M>],
+    ) -> Option<f64> {
+        if a.len() != topology.agents() {
+            return None;
+        }
+        let a0 = crate::build::vector::<M>(&self.a0);
+        self.bound(estimator_lyapunov(topology, a, &a0))
+    }
 }
 
 /// Everything the loader derives from a scenario.
@@ -97,7 +148,33 @@ impl Scenario {
 
     /// sup‖ȧ0‖ over [0, duration] (the leader's jerk bound).
     pub fn jerk_sup(&self) -> f64 {
-        self.leader_model().jerk_bound(self.simulation.duration)
+        let d = self.simulation.duration;
+        with_joints!(self.joints(), M => self.leader_model::<M>().jerk_bound(d), otherwise => f64::NAN)
+    }
+
+    /// a0(0), m entries.
+    fn leader_acceleration_at_zero(&self) -> Vec<f64> {
+        with_joints!(
+            self.joints(),
+            M => self.leader_model::<M>().state(0.0).acceleration.iter().copied().collect(),
+            otherwise => vec![0.0; self.joints()]
+        )
+    }
+
+    /// What T_f needs, computed once (λ's of graph 0 by `mms_core::pinned_laplacian_extremes`).
+    pub fn bound_setup(&self) -> BoundSetup {
+        let buf = self.topology();
+        let topology = buf.view().piece(0);
+        let reachable = unreachable_agents(&topology).is_empty();
+        let extremes = pinned_laplacian_extremes(&topology);
+        BoundSetup {
+            lambda_min: extremes.min,
+            lambda_max: extremes.max,
+            reachable,
+            jerk_sup: self.jerk_sup(),
+            beta: self.controller.beta,
+            a0: self.leader_acceleration_at_zero(),
+        }
     }
 
     /// Per graph interval: its times, unreachable agents and eig(L + diag P).
@@ -108,13 +185,18 @@ impl Scenario {
         let mut out = Vec::with_capacity(self.graph.len());
         for (s, piece) in self.graph.iter().enumerate() {
             let topology = view.piece(s);
-            let eigenvalues = pinned_laplacian_eigenvalues(&topology);
+            let extremes = pinned_laplacian_extremes(&topology);
+            let eigenvalues = if topology.agents() <= DENSE_MAX_AGENTS {
+                pinned_laplacian_eigenvalues(&topology)
+            } else {
+                Vec::new()
+            };
             out.push(GraphFacts {
                 start,
                 end: piece.until,
-                unreachable: unreachable(&topology),
-                lambda_min: eigenvalues.first().copied().unwrap_or(0.0),
-                lambda_max: eigenvalues.last().copied().unwrap_or(0.0),
+                unreachable: unreachable_agents(&topology),
+                lambda_min: extremes.min,
+                lambda_max: extremes.max,
                 eigenvalues,
             });
             start = piece.until.unwrap_or(start);
@@ -122,32 +204,20 @@ impl Scenario {
         out
     }
 
-    /// T_f of SPEC §5 at t0 = 0 for initial estimates `a` (n entries): graph 0, the
-    /// extremes of its L + diag P, V0 = ½ āᵀ M ā with ā = a − a0(0), the jerk bound over
-    /// [0, duration], β. `None` where A1 or A2 fails (or `a` has the wrong length).
-    pub fn estimator_bound(&self, a: &[Vector2<f64>]) -> Option<f64> {
-        if a.len() != self.agents() {
+    /// T_f at t0 = 0 for initial estimates `a` (a row-major n × m array), `None` where A1 or
+    /// A2 fails or `a` has the wrong length. Builds [`Scenario::bound_setup`] on every call:
+    /// a sweep uses the experiment layer's, built once.
+    pub fn estimator_bound(&self, a: &[f64]) -> Option<f64> {
+        if a.len() != self.agents() * self.joints() {
             return None;
         }
+        let setup = self.bound_setup();
         let buf = self.topology();
         let topology = buf.view().piece(0);
-        let a0 = self.leader_model().state(0.0).acceleration;
-        self.bound_for(&topology, estimator_lyapunov(&topology, a, &a0))
-    }
-
-    /// T_f for V0 in graph 0, `None` where A1 or A2 fails.
-    fn bound_for(&self, topology: &Topology<'_, f64>, v0: f64) -> Option<f64> {
-        if !unreachable(topology).is_empty() {
-            return None;
-        }
-        let (lambda_min, lambda_max) = laplacian_extremes(topology);
-        mms_core::estimator_bound(
-            0.0,
-            lambda_min,
-            lambda_max,
-            v0,
-            self.controller.beta,
-            self.jerk_sup(),
+        with_joints!(
+            self.joints(),
+            M => setup.bound_for(&topology, &vectors::<M>(a)),
+            otherwise => None
         )
     }
 
@@ -157,6 +227,9 @@ impl Scenario {
     /// each joint's 2^n vertices are enumerated when n ≤ 20; beyond, V0 is bounded by
     /// ½ λmax Σ_i ‖ā_i‖² at the farthest corner.
     pub fn worst_estimator_bound(&self) -> (Option<f64>, bool) {
+        let setup = self.bound_setup();
+        let buf = self.topology();
+        let topology = buf.view().piece(0);
         let (low, high) = match &self.initial.a {
             InitialValueSpec::Explicit(_) => {
                 let a = self.initial_state(self.sweep.seed, 0).a;
@@ -164,23 +237,22 @@ impl Scenario {
             }
             InitialValueSpec::Uniform { low, high } => (*low, *high),
         };
-        let buf = self.topology();
-        let topology = buf.view().piece(0);
-        let a0 = self.leader_model().state(0.0).acceleration;
+        let a0 = &setup.a0;
         let n = self.agents();
         if n <= EXACT_MAX_AGENTS {
-            let matrix = pinned_laplacian(&topology);
-            let v0: f64 = (0..2)
-                .map(|k| 0.5 * max_vertex_quadratic(&matrix, low - a0[k], high - a0[k]))
+            let matrix = pinned_laplacian_matrix(&topology);
+            let v0: f64 = a0
+                .iter()
+                .map(|a0k| 0.5 * max_vertex_quadratic(&matrix, low - a0k, high - a0k))
                 .sum();
-            (self.bound_for(&topology, v0), true)
+            (setup.bound(v0), true)
         } else {
-            let (_, lambda_max) = laplacian_extremes(&topology);
-            let corner: f64 = (0..2)
-                .map(|k| (low - a0[k]).abs().max((high - a0[k]).abs()).powi(2))
+            let corner: f64 = a0
+                .iter()
+                .map(|a0k| (low - a0k).abs().max((high - a0k).abs()).powi(2))
                 .sum();
             (
-                self.bound_for(&topology, 0.5 * lambda_max * corner * n as f64),
+                setup.bound(0.5 * setup.lambda_max * corner * n as f64),
                 false,
             )
         }
@@ -207,31 +279,6 @@ impl Scenario {
             warnings: self.warnings().iter().map(Warning::to_string).collect(),
         }
     }
-}
-
-/// The agents of `topology` with no path from the leader.
-pub(crate) fn unreachable(topology: &Topology<'_, f64>) -> Vec<usize> {
-    let mut reached = vec![false; topology.agents()];
-    unreachable_from_leader(topology, &mut reached);
-    reached
-        .iter()
-        .enumerate()
-        .filter(|(_, r)| !**r)
-        .map(|(i, _)| i)
-        .collect()
-}
-
-/// L + diag P as a dense matrix.
-fn pinned_laplacian(topology: &Topology<'_, f64>) -> DMatrix<f64> {
-    let n = topology.agents();
-    let mut m = DMatrix::<f64>::zeros(n, n);
-    for i in 0..n {
-        m[(i, i)] = topology.degree(i);
-        for (j, w) in topology.neighbors(i) {
-            m[(i, j)] -= w;
-        }
-    }
-    m
 }
 
 /// max xᵀ A x over x ∈ {lo, hi}^n, by a Gray-code walk over the vertices that keeps A x

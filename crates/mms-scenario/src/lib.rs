@@ -15,8 +15,9 @@
 //! - [`Scenario::facts`] derives what the CLI and Python show: n, m, α2, eig(L + diag P)
 //!   and the unreachable agents per graph interval, sup‖ȧ0‖ against β, the dwell intervals,
 //!   the estimator's settling bound.
-//! - [`Scenario::build`] makes the core's [`Sim`], [`Scenario::initial_state`] the
-//!   initial state of run k of a sweep.
+//! - The builders ([`Scenario::topology`], [`Scenario::leader_model`], ...) make the core's
+//!   parts for any joint count; [`Scenario::initial_state`] is the initial state of run k
+//!   of a sweep. The simulation is assembled by the experiment layer (`mms-experiment`).
 //!
 //! ```
 //! let paper = mms_scenario::Scenario::paper();
@@ -35,6 +36,7 @@ mod build;
 mod error;
 mod facts;
 mod initial;
+mod names;
 mod overrides;
 mod reader;
 mod schema;
@@ -42,14 +44,15 @@ mod spec;
 mod validate;
 mod warnings;
 
-pub use build::Sim;
+pub use build::vector;
 pub use error::ScenarioError;
-pub use facts::{DwellInterval, Facts, GraphFacts};
-pub use initial::InitialState;
+pub use facts::{BoundSetup, DwellInterval, Facts, GraphFacts};
+pub use initial::{InitialState, flatten, vectors};
+pub use names::{name_of, variants};
 pub use spec::{
-    AgentsSpec, ControllerSpec, DiscretizationKind, EdgeSpec, FormationSpec, GraphPieceSpec,
-    InitialSpec, InitialValueSpec, IntegratorKind, LeaderSpec, ModelSpec, Planar2Spec, Scenario,
-    SettleSpec, ShapingKind, ShapingSpec, SimulationSpec, SweepSpec,
+    AgentsSpec, ControllerSpec, EdgeSpec, FormationSpec, GraphPieceSpec, InitialSpec,
+    InitialValueSpec, LeaderSpec, ModelSpec, Planar2Spec, Scenario, SettleSpec, SimulationSpec,
+    SweepSpec,
 };
 pub use warnings::{Assumption, Warning};
 

@@ -356,6 +356,19 @@ impl<'a> Node<'a> {
             })
     }
 
+    /// A string naming a variant of the core's enum `E`, by the names of its serde derive.
+    pub fn named<E: serde::de::DeserializeOwned>(&self) -> Res<E> {
+        let s = self.string()?;
+        crate::names::parse_name::<E>(s).ok_or_else(|| ScenarioError::UnknownVariant {
+            path: self.path.clone(),
+            value: s.to_owned(),
+            expected: crate::names::variants::<E>()
+                .iter()
+                .map(|a| (*a).to_owned())
+                .collect(),
+        })
+    }
+
     /// A vector of `m` finite numbers ("expected 2 coordinates, got 3").
     pub fn coordinates(&self, m: usize) -> Res<Vec<f64>> {
         self.array_of_len(m, &format!("{m} coordinates"))?

@@ -55,15 +55,9 @@ pub(crate) const FORMATION: &[&str] = &["until", "offsets"];
 pub(crate) const CONTROLLER: &[&str] = &["alpha1", "alpha2", "beta", "phi", "psi"];
 /// `controller.phi`, `controller.psi`.
 pub(crate) const SHAPING: &[&str] = &["type", "gain"];
-/// `controller.phi.type`.
-pub(crate) const SHAPING_TYPES: &[&str] = &["linear", "tanh", "sat"];
 /// `simulation`.
 pub(crate) const SIMULATION: &[&str] =
     &["dt", "duration", "integrator", "substeps", "discretization"];
-/// `simulation.integrator`.
-pub(crate) const INTEGRATORS: &[&str] = &["rk4", "semi-implicit-euler", "euler"];
-/// `simulation.discretization`.
-pub(crate) const DISCRETIZATIONS: &[&str] = &["explicit", "implicit-local"];
 /// `initial`.
 pub(crate) const INITIAL: &[&str] = &["q", "qd", "a"];
 /// `initial.q` as a distribution.

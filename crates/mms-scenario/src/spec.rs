@@ -2,6 +2,7 @@
 //! type serialises back to the file format, so [`crate::Scenario::to_value`] round-trips
 //! through [`crate::Scenario::from_value`].
 
+use mms_core::{Discretization, Integrator, Shaping};
 use serde::Serialize;
 use serde::ser::{SerializeMap, Serializer};
 
@@ -176,31 +177,9 @@ pub struct ControllerSpec {
     /// Estimator gain β (> 0; A2 wants β > sup‖ȧ0‖).
     pub beta: f64,
     /// φ.
-    pub phi: ShapingSpec,
+    pub phi: Shaping<f64>,
     /// ψ.
-    pub psi: ShapingSpec,
-}
-
-/// A shaping function φ or ψ: `{"type": linear|tanh|sat, "gain": c}`.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-pub struct ShapingSpec {
-    /// `type`.
-    #[serde(rename = "type")]
-    pub kind: ShapingKind,
-    /// `gain`: the slope c > 0 at 0.
-    pub gain: f64,
-}
-
-/// The kinds of shaping function (Remark 3).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum ShapingKind {
-    /// c·z.
-    Linear,
-    /// c·tanh z.
-    Tanh,
-    /// c·clamp(z, −1, 1).
-    Sat,
+    pub psi: Shaping<f64>,
 }
 
 /// `simulation`: time stepping (SPEC §6).
@@ -211,33 +190,11 @@ pub struct SimulationSpec {
     /// Horizon (s, ≥ dt).
     pub duration: f64,
     /// Plant integrator (default rk4).
-    pub integrator: IntegratorKind,
+    pub integrator: Integrator,
     /// Plant sub-steps per period (≥ 1, default 1).
     pub substeps: u32,
     /// Discretisation of the law (default explicit).
-    pub discretization: DiscretizationKind,
-}
-
-/// `simulation.integrator`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum IntegratorKind {
-    /// `rk4`.
-    Rk4,
-    /// `semi-implicit-euler`.
-    SemiImplicitEuler,
-    /// `euler`.
-    Euler,
-}
-
-/// `simulation.discretization`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum DiscretizationKind {
-    /// `explicit`: the plain sampled-data law.
-    Explicit,
-    /// `implicit-local`: chattering-free, still distributed.
-    ImplicitLocal,
+    pub discretization: Discretization,
 }
 
 /// `initial`: q_i, q̇_i, a_i at t = 0.

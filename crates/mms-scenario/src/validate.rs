@@ -6,7 +6,7 @@ use crate::error::ScenarioError;
 use crate::reader::{Node, Obj, num};
 use crate::schema;
 use crate::spec::*;
-use mms_core::MAX_POLY_COEFFS;
+use mms_core::{Discretization, Integrator, MAX_POLY_COEFFS, Shaping};
 use serde_json::Value;
 
 type Result<T> = core::result::Result<T, ScenarioError>;
@@ -254,7 +254,7 @@ fn leader(node: &Node<'_>, m: usize) -> Result<LeaderSpec> {
             }
             LeaderSpec::Polynomial { coefficients }
         }
-        _ => {
+        "sinusoid" => {
             obj.only(schema::SINUSOID)?;
             LeaderSpec::Sinusoid {
                 amplitude: obj.req("amplitude")?.coordinates(m)?,
@@ -263,6 +263,7 @@ fn leader(node: &Node<'_>, m: usize) -> Result<LeaderSpec> {
                 offset: optional("offset")?,
             }
         }
+        other => return Err(unhandled(node, other)),
     })
 }
 
@@ -300,15 +301,10 @@ fn formations(node: &Node<'_>, n: usize, m: usize) -> Result<Vec<FormationSpec>>
     Ok(out)
 }
 
-fn shaping(node: &Node<'_>) -> Result<ShapingSpec> {
+fn shaping(node: &Node<'_>) -> Result<Shaping<f64>> {
     let obj = node.object(schema::SHAPING)?;
-    let kind = match obj.req("type")?.variant(schema::SHAPING_TYPES)? {
-        "linear" => ShapingKind::Linear,
-        "tanh" => ShapingKind::Tanh,
-        _ => ShapingKind::Sat,
-    };
-    Ok(ShapingSpec {
-        kind,
+    Ok(Shaping {
+        kind: obj.req("type")?.named()?,
         gain: obj.req("gain")?.positive()?,
     })
 }
@@ -345,14 +341,9 @@ fn simulation(node: &Node<'_>) -> Result<SimulationSpec> {
             "duration / dt = {periods:e} periods, at most {MAX_PERIODS:e} (is simulation.dt in seconds?)"
         )));
     }
-    let integrator = match obj
-        .opt("integrator")
-        .map(|i| i.variant(schema::INTEGRATORS))
-        .transpose()?
-    {
-        None | Some("rk4") => IntegratorKind::Rk4,
-        Some("semi-implicit-euler") => IntegratorKind::SemiImplicitEuler,
-        Some(_) => IntegratorKind::Euler,
+    let integrator = match obj.opt("integrator") {
+        Some(i) => i.named()?,
+        None => Integrator::Rk4,
     };
     let substeps = match obj.opt("substeps") {
         None => 1,
@@ -362,13 +353,9 @@ fn simulation(node: &Node<'_>) -> Result<SimulationSpec> {
                 .map_err(|_| s.range_error(format!("must be <= {}, got {k}", u32::MAX)))?
         }
     };
-    let discretization = match obj
-        .opt("discretization")
-        .map(|d| d.variant(schema::DISCRETIZATIONS))
-        .transpose()?
-    {
-        None | Some("explicit") => DiscretizationKind::Explicit,
-        Some(_) => DiscretizationKind::ImplicitLocal,
+    let discretization = match obj.opt("discretization") {
+        Some(d) => d.named()?,
+        None => Discretization::Explicit,
     };
     Ok(SimulationSpec {
         dt,
@@ -436,4 +423,12 @@ fn sweep(node: &Node<'_>) -> Result<SweepSpec> {
         runs: obj.req("runs")?.integer_at_least(1)?,
         seed: obj.req("seed")?.integer()?,
     })
+}
+
+/// A `type` the schema lists but the validator has no arm for: a bug of mms, reported as an
+/// error rather than read as some default.
+fn unhandled(node: &Node<'_>, name: &str) -> ScenarioError {
+    node.inconsistent(format!(
+        "type \"{name}\" is listed in the format but not implemented (a bug of mms)"
+    ))
 }

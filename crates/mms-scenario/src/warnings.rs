@@ -1,10 +1,10 @@
 //! Warnings for the paper's assumptions: breaking them is legitimate to study (Corollary 1
 //! drops A1 on purpose), so the loader accepts the scenario and says what is broken.
 
-use crate::facts::unreachable;
 use crate::reader::num;
 use crate::spec::Scenario;
 use core::fmt;
+use mms_core::unreachable_agents;
 use serde::Serialize;
 
 /// An assumption of the paper's Theorem 1.
@@ -58,7 +58,7 @@ impl Scenario {
         let buf = self.topology();
         let view = buf.view();
         for s in 0..self.graph.len() {
-            let lost = unreachable(&view.piece(s));
+            let lost = unreachable_agents(&view.piece(s));
             if !lost.is_empty() {
                 let list: Vec<String> = lost.iter().map(usize::to_string).collect();
                 out.push(Warning {

@@ -2,7 +2,6 @@
 //! the estimator's worst-case settling bound over the initial box.
 
 use mms_scenario::{InitialState, InitialValueSpec, Scenario};
-use nalgebra::Vector2;
 use serde_json::json;
 
 #[test]
@@ -12,11 +11,12 @@ fn same_seed_and_run_give_the_same_state() {
     assert_ne!(s.initial_state(1, 7), s.initial_state(1, 8));
     assert_ne!(s.initial_state(1, 7), s.initial_state(2, 7));
     let x = s.initial_state(1, 0);
-    assert_eq!((x.q.len(), x.qd.len(), x.a.len()), (6, 6, 6));
+    assert_eq!((x.agents, x.joints), (6, 2));
+    assert_eq!((x.q.len(), x.qd.len(), x.a.len()), (12, 12, 12));
     assert_ne!(x.q, x.qd);
     assert_ne!(x.qd, x.a);
-    for v in x.q.iter().chain(&x.qd).chain(&x.a) {
-        assert!(v.iter().all(|e| (-6.0..6.0).contains(e)));
+    for e in x.q.iter().chain(&x.qd).chain(&x.a) {
+        assert!((-6.0..6.0).contains(e));
     }
 }
 
@@ -24,22 +24,22 @@ fn same_seed_and_run_give_the_same_state() {
 fn uniform_parts_are_the_cores_streams() {
     let s = Scenario::paper();
     let x = s.initial_state(3, 4);
-    let mut q = vec![Vector2::zeros(); 6];
+    let mut q = vec![nalgebra::Vector2::zeros(); 6];
     mms_core::uniform_fill(
         &mut mms_core::initial_rng(3, 4, mms_core::InitialStream::Positions),
         -6.0,
         6.0,
         &mut q,
     );
-    assert_eq!(x.q, q);
-    let mut a = vec![Vector2::zeros(); 6];
+    assert_eq!(x.q, mms_scenario::flatten(&q));
+    let mut a = vec![nalgebra::Vector2::zeros(); 6];
     mms_core::uniform_fill(
         &mut mms_core::initial_rng(3, 4, mms_core::InitialStream::Estimates),
         -6.0,
         6.0,
         &mut a,
     );
-    assert_eq!(x.a, a);
+    assert_eq!(x.a, mms_scenario::flatten(&a));
 }
 
 #[test]
@@ -49,8 +49,8 @@ fn explicit_arrays_are_copied_and_do_not_shift_the_other_streams() {
     let s = Scenario::from_path(&path).expect("valid");
     let x = s.initial_state(1, 0);
     assert_eq!(x, s.initial_state(9, 9));
-    assert_eq!(x.q[0], Vector2::new(1.0, -2.0));
-    assert_eq!(x.a[5], Vector2::new(3.0, 0.0));
+    assert_eq!(x.q[0..2], [1.0, -2.0]);
+    assert_eq!(x.a[10..12], [3.0, 0.0]);
 
     let mixed = Scenario::from_json_with_overrides(
         mms_scenario::PAPER_JSON,
@@ -59,7 +59,7 @@ fn explicit_arrays_are_copied_and_do_not_shift_the_other_streams() {
     .expect("valid");
     let paper = Scenario::paper();
     let (m, p) = (mixed.initial_state(1, 2), paper.initial_state(1, 2));
-    assert_eq!(m.q[5], Vector2::new(1.0, 1.0));
+    assert_eq!(m.q[10..12], [1.0, 1.0]);
     assert_eq!((m.qd, m.a), (p.qd, p.a));
 }
 
@@ -108,23 +108,14 @@ fn worst_bound_is_exact_on_the_vertices_and_above_every_draw() {
     // Brute force over all 2^12 vertices of the box.
     let mut best = 0.0f64;
     for bits in 0u32..(1 << 12) {
-        let a: Vec<Vector2<f64>> = (0..6)
-            .map(|i| {
-                let c = |k: usize| {
-                    if bits >> (2 * i + k) & 1 == 1 {
-                        6.0
-                    } else {
-                        -6.0
-                    }
-                };
-                Vector2::new(c(0), c(1))
-            })
+        let a: Vec<f64> = (0..12)
+            .map(|b| if bits >> b & 1 == 1 { 6.0 } else { -6.0 })
             .collect();
         best = best.max(s.estimator_bound(&a).expect("bound"));
     }
     assert!((best - worst).abs() <= 1e-9 * worst, "{best} vs {worst}");
     // Wrong length: no bound.
-    assert_eq!(s.estimator_bound(&[Vector2::zeros()]), None);
+    assert_eq!(s.estimator_bound(&[0.0, 0.0]), None);
 }
 
 #[test]
@@ -164,14 +155,8 @@ fn worst_bound_of_a_large_network_is_an_upper_bound() {
             .expect("bound");
         assert!(t <= worst);
     }
-    let corner: Vec<Vector2<f64>> = (0..n)
-        .map(|i| {
-            if i % 2 == 0 {
-                Vector2::new(3.0, 3.0)
-            } else {
-                Vector2::new(-2.0, -2.0)
-            }
-        })
+    let corner: Vec<f64> = (0..2 * n)
+        .map(|b| if (b / 2) % 2 == 0 { 3.0 } else { -2.0 })
         .collect();
     assert!(s.estimator_bound(&corner).expect("bound") <= worst);
 }

@@ -21,10 +21,11 @@ fn exercise(result: Result<Scenario, mms_scenario::ScenarioError>) -> Result<(),
             let _ = s.warnings();
             let x = s.initial_state(1, 0);
             let _ = s.estimator_bound(&x.a);
-            let mut sim = s.build();
-            sim.set_state(0, &x.q, &x.qd, &x.a);
+            let substeps = s.simulation.substeps;
+            let experiment = mms_experiment::Experiment::new(s.clone());
+            let mut sim = experiment.start(&x);
             // One period (unless a mutation asked for millions of plant sub-steps).
-            if s.simulation.substeps <= 1000 {
+            if substeps <= 1000 {
                 let _ = sim.step();
             }
             let again = Scenario::from_value(s.to_value());

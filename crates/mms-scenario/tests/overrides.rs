@@ -1,6 +1,7 @@
 //! `dotted.path=VALUE` overrides, applied before validation.
 
-use mms_scenario::{Assumption, DiscretizationKind, LeaderSpec, Scenario, ScenarioError};
+use mms_core::Discretization;
+use mms_scenario::{Assumption, LeaderSpec, Scenario, ScenarioError};
 
 fn load(overrides: &[&str]) -> Result<Scenario, ScenarioError> {
     let o: Vec<String> = overrides.iter().map(|s| (*s).to_owned()).collect();
@@ -25,10 +26,7 @@ fn numbers_strings_and_json_values() {
     assert_eq!(s.simulation.dt, 0.001);
     assert_eq!(s.periods(), 50_000);
     assert_eq!(s.sweep.runs, 10);
-    assert_eq!(
-        s.simulation.discretization,
-        DiscretizationKind::ImplicitLocal
-    );
+    assert_eq!(s.simulation.discretization, Discretization::ImplicitLocal);
 
     let s = load(&["leader={\"type\": \"constant\", \"position\": [1, 2]}"]).expect("valid");
     assert_eq!(

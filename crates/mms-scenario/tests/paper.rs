@@ -89,29 +89,22 @@ fn paper_numbers() {
 }
 
 #[test]
-fn paper_builds_the_core_simulation() {
+fn paper_builds_the_core_parts() {
     let s = Scenario::paper();
-    let sim = s.build();
-    assert_eq!(sim.agents(), 6);
-    assert_eq!(sim.period(), 0);
-    assert!(
-        sim.q()
-            .iter()
-            .chain(sim.qd())
-            .chain(sim.a())
-            .all(|v| v.iter().all(|x| *x == 0.0))
-    );
-    let law = sim.law();
+    let law = s.control_law();
     assert!(close(law.alpha2, 1.0 / 3.0, 1e-15));
     assert_eq!(law.beta, 4.0);
     assert_eq!(law.discretization, mms_core::Discretization::Explicit);
-    assert_eq!(sim.stepping().dt, 0.01);
-    assert_eq!(sim.stepping().integrator, mms_core::Integrator::Rk4);
-    assert_eq!(sim.models()[0], mms_core::Planar2::uniform());
+    assert_eq!(s.stepping().dt, 0.01);
+    assert_eq!(s.stepping().integrator, mms_core::Integrator::Rk4);
+    let mms_scenario::ModelSpec::Planar2(arm) = &s.agents.model;
+    assert_eq!(arm.model(), mms_core::Planar2::uniform());
     // The formation in force at t = 15 (1500 × 0.01) is F1: agent 0 at (2, √3).
-    let net = sim.network();
-    assert_eq!(net.dwell_interval(1500), 1);
-    assert_eq!(net.dwell_interval(1499), 0);
+    let formations = s.formation_schedule::<2>();
+    let view = formations.view();
+    assert_eq!(view.switching.piece_at(15.0, 0.01), 1);
+    assert_eq!(view.switching.piece_at(14.99, 0.01), 0);
+    assert_eq!(view.at(15.0, 0.01)[0][0], 2.0);
 }
 
 #[test]

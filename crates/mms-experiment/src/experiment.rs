@@ -1,0 +1,140 @@
+//! [`Experiment`]: a scenario built once — the concrete simulation behind [`Runner`], the
+//! cached [`Setup`] — and everything the front ends do with it: one run from an initial
+//! state with its trajectory, or a sweep.
+
+use crate::dispatch::{Runner, runner};
+use crate::record::{Recorder, Trajectory};
+use crate::run::{RunOutcome, drive};
+use crate::setup::Setup;
+use crate::simulation::AnySimulation;
+use core::sync::atomic::AtomicBool;
+use mms_core::{ControlLaw, Diverged, Stepping};
+use mms_scenario::{InitialState, Scenario};
+
+/// A scenario, built once: the set-up every run shares and the dispatch to its arm type.
+#[derive(Debug)]
+pub struct Experiment {
+    scenario: Scenario,
+    setup: Setup,
+    runner: Box<dyn Runner>,
+}
+
+/// A single run to the end of the horizon with its recorded trajectory.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RecordedRun {
+    /// Settle times per dwell interval (order of `mms_core::Metric::ALL`).
+    pub settle: Vec<[Option<f64>; 5]>,
+    /// Where the run diverged, if it did.
+    pub diverged: Option<Diverged<f64>>,
+    /// The trajectory (the last row is the last finite instant).
+    pub trajectory: Trajectory,
+    /// The state at the end (t, q, q̇, a; non-finite after a divergence).
+    pub final_state: FinalState,
+}
+
+/// The state a run ended in.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct FinalState {
+    /// t.
+    pub t: f64,
+    /// q_i (n rows of m).
+    pub q: Vec<Vec<f64>>,
+    /// q̇_i.
+    pub qd: Vec<Vec<f64>>,
+    /// a_i.
+    pub a: Vec<Vec<f64>>,
+}
+
+impl Experiment {
+    /// Builds the experiment of a validated scenario: the set-up and the simulation
+    /// template, once.
+    pub fn new(scenario: Scenario) -> Experiment {
+        let setup = Setup::new(&scenario);
+        let runner = runner(&scenario);
+        Experiment {
+            scenario,
+            setup,
+            runner,
+        }
+    }
+
+    /// The scenario.
+    pub fn scenario(&self) -> &Scenario {
+        &self.scenario
+    }
+
+    /// The cached set-up.
+    pub fn setup(&self) -> &Setup {
+        &self.setup
+    }
+
+    /// The law's gains and discretisation.
+    pub fn control_law(&self) -> ControlLaw<f64> {
+        self.scenario.control_law()
+    }
+
+    /// The time stepping.
+    pub fn stepping(&self) -> Stepping<f64> {
+        self.scenario.stepping()
+    }
+
+    /// A simulation at t = 0 from `initial` (which must have the scenario's n and m).
+    pub fn start(&self, initial: &InitialState) -> Box<dyn AnySimulation> {
+        self.runner.start(initial)
+    }
+
+    /// A simulation at t = 0 from the initial state of run `run` of seed `seed`.
+    pub fn start_run(&self, seed: u64, run: u64) -> Box<dyn AnySimulation> {
+        self.start(&self.scenario.initial_state(seed, run))
+    }
+
+    /// T_f for initial estimates `a` (n × m), `None` where A1 or A2 fails.
+    pub fn estimator_bound(&self, a: &[f64]) -> Option<f64> {
+        self.runner.bound(&self.setup, a)
+    }
+
+    /// Run `run` of a sweep with seed `seed`: settle times and T_f, no trajectory.
+    pub fn run_one(&self, seed: u64, run: u64) -> RunOutcome {
+        let never = AtomicBool::new(false);
+        let out = self.run_one_cancellable(seed, run, &never);
+        out.expect("a run that is never cancelled finishes")
+    }
+
+    /// [`Experiment::run_one`] that gives up (`None`) once `cancel` is set.
+    pub fn run_one_cancellable(
+        &self,
+        seed: u64,
+        run: u64,
+        cancel: &AtomicBool,
+    ) -> Option<RunOutcome> {
+        self.runner
+            .run_one(&self.scenario, &self.setup, seed, run, cancel)
+    }
+
+    /// One run from `initial` to the end of the horizon, recorded every `every` periods (and
+    /// at the last instant).
+    pub fn simulate(&self, initial: &InitialState, every: u64) -> RecordedRun {
+        let mut sim = self.start(initial);
+        let samples = usize::try_from(self.setup.periods / every.max(1) + 2).unwrap_or(0);
+        let mut rec = Recorder::start(sim.as_ref(), every, samples.min(1 << 20));
+        let never = AtomicBool::new(false);
+        let (settle, diverged) = drive(sim.as_mut(), &self.setup, |s, e| rec.observe(s, e), &never)
+            .expect("a run that is never cancelled finishes");
+        let trajectory = rec.finish(sim.as_mut(), diverged.is_some());
+        let rows = |v: Vec<f64>| -> Vec<Vec<f64>> {
+            v.chunks(sim.joints().max(1)).map(<[f64]>::to_vec).collect()
+        };
+        let final_state = FinalState {
+            t: sim.time(),
+            q: rows(sim.to_vec(crate::Var::Q)),
+            qd: rows(sim.to_vec(crate::Var::Qd)),
+            a: rows(sim.to_vec(crate::Var::A)),
+        };
+        RecordedRun {
+            settle,
+            diverged,
+            trajectory,
+            final_state,
+        }
+    }
+}

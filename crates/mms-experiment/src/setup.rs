@@ -1,0 +1,71 @@
+//! What a sweep computes once and every run borrows: sizes, the time grid, the dwell
+//! intervals, the settle tolerances, the estimator bound's inputs (the extremes of
+//! L + diag P in graph 0, the leader's jerk bound), and what the notes of a summary need.
+
+use mms_scenario::{Assumption, BoundSetup, DwellInterval, Scenario};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// How many [`Setup`]s this process has built (a diagnostic: a sweep builds exactly one,
+/// whatever its run count).
+static SETUPS_BUILT: AtomicUsize = AtomicUsize::new(0);
+
+/// The number of [`Setup`]s built so far in this process.
+pub fn setups_built() -> usize {
+    SETUPS_BUILT.load(Ordering::Relaxed)
+}
+
+/// The per-scenario set-up, built once by [`crate::Experiment::new`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct Setup {
+    /// The scenario's name.
+    pub name: String,
+    /// Number of agents n.
+    pub agents: usize,
+    /// Joints per agent m.
+    pub joints: usize,
+    /// Sampling period h (s).
+    pub dt: f64,
+    /// Periods of the horizon.
+    pub periods: u64,
+    /// The formations' dwell intervals within the horizon.
+    pub dwell_intervals: Vec<DwellInterval>,
+    /// Settle tolerances, in the order of `mms_core::Metric::ALL`.
+    pub tolerances: [f64; 5],
+    /// What T_f needs.
+    pub bound: BoundSetup,
+    /// The scenario uses the explicit discretisation.
+    pub explicit: bool,
+    /// Broken A1/A2 assumptions, as text, for the notes.
+    pub broken_assumptions: Vec<String>,
+    /// The sweep block's default run count and seed.
+    pub default_runs: u64,
+    /// The sweep block's default seed.
+    pub default_seed: u64,
+}
+
+impl Setup {
+    /// Computes the set-up of a scenario (the only place that does).
+    pub fn new(scenario: &Scenario) -> Setup {
+        SETUPS_BUILT.fetch_add(1, Ordering::Relaxed);
+        let broken_assumptions = scenario
+            .warnings()
+            .iter()
+            .filter(|w| matches!(w.assumption, Assumption::A1 | Assumption::A2))
+            .map(ToString::to_string)
+            .collect();
+        Setup {
+            name: scenario.name.clone(),
+            agents: scenario.agents(),
+            joints: scenario.joints(),
+            dt: scenario.simulation.dt,
+            periods: scenario.periods(),
+            dwell_intervals: scenario.dwell_intervals(),
+            tolerances: scenario.tolerances(),
+            bound: scenario.bound_setup(),
+            explicit: scenario.simulation.discretization == mms_core::Discretization::Explicit,
+            broken_assumptions,
+            default_runs: scenario.sweep.runs,
+            default_seed: scenario.sweep.seed,
+        }
+    }
+}
