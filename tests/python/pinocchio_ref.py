@@ -22,10 +22,15 @@ Quirks handled here:
   body by the parser, so a tool link's mass counts); anything else raises ValueError.
 - The URDF's root link is fixed to the world (buildModelFromUrdf without a root joint), so
   its inertia does not enter the dynamics.
+- Pinocchio's URDF parser (urdfdom) only prints an error for an <inertial> it cannot read (a
+  mass that is not a number, say) and builds the model with that link massless. The
+  reference reads the masses itself and raises ValueError unless Pinocchio's moving bodies
+  carry them all.
 """
 
 from __future__ import annotations
 
+import xml.etree.ElementTree as ET
 from pathlib import Path
 from typing import Sequence
 
@@ -55,6 +60,12 @@ class PinocchioArm:
             self._continuous.append(joint.nq == 2)
         if self.model.nv == 0:
             raise ValueError(f"{path}: no moving joints")
+        expected = _moving_mass(path)
+        parsed = sum(inertia.mass for inertia in self.model.inertias[1:])
+        if abs(parsed - expected) > 1e-12 * max(expected, 1.0):
+            raise ValueError(
+                f"{path}: Pinocchio's bodies carry {parsed} kg, the file's moving links {expected} kg"
+            )
 
     @property
     def joints(self) -> int:
@@ -107,6 +118,22 @@ class PinocchioArm:
             self._vector(qd, "qd"),
             self._vector(tau, "tau"),
         ).copy()
+
+
+def _moving_mass(path: Path) -> float:
+    """The total mass of every link of the URDF but its root (the fixed base), read directly
+    from the XML; ValueError when a mass is not a number."""
+    root = ET.parse(path).getroot()
+    children = {j.find("child").get("link") for j in root.iter("joint")}
+    total = 0.0
+    for link in root.iter("link"):
+        mass = link.find("inertial/mass")
+        if link.get("name") in children and mass is not None:
+            try:
+                total += float(mass.get("value"))
+            except (TypeError, ValueError) as e:
+                raise ValueError(f"{path}: link {link.get('name')}: bad mass: {e}") from e
+    return total
 
 
 def reference(path, gravity, q, qd, qdd, tau) -> dict[str, np.ndarray]:

@@ -228,3 +228,9 @@ def test_reference_rejects_what_it_cannot_model(tmp_path):
     arm = PinocchioArm(write_random_chain(tmp_path / "c.urdf", 3, 0))
     with pytest.raises(ValueError):
         arm.mass_matrix(np.zeros(2))
+    # urdfdom only prints an error for an unreadable <inertial> and Pinocchio then builds the
+    # link massless; the reference notices.
+    unreadable = tmp_path / "u.urdf"
+    unreadable.write_text(random_chain_urdf(3, 0).replace('<mass value="', '<mass value="x', 1))
+    with pytest.raises(ValueError):
+        PinocchioArm(unreadable)
