@@ -34,10 +34,12 @@ mod network;
 mod planar2;
 mod root;
 mod scalar;
+mod serial;
 mod settle;
 mod shaping;
 #[cfg(feature = "alloc")]
 mod simulation;
+mod spatial;
 mod switching;
 mod topology;
 
@@ -58,10 +60,12 @@ pub use network::{Diverged, Network, Stepping};
 pub use planar2::Planar2;
 pub use root::solve_velocity_root;
 pub use scalar::{FastTrig, real, sgn, sig};
+pub use serial::{ArmError, Joint, SerialArm};
 pub use settle::SettleDetector;
 pub use shaping::Shaping;
 #[cfg(feature = "alloc")]
 pub use simulation::{Simulation, StateMut};
+pub use spatial::{Pose, RigidInertia};
 pub use switching::{Switching, piece_at};
 pub use topology::{Topology, TopologySchedule, unreachable_from_leader};
 #[cfg(feature = "alloc")]

@@ -1,0 +1,477 @@
+//! A fixed-base serial chain of `M` revolute joints (the form a URDF arm takes once its fixed
+//! joints are merged), with the recursive algorithms of rigid-body dynamics in Featherstone's
+//! spatial notation (*Rigid Body Dynamics Algorithms*, 2008):
+//!
+//! - the mass matrix H(q) by the composite-rigid-body algorithm (CRBA): composite inertias
+//!   Iᶜ_λ(i) += ⁱX_λ(i)ᵀ Iᶜ_i ⁱX_λ(i) from the tip down, then H_ii = S_iᵀ Iᶜ_i S_i and
+//!   H_ij = S_jᵀ (ʲX_iᵀ … F_i) along the path to the base;
+//! - inverse dynamics τ = H q̈ + C q̇ + g by the recursive Newton-Euler algorithm (RNEA) in
+//!   one pass: v_i = X_i v_λ + S_i q̇_i, a_i = X_i a_λ + S_i q̈_i + v_i × S_i q̇_i,
+//!   f_i = I_i a_i + v_i ×* I_i v_i outwards, τ_i = S_iᵀ f_i and f_λ += X_iᵀ f_i inwards,
+//!   with gravity entering as the base acceleration a_0 = (0, −g);
+//! - the bias C q̇ + g as the RNEA at q̈ = 0, gravity g(q) as the RNEA at q̇ = q̈ = 0;
+//! - forward dynamics q̈ = H⁻¹ (τ − C q̇ − g) by CRBA, RNEA and an LDLᵀ solve, sharing one
+//!   forward-kinematics pass.
+//!
+//! The model is constant and the workspace lives on the stack of each call: nothing is
+//! allocated and no branch depends on the data (fixed loop counts, a Cholesky-type solve
+//! without pivoting), so the same code can step several runs in SIMD lanes.
+//!
+//! Frames. Joint k (1-based, as the error messages count) has its `origin` pose in the frame
+//! of link k − 1 (link 0 is the fixed base) and rotates link k about its unit `axis`, given
+//! in the joint frame, which is link k's frame. At construction every joint frame is turned
+//! so that its axis is z (the per-call joint rotation is then a rotation about z), and the
+//! link inertias are re-expressed accordingly; [`SerialArm::body_poses`] reports the link
+//! frames as they were given.
+
+use crate::model::Manipulator;
+use crate::scalar::FastTrig;
+use crate::spatial::{
+    Pose, RigidInertia, SpatialInertia, cross_force, force_to_parent, motion_to_child, solve_spd,
+};
+use crate::{Matrix, Vector};
+use core::fmt;
+use nalgebra::{Matrix3, Vector3};
+
+/// One revolute joint: its pose in the parent link's frame at q = 0 and its axis in its own
+/// frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Joint<T> {
+    /// The joint frame (= the child link's frame at q = 0) in the parent link's frame.
+    pub origin: Pose<T>,
+    /// The rotation axis in the joint frame (normalised at construction).
+    pub axis: Vector3<T>,
+}
+
+impl<T: FastTrig> Joint<T> {
+    /// A joint at `origin` rotating about `axis`.
+    pub fn new(origin: Pose<T>, axis: Vector3<T>) -> Self {
+        Joint { origin, axis }
+    }
+}
+
+/// Why an arm model was rejected. Joints and links are counted from 1 (link 0 is the base).
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum ArmError {
+    /// A joint axis of (near) zero length.
+    ZeroAxis {
+        /// 1-based joint index.
+        joint: usize,
+    },
+    /// A link mass that is not > 0.
+    NonPositiveMass {
+        /// 1-based link index.
+        link: usize,
+        /// The mass given.
+        mass: f64,
+    },
+    /// A link's rotational inertia (or a planar link's scalar inertia) that is not
+    /// symmetric positive definite.
+    InertiaNotPositiveDefinite {
+        /// 1-based link index.
+        link: usize,
+    },
+    /// A planar link of negative length.
+    NegativeLength {
+        /// 1-based link index.
+        link: usize,
+        /// The length given.
+        length: f64,
+    },
+    /// A joint's origin or axis with a NaN or infinite entry.
+    NonFiniteJoint {
+        /// 1-based joint index.
+        joint: usize,
+        /// Which field: "origin" or "axis".
+        field: &'static str,
+    },
+    /// A link parameter with a NaN or infinite entry.
+    NonFiniteLink {
+        /// 1-based link index.
+        link: usize,
+        /// Which field: "mass", "com", "inertia", "length".
+        field: &'static str,
+    },
+    /// A gravity vector with a NaN or infinite entry.
+    NonFiniteGravity,
+    /// A link index outside 1..=M.
+    NoSuchLink {
+        /// The 1-based index asked for.
+        link: usize,
+        /// The number of links M.
+        links: usize,
+    },
+}
+
+impl fmt::Display for ArmError {
+    fn fmt(&self, out: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ArmError::ZeroAxis { joint } => write!(out, "joint {joint}: axis has zero length"),
+            ArmError::NonPositiveMass { link, mass } => {
+                write!(out, "link {link}: mass must be > 0, got {mass}")
+            }
+            ArmError::InertiaNotPositiveDefinite { link } => {
+                write!(out, "link {link}: inertia is not positive definite")
+            }
+            ArmError::NegativeLength { link, length } => {
+                write!(out, "link {link}: length must be >= 0, got {length}")
+            }
+            ArmError::NonFiniteJoint { joint, field } => {
+                write!(out, "joint {joint}: {field} is not finite")
+            }
+            ArmError::NonFiniteLink { link, field } => {
+                write!(out, "link {link}: {field} is not finite")
+            }
+            ArmError::NonFiniteGravity => write!(out, "gravity is not finite"),
+            ArmError::NoSuchLink { link, links } => {
+                write!(out, "link {link}: the arm has links 1 to {links}")
+            }
+        }
+    }
+}
+
+impl core::error::Error for ArmError {}
+
+/// The scalar as an `f64` for an error message.
+fn as_f64<T: FastTrig>(x: T) -> f64 {
+    x.to_subset().unwrap_or(f64::NAN)
+}
+
+/// The constant per-joint data the algorithms read, in the z-aligned joint frames.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct JointModel<T> {
+    /// Featherstone's E of the tree transform X_T from the parent's (aligned) frame to this
+    /// joint's aligned frame at q = 0.
+    e_tree: Matrix3<T>,
+    /// Featherstone's r of X_T: this joint's origin in the parent's aligned frame.
+    r_tree: Vector3<T>,
+    /// Q: the aligned frame's axes in the given joint frame (Q e_z = axis).
+    align: Matrix3<T>,
+}
+
+/// A fixed-base serial arm of `M` revolute joints; see the module docs for the algorithms.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SerialArm<T, const M: usize> {
+    joints: [Joint<T>; M],
+    links: [RigidInertia<T>; M],
+    gravity: Vector3<T>,
+    model: [JointModel<T>; M],
+    /// Spatial inertia of each link in its aligned joint frame.
+    bodies: [SpatialInertia<T>; M],
+}
+
+/// The coordinate transforms ⁱX_λ(i) = (E_i, r_i) of one configuration.
+type Transforms<T, const M: usize> = [(Matrix3<T>, Vector3<T>); M];
+
+/// A rotation Q with Q e_z = `axis` (unit); the identity for the z axis itself.
+fn aligning_rotation<T: FastTrig>(axis: &Vector3<T>) -> Matrix3<T> {
+    if *axis == Vector3::z() {
+        return Matrix3::identity();
+    }
+    let helper = if axis.x.abs() < nalgebra::convert(0.9) {
+        Vector3::x()
+    } else {
+        Vector3::y()
+    };
+    let u = (helper - axis * helper.dot(axis)).normalize();
+    let w = axis.cross(&u);
+    Matrix3::from_columns(&[u, w, *axis])
+}
+
+impl<T: FastTrig, const M: usize> SerialArm<T, M> {
+    /// An arm from its joints (joint k's origin in link k − 1's frame) and its links' inertias
+    /// (link k's in its own frame), with `gravity` the gravitational acceleration in the base
+    /// frame (URDF arms: (0, 0, −9.81) m/s²).
+    ///
+    /// Errors: an axis of zero length, a mass that is not > 0, a rotational inertia that is
+    /// not symmetric positive definite, any non-finite number.
+    pub fn new(
+        joints: [Joint<T>; M],
+        links: [RigidInertia<T>; M],
+        gravity: Vector3<T>,
+    ) -> Result<Self, ArmError> {
+        let finite3 = |v: &Vector3<T>| v.iter().all(|x| x.is_finite());
+        if !finite3(&gravity) {
+            return Err(ArmError::NonFiniteGravity);
+        }
+        let mut joints = joints;
+        for (k, joint) in joints.iter_mut().enumerate() {
+            let number = k + 1;
+            if !(joint.origin.rotation.iter().all(|x| x.is_finite())
+                && finite3(&joint.origin.translation))
+            {
+                return Err(ArmError::NonFiniteJoint {
+                    joint: number,
+                    field: "origin",
+                });
+            }
+            if !finite3(&joint.axis) {
+                return Err(ArmError::NonFiniteJoint {
+                    joint: number,
+                    field: "axis",
+                });
+            }
+            let norm = joint.axis.norm();
+            if norm <= nalgebra::convert(1e-12) {
+                return Err(ArmError::ZeroAxis { joint: number });
+            }
+            joint.axis /= norm;
+        }
+        for (k, link) in links.iter().enumerate() {
+            let number = k + 1;
+            if !link.mass.is_finite() {
+                return Err(ArmError::NonFiniteLink {
+                    link: number,
+                    field: "mass",
+                });
+            }
+            if link.mass <= T::zero() {
+                return Err(ArmError::NonPositiveMass {
+                    link: number,
+                    mass: as_f64(link.mass),
+                });
+            }
+            if !finite3(&link.com) {
+                return Err(ArmError::NonFiniteLink {
+                    link: number,
+                    field: "com",
+                });
+            }
+            if !link.inertia.iter().all(|x| x.is_finite()) {
+                return Err(ArmError::NonFiniteLink {
+                    link: number,
+                    field: "inertia",
+                });
+            }
+            if !link.inertia_is_positive_definite() {
+                return Err(ArmError::InertiaNotPositiveDefinite { link: number });
+            }
+        }
+        let align: [Matrix3<T>; M] = core::array::from_fn(|k| aligning_rotation(&joints[k].axis));
+        let model = core::array::from_fn(|k| {
+            let parent = if k == 0 {
+                Matrix3::identity()
+            } else {
+                align[k - 1]
+            };
+            let origin = &joints[k].origin;
+            // The aligned frame k' in the aligned parent frame: (Qᵀ_λ R Q_k, Qᵀ_λ p).
+            let rotation = parent.transpose() * origin.rotation * align[k];
+            JointModel {
+                e_tree: rotation.transpose(),
+                r_tree: parent.transpose() * origin.translation,
+                align: align[k],
+            }
+        });
+        let bodies = core::array::from_fn(|k| {
+            let q = align[k];
+            let aligned = RigidInertia::new(
+                links[k].mass,
+                q.transpose() * links[k].com,
+                q.transpose() * links[k].inertia * q,
+            );
+            aligned.spatial()
+        });
+        Ok(SerialArm {
+            joints,
+            links,
+            gravity,
+            model,
+            bodies,
+        })
+    }
+
+    /// The joints as given (axes normalised).
+    pub fn joints(&self) -> &[Joint<T>; M] {
+        &self.joints
+    }
+
+    /// The links' inertias as given, each in its own link frame.
+    pub fn links(&self) -> &[RigidInertia<T>; M] {
+        &self.links
+    }
+
+    /// The gravitational acceleration in the base frame.
+    pub fn gravity_vector(&self) -> Vector3<T> {
+        self.gravity
+    }
+
+    /// The same arm under another gravity vector.
+    pub fn with_gravity(&self, gravity: Vector3<T>) -> Result<Self, ArmError> {
+        Self::new(self.joints, self.links, gravity)
+    }
+
+    /// The same arm with link `link` (1-based) replaced, e.g. to carry a payload or to
+    /// perturb its parameters.
+    pub fn with_link(&self, link: usize, inertia: RigidInertia<T>) -> Result<Self, ArmError> {
+        if link == 0 || link > M {
+            return Err(ArmError::NoSuchLink { link, links: M });
+        }
+        let mut links = self.links;
+        links[link - 1] = inertia;
+        Self::new(self.joints, links, self.gravity)
+    }
+
+    /// The transforms ⁱX_λ(i) = X_J(q_i) X_T,i: E_i = Rz(q_i)ᵀ E_T,i, r_i = r_T,i.
+    #[inline(always)]
+    fn transforms(&self, q: &Vector<T, M>) -> Transforms<T, M> {
+        core::array::from_fn(|i| {
+            let (s, c) = q[i].fast_sin_cos();
+            let e = &self.model[i].e_tree;
+            let (r0, r1) = (e.row(0), e.row(1));
+            let mut x = *e;
+            x.set_row(0, &(r0 * c + r1 * s));
+            x.set_row(1, &(r1 * c - r0 * s));
+            (x, self.model[i].r_tree)
+        })
+    }
+
+    /// CRBA over given transforms.
+    #[inline(always)]
+    fn crba(&self, x: &Transforms<T, M>) -> Matrix<T, M> {
+        let mut composite = self.bodies;
+        let mut h = Matrix::<T, M>::zeros();
+        for i in (0..M).rev() {
+            let ic = composite[i];
+            if i > 0 {
+                composite[i - 1] = composite[i - 1].add(&ic.in_parent(&x[i].0, &x[i].1));
+            }
+            // F = Iᶜ_i S_i with S_i = (e_z, 0): (Ī e_z, −h × e_z).
+            let mut n = ic.i.column(2).into_owned();
+            let mut f = Vector3::new(-ic.h.y, ic.h.x, T::zero());
+            h[(i, i)] = n.z;
+            let mut j = i;
+            while j > 0 {
+                (n, f) = force_to_parent(&x[j].0, &x[j].1, &n, &f);
+                j -= 1;
+                h[(i, j)] = n.z;
+                h[(j, i)] = n.z;
+            }
+        }
+        h
+    }
+
+    /// RNEA over given transforms: τ for (q̇, q̈) with gravity.
+    #[inline(always)]
+    fn rnea(&self, x: &Transforms<T, M>, qd: &Vector<T, M>, qdd: &Vector<T, M>) -> Vector<T, M> {
+        let zero = Vector3::zeros();
+        let mut forces = [(zero, zero); M];
+        let (mut w, mut v) = (zero, zero);
+        let (mut dw, mut dv) = (zero, -self.gravity);
+        for i in 0..M {
+            let (e, r) = (&x[i].0, &x[i].1);
+            (w, v) = motion_to_child(e, r, &w, &v);
+            w.z += qd[i];
+            (dw, dv) = motion_to_child(e, r, &dw, &dv);
+            // v_i × S_i q̇_i with S_i = (e_z, 0): (ω × e_z, v × e_z) q̇_i.
+            dw += Vector3::new(w.y, -w.x, T::zero()) * qd[i];
+            dv += Vector3::new(v.y, -v.x, T::zero()) * qd[i];
+            dw.z += qdd[i];
+            let body = &self.bodies[i];
+            let (n_a, f_a) = body.mul_motion(&dw, &dv);
+            let (n_v, f_v) = body.mul_motion(&w, &v);
+            let (n_c, f_c) = cross_force(&w, &v, &n_v, &f_v);
+            forces[i] = (n_a + n_c, f_a + f_c);
+        }
+        self.backward(x, forces)
+    }
+
+    /// The inward pass of the RNEA: τ_i = S_iᵀ f_i, f_λ(i) += X_iᵀ f_i.
+    #[inline(always)]
+    fn backward(
+        &self,
+        x: &Transforms<T, M>,
+        mut forces: [(Vector3<T>, Vector3<T>); M],
+    ) -> Vector<T, M> {
+        let mut tau = Vector::<T, M>::zeros();
+        for i in (0..M).rev() {
+            let (n, f) = forces[i];
+            tau[i] = n.z;
+            if i > 0 {
+                let (np, fp) = force_to_parent(&x[i].0, &x[i].1, &n, &f);
+                forces[i - 1].0 += np;
+                forces[i - 1].1 += fp;
+            }
+        }
+        tau
+    }
+
+    /// The pose of every link frame (as given, not the aligned frames) in the base frame.
+    pub fn body_poses(&self, q: &Vector<T, M>) -> [Pose<T>; M] {
+        let mut poses = [Pose::identity(); M];
+        let mut aligned = Pose::identity();
+        for i in 0..M {
+            let joint = Pose::new(self.model[i].e_tree.transpose(), self.model[i].r_tree);
+            let (s, c) = q[i].fast_sin_cos();
+            #[rustfmt::skip]
+            let rz = Matrix3::new(
+                c, -s, T::zero(),
+                s, c, T::zero(),
+                T::zero(), T::zero(), T::one(),
+            );
+            aligned = aligned
+                .compose(&joint)
+                .compose(&Pose::new(rz, Vector3::zeros()));
+            poses[i] = Pose::new(
+                aligned.rotation * self.model[i].align.transpose(),
+                aligned.translation,
+            );
+        }
+        poses
+    }
+
+    /// The centre of mass of every link in the base frame.
+    pub fn com_positions(&self, q: &Vector<T, M>) -> [Vector3<T>; M] {
+        let poses = self.body_poses(q);
+        core::array::from_fn(|i| poses[i].transform_point(&self.links[i].com))
+    }
+}
+
+impl<T: FastTrig, const M: usize> Manipulator<T, M> for SerialArm<T, M> {
+    /// H(q) by the CRBA.
+    fn mass_matrix(&self, q: &Vector<T, M>) -> Matrix<T, M> {
+        self.crba(&self.transforms(q))
+    }
+
+    /// C(q, q̇) q̇ + g(q) by the RNEA at q̈ = 0.
+    fn bias(&self, q: &Vector<T, M>, qd: &Vector<T, M>) -> Vector<T, M> {
+        self.rnea(&self.transforms(q), qd, &Vector::<T, M>::zeros())
+    }
+
+    /// g(q) by the RNEA at q̇ = q̈ = 0 (the velocity terms dropped).
+    fn gravity(&self, q: &Vector<T, M>) -> Vector<T, M> {
+        let x = self.transforms(q);
+        let zero = Vector3::zeros();
+        let mut forces = [(zero, zero); M];
+        let (mut dw, mut dv) = (zero, -self.gravity);
+        for i in 0..M {
+            (dw, dv) = motion_to_child(&x[i].0, &x[i].1, &dw, &dv);
+            forces[i] = self.bodies[i].mul_motion(&dw, &dv);
+        }
+        self.backward(&x, forces)
+    }
+
+    /// τ by one RNEA pass.
+    fn inverse_dynamics(
+        &self,
+        q: &Vector<T, M>,
+        qd: &Vector<T, M>,
+        qdd: &Vector<T, M>,
+    ) -> Vector<T, M> {
+        self.rnea(&self.transforms(q), qd, qdd)
+    }
+
+    /// q̈ by CRBA, RNEA at q̈ = 0 and an LDLᵀ solve, sharing the transforms.
+    fn forward_dynamics(
+        &self,
+        q: &Vector<T, M>,
+        qd: &Vector<T, M>,
+        tau: &Vector<T, M>,
+    ) -> Vector<T, M> {
+        let x = self.transforms(q);
+        let h = self.crba(&x);
+        let bias = self.rnea(&x, qd, &Vector::<T, M>::zeros());
+        solve_spd(&h, &(tau - bias))
+    }
+}

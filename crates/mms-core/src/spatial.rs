@@ -1,0 +1,331 @@
+//! Rigid-body building blocks for the serial arm and the URDF reader: poses from
+//! (xyz, roll-pitch-yaw), rigid-body inertias that can be re-expressed in another frame and
+//! added, and the few spatial-vector operations (Featherstone's notation) the recursive
+//! algorithms use.
+//!
+//! Conventions. A [`Pose`] `(R, p)` of frame B in frame A maps B coordinates to A
+//! coordinates, x_A = R x_B + p: R's columns are B's axes in A, p is B's origin in A. This is
+//! how URDF writes a joint `origin`, with R = Rz(yaw) Ry(pitch) Rx(roll). Featherstone's
+//! coordinate transform ᴮX_A from A to B coordinates is (E, r) = (Rᵀ, p).
+//!
+//! Spatial motion vectors are (ω, v) and force vectors (n, f), angular part first, both at
+//! the frame's origin. A spatial inertia is stored as Featherstone's (m, h, Ī): mass, first
+//! moment h = m c (c the centre of mass) and rotational inertia Ī about the frame's origin,
+//! so that I·(ω, v) = (Ī ω + h × v, m v − h × ω). Nothing here allocates.
+
+use crate::scalar::FastTrig;
+use nalgebra::{Matrix3, RealField, Vector3};
+
+/// The pose of a child frame in its parent: x_parent = `rotation` · x_child + `translation`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Pose<T> {
+    /// R: the child's axes as columns, in parent coordinates.
+    pub rotation: Matrix3<T>,
+    /// p: the child's origin in parent coordinates.
+    pub translation: Vector3<T>,
+}
+
+impl<T: FastTrig> Pose<T> {
+    /// The identity pose.
+    pub fn identity() -> Self {
+        Pose {
+            rotation: Matrix3::identity(),
+            translation: Vector3::zeros(),
+        }
+    }
+
+    /// A pose from a rotation matrix and a translation (the rotation is taken as given: it
+    /// should be orthonormal with determinant 1).
+    pub fn new(rotation: Matrix3<T>, translation: Vector3<T>) -> Self {
+        Pose {
+            rotation,
+            translation,
+        }
+    }
+
+    /// A pure translation.
+    pub fn from_translation(translation: Vector3<T>) -> Self {
+        Pose {
+            rotation: Matrix3::identity(),
+            translation,
+        }
+    }
+
+    /// URDF's `origin`: translation `xyz` and fixed-axis roll, pitch, yaw `rpy`, so that
+    /// R = Rz(yaw) · Ry(pitch) · Rx(roll).
+    pub fn from_xyz_rpy(xyz: [T; 3], rpy: [T; 3]) -> Self {
+        let (sr, cr) = rpy[0].fast_sin_cos();
+        let (sp, cp) = rpy[1].fast_sin_cos();
+        let (sy, cy) = rpy[2].fast_sin_cos();
+        #[rustfmt::skip]
+        let rotation = Matrix3::new(
+            cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr,
+            sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr,
+            -sp,     cp * sr,                cp * cr,
+        );
+        Pose {
+            rotation,
+            translation: Vector3::new(xyz[0], xyz[1], xyz[2]),
+        }
+    }
+
+    /// The rotation by `angle` about the unit vector `axis` (Rodrigues' formula).
+    pub fn from_axis_angle(axis: &Vector3<T>, angle: T) -> Self {
+        let (s, c) = angle.fast_sin_cos();
+        let k = axis.cross_matrix();
+        Pose {
+            rotation: Matrix3::identity() + k * s + k * k * (T::one() - c),
+            translation: Vector3::zeros(),
+        }
+    }
+
+    /// `self ∘ child`: the pose of a grandchild frame whose pose in this pose's child frame is
+    /// `child`.
+    pub fn compose(&self, child: &Pose<T>) -> Pose<T> {
+        Pose {
+            rotation: self.rotation * child.rotation,
+            translation: self.rotation * child.translation + self.translation,
+        }
+    }
+
+    /// The pose of the parent in the child.
+    pub fn inverse(&self) -> Pose<T> {
+        let rt = self.rotation.transpose();
+        Pose {
+            rotation: rt,
+            translation: -(rt * self.translation),
+        }
+    }
+
+    /// A point given in child coordinates, in parent coordinates.
+    pub fn transform_point(&self, point: &Vector3<T>) -> Vector3<T> {
+        self.rotation * point + self.translation
+    }
+
+    /// A direction given in child coordinates, in parent coordinates.
+    pub fn transform_vector(&self, vector: &Vector3<T>) -> Vector3<T> {
+        self.rotation * vector
+    }
+}
+
+/// The inertia of one rigid body in some frame: mass m, centre of mass c and rotational
+/// inertia about the centre of mass, both in that frame's coordinates.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RigidInertia<T> {
+    /// m (kg).
+    pub mass: T,
+    /// c: the centre of mass (m).
+    pub com: Vector3<T>,
+    /// I_c: the rotational inertia about the centre of mass, in the frame's axes (kg·m²).
+    pub inertia: Matrix3<T>,
+}
+
+impl<T: FastTrig> RigidInertia<T> {
+    /// Nothing: zero mass and inertia.
+    pub fn zero() -> Self {
+        RigidInertia {
+            mass: T::zero(),
+            com: Vector3::zeros(),
+            inertia: Matrix3::zeros(),
+        }
+    }
+
+    /// A body of mass `mass` with its centre of mass at `com` and rotational inertia
+    /// `inertia` about it.
+    pub fn new(mass: T, com: Vector3<T>, inertia: Matrix3<T>) -> Self {
+        RigidInertia { mass, com, inertia }
+    }
+
+    /// URDF's `inertial`: the inertia tensor is given about the centre of mass in the axes of
+    /// the frame `origin` (whose origin is the centre of mass); the result is in the frame
+    /// `origin` is given in: c = p, I_c = R I Rᵀ.
+    pub fn from_inertial(origin: &Pose<T>, mass: T, inertia: Matrix3<T>) -> Self {
+        RigidInertia {
+            mass,
+            com: origin.translation,
+            inertia: origin.rotation * inertia * origin.rotation.transpose(),
+        }
+    }
+
+    /// The symmetric tensor from URDF's six numbers.
+    pub fn tensor(ixx: T, ixy: T, ixz: T, iyy: T, iyz: T, izz: T) -> Matrix3<T> {
+        Matrix3::new(ixx, ixy, ixz, ixy, iyy, iyz, ixz, iyz, izz)
+    }
+
+    /// The same body in the parent frame of `pose` (this inertia being given in the child
+    /// frame): c' = R c + p, I_c' = R I_c Rᵀ.
+    pub fn expressed_in_parent(&self, pose: &Pose<T>) -> Self {
+        RigidInertia {
+            mass: self.mass,
+            com: pose.transform_point(&self.com),
+            inertia: pose.rotation * self.inertia * pose.rotation.transpose(),
+        }
+    }
+
+    /// The two bodies welded together (both in the same frame): masses add, the centre of
+    /// mass is the mass-weighted mean, inertias add about it (parallel-axis theorem). Two
+    /// massless bodies give a massless body with its centre of mass at the origin.
+    pub fn merged(&self, other: &Self) -> Self {
+        let mass = self.mass + other.mass;
+        if mass == T::zero() {
+            return RigidInertia {
+                mass,
+                com: Vector3::zeros(),
+                inertia: self.inertia + other.inertia,
+            };
+        }
+        let com = (self.com * self.mass + other.com * other.mass) / mass;
+        let shift = |body: &Self| {
+            let d = body.com - com;
+            let dx = d.cross_matrix();
+            body.inertia - dx * dx * body.mass
+        };
+        RigidInertia {
+            mass,
+            com,
+            inertia: shift(self) + shift(other),
+        }
+    }
+
+    /// Whether I_c is symmetric (to 1e-12 relative) and positive definite (a Cholesky
+    /// factorisation exists).
+    pub fn inertia_is_positive_definite(&self) -> bool {
+        let i = &self.inertia;
+        let largest = |m: &Matrix3<T>| m.iter().fold(T::zero(), |acc, x| acc.max(x.abs()));
+        let tol = largest(i) * nalgebra::convert::<f64, T>(1e-12);
+        let symmetric = largest(&(i - i.transpose())) <= tol;
+        symmetric && i.iter().all(|x| x.is_finite()) && i.cholesky().is_some()
+    }
+
+    /// The spatial inertia (m, h = m c, Ī about the frame's origin).
+    pub(crate) fn spatial(&self) -> SpatialInertia<T> {
+        let cx = self.com.cross_matrix();
+        SpatialInertia {
+            m: self.mass,
+            h: self.com * self.mass,
+            i: self.inertia - cx * cx * self.mass,
+        }
+    }
+}
+
+impl<T: FastTrig> core::ops::Add for RigidInertia<T> {
+    type Output = Self;
+    fn add(self, other: Self) -> Self {
+        self.merged(&other)
+    }
+}
+
+/// Featherstone's spatial inertia (m, h, Ī) in a body frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct SpatialInertia<T> {
+    pub m: T,
+    pub h: Vector3<T>,
+    pub i: Matrix3<T>,
+}
+
+impl<T: RealField + Copy> SpatialInertia<T> {
+    /// I · (ω, v) = (Ī ω + h × v, m v − h × ω).
+    #[inline(always)]
+    pub fn mul_motion(&self, w: &Vector3<T>, v: &Vector3<T>) -> (Vector3<T>, Vector3<T>) {
+        (self.i * w + self.h.cross(v), v * self.m - self.h.cross(w))
+    }
+
+    /// The same inertia in the parent frame, given Featherstone's (E, r) from parent to this
+    /// frame (Xᵀ* I X): h' = Eᵀ h + m r, Ī' = Eᵀ Ī E − r× (Eᵀh)× − (Eᵀh + m r)× r×.
+    #[inline(always)]
+    pub fn in_parent(&self, e: &Matrix3<T>, r: &Vector3<T>) -> Self {
+        let et = e.transpose();
+        let h_rot = et * self.h;
+        let h = h_rot + r * self.m;
+        let rx = r.cross_matrix();
+        let i = et * self.i * e - rx * h_rot.cross_matrix() - h.cross_matrix() * rx;
+        SpatialInertia { m: self.m, h, i }
+    }
+
+    #[inline(always)]
+    pub fn add(&self, other: &Self) -> Self {
+        SpatialInertia {
+            m: self.m + other.m,
+            h: self.h + other.h,
+            i: self.i + other.i,
+        }
+    }
+}
+
+/// Featherstone's X·m for a motion vector (ω, v) with X = (E, r): (E ω, E (v − r × ω)).
+#[inline(always)]
+pub(crate) fn motion_to_child<T: RealField + Copy>(
+    e: &Matrix3<T>,
+    r: &Vector3<T>,
+    w: &Vector3<T>,
+    v: &Vector3<T>,
+) -> (Vector3<T>, Vector3<T>) {
+    (e * w, e * (v - r.cross(w)))
+}
+
+/// Featherstone's Xᵀ·f for a force vector (n, f) in the child frame, with X = (E, r) from
+/// parent to child: (Eᵀ n + r × Eᵀ f, Eᵀ f) in the parent frame.
+#[inline(always)]
+pub(crate) fn force_to_parent<T: RealField + Copy>(
+    e: &Matrix3<T>,
+    r: &Vector3<T>,
+    n: &Vector3<T>,
+    f: &Vector3<T>,
+) -> (Vector3<T>, Vector3<T>) {
+    let fp = e.tr_mul(f);
+    (e.tr_mul(n) + r.cross(&fp), fp)
+}
+
+/// Featherstone's v ×* f: (ω × n + v × f, ω × f).
+#[inline(always)]
+pub(crate) fn cross_force<T: RealField + Copy>(
+    w: &Vector3<T>,
+    v: &Vector3<T>,
+    n: &Vector3<T>,
+    f: &Vector3<T>,
+) -> (Vector3<T>, Vector3<T>) {
+    (w.cross(n) + v.cross(f), w.cross(f))
+}
+
+/// Solves A x = b for a symmetric positive definite A by an LDLᵀ factorisation with fixed
+/// loop counts, no pivoting and no tests on the data (so that the same code runs lane-wise
+/// over several runs). Only the lower triangle of A is read.
+#[inline(always)]
+pub(crate) fn solve_spd<T: RealField + Copy, const M: usize>(
+    a: &nalgebra::SMatrix<T, M, M>,
+    b: &nalgebra::SVector<T, M>,
+) -> nalgebra::SVector<T, M> {
+    // In place: the strict lower triangle of `l` becomes L, `dinv` holds 1 / D.
+    let mut l = *a;
+    let mut dinv = [T::zero(); M];
+    for j in 0..M {
+        let mut d = l[(j, j)];
+        for k in 0..j {
+            d -= l[(j, k)] * l[(j, k)] * l[(k, k)];
+        }
+        l[(j, j)] = d;
+        dinv[j] = T::one() / d;
+        for i in j + 1..M {
+            let mut s = l[(i, j)];
+            for k in 0..j {
+                s -= l[(i, k)] * l[(j, k)] * l[(k, k)];
+            }
+            l[(i, j)] = s * dinv[j];
+        }
+    }
+    let mut x = *b;
+    for i in 0..M {
+        for k in 0..i {
+            x[i] = x[i] - l[(i, k)] * x[k];
+        }
+    }
+    for i in 0..M {
+        x[i] *= dinv[i];
+    }
+    for i in (0..M).rev() {
+        for k in i + 1..M {
+            x[i] = x[i] - l[(k, i)] * x[k];
+        }
+    }
+    x
+}
