@@ -1,0 +1,289 @@
+//! An n-link planar arm in a vertical plane: `M` revolute joints about parallel axes, link k
+//! of length l_k, mass m_k, centre of mass at distance c_k along the link from joint k and
+//! inertia I_k about it; gravity g along −y. Angles are measured from the horizontal, joint
+//! k's relative to link k − 1, so link k points along θ_k = q_1 + … + q_k. With two links
+//! this is the paper's arm ([`Planar2`](crate::Planar2)).
+//!
+//! The algorithms are the planar forms of the recursive ones of [`SerialArm`]: with
+//! u_k = (cos θ_k, sin θ_k), joint positions p_(k+1) = p_k + l_k u_k and d_k = l_k u_k,
+//!
+//! - H by composite bodies: over the links b ≥ j, the mass M_j, first moment
+//!   h_j = Σ m_b (c_b − p_j) and inertia Ĵ_j = Σ I_b + m_b |c_b − p_j|² about joint j are
+//!   accumulated from the tip, and H_ij = Ĵ_j + (p_j − p_i) · h_j for i ≤ j;
+//! - gravity g_j = g · (h_j)_x (the moment of the weight of links ≥ j about joint j);
+//! - inverse dynamics and the bias by Newton-Euler: absolute rates ω_k, α_k and joint
+//!   accelerations outwards (starting from the fictitious (0, g) at joint 1), then per link
+//!   F_k = m_k a_c,k + F_(k+1) and N_k = I_k α_k + c_k u_k × m_k a_c,k + d_k × F_(k+1) + N_(k+1)
+//!   inwards, τ_k = N_k;
+//! - forward dynamics by an LDLᵀ solve of H.
+//!
+//! No allocation, no branch on the data.
+
+use crate::model::Manipulator;
+use crate::scalar::FastTrig;
+use crate::serial::{ArmError, Joint, SerialArm};
+use crate::spatial::{Pose, RigidInertia, solve_spd};
+use crate::{Matrix, Planar2, Vector};
+use nalgebra::{Matrix3, Vector2, Vector3};
+
+/// One link of a [`PlanarArm`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlanarLink<T> {
+    /// l: joint k to joint k + 1 (m).
+    pub length: T,
+    /// m (kg).
+    pub mass: T,
+    /// c: joint k to the centre of mass, along the link (m).
+    pub com: T,
+    /// I: inertia about the centre of mass (kg·m²).
+    pub inertia: T,
+}
+
+impl<T: FastTrig> PlanarLink<T> {
+    /// A link of the given length, mass, centre-of-mass distance and inertia.
+    pub fn new(length: T, mass: T, com: T, inertia: T) -> Self {
+        PlanarLink {
+            length,
+            mass,
+            com,
+            inertia,
+        }
+    }
+}
+
+/// An `M`-link planar arm in a vertical plane; see the module docs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlanarArm<T, const M: usize> {
+    links: [PlanarLink<T>; M],
+    g: T,
+}
+
+/// Per-configuration kinematics: u_k and d_k = l_k u_k, e_k = c_k u_k.
+struct Kinematics<T, const M: usize> {
+    u: [Vector2<T>; M],
+    d: [Vector2<T>; M],
+}
+
+/// a × b for plane vectors.
+#[inline(always)]
+fn cross2<T: FastTrig>(a: &Vector2<T>, b: &Vector2<T>) -> T {
+    a.x * b.y - a.y * b.x
+}
+
+impl<T: FastTrig, const M: usize> PlanarArm<T, M> {
+    /// An arm from its links (from the base out) and gravity g (m/s², along −y).
+    ///
+    /// Errors: a mass or inertia that is not > 0, a negative length, any non-finite number.
+    pub fn new(links: [PlanarLink<T>; M], g: T) -> Result<Self, ArmError> {
+        if !g.is_finite() {
+            return Err(ArmError::NonFiniteGravity);
+        }
+        for (k, link) in links.iter().enumerate() {
+            let link_number = k + 1;
+            let fields = [
+                ("length", link.length),
+                ("mass", link.mass),
+                ("com", link.com),
+                ("inertia", link.inertia),
+            ];
+            for (field, value) in fields {
+                if !value.is_finite() {
+                    return Err(ArmError::NonFiniteLink {
+                        link: link_number,
+                        field,
+                    });
+                }
+            }
+            if link.mass <= T::zero() {
+                return Err(ArmError::NonPositiveMass {
+                    link: link_number,
+                    mass: link.mass.to_subset().unwrap_or(f64::NAN),
+                });
+            }
+            if link.inertia <= T::zero() {
+                return Err(ArmError::InertiaNotPositiveDefinite { link: link_number });
+            }
+            if link.length < T::zero() {
+                return Err(ArmError::NegativeLength {
+                    link: link_number,
+                    length: link.length.to_subset().unwrap_or(f64::NAN),
+                });
+            }
+        }
+        Ok(PlanarArm { links, g })
+    }
+
+    /// The links, from the base out.
+    pub fn links(&self) -> &[PlanarLink<T>; M] {
+        &self.links
+    }
+
+    /// Gravity g (m/s², along −y).
+    pub fn g(&self) -> T {
+        self.g
+    }
+
+    /// The equivalent [`SerialArm`]: joint axes along z, each link along its frame's x axis
+    /// (joint k + 1 at (l_k, 0, 0) in link k's frame), centres of mass at (c_k, 0, 0), the
+    /// rotational inertia I_k about every axis (only the z one matters in the plane), gravity
+    /// (0, −g, 0).
+    pub fn to_serial(&self) -> SerialArm<T, M> {
+        let joints = core::array::from_fn(|k| {
+            let offset = if k == 0 {
+                T::zero()
+            } else {
+                self.links[k - 1].length
+            };
+            Joint::new(
+                Pose::from_translation(Vector3::new(offset, T::zero(), T::zero())),
+                Vector3::z(),
+            )
+        });
+        let links = core::array::from_fn(|k| {
+            let link = &self.links[k];
+            RigidInertia::new(
+                link.mass,
+                Vector3::new(link.com, T::zero(), T::zero()),
+                Matrix3::identity() * link.inertia,
+            )
+        });
+        SerialArm::new(joints, links, Vector3::new(T::zero(), -self.g, T::zero()))
+            .expect("a valid planar arm is a valid serial arm")
+    }
+
+    #[inline(always)]
+    fn kinematics(&self, q: &Vector<T, M>) -> Kinematics<T, M> {
+        let mut u = [Vector2::zeros(); M];
+        let (mut s, mut c) = (T::zero(), T::one());
+        for k in 0..M {
+            let (sk, ck) = q[k].fast_sin_cos();
+            (s, c) = (s * ck + c * sk, c * ck - s * sk);
+            u[k] = Vector2::new(c, s);
+        }
+        let d = core::array::from_fn(|k| u[k] * self.links[k].length);
+        Kinematics { u, d }
+    }
+
+    /// H by composite bodies.
+    #[inline(always)]
+    fn composite(&self, kin: &Kinematics<T, M>) -> Matrix<T, M> {
+        let mut h = Matrix::<T, M>::zeros();
+        let (mut mass, mut moment, mut inertia) = (T::zero(), Vector2::zeros(), T::zero());
+        for j in (0..M).rev() {
+            let link = &self.links[j];
+            let (l, dj) = (link.length, kin.d[j]);
+            // Move the composite of the links > j from joint j + 1 to joint j, add link j.
+            inertia = inertia
+                + (dj.dot(&moment) + dj.dot(&moment))
+                + mass * l * l
+                + link.inertia
+                + link.mass * link.com * link.com;
+            moment = moment + dj * mass + kin.u[j] * (link.mass * link.com);
+            mass += link.mass;
+            h[(j, j)] = inertia;
+            let mut offset = Vector2::zeros();
+            for i in (0..j).rev() {
+                offset += kin.d[i];
+                let hij = inertia + offset.dot(&moment);
+                h[(i, j)] = hij;
+                h[(j, i)] = hij;
+            }
+        }
+        h
+    }
+
+    /// Newton-Euler: τ for (q̇, q̈) with gravity.
+    #[inline(always)]
+    fn newton_euler(
+        &self,
+        kin: &Kinematics<T, M>,
+        qd: &Vector<T, M>,
+        qdd: &Vector<T, M>,
+    ) -> Vector<T, M> {
+        let mut com_acceleration = [Vector2::zeros(); M];
+        let mut alpha = [T::zero(); M];
+        let (mut w, mut dw) = (T::zero(), T::zero());
+        let mut joint = Vector2::new(T::zero(), self.g);
+        for k in 0..M {
+            w += qd[k];
+            dw += qdd[k];
+            let u = kin.u[k];
+            // Acceleration of the point at unit distance along the link, relative to joint k.
+            let unit = Vector2::new(-u.y, u.x) * dw - u * (w * w);
+            com_acceleration[k] = joint + unit * self.links[k].com;
+            joint += unit * self.links[k].length;
+            alpha[k] = dw;
+        }
+        let mut tau = Vector::<T, M>::zeros();
+        let (mut force, mut moment) = (Vector2::zeros(), T::zero());
+        for k in (0..M).rev() {
+            let link = &self.links[k];
+            let ma = com_acceleration[k] * link.mass;
+            moment = moment
+                + link.inertia * alpha[k]
+                + cross2(&(kin.u[k] * link.com), &ma)
+                + cross2(&kin.d[k], &force);
+            force += ma;
+            tau[k] = moment;
+        }
+        tau
+    }
+}
+
+impl<T: FastTrig> PlanarArm<T, 2> {
+    /// The paper's arm as a [`PlanarArm`].
+    pub fn from_planar2(arm: &Planar2<T>) -> Result<Self, ArmError> {
+        PlanarArm::new(
+            [
+                PlanarLink::new(arm.l1, arm.m1, arm.lc1, arm.i1),
+                PlanarLink::new(arm.l2, arm.m2, arm.lc2, arm.i2),
+            ],
+            arm.g,
+        )
+    }
+}
+
+impl<T: FastTrig, const M: usize> Manipulator<T, M> for PlanarArm<T, M> {
+    fn mass_matrix(&self, q: &Vector<T, M>) -> Matrix<T, M> {
+        self.composite(&self.kinematics(q))
+    }
+
+    fn bias(&self, q: &Vector<T, M>, qd: &Vector<T, M>) -> Vector<T, M> {
+        self.newton_euler(&self.kinematics(q), qd, &Vector::<T, M>::zeros())
+    }
+
+    /// g_j = g · (h_j)_x.
+    fn gravity(&self, q: &Vector<T, M>) -> Vector<T, M> {
+        let kin = self.kinematics(q);
+        let mut tau = Vector::<T, M>::zeros();
+        let (mut mass, mut moment) = (T::zero(), Vector2::zeros());
+        for j in (0..M).rev() {
+            let link = &self.links[j];
+            moment = moment + kin.d[j] * mass + kin.u[j] * (link.mass * link.com);
+            mass += link.mass;
+            tau[j] = self.g * moment.x;
+        }
+        tau
+    }
+
+    fn inverse_dynamics(
+        &self,
+        q: &Vector<T, M>,
+        qd: &Vector<T, M>,
+        qdd: &Vector<T, M>,
+    ) -> Vector<T, M> {
+        self.newton_euler(&self.kinematics(q), qd, qdd)
+    }
+
+    fn forward_dynamics(
+        &self,
+        q: &Vector<T, M>,
+        qd: &Vector<T, M>,
+        tau: &Vector<T, M>,
+    ) -> Vector<T, M> {
+        let kin = self.kinematics(q);
+        let h = self.composite(&kin);
+        let bias = self.newton_euler(&kin, qd, &Vector::<T, M>::zeros());
+        solve_spd(&h, &(tau - bias))
+    }
+}
