@@ -1,0 +1,599 @@
+//! # mms-urdf
+//!
+//! Reads a URDF robot description (parsed by the `urdf-rs` crate) into a [`UrdfChain`]: the
+//! one chain of revolute joints from the root link to the tip, with the number of joints
+//! known at run time, and from it into a [`mms_core::SerialArm`] with the joint count `M`
+//! fixed at compile time ([`UrdfChain::arm`]).
+//!
+//! How the tree becomes a chain:
+//!
+//! - The root is the one link that is no joint's child; the base is fixed, so the inertia of
+//!   the root link (and of anything fixed to it) is ignored.
+//! - `revolute` and `continuous` joints are the chain's joints, in order from the root;
+//!   `prismatic`, `floating`, `planar` and `spherical` joints are errors. Joint limits,
+//!   `dynamics` (damping, friction), `calibration`, `safety_controller` and `mimic` are
+//!   ignored (a mimic joint is an independent joint here).
+//! - A `fixed` joint welds its child to its parent: poses compose
+//!   (origin_parent ∘ origin_child) and the inertias add, expressed in the frame of the moving
+//!   joint before them. A subtree hanging from a link by fixed joints only (a tool flange, a
+//!   payload, a camera) is welded the same way and does not make the tree branch; a link
+//!   with two subtrees that both hold moving joints is a "branching tree" error.
+//! - Every moving body (a link after a moving joint, with everything welded to it) needs a
+//!   total mass > 0 and a positive definite rotational inertia. A link without `<inertial>`
+//!   (urdf-rs reads it as mass 0, inertia 0) is allowed when it is welded to a body with mass;
+//!   a link with a mass > 0 needs a positive definite inertia of its own.
+//! - Gravity is (0, 0, −9.81) m/s² in the base frame unless [`UrdfChain::with_gravity`] says
+//!   otherwise.
+//!
+//! Errors name the element (`joint "elbow": axis has zero length`) and nothing here panics on
+//! bad input.
+#![warn(missing_docs)]
+
+use mms_core::{ArmError, Joint, Pose, RigidInertia, SerialArm};
+use nalgebra::Vector3;
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::str::FromStr;
+
+/// Why a URDF could not be read into a chain or an arm.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum UrdfError {
+    /// The file could not be read.
+    #[error("cannot read {}: {source}", path.display())]
+    Io {
+        /// The path given.
+        path: PathBuf,
+        /// What the operating system said.
+        source: std::io::Error,
+    },
+    /// The text is not well-formed URDF.
+    #[error("malformed URDF: {message}")]
+    Parse {
+        /// The parser's message.
+        message: String,
+    },
+    /// Two links of the same name.
+    #[error("link \"{link}\": defined more than once")]
+    DuplicateLink {
+        /// The name.
+        link: String,
+    },
+    /// Two joints of the same name.
+    #[error("joint \"{joint}\": defined more than once")]
+    DuplicateJoint {
+        /// The name.
+        joint: String,
+    },
+    /// A joint whose parent or child is not a link of the robot.
+    #[error("joint \"{joint}\": {role} link \"{link}\" does not exist")]
+    UnknownLink {
+        /// The joint.
+        joint: String,
+        /// "parent" or "child".
+        role: &'static str,
+        /// The missing link's name.
+        link: String,
+    },
+    /// A link that is the child of two joints.
+    #[error("link \"{link}\": child of two joints, \"{first}\" and \"{second}\"")]
+    MultipleParents {
+        /// The link.
+        link: String,
+        /// The first joint naming it as child.
+        first: String,
+        /// The second.
+        second: String,
+    },
+    /// Every link is some joint's child.
+    #[error("no root link: every link is the child of a joint")]
+    NoRoot,
+    /// More than one link is no joint's child.
+    #[error("more than one root link: {}", quoted(links))]
+    MultipleRoots {
+        /// The root links.
+        links: Vec<String>,
+    },
+    /// Links that the root does not reach (they form a cycle of joints).
+    #[error("link \"{link}\": not reachable from the root link \"{root}\" (a cycle of joints)")]
+    Unreachable {
+        /// One unreachable link.
+        link: String,
+        /// The root link.
+        root: String,
+    },
+    /// A joint type other than revolute, continuous and fixed.
+    #[error(
+        "joint \"{joint}\": {kind} joints are not supported (only revolute, continuous and fixed)"
+    )]
+    UnsupportedJoint {
+        /// The joint.
+        joint: String,
+        /// Its type.
+        kind: &'static str,
+    },
+    /// A link with more than one subtree holding moving joints.
+    #[error(
+        "branching tree at link \"{link}\": joints {} each lead to moving joints",
+        quoted(joints)
+    )]
+    Branching {
+        /// The link.
+        link: String,
+        /// Its child joints that lead to moving joints.
+        joints: Vec<String>,
+    },
+    /// A joint axis of zero length.
+    #[error("joint \"{joint}\": axis has zero length")]
+    ZeroAxis {
+        /// The joint.
+        joint: String,
+    },
+    /// A NaN or infinite number in a joint.
+    #[error("joint \"{joint}\": {field} is not finite")]
+    NonFiniteJoint {
+        /// The joint.
+        joint: String,
+        /// "origin" or "axis".
+        field: &'static str,
+    },
+    /// A NaN or infinite number in a link's inertial.
+    #[error("link \"{link}\": {field} is not finite")]
+    NonFiniteLink {
+        /// The link.
+        link: String,
+        /// "mass", "origin" or "inertia".
+        field: &'static str,
+    },
+    /// A link (or a moving body: the link after a moving joint with everything welded to it)
+    /// whose mass is not > 0.
+    #[error("link \"{link}\": mass must be > 0, got {mass}")]
+    NonPositiveMass {
+        /// The link (for a body, the link right after its joint).
+        link: String,
+        /// The mass.
+        mass: f64,
+    },
+    /// A link (or moving body) whose inertia tensor is not symmetric positive definite.
+    #[error("link \"{link}\": inertia is not positive definite")]
+    InertiaNotPositiveDefinite {
+        /// The link (for a body, the link right after its joint).
+        link: String,
+    },
+    /// A gravity vector with a NaN or infinite entry.
+    #[error("gravity is not finite")]
+    NonFiniteGravity,
+    /// The chain's joint count is not the `M` asked for.
+    #[error("the chain has {found} moving joints, the arm asked for has {expected}")]
+    WrongJointCount {
+        /// M.
+        expected: usize,
+        /// The chain's joints.
+        found: usize,
+    },
+    /// Another rejection by the arm model.
+    #[error("{0}")]
+    Model(ArmError),
+}
+
+fn quoted(names: &[String]) -> String {
+    names
+        .iter()
+        .map(|n| format!("\"{n}\""))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// One moving joint of the chain.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ChainJoint {
+    /// The URDF joint name.
+    pub name: String,
+    /// The joint frame in the previous moving body's frame (the base for the first joint),
+    /// with the fixed joints between them composed in.
+    pub origin: Pose<f64>,
+    /// The unit rotation axis in the joint frame.
+    pub axis: Vector3<f64>,
+}
+
+/// One moving body of the chain: the link after a moving joint with every link welded to it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ChainLink {
+    /// The URDF name of the link right after the joint.
+    pub name: String,
+    /// The links welded to it by fixed joints, in the order they were met.
+    pub merged: Vec<String>,
+    /// The body's inertia in its joint's frame.
+    pub inertia: RigidInertia<f64>,
+}
+
+/// A URDF chain with its joint count known at run time.
+#[derive(Clone, Debug, PartialEq)]
+pub struct UrdfChain {
+    /// The robot's name.
+    pub name: String,
+    /// The root link's name.
+    pub root: String,
+    /// The moving joints from the root out.
+    pub joints: Vec<ChainJoint>,
+    /// The moving bodies, one per joint.
+    pub links: Vec<ChainLink>,
+    /// The gravitational acceleration in the base frame (m/s²).
+    pub gravity: Vector3<f64>,
+}
+
+/// Standard gravity along −z.
+pub const DEFAULT_GRAVITY: [f64; 3] = [0.0, 0.0, -9.81];
+
+fn pose(origin: &urdf_rs::Pose) -> Pose<f64> {
+    Pose::from_xyz_rpy(origin.xyz.0, origin.rpy.0)
+}
+
+fn finite(values: &[f64]) -> bool {
+    values.iter().all(|x| x.is_finite())
+}
+
+fn joint_kind(kind: &urdf_rs::JointType) -> Option<&'static str> {
+    use urdf_rs::JointType::*;
+    match kind {
+        Revolute | Continuous | Fixed => None,
+        Prismatic => Some("prismatic"),
+        Floating => Some("floating"),
+        Planar => Some("planar"),
+        Spherical => Some("spherical"),
+    }
+}
+
+/// A body being assembled: its inertia in its joint's frame.
+struct Body {
+    name: String,
+    merged: Vec<String>,
+    inertia: RigidInertia<f64>,
+}
+
+/// A link's own inertia in the body frame, given the link frame's pose in the body frame;
+/// `None` for a link without inertial (mass 0, tensor 0).
+fn link_inertia(
+    link: &urdf_rs::Link,
+    in_body: &Pose<f64>,
+) -> Result<Option<RigidInertia<f64>>, UrdfError> {
+    let name = || link.name.clone();
+    let inertial = &link.inertial;
+    let mass = inertial.mass.value;
+    let i = &inertial.inertia;
+    let tensor = [i.ixx, i.ixy, i.ixz, i.iyy, i.iyz, i.izz];
+    if !mass.is_finite() {
+        return Err(UrdfError::NonFiniteLink {
+            link: name(),
+            field: "mass",
+        });
+    }
+    if !finite(&tensor) {
+        return Err(UrdfError::NonFiniteLink {
+            link: name(),
+            field: "inertia",
+        });
+    }
+    if !finite(&inertial.origin.xyz.0) || !finite(&inertial.origin.rpy.0) {
+        return Err(UrdfError::NonFiniteLink {
+            link: name(),
+            field: "origin",
+        });
+    }
+    if mass == 0.0 && tensor.iter().all(|&x| x == 0.0) {
+        return Ok(None);
+    }
+    if mass <= 0.0 {
+        return Err(UrdfError::NonPositiveMass { link: name(), mass });
+    }
+    let tensor = RigidInertia::tensor(i.ixx, i.ixy, i.ixz, i.iyy, i.iyz, i.izz);
+    let own = RigidInertia::new(mass, Vector3::zeros(), tensor);
+    if !own.inertia_is_positive_definite() {
+        return Err(UrdfError::InertiaNotPositiveDefinite { link: name() });
+    }
+    let in_link = RigidInertia::from_inertial(&pose(&inertial.origin), mass, tensor);
+    Ok(Some(in_link.expressed_in_parent(in_body)))
+}
+
+impl UrdfChain {
+    /// Reads and converts a URDF file.
+    pub fn from_file(path: impl AsRef<Path>) -> Result<Self, UrdfError> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|source| UrdfError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Self::parse(&text)
+    }
+
+    /// Parses and converts URDF text.
+    pub fn parse(text: &str) -> Result<Self, UrdfError> {
+        let robot = urdf_rs::read_from_string(text).map_err(|e| UrdfError::Parse {
+            message: e.to_string(),
+        })?;
+        Self::from_robot(&robot)
+    }
+
+    /// Converts a robot parsed by `urdf-rs`.
+    pub fn from_robot(robot: &urdf_rs::Robot) -> Result<Self, UrdfError> {
+        let mut links: HashMap<&str, &urdf_rs::Link> = HashMap::new();
+        for link in &robot.links {
+            if links.insert(link.name.as_str(), link).is_some() {
+                return Err(UrdfError::DuplicateLink {
+                    link: link.name.clone(),
+                });
+            }
+        }
+        let mut joint_names: HashMap<&str, ()> = HashMap::new();
+        let mut children: HashMap<&str, Vec<&urdf_rs::Joint>> = HashMap::new();
+        let mut parent_joint: HashMap<&str, &urdf_rs::Joint> = HashMap::new();
+        for joint in &robot.joints {
+            if joint_names.insert(joint.name.as_str(), ()).is_some() {
+                return Err(UrdfError::DuplicateJoint {
+                    joint: joint.name.clone(),
+                });
+            }
+            if let Some(kind) = joint_kind(&joint.joint_type) {
+                return Err(UrdfError::UnsupportedJoint {
+                    joint: joint.name.clone(),
+                    kind,
+                });
+            }
+            for (role, link) in [("parent", &joint.parent.link), ("child", &joint.child.link)] {
+                if !links.contains_key(link.as_str()) {
+                    return Err(UrdfError::UnknownLink {
+                        joint: joint.name.clone(),
+                        role,
+                        link: link.clone(),
+                    });
+                }
+            }
+            if let Some(first) = parent_joint.insert(joint.child.link.as_str(), joint) {
+                return Err(UrdfError::MultipleParents {
+                    link: joint.child.link.clone(),
+                    first: first.name.clone(),
+                    second: joint.name.clone(),
+                });
+            }
+            children
+                .entry(joint.parent.link.as_str())
+                .or_default()
+                .push(joint);
+        }
+        let roots: Vec<&str> = robot
+            .links
+            .iter()
+            .map(|l| l.name.as_str())
+            .filter(|l| !parent_joint.contains_key(l))
+            .collect();
+        let root = match roots.as_slice() {
+            [] => return Err(UrdfError::NoRoot),
+            [root] => *root,
+            _ => {
+                return Err(UrdfError::MultipleRoots {
+                    links: roots.iter().map(|s| s.to_string()).collect(),
+                });
+            }
+        };
+        let no_children = Vec::new();
+        let children_of = |link: &str| children.get(link).unwrap_or(&no_children);
+
+        // Breadth-first order from the root; then, from the tips in, whether each link's
+        // subtree holds a moving joint (no recursion: deep trees cannot overflow the stack).
+        let mut order = vec![root];
+        let mut next = 0;
+        while next < order.len() {
+            let link = order[next];
+            next += 1;
+            order.extend(children_of(link).iter().map(|j| j.child.link.as_str()));
+        }
+        if order.len() != robot.links.len() {
+            let reached: HashMap<&str, ()> = order.iter().map(|l| (*l, ())).collect();
+            let link = robot
+                .links
+                .iter()
+                .find(|l| !reached.contains_key(l.name.as_str()))
+                .map(|l| l.name.clone())
+                .unwrap_or_default();
+            return Err(UrdfError::Unreachable {
+                link,
+                root: root.to_string(),
+            });
+        }
+        let mut moving: HashMap<&str, bool> = HashMap::new();
+        for &link in order.iter().rev() {
+            let any = children_of(link).iter().any(|j| {
+                j.joint_type != urdf_rs::JointType::Fixed
+                    || moving.get(j.child.link.as_str()).copied().unwrap_or(false)
+            });
+            moving.insert(link, any);
+        }
+        let leads_to_motion = |j: &urdf_rs::Joint| {
+            j.joint_type != urdf_rs::JointType::Fixed
+                || moving.get(j.child.link.as_str()).copied().unwrap_or(false)
+        };
+
+        let mut joints = Vec::new();
+        let mut bodies: Vec<ChainLink> = Vec::new();
+        // The body being assembled (None: the fixed base, whose inertia is ignored), the
+        // current link and its pose in that body's frame.
+        let mut body: Option<Body> = None;
+        let mut link = root;
+        let mut in_body = Pose::<f64>::identity();
+        loop {
+            let kids = children_of(link);
+            let (to_motion, welded): (Vec<&urdf_rs::Joint>, Vec<&urdf_rs::Joint>) =
+                kids.iter().partition(|j| leads_to_motion(j));
+            if to_motion.len() > 1 {
+                return Err(UrdfError::Branching {
+                    link: link.to_string(),
+                    joints: to_motion.iter().map(|j| j.name.clone()).collect(),
+                });
+            }
+            if let Some(body) = body.as_mut() {
+                // This link, then every subtree welded to it (fixed joints only, by the
+                // partition above), each link at its pose in the body frame.
+                if let Some(inertia) = link_inertia(links[link], &in_body)? {
+                    body.inertia = body.inertia.merged(&inertia);
+                }
+                let mut stack = Vec::new();
+                for j in &welded {
+                    check_origin(j)?;
+                    stack.push((j.child.link.as_str(), in_body.compose(&pose(&j.origin))));
+                }
+                while let Some((name, at)) = stack.pop() {
+                    body.merged.push(name.to_string());
+                    if let Some(inertia) = link_inertia(links[name], &at)? {
+                        body.inertia = body.inertia.merged(&inertia);
+                    }
+                    for j in children_of(name) {
+                        check_origin(j)?;
+                        stack.push((j.child.link.as_str(), at.compose(&pose(&j.origin))));
+                    }
+                }
+            }
+            let Some(joint) = to_motion.first() else {
+                break;
+            };
+            check_origin(joint)?;
+            let origin = in_body.compose(&pose(&joint.origin));
+            link = joint.child.link.as_str();
+            if joint.joint_type == urdf_rs::JointType::Fixed {
+                // Welded on the way to the next moving joint.
+                in_body = origin;
+                if let Some(body) = body.as_mut() {
+                    body.merged.push(link.to_string());
+                }
+                continue;
+            }
+            let axis = Vector3::from(joint.axis.xyz.0);
+            if !finite(axis.as_slice()) {
+                return Err(UrdfError::NonFiniteJoint {
+                    joint: joint.name.clone(),
+                    field: "axis",
+                });
+            }
+            let norm = axis.norm();
+            if norm <= 1e-12 {
+                return Err(UrdfError::ZeroAxis {
+                    joint: joint.name.clone(),
+                });
+            }
+            joints.push(ChainJoint {
+                name: joint.name.clone(),
+                origin,
+                axis: axis / norm,
+            });
+            if let Some(done) = body.take() {
+                bodies.push(finish(done)?);
+            }
+            body = Some(Body {
+                name: link.to_string(),
+                merged: Vec::new(),
+                inertia: RigidInertia::zero(),
+            });
+            in_body = Pose::identity();
+        }
+        if let Some(done) = body.take() {
+            bodies.push(finish(done)?);
+        }
+        Ok(UrdfChain {
+            name: robot.name.clone(),
+            root: root.to_string(),
+            joints,
+            links: bodies,
+            gravity: Vector3::from(DEFAULT_GRAVITY),
+        })
+    }
+
+    /// The number of moving joints.
+    pub fn dof(&self) -> usize {
+        self.joints.len()
+    }
+
+    /// The same chain under another gravity vector (m/s², base frame).
+    pub fn with_gravity(mut self, gravity: Vector3<f64>) -> Self {
+        self.gravity = gravity;
+        self
+    }
+
+    /// The chain as an arm of `M` joints; an error unless the chain has exactly `M`.
+    pub fn arm<const M: usize>(&self) -> Result<SerialArm<f64, M>, UrdfError> {
+        if self.joints.len() != M || self.links.len() != M {
+            return Err(UrdfError::WrongJointCount {
+                expected: M,
+                found: self.joints.len(),
+            });
+        }
+        let joints =
+            core::array::from_fn(|k| Joint::new(self.joints[k].origin, self.joints[k].axis));
+        let links = core::array::from_fn(|k| self.links[k].inertia);
+        SerialArm::new(joints, links, self.gravity).map_err(|e| self.named(e))
+    }
+
+    /// An arm error with its 1-based indices replaced by the URDF names.
+    fn named(&self, error: ArmError) -> UrdfError {
+        let joint = |k: usize| self.joints[k - 1].name.clone();
+        let link = |k: usize| self.links[k - 1].name.clone();
+        match error {
+            ArmError::ZeroAxis { joint: k } => UrdfError::ZeroAxis { joint: joint(k) },
+            ArmError::NonPositiveMass { link: k, mass } => UrdfError::NonPositiveMass {
+                link: link(k),
+                mass,
+            },
+            ArmError::InertiaNotPositiveDefinite { link: k } => {
+                UrdfError::InertiaNotPositiveDefinite { link: link(k) }
+            }
+            ArmError::NonFiniteJoint { joint: k, field } => UrdfError::NonFiniteJoint {
+                joint: joint(k),
+                field,
+            },
+            ArmError::NonFiniteLink { link: k, field } => UrdfError::NonFiniteLink {
+                link: link(k),
+                field,
+            },
+            ArmError::NonFiniteGravity => UrdfError::NonFiniteGravity,
+            other => UrdfError::Model(other),
+        }
+    }
+}
+
+impl FromStr for UrdfChain {
+    type Err = UrdfError;
+    fn from_str(text: &str) -> Result<Self, UrdfError> {
+        Self::parse(text)
+    }
+}
+
+/// Reads a URDF file into an arm of `M` joints under standard gravity.
+pub fn read_arm<const M: usize>(path: impl AsRef<Path>) -> Result<SerialArm<f64, M>, UrdfError> {
+    UrdfChain::from_file(path)?.arm()
+}
+
+fn check_origin(joint: &urdf_rs::Joint) -> Result<(), UrdfError> {
+    if finite(&joint.origin.xyz.0) && finite(&joint.origin.rpy.0) {
+        Ok(())
+    } else {
+        Err(UrdfError::NonFiniteJoint {
+            joint: joint.name.clone(),
+            field: "origin",
+        })
+    }
+}
+
+fn finish(body: Body) -> Result<ChainLink, UrdfError> {
+    if body.inertia.mass <= 0.0 {
+        return Err(UrdfError::NonPositiveMass {
+            link: body.name,
+            mass: body.inertia.mass,
+        });
+    }
+    if !body.inertia.inertia_is_positive_definite() {
+        return Err(UrdfError::InertiaNotPositiveDefinite { link: body.name });
+    }
+    Ok(ChainLink {
+        name: body.name,
+        merged: body.merged,
+        inertia: body.inertia,
+    })
+}
