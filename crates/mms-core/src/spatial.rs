@@ -187,12 +187,12 @@ impl<T: FastTrig> RigidInertia<T> {
         }
     }
 
-    /// Whether I_c is symmetric (to 1e-12 relative) and positive definite (a Cholesky
-    /// factorisation exists).
+    /// Whether I_c is symmetric (to 1000 machine epsilons relative: 2e-13 in `f64`) and
+    /// positive definite (a Cholesky factorisation exists).
     pub fn inertia_is_positive_definite(&self) -> bool {
         let i = &self.inertia;
         let largest = |m: &Matrix3<T>| m.iter().fold(T::zero(), |acc, x| acc.max(x.abs()));
-        let tol = largest(i) * nalgebra::convert::<f64, T>(1e-12);
+        let tol = largest(i) * T::default_epsilon() * nalgebra::convert::<f64, T>(1000.0);
         let symmetric = largest(&(i - i.transpose())) <= tol;
         symmetric && i.iter().all(|x| x.is_finite()) && i.cholesky().is_some()
     }

@@ -435,3 +435,36 @@ fn rigid_inertias_merge_and_move_consistently() {
     assert!((identity.rotation - Matrix3::identity()).norm() < 1e-15);
     assert!(identity.translation.norm() < 1e-15);
 }
+
+/// The model is generic over the scalar: in `f32` it follows the `f64` arm to f32 accuracy.
+#[test]
+fn an_f32_arm_follows_the_f64_arm() {
+    let arm64 = random_arm::<3>(11, earth());
+    let joints = arm64.joints().map(|j| {
+        Joint::new(
+            Pose::new(
+                j.origin.rotation.cast::<f32>(),
+                j.origin.translation.cast::<f32>(),
+            ),
+            j.axis.cast::<f32>(),
+        )
+    });
+    let links = arm64
+        .links()
+        .map(|l| RigidInertia::new(l.mass as f32, l.com.cast::<f32>(), l.inertia.cast::<f32>()));
+    let arm32 = SerialArm::<f32, 3>::new(joints, links, earth().cast::<f32>()).unwrap();
+    let mut draw = Draw::new(3);
+    let (q, qd, qdd) = (
+        draw.vector::<3>(3.0),
+        draw.vector::<3>(2.0),
+        draw.vector::<3>(5.0),
+    );
+    let tau64 = arm64.inverse_dynamics(&q, &qd, &qdd);
+    let tau32 = arm32.inverse_dynamics(&q.cast(), &qd.cast(), &qdd.cast());
+    assert!((tau32.cast::<f64>() - tau64).norm() <= 1e-4 * (1.0 + tau64.norm()));
+    let h64 = arm64.mass_matrix(&q);
+    let h32 = arm32.mass_matrix(&q.cast());
+    assert!((h32.cast::<f64>() - h64).norm() <= 1e-4 * (1.0 + h64.norm()));
+    let acc = arm32.forward_dynamics(&q.cast(), &qd.cast(), &tau32);
+    assert!((acc.cast::<f64>() - qdd).norm() <= 1e-2 * (1.0 + qdd.norm()));
+}
