@@ -31,13 +31,16 @@ mod leader;
 mod metrics;
 mod model;
 mod network;
+mod planar;
 mod planar2;
 mod root;
 mod scalar;
+mod serial;
 mod settle;
 mod shaping;
 #[cfg(feature = "alloc")]
 mod simulation;
+mod spatial;
 #[cfg(feature = "alloc")]
 mod spectrum;
 mod switching;
@@ -57,13 +60,16 @@ pub use leader::{Leader, LeaderState, MAX_POLY_COEFFS, StandardLeader};
 pub use metrics::{Errors, Metric, record_errors};
 pub use model::{CoriolisMatrix, Manipulator};
 pub use network::{Diverged, Network, Stepping};
+pub use planar::{PlanarArm, PlanarLink};
 pub use planar2::Planar2;
 pub use root::solve_velocity_root;
 pub use scalar::{FastTrig, real, sgn, sig};
+pub use serial::{ArmError, Joint, SerialArm};
 pub use settle::SettleDetector;
 pub use shaping::{Shaping, ShapingKind};
 #[cfg(feature = "alloc")]
 pub use simulation::{Simulation, StateMut};
+pub use spatial::{Pose, RigidInertia};
 #[cfg(feature = "alloc")]
 pub use spectrum::{
     DENSE_MAX_AGENTS, Extremes, laplacian_extremes, pinned_laplacian_eigenvalues,
