@@ -1,11 +1,11 @@
 """The paper's control law written in NumPy, driving the Rust plant through
 ``Simulation.step(torque=..., estimate=...)``.
 
-This is an independent implementation of SPEC §5–§6 (eqs. 1.5–1.8 of Ge et al. 2016): the
+This is an independent implementation of docs/model.md (eqs. 1.5–1.8 of Ge et al. 2016): the
 distributed estimator a_i, the finite-time inverse-dynamics law with φ(sig(s_q)^α1) and
 ψ(sig(s_v)^α2), both sampled-data discretisations (``explicit`` and the chattering-free
 ``implicit-local`` with its scalar root solve), and the planar 2-link inverse dynamics of
-SPEC §1. Nothing of the built-in law is called: from the simulation it reads only what an
+docs/model.md#agents. Nothing of the built-in law is called: from the simulation it reads only what an
 agent may measure or is told — the state (q, q̇, a), the formation offsets in force, the
 graph in force (weights, pinning), the leader's (x0, v0, a0), the law's gains and the arm's
 parameters — and it hands back every agent's torque and its next estimate.
@@ -14,7 +14,7 @@ It then checks that it reproduces the built-in controller's trajectory (q, q̇, 
 torques, relative to their size) to 1e-9: over the
 whole horizon with ``implicit-local`` (contractive: rounding differences stay near 1e-14),
 over 10 periods with ``explicit`` (near s = 0 the |s|^α terms amplify a 1-ulp difference to
-~1e-7 after 100 periods: SPEC §6 "Sensitivity"). Two ways of driving are checked:
+~1e-7 after 100 periods: docs/model.md#discretisations "Sensitivity"). Two ways of driving are checked:
 
 - ``full``: the NumPy controller owns its estimator too (``step(torque=tau, estimate=a_next)``);
 - ``torque``: only the torques are the caller's (``step(torque=tau)``); the estimators then
@@ -43,7 +43,7 @@ TOLERANCE = 1e-9
 EXPLICIT_PERIODS = 10
 
 
-# --- SPEC §1: the planar 2-link arm ------------------------------------------------------
+# --- docs/model.md#agents: the planar 2-link arm ------------------------------------------------------
 
 
 @dataclass(frozen=True)
@@ -83,7 +83,7 @@ class Planar2:
         return np.stack([tau1, tau2], axis=1)
 
 
-# --- SPEC §5: shaping functions, sig, sgn --------------------------------------------------
+# --- docs/model.md#control-law: shaping functions, sig, sgn --------------------------------------------------
 
 
 @dataclass(frozen=True)
@@ -144,7 +144,7 @@ def solve_velocity_term(r: np.ndarray, k: np.ndarray, alpha2: float, psi: Shapin
     return np.sign(r) * y
 
 
-# --- SPEC §5–§6: the distributed law, one sampling instant ---------------------------------
+# --- docs/model.md: the distributed law, one sampling instant ---------------------------------
 
 
 @dataclass(frozen=True)
@@ -225,7 +225,7 @@ def compare(
 ) -> tuple[float, float]:
     """Deviations between the NumPy-driven run and the built-in one: the largest |Δ| of q, q̇
     and a over the periods, and the largest |Δτ| relative to that period's largest |τ|
-    (torques pass the |s|^α amplification of SPEC §6 on, so they are compared relatively)."""
+    (torques pass the |s|^α amplification of docs/model.md#sampled-data-stepping on, so they are compared relatively)."""
     reference = mms.Simulation(scenario, seed=seed, run=run).run(until=periods * scenario.dt)
     sim = mms.Simulation(scenario, seed=seed, run=run)
     law, arm = Law.of(sim), arm_of(scenario)

@@ -2,12 +2,12 @@
 """Compare the Rust simulator (mms-cli) with the NumPy reference model.
 
 For one seeded random initial state (each element of q, q̇, a uniform on
-[-6, 6], SPEC §8) both implementations run the same scenario and the final
+[-6, 6], docs/model.md#monte-carlo-runs) both implementations run the same scenario and the final
 (q, q̇, a) must agree to max |difference| ≤ 1e-9 (absolute).  Cases:
 
   (a) scenarios/paper.json, implicit-local, 5.0 s  (500 periods at 10 ms)
   (b) scenarios/paper.json, explicit,       0.1 s  (10 periods; the explicit
-      loop amplifies rounding differences, SPEC §6 "Sensitivity")
+      loop amplifies rounding differences, docs/model.md#discretisations "Sensitivity")
   (c) optional: --switching PATH, implicit-local, the scenario's own duration
       (or --switching-duration).
 

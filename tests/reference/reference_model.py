@@ -1,25 +1,25 @@
 #!/usr/bin/env python3
-"""Independent NumPy reference model of mms (docs: ``SPEC.md``).
+"""Independent NumPy reference model of mms (docs: ``docs/model.md``).
 
 This module re-derives, from the specification alone, what the Rust simulator
 ``mms`` computes, so the two can be compared number for number.  It depends on
-NumPy only.  Sections of SPEC.md implemented here:
+NumPy only.  Sections of docs/model.md implemented here:
 
-* SPEC §1  -- planar 2-link arm: H(q), C(q, q̇), g(q); forward dynamics
+* docs/model.md#agents  -- planar 2-link arm: H(q), C(q, q̇), g(q); forward dynamics
   q̈ = H⁻¹(τ − C q̇ − g) (explicit 2×2 inverse) and inverse dynamics.
-* SPEC §2  -- leaders ``circle``, ``constant``, ``polynomial`` with analytic
+* docs/model.md#leader  -- leaders ``circle``, ``constant``, ``polynomial`` with analytic
   position, velocity, acceleration and jerk.
-* SPEC §3  -- undirected weighted graph with pinning, fixed or switching.
-* SPEC §4  -- switching formations.
-* SPEC §5  -- the distributed estimator-based inverse-dynamics controller
+* docs/model.md#graph-and-pinning  -- undirected weighted graph with pinning, fixed or switching.
+* docs/model.md#formations  -- switching formations.
+* docs/model.md#control-law  -- the distributed estimator-based inverse-dynamics controller
   (s_q, s_v, s_a, sig(·)^κ, φ/ψ of type linear / tanh / sat).
-* SPEC §6  -- sampled-data stepping (τ held over a period, plant integrated with
+* docs/model.md#sampled-data-stepping  -- sampled-data stepping (τ held over a period, plant integrated with
   rk4 / semi-implicit-euler / euler in ``substeps`` sub-steps), the two
   discretisations ``explicit`` and ``implicit-local``, the interval rule
   (t belongs to piece s iff t ≥ t_s − 1e-9·h and t < t_{s+1} − 1e-9·h) and
   times t_k = k·h computed by multiplication.
-* SPEC §7  -- the five metrics e_F, e_C, e_V, e_A, e_Q.
-* SPEC §10 -- the scenario file format (only the keys the dynamics need; the
+* docs/model.md#errors-and-settle-times  -- the five metrics e_F, e_C, e_V, e_A, e_Q.
+* docs/scenario.md -- the scenario file format (only the keys the dynamics need; the
   keys ``name``, ``description``, ``initial``, ``settle``, ``sweep`` are ignored).
 
 Array conventions: agent states are NumPy arrays of shape (n, m) (n agents,
@@ -47,18 +47,18 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-# Relative tolerance of the interval rule (SPEC §6): a boundary t_s is moved
+# Relative tolerance of the interval rule (docs/model.md#sampled-data-stepping): a boundary t_s is moved
 # back by SWITCH_TOL * h so that k*h lands in the piece it "should".
 SWITCH_TOL = 1e-9
 
 
 # ---------------------------------------------------------------------------
-# SPEC §1: the planar two-link arm
+# docs/model.md#agents: the planar two-link arm
 # ---------------------------------------------------------------------------
 
 @dataclass(frozen=True)
 class Planar2:
-    """Planar arm with two revolute joints in a vertical plane (SPEC §1).
+    """Planar arm with two revolute joints in a vertical plane (docs/model.md#agents).
 
     All methods broadcast over leading axes: q, qd have shape (..., 2).
     """
@@ -130,7 +130,7 @@ def make_model(spec: dict) -> Planar2:
 
 
 # ---------------------------------------------------------------------------
-# SPEC §2: leaders.  state(t) -> (x0, v0, a0), jerk(t) -> ȧ0
+# docs/model.md#leader: leaders.  state(t) -> (x0, v0, a0), jerk(t) -> ȧ0
 # ---------------------------------------------------------------------------
 
 class CircleLeader:
@@ -202,7 +202,7 @@ def make_leader(spec: dict):
 
 
 # ---------------------------------------------------------------------------
-# SPEC §3, §4, §6: piecewise-constant schedules and the interval rule
+# docs/model.md#graph-and-pinning, #formations: piecewise-constant schedules and the interval rule
 # ---------------------------------------------------------------------------
 
 class Schedule:
@@ -220,7 +220,7 @@ class Schedule:
         self.untils = [float(u) for u in untils]
 
     def index(self, t: float, h: float) -> int:
-        """Interval rule of SPEC §6: the piece s with
+        """Interval rule of docs/model.md#sampled-data-stepping: the piece s with
         t ≥ t_s − 1e-9·h and t < t_{s+1} − 1e-9·h."""
         eps = SWITCH_TOL * h
         for s, until in enumerate(self.untils):
@@ -284,7 +284,7 @@ def make_topology(spec: dict, n: int, where: str = "graph") -> Topology:
 
 
 # ---------------------------------------------------------------------------
-# SPEC §5: nonlinearities
+# docs/model.md#control-law: nonlinearities
 # ---------------------------------------------------------------------------
 
 def sig(z: np.ndarray, kappa: float) -> np.ndarray:
@@ -294,7 +294,7 @@ def sig(z: np.ndarray, kappa: float) -> np.ndarray:
 
 @dataclass(frozen=True)
 class Gain:
-    """φ or ψ of SPEC §5: linear gain·z, tanh gain·tanh z, sat gain·clip(z,−1,1)."""
+    """φ or ψ of docs/model.md#control-law: linear gain·z, tanh gain·tanh z, sat gain·clip(z,−1,1)."""
 
     kind: str
     gain: float
@@ -321,7 +321,7 @@ class Gain:
 
 def solve_velocity_root(r: np.ndarray, c: np.ndarray, psi: Gain, alpha2: float,
                         max_iter: int = 200) -> np.ndarray:
-    """Solve x + c ψ(sig(x)^α2) = r for x, componentwise (SPEC §6 implicit-local).
+    """Solve x + c ψ(sig(x)^α2) = r for x, componentwise (docs/model.md#discretisations implicit-local).
 
     c ≥ 0 (c = h·d_i) broadcasts against r.  The left side is odd and strictly
     increasing in x, so the root is unique, has the sign of r and |x| ≤ |r|.
@@ -389,7 +389,7 @@ METRICS = ("formation", "centroid", "velocity", "estimator", "tracking")
 
 
 class Scenario:
-    """A parsed scenario (SPEC §10) and the closed loop it defines (§5, §6)."""
+    """A parsed scenario (docs/scenario.md) and the closed loop it defines (docs/model.md#control-law, #discretisations)."""
 
     def __init__(self, spec: dict):
         agents = spec["agents"]
@@ -438,13 +438,13 @@ class Scenario:
     # -- time ---------------------------------------------------------------
 
     def time(self, k: int) -> float:
-        """t_k = k·h, by multiplication (SPEC §6)."""
+        """t_k = k·h, by multiplication (docs/model.md#sampled-data-stepping)."""
         return k * self.h
 
     def default_periods(self) -> int:
         return int(round(self.duration / self.h))
 
-    # -- SPEC §5: the distributed control law --------------------------------
+    # -- docs/model.md#control-law: the distributed control law --------------------------------
 
     def errors_of_consensus(self, t: float, st: State):
         """(s_q, s_v, s_a), each (n, m), with graph, formation, leader at t."""
@@ -454,7 +454,7 @@ class Scenario:
         W, p = topo.W, topo.p[:, None]
 
         def disagreement(z):
-            # Σ_j w_ij (z_i − z_j), as written in SPEC §5
+            # Σ_j w_ij (z_i − z_j), as written in docs/model.md#control-law
             return np.einsum("ij,ijk->ik", W, z[:, None, :] - z[None, :, :])
 
         e = st.q - eta
@@ -486,7 +486,7 @@ class Scenario:
         tau = self.model.inverse(st.q, st.qd, qdd_r)
         return tau, a_next
 
-    # -- SPEC §6: sampled-data stepping ---------------------------------------
+    # -- docs/model.md#sampled-data-stepping: sampled-data stepping ---------------------------------------
 
     def integrate_plant(self, q: np.ndarray, qd: np.ndarray, tau: np.ndarray):
         """Integrate (q, q̇) over one period with τ held, in `substeps` steps."""
@@ -524,7 +524,7 @@ class Scenario:
                 record(k + 1, self.time(k + 1), st)
         return st
 
-    # -- SPEC §7: metrics ----------------------------------------------------
+    # -- docs/model.md#errors-and-settle-times: metrics ----------------------------------------------------
 
     def metrics(self, t: float, st: State) -> dict:
         """The five errors at t, with the formation in force at t."""

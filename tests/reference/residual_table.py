@@ -1,9 +1,9 @@
 #!/usr/bin/env python3
-"""Measure the residual table of SPEC §6 with the NumPy reference model.
+"""Measure the residual table of docs/model.md#discretisations with the NumPy reference model.
 
 For one random initial state (each element of q, q̇, a uniform on [-6, 6]) the
 paper scenario is run over [0, 50] s with each discretisation and period h;
-printed is the max of e_F, e_V, e_A (SPEC §7) over the recorded instants in the
+printed is the max of e_F, e_V, e_A (docs/model.md#errors-and-settle-times) over the recorded instants in the
 last second of each dwell interval: [14, 15), [34, 35), [49, 50], and then
 their values at the last recorded instant of each interval (14.99, 34.99, 50
 at 10 ms).  On the real plant the residual is a forced steady state set by the

@@ -1,4 +1,4 @@
-"""Tests of the NumPy reference model on its own (SPEC §1-§7), against facts
+"""Tests of the NumPy reference model on its own (docs/model.md), against facts
 that do not depend on the model's own arithmetic: the structure of the arm
 dynamics, finite differences, the interval rule and the closed loop settling.
 
@@ -21,7 +21,7 @@ import reference_model as rm  # noqa: E402
 
 SQ3 = math.sqrt(3.0)
 
-# The paper scenario of SPEC §10, written out here (scenarios/paper.json may not
+# The paper scenario of docs/scenario.md, written out here (scenarios/paper.json may not
 # exist yet, and the tests should not depend on it).
 PAPER = {
     "name": "paper",
@@ -56,7 +56,7 @@ def random_state(rng, n=6, m=2):
     return rm.State(*(rng.uniform(-6.0, 6.0, (n, m)) for _ in range(3)))
 
 
-# --- SPEC §1: the arm ---------------------------------------------------------
+# --- docs/model.md#agents: the arm ---------------------------------------------------------
 
 def test_inertia_symmetric_positive_definite():
     rng = np.random.default_rng(1)
@@ -102,7 +102,7 @@ def test_gravity_is_gradient_of_potential():
         assert np.allclose(ARM.gravity(q), grad, atol=1e-7)
 
 
-# --- SPEC §2: leaders -----------------------------------------------------------
+# --- docs/model.md#leader: leaders -----------------------------------------------------------
 
 LEADERS = [
     {"type": "circle", "radius": 30.0, "omega": 0.05 * math.pi},
@@ -130,12 +130,12 @@ def test_paper_leader_values():
     L = rm.make_leader(PAPER["leader"])
     x0, _, _ = L.state(0.0)
     assert np.allclose(x0, [30.0, 0.0])
-    # sup ‖ȧ0‖ = R ω³ ≈ 0.1163 (SPEC §2)
+    # sup ‖ȧ0‖ = R ω³ ≈ 0.1163 (docs/model.md#leader)
     assert np.linalg.norm(L.jerk(1.234)) == pytest.approx(30 * (0.05 * math.pi) ** 3)
     assert 30 * (0.05 * math.pi) ** 3 == pytest.approx(0.1163, abs=1e-4)
 
 
-# --- SPEC §3: graph -----------------------------------------------------------------
+# --- docs/model.md#graph-and-pinning: graph -----------------------------------------------------------------
 
 def test_paper_graph_spectrum():
     sc = rm.Scenario(PAPER)
@@ -146,7 +146,7 @@ def test_paper_graph_spectrum():
     assert np.array_equal(topo.d, [3, 1, 1, 1, 2, 1])
 
 
-# --- SPEC §6: interval rule -------------------------------------------------------
+# --- docs/model.md#sampled-data-stepping: interval rule -------------------------------------------------------
 
 def test_interval_rule():
     sc = rm.Scenario(PAPER)
@@ -176,7 +176,7 @@ def test_switching_graph_schedule():
     assert g1.W[1, 0] == 2.0 and g1.W[2, 1] == 1.0 and g1.p[1] == 1.0
 
 
-# --- SPEC §5/§6: nonlinearities and the implicit root ------------------------------
+# --- docs/model.md#control-law, #discretisations: nonlinearities and the implicit root ------------------------------
 
 def test_sig_and_sign_of_zero():
     z = np.array([-8.0, -0.0, 0.0, 8.0])
@@ -211,7 +211,7 @@ def test_implicit_root_uniqueness_by_monotonicity():
     assert np.all(np.diff(x) > 0)
 
 
-# --- SPEC §5/§6: the closed loop ---------------------------------------------------
+# --- docs/model.md#control-law, #discretisations: the closed loop ---------------------------------------------------
 
 def test_exact_inverse_dynamics_gives_reference_acceleration():
     # at t_k the plant's acceleration equals q̈_r (exact inverse dynamics)

@@ -8,7 +8,7 @@ use std::path::PathBuf;
 /// Simulate networks of robot manipulators under distributed finite-time formation-tracking
 /// control (Ge et al., Neurocomputing 202, 2016).
 ///
-/// A scenario is a JSON file (format: SPEC §10, e.g. scenarios/paper.json). Bad flags and bad
+/// A scenario is a JSON file (format: docs/scenario.md, e.g. scenarios/paper.json). Bad flags and bad
 /// scenarios exit with code 2 and one message naming the field; failures while writing
 /// output exit with code 1; a sweep interrupted by Ctrl-C exits with code 130, writing nothing.
 #[derive(Debug, Parser)]
@@ -41,7 +41,7 @@ pub enum Command {
 /// Where the scenario comes from: the file and `--set` overrides.
 #[derive(Debug, Args)]
 pub struct ScenarioArgs {
-    /// The scenario file (JSON, SPEC §10).
+    /// The scenario file (JSON, docs/scenario.md).
     #[arg(value_name = "SCENARIO")]
     pub scenario: PathBuf,
 

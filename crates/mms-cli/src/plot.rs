@@ -6,7 +6,7 @@
 //!   axis fitted to what follows (the jumps at the switching instants, Remark 5);
 //! - `fig5-paths`: the agents' and the leader's paths in the joint plane with the formation
 //!   drawn at a few instants (the paper's Fig. 5);
-//! - `errors`: the five errors of SPEC §7 against time on a log scale, with the tolerances.
+//! - `errors`: the five errors of docs/model.md#errors-and-settle-times against time on a log scale, with the tolerances.
 
 use crate::output::write_atomic;
 use anyhow::{Context, Result, anyhow};
@@ -497,7 +497,10 @@ fn errors<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, data: &PlotData) ->
         .fold(f64::INFINITY, f64::min);
     let floor = 10f64.powf(lo.max(1e-14).log10().floor()).min(tol_lo / 10.0);
     let ceil = 10f64.powf(hi.log10().ceil()).max(floor * 100.0);
-    let caption = format!("{}: errors (SPEC §7), log scale", data.title);
+    let caption = format!(
+        "{}: errors (docs/model.md#errors-and-settle-times), log scale",
+        data.title
+    );
     let mut chart = ChartBuilder::on(root)
         .caption(&caption, (FAMILY, 26))
         .margin(15)

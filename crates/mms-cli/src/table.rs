@@ -70,7 +70,7 @@ pub fn sweep_report(summary: &Summary, name: &str, dt: f64) -> String {
     let b = &summary.estimator_bound;
     let _ = writeln!(
         out,
-        "\nestimator bound T_f (SPEC §5, per run from its own initial estimates):"
+        "\nestimator bound T_f (docs/model.md#estimator-bound, per run from its own initial estimates):"
     );
     if b.runs_with_bound == 0 {
         let _ = writeln!(

@@ -586,3 +586,37 @@ fn interrupted_sweep_exits_130_and_writes_nothing() {
     assert!(String::from_utf8_lossy(&output.stderr).contains("interrupted"));
     assert!(!out.exists());
 }
+
+/// The sweeps the first release pinned (`tests/fixtures/`, 100 runs each) come out of the
+/// command line unchanged, notes and all; the one deliberate change since is that the notes
+/// cite the repository's `docs/model.md` instead of a document outside it.
+#[test]
+fn pinned_sweeps_are_unchanged() {
+    let dir = tempfile::tempdir().unwrap();
+    for name in ["paper", "paper-implicit", "switching"] {
+        let out = dir.path().join(format!("{name}.json"));
+        mms()
+            .args([
+                "sweep",
+                "--runs",
+                "100",
+                "--threads",
+                "2",
+                "--quiet",
+                "--out",
+            ])
+            .arg(&out)
+            .arg(scenario(&format!("{name}.json")))
+            .assert()
+            .success();
+        let mut got = read_json(&out);
+        got.as_object_mut().unwrap().remove("timing");
+        let fixture = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join(format!("../../tests/fixtures/sweep-{name}-100.json"));
+        assert!(
+            got == read_json(&fixture),
+            "{name}: differs from {}",
+            fixture.display()
+        );
+    }
+}

@@ -1,4 +1,4 @@
-//! One paper run (SPEC §10: 6 agents × 5000 periods of 10 ms, RK4 plant, seeded initial
+//! One paper run (docs/scenario.md: 6 agents × 5000 periods of 10 ms, RK4 plant, seeded initial
 //! state of run 0, seed 1) under each discretisation. Criterion reports elements/s with one
 //! element = one agent-step; after the groups the bench prints ns per agent-step from a few
 //! timed runs.

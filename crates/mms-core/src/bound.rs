@@ -1,4 +1,4 @@
-//! The estimator's finite settling bound (proof of Theorem 1, SPEC §5):
+//! The estimator's finite settling bound (proof of Theorem 1, docs/model.md#estimator-bound):
 //! T_f = t0 + sqrt(2 λmax(M) V0(t0)) / (λmin(M) (β − sup‖ȧ0‖)), V0 = ½ āᵀ M ā.
 
 use crate::Vector;

@@ -1,5 +1,5 @@
-//! The distributed estimator-based inverse-dynamics controller (eqs. 1.5–1.8, SPEC §5) and
-//! its two sampled-data discretisations (SPEC §6), for one agent.
+//! The distributed estimator-based inverse-dynamics controller (eqs. 1.5–1.8, docs/model.md#control-law) and
+//! its two sampled-data discretisations (docs/model.md#discretisations), for one agent.
 //!
 //! [`agent_command`] is what runs on agent i's board: its arguments are exactly the
 //! information the law allows it — its own measurement, its neighbours' (q_j, q̇_j, a_j, η_j)
@@ -47,7 +47,7 @@ pub struct PinnedLeader<T: RealField + Copy, const M: usize> {
     pub acceleration: Vector<T, M>,
 }
 
-/// How the discontinuous and non-Lipschitz terms are sampled (SPEC §6).
+/// How the discontinuous and non-Lipschitz terms are sampled (docs/model.md#sampled-data-stepping).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 #[cfg_attr(
     feature = "serde",
@@ -90,7 +90,7 @@ pub struct AgentCommand<T: RealField + Copy, const M: usize> {
     pub reference_acceleration: Vector<T, M>,
 }
 
-/// Agent i's control law at one sampling instant, period `h` (eqs. 1.5–1.8, SPEC §5–§6).
+/// Agent i's control law at one sampling instant, period `h` (eqs. 1.5–1.8, docs/model.md).
 #[inline]
 pub fn agent_command<T, A, I, const M: usize>(
     law: &ControlLaw<T>,

@@ -1,4 +1,4 @@
-//! Switching time-varying formations (SPEC §4): a finite set F_s = {η_s1 … η_sn} of offsets,
+//! Switching time-varying formations (docs/model.md#formations): a finite set F_s = {η_s1 … η_sn} of offsets,
 //! each closed (Σ_i η_si = 0), and the switching signal σ(t) that picks one.
 
 use crate::Vector;

@@ -1,4 +1,4 @@
-//! Initial states of Monte-Carlo runs (SPEC §8): run k of a sweep with seed S draws from a
+//! Initial states of Monte-Carlo runs (docs/model.md#monte-carlo-runs): run k of a sweep with seed S draws from a
 //! ChaCha20 generator seeded by (S, k) alone, one stream per variable, so results do not
 //! depend on thread count, run order, or which other variables are given explicitly.
 

@@ -1,4 +1,4 @@
-//! Fixed-step plant integration with the torque held over the sampling period (SPEC §6).
+//! Fixed-step plant integration with the torque held over the sampling period (docs/model.md#sampled-data-stepping).
 
 use crate::Vector;
 use crate::model::Manipulator;

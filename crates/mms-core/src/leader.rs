@@ -1,4 +1,4 @@
-//! The dynamic leader (SPEC §2): ẋ0 = v0, v̇0 = a0, with assumption A2
+//! The dynamic leader (docs/model.md#leader): ẋ0 = v0, v̇0 = a0, with assumption A2
 //! sup_t ‖ȧ0(t)‖ < β. Every leader gives position, velocity, acceleration and jerk at t
 //! analytically, and an upper bound of ‖ȧ0‖ over a horizon.
 

@@ -1,4 +1,4 @@
-//! The five errors of SPEC §7, measured at every recorded instant against the formation and
+//! The five errors of docs/model.md#errors-and-settle-times, measured at every recorded instant against the formation and
 //! leader in force there.
 
 use crate::Vector;

@@ -1,4 +1,4 @@
-//! The whole network stepped in sampled data (SPEC §6): at t_k = k·h every agent measures
+//! The whole network stepped in sampled data (docs/model.md#sampled-data-stepping): at t_k = k·h every agent measures
 //! and computes τ_i and its estimator update from the state at t_k; τ is held over
 //! [t_k, t_{k+1}) while each arm is integrated; the estimator advances once per period.
 //!

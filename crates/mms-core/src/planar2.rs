@@ -1,4 +1,4 @@
-//! The paper's agent (SPEC §1): a planar arm with two revolute joints moving in a vertical
+//! The paper's agent (docs/model.md#agents): a planar arm with two revolute joints moving in a vertical
 //! plane, angles measured from the horizontal.
 
 use crate::model::{CoriolisMatrix, Manipulator};

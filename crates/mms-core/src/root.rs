@@ -1,4 +1,4 @@
-//! The scalar root solve of the `implicit-local` velocity term (SPEC §6):
+//! The scalar root solve of the `implicit-local` velocity term (docs/model.md#discretisations):
 //! x + k ψ(sig(x)^α2) = r, with k = h·d_i ≥ 0.
 //!
 //! Substituting y = sig(x)^α2 (so x = sig(y)^{1/α2}) turns it into

@@ -1,4 +1,4 @@
-//! Scalar helpers of SPEC §5: sgn with sgn(0) = 0 and sig(z)^κ = |z|^κ sign(z); the
+//! Scalar helpers of docs/model.md#control-law: sgn with sgn(0) = 0 and sig(z)^κ = |z|^κ sign(z); the
 //! trigonometry the arm models evaluate in every RK4 stage.
 
 use nalgebra::RealField;

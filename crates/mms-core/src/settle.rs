@@ -1,4 +1,4 @@
-//! Streaming settle times (SPEC §7): in each dwell interval [t_s, t_{s+1}), the earliest
+//! Streaming settle times (docs/model.md#errors-and-settle-times): in each dwell interval [t_s, t_{s+1}), the earliest
 //! recorded t after which the metric stays ≤ tol at every recorded instant up to the
 //! interval's end, minus t_s; not settled if the last recorded instant of the interval is
 //! above tol. Constant memory: nothing of the trajectory is stored.

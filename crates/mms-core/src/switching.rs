@@ -1,9 +1,9 @@
-//! Switching signals (SPEC §4, §6): pieces in force on [t_s, t_{s+1}), the last open-ended.
+//! Switching signals (docs/model.md#formations, #sampled-data-stepping): pieces in force on [t_s, t_{s+1}), the last open-ended.
 
 use nalgebra::RealField;
 
 /// Index of the piece in force at t, given the pieces' end times `untils` (one fewer than
-/// the pieces; piece s is in force on `[untils[s−1], untils[s])`). SPEC §6: t belongs to piece s
+/// the pieces; piece s is in force on `[untils[s−1], untils[s])`). docs/model.md#sampled-data-stepping: t belongs to piece s
 /// when t ≥ t_s − 1e-9·h and t < t_{s+1} − 1e-9·h, so that 1500 × 0.01 lands on 15.
 #[inline]
 pub fn piece_at<T: RealField + Copy>(untils: &[T], t: T, h: T) -> usize {

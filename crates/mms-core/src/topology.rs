@@ -1,4 +1,4 @@
-//! The communication graph and pinning (SPEC §3): undirected weights w_ij = w_ji ≥ 0,
+//! The communication graph and pinning (docs/model.md#graph-and-pinning): undirected weights w_ij = w_ji ≥ 0,
 //! pinning gains p_i ≥ 0 (p_i > 0: agent i hears the leader), L = D − W and
 //! M = (L + diag P) ⊗ I_m; a switching schedule of (W, P) for Corollary 2.
 //!

@@ -1,4 +1,4 @@
-//! The per-agent law (SPEC §5, §6): the implicit root solve, both discretisations against a
+//! The per-agent law (docs/model.md#control-law, #discretisations): the implicit root solve, both discretisations against a
 //! re-derivation of eqs. 1.5–1.8 written here (with its own bisection root), and the
 //! distributed-ness of `agent_command`.
 
@@ -63,7 +63,7 @@ struct Case {
     h: f64,
 }
 
-/// Eqs. 1.5–1.8 and SPEC §6, re-derived: returns (q̈_r, a⁺).
+/// Eqs. 1.5–1.8 and docs/model.md#sampled-data-stepping, re-derived: returns (q̈_r, a⁺).
 fn reference_law(c: &Case) -> (V, V) {
     let own = &c.own;
     let (mut sq, mut sv, mut sa, mut d) = (V::zeros(), V::zeros(), V::zeros(), 0.0);
@@ -211,7 +211,7 @@ proptest! {
         let psi = shaping(kind, gain);
         let (x, y) = solve_velocity_root(r, k, alpha2, &psi);
         prop_assert!(x.is_finite() && y.is_finite());
-        // The residual of the equation as SPEC §6 writes it, with sig(x)^α2 formed here —
+        // The residual of the equation as docs/model.md#discretisations writes it, with sig(x)^α2 formed here —
         // as long as x is a normal float. With α2 small, x = |y|^{1/α2} can lie below the
         // smallest float (r = 1e-11, k = 1, α2 = 0.02: x ≈ 1e-550) and rounds to 0; the
         // equation then holds through y, which the law uses.

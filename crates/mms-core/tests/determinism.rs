@@ -1,4 +1,4 @@
-//! Seeded initial states (SPEC §8) and bit-for-bit reproducible runs.
+//! Seeded initial states (docs/model.md#monte-carlo-runs) and bit-for-bit reproducible runs.
 
 mod common;
 use common::*;

@@ -1,4 +1,4 @@
-//! Order of accuracy of the plant integrators (SPEC §6) on a smooth case: one arm, constant
+//! Order of accuracy of the plant integrators (docs/model.md#sampled-data-stepping) on a smooth case: one arm, constant
 //! torque, no controller, 1 s, against RK4 with a step 1/2¹⁶ s as the reference.
 
 use mms_core::{Integrator, Planar2, integrate_held_torque};

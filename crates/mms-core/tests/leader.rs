@@ -1,4 +1,4 @@
-//! Leaders (SPEC §2): the analytic derivatives against central finite differences of the
+//! Leaders (docs/model.md#leader): the analytic derivatives against central finite differences of the
 //! next-lower derivative, and the jerk bound against sampling.
 
 use mms_core::{Leader, LeaderState, MAX_POLY_COEFFS, StandardLeader};
@@ -60,7 +60,7 @@ fn paper_circle_values() {
     // A quarter turn takes 10 s.
     let s = l.state(10.0);
     assert!((s.position - Vector2::new(0.0, 30.0)).norm() < 1e-12);
-    // sup ‖ȧ0‖ = R ω³ ≈ 0.1163 (SPEC §2), and the samples reach it.
+    // sup ‖ȧ0‖ = R ω³ ≈ 0.1163 (docs/model.md#leader), and the samples reach it.
     let bound = l.jerk_bound(50.0);
     assert!((bound - 30.0 * w.powi(3)).abs() < 1e-15);
     assert!((bound - 0.1163).abs() < 5e-5, "R ω³ = {bound}");

@@ -1,4 +1,4 @@
-//! The Euler-Lagrange model (SPEC §1): properties of the paper's 2-link arm checked against
+//! The Euler-Lagrange model (docs/model.md#agents): properties of the paper's 2-link arm checked against
 //! computations that do not reuse the crate's formulas (link kinematics, potential energy
 //! from link heights, finite differences, the trait's generic defaults).
 

@@ -1,4 +1,4 @@
-//! The paper's claims (SPEC §9) as mms reproduces them on the paper's scenario at its 10 ms
+//! The paper's claims (docs/model.md#claims-of-the-paper-reproduced) as mms reproduces them on the paper's scenario at its 10 ms
 //! sampling period.
 
 mod common;
@@ -50,7 +50,7 @@ fn implicit_local_settles_every_metric_in_every_dwell_interval() {
     }
 }
 
-/// The plain sampled-data law at 10 ms chatters: SPEC §6 measured e_V of 1.5–2.4 rad/s at the
+/// The plain sampled-data law at 10 ms chatters: docs/model.md#discretisations measured e_V of 1.5–2.4 rad/s at the
 /// end of the dwell intervals on an independent model. This is the explicit scheme's
 /// honest behaviour at the paper's period, not a defect of mms.
 #[test]
@@ -65,7 +65,7 @@ fn explicit_at_10_ms_chatters_in_velocity() {
                 (0.3..10.0).contains(&ev),
                 "run {run}, interval {s}: e_V residual {ev}"
             );
-            // Formation is still held to a few mm (SPEC §6: 5–7e-3).
+            // Formation is still held to a few mm (docs/model.md#sampled-data-stepping: 5–7e-3).
             assert!(
                 row[Metric::Formation as usize] < 0.05,
                 "run {run}, interval {s}: {row:?}"
@@ -183,7 +183,7 @@ fn corollary_1_unreachable_agent_does_not_track() {
     }
 }
 
-/// The estimator reaches its band by T_f (proof of Theorem 1, SPEC §5) in every run.
+/// The estimator reaches its band by T_f (proof of Theorem 1, docs/model.md#estimator-bound) in every run.
 #[test]
 fn estimator_reaches_its_band_before_the_theorem_1_bound() {
     let leader = paper_leader();

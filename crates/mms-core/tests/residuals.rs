@@ -1,4 +1,4 @@
-//! Prints the residual table of SPEC §6 as mms measures it (run with --nocapture).
+//! Prints the residual table of docs/model.md#discretisations as mms measures it (run with --nocapture).
 mod common;
 use common::*;
 use mms_core::Discretization;

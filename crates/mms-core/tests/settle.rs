@@ -1,4 +1,4 @@
-//! Streaming settle times (SPEC §7) against a brute force over the stored sequence: for each
+//! Streaming settle times (docs/model.md#errors-and-settle-times) against a brute force over the stored sequence: for each
 //! dwell interval, scan backwards for the last violation.
 
 use mms_core::SettleDetector;

@@ -1,4 +1,4 @@
-//! The owned simulation and the network step (SPEC §6, §7): the two-phase step, torques
+//! The owned simulation and the network step (docs/model.md#sampled-data-stepping, #errors-and-settle-times): the two-phase step, torques
 //! overridden by the caller, errors recorded at t_{k+1} against what is in force then.
 
 mod common;
@@ -144,7 +144,7 @@ fn errors_are_recorded_at_the_next_instant_against_what_is_in_force_then() {
         let s = if k < 1500 { 0 } else { 1 };
         let eta = &formations[s].1;
         let x0 = leader.state(t);
-        // SPEC §7, computed here.
+        // docs/model.md#errors-and-settle-times, computed here.
         let (q, qd, a) = (sim.q(), sim.qd(), sim.a());
         let mean: Vector2<f64> = (0..6).map(|i| q[i] - eta[i]).sum::<Vector2<f64>>() / 6.0;
         let centroid: Vector2<f64> = q.iter().sum::<Vector2<f64>>() / 6.0;

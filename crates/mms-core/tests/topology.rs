@@ -1,4 +1,4 @@
-//! Graph, pinning, formations and switching signals (SPEC §3, §4, §6): the paper's spectrum,
+//! Graph, pinning, formations and switching signals (docs/model.md#graph-and-pinning, #formations): the paper's spectrum,
 //! reachability against a breadth-first search written here, the action of L + diag P and
 //! V0 against a dense matrix, formation closure and the boundary rule of `piece_at`.
 
@@ -101,7 +101,7 @@ fn paper_reachability_and_corollary_1() {
         0
     );
     assert!(reached.iter().all(|&r| r));
-    // SPEC's "agent 2" (index 1) has no neighbours: unpinned, nothing reaches it.
+    // The paper's "agent 2" (index 1) has no neighbours: unpinned, nothing reaches it.
     let buf = paper_topology([1.0, 0.0, 0.0, 0.0, 1.0, 0.0]);
     let g = buf.view().piece(0);
     assert_eq!(unreachable_from_leader(&g, &mut reached), 1);
@@ -272,7 +272,7 @@ proptest! {
         prop_assert!((ours - v0).abs() < 1e-10 * (1.0 + v0.abs()), "{ours} vs {v0}");
     }
 
-    /// SPEC §6's rule: with t_k = k·h and a boundary at K·h however it was rounded (as the
+    /// docs/model.md#sampled-data-stepping's rule: with t_k = k·h and a boundary at K·h however it was rounded (as the
     /// product, as a quotient, or read from decimals as a scenario file gives it), k < K is
     /// before the switch and k ≥ K after it.
     #[test]

@@ -73,7 +73,7 @@ pub struct IntervalSummary {
     pub metrics: PerMetric<MetricSummary>,
 }
 
-/// The estimator bound T_f of SPEC §5 against the runs' estimator settle times.
+/// The estimator bound T_f of docs/model.md#estimator-bound against the runs' estimator settle times.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct EstimatorBoundSummary {
     /// Runs whose estimator error settled in the first dwell interval by their own T_f.

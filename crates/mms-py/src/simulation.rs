@@ -59,7 +59,7 @@ fn apply_override(view: &ArrayView2<'_, f64>, sim: &mut dyn AnySimulation, var: 
     }
 }
 
-/// The period index of time `until` (the first t_k ≥ until, up to SPEC §6's 1e-9·h).
+/// The period index of time `until` (the first t_k ≥ until, up to docs/model.md#sampled-data-stepping's 1e-9·h).
 fn period_of(until: f64, dt: f64) -> Result<u64, Error> {
     let k = (until / dt - 1e-9).ceil();
     if !(0.0..9.0e15).contains(&k) {

@@ -1,6 +1,6 @@
 //! Derived facts a scenario implies, for the CLI and Python to show: sizes, α2, the graph
 //! intervals with their unreachable agents and eig(L + diag P), sup‖ȧ0‖ against β, the
-//! dwell intervals, and the estimator's settling bound T_f of SPEC §5.
+//! dwell intervals, and the estimator's settling bound T_f of docs/model.md#estimator-bound.
 
 use crate::initial::vectors;
 use crate::spec::{InitialValueSpec, Scenario};
@@ -115,7 +115,7 @@ pub struct Facts {
     pub graph_intervals: Vec<GraphFacts>,
     /// The formations' dwell intervals within [0, duration].
     pub dwell_intervals: Vec<DwellInterval>,
-    /// T_f of SPEC §5 for the worst initial estimates the scenario can draw (`None` where
+    /// T_f of docs/model.md#estimator-bound for the worst initial estimates the scenario can draw (`None` where
     /// A1 or A2 fails in graph 0).
     pub worst_estimator_bound: Option<f64>,
     /// Whether `worst_estimator_bound` is exact (explicit `initial.a`, or the maximum of V0

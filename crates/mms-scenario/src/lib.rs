@@ -1,6 +1,6 @@
 //! # mms-scenario
 //!
-//! The scenario file format of mms (SPEC §10) and its one loader, used by the CLI and the
+//! The scenario file format of mms (docs/scenario.md) and its one loader, used by the CLI and the
 //! Python binding alike: a JSON object describing the agents and their model, the graph
 //! (fixed or switching), the leader, the formations and when they switch, the control law
 //! and its gains, the time stepping, the initial-state distribution, the settle tolerances
@@ -59,7 +59,7 @@ pub use warnings::{Assumption, Warning};
 use serde_json::Value;
 use std::path::Path;
 
-/// The text of `scenarios/paper.json`, the paper's simulation (SPEC §10).
+/// The text of `scenarios/paper.json`, the paper's simulation (docs/scenario.md).
 pub const PAPER_JSON: &str = include_str!("../../../scenarios/paper.json");
 
 impl Scenario {

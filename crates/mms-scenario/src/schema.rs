@@ -1,4 +1,4 @@
-//! The keys of the format (SPEC §10) at each place in a scenario, shared by the validator
+//! The keys of the format (docs/scenario.md) at each place in a scenario, shared by the validator
 //! (unknown keys are errors) and the overrides (a path outside the format is an error).
 
 /// Top level.

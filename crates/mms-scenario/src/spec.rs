@@ -1,4 +1,4 @@
-//! The scenario as plain data (SPEC §10): what the loader returns after validation. Every
+//! The scenario as plain data (docs/scenario.md): what the loader returns after validation. Every
 //! type serialises back to the file format, so [`crate::Scenario::to_value`] round-trips
 //! through [`crate::Scenario::from_value`].
 
@@ -24,7 +24,7 @@ pub struct Scenario {
     pub formations: Vec<FormationSpec>,
     /// `controller`: the gains of the law (eqs. 1.6–1.8).
     pub controller: ControllerSpec,
-    /// `simulation`: time stepping (SPEC §6).
+    /// `simulation`: time stepping (docs/model.md#sampled-data-stepping).
     pub simulation: SimulationSpec,
     /// `initial`: how the initial states are drawn.
     pub initial: InitialSpec,
@@ -55,7 +55,7 @@ pub struct AgentsSpec {
 #[derive(Clone, Debug, PartialEq, Serialize)]
 #[serde(tag = "type", rename_all = "kebab-case")]
 pub enum ModelSpec {
-    /// `planar2`: the paper's 2-link planar arm (SPEC §1).
+    /// `planar2`: the paper's 2-link planar arm (docs/model.md#agents).
     Planar2(Planar2Spec),
 }
 
@@ -68,7 +68,7 @@ impl ModelSpec {
     }
 }
 
-/// The parameters of a `planar2` arm (SPEC §1), SI units.
+/// The parameters of a `planar2` arm (docs/model.md#agents), SI units.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Planar2Spec {
     /// Mass of link 1 (kg, > 0).
@@ -182,7 +182,7 @@ pub struct ControllerSpec {
     pub psi: Shaping<f64>,
 }
 
-/// `simulation`: time stepping (SPEC §6).
+/// `simulation`: time stepping (docs/model.md#sampled-data-stepping).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct SimulationSpec {
     /// Sampling period h (s, > 0).
@@ -235,7 +235,7 @@ impl Serialize for InitialValueSpec {
     }
 }
 
-/// `settle`: the tolerance of each error (SPEC §7), all > 0, in the units of the error.
+/// `settle`: the tolerance of each error (docs/model.md#errors-and-settle-times), all > 0, in the units of the error.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct SettleSpec {
     /// e_F (rad).
@@ -250,7 +250,7 @@ pub struct SettleSpec {
     pub tracking: f64,
 }
 
-/// `sweep`: Monte-Carlo size and seed (SPEC §8).
+/// `sweep`: Monte-Carlo size and seed (docs/model.md#monte-carlo-runs).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 pub struct SweepSpec {
     /// Number of runs (≥ 1).

@@ -292,7 +292,7 @@ fn formations(node: &Node<'_>, n: usize, m: usize) -> Result<Vec<FormationSpec>>
         {
             let shown: Vec<String> = sum.iter().map(|s| num(*s)).collect();
             return Err(offsets_node.inconsistent(format!(
-                "formation is not closed: the offsets sum to [{}], they must sum to 0 (SPEC §4)",
+                "formation is not closed: the offsets sum to [{}], they must sum to 0 (docs/model.md#formations)",
                 shown.join(", ")
             )));
         }

@@ -102,7 +102,7 @@ fn cases() -> Vec<(Value, &'static str, &'static str)> {
         (set("/formations/2/until", json!(60.0)), "formations[2].until", "formations[2].until: the last formation must not have \"until\" (it lasts to the end of the run)"),
         (remove("/formations/0/until"), "formations[0]", "formations[0]: missing field \"until\""),
         (set("/formations/0/offsets", json!([[0, 0], [0, 0], [0, 0], [0, 0], [0, 0]])), "formations[0].offsets", "formations[0].offsets: expected 6 offsets (agents.count), got 5"),
-        (set("/formations/0/offsets", offsets0), "formations[0].offsets", "formations[0].offsets: formation is not closed: the offsets sum to [0.5, 0], they must sum to 0 (SPEC §4)"),
+        (set("/formations/0/offsets", offsets0), "formations[0].offsets", "formations[0].offsets: formation is not closed: the offsets sum to [0.5, 0], they must sum to 0 (docs/model.md#formations)"),
         (set("/formations/0/offsets/2/1", json!(null)), "formations[0].offsets[2][1]", "formations[0].offsets[2][1]: expected a number, got null"),
         (set("/formations", json!({})), "formations", "formations: expected an array, got an object"),
         (set("/formations", json!([])), "formations", "formations: expected at least 1 formation piece, got 0"),

@@ -1,4 +1,5 @@
-//! `scenarios/paper.json` yields exactly the numbers of SPEC §1–§6.
+//! `scenarios/paper.json` is the file docs/scenario.md shows and yields exactly the numbers of
+//! docs/model.md.
 
 use mms_scenario::{DwellInterval, InitialValueSpec, LeaderSpec, Scenario};
 
@@ -7,22 +8,16 @@ fn close(a: f64, b: f64, tol: f64) -> bool {
 }
 
 #[test]
-fn paper_json_is_the_object_of_spec_section_10() {
-    // shared/SPEC.md lies beside the repository; skip where it is not at hand.
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/SPEC.md");
-    let Ok(spec) = std::fs::read_to_string(&path) else {
-        eprintln!("{} not found: skipped", path.display());
-        return;
-    };
-    let start = spec.find("## 10.").expect("SPEC §10");
-    let block = &spec[start..];
-    let open = block.find("```json\n").expect("json block") + "```json\n".len();
-    let close = block[open..].find("```").expect("end of block") + open;
-    let from_spec: serde_json::Value =
-        serde_json::from_str(&block[open..close]).expect("SPEC's JSON parses");
+fn paper_json_is_the_example_of_docs_scenario_md() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/scenario.md");
+    let doc = std::fs::read_to_string(&path).expect("docs/scenario.md");
+    let open = doc.find("```json\n").expect("json block") + "```json\n".len();
+    let close = doc[open..].find("```").expect("end of block") + open;
+    let from_doc: serde_json::Value =
+        serde_json::from_str(&doc[open..close]).expect("the documented JSON parses");
     let file: serde_json::Value =
         serde_json::from_str(mms_scenario::PAPER_JSON).expect("paper.json parses");
-    assert_eq!(file, from_spec);
+    assert_eq!(file, from_doc);
 }
 
 #[test]

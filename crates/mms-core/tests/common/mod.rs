@@ -1,4 +1,4 @@
-//! The paper's scenario (SPEC §1–§5, §10) built by hand for the core's tests, without the
+//! The paper's scenario (`scenarios/paper.json`) built by hand for the core's tests, without the
 //! scenario loader.
 #![allow(dead_code)]
 
@@ -107,7 +107,7 @@ pub fn paper_sim(discretization: Discretization, dt: f64) -> PaperSim {
     paper_sim_with(discretization, dt, PAPER_PINNING)
 }
 
-/// Run `run` of seed `seed`: each element of q, q̇, a uniform on [−6, 6] (SPEC §8).
+/// Run `run` of seed `seed`: each element of q, q̇, a uniform on [−6, 6] (docs/model.md#monte-carlo-runs).
 pub fn draw_initial(sim: &mut PaperSim, seed: u64, run: u64) {
     let (q, qd, a) = sim.state_mut();
     uniform_fill(
