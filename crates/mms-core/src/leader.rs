@@ -32,8 +32,8 @@ pub trait Leader<T: RealField + Copy, const M: usize> {
 /// The leaders of the scenario format.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum StandardLeader<T: RealField + Copy, const M: usize> {
-    /// x0 = center + R (cos ωt, sin ωt) in the first two axes, the other axes at `center`
-    /// (the paper: R = 30, ω = 0.05π).
+    /// x0 = center + R (cos ωt, sin ωt) in the axes `joints` (the paper: the first two,
+    /// R = 30, ω = 0.05π), the other axes at `center`.
     Circle {
         /// Centre of the circle.
         center: Vector<T, M>,
@@ -41,6 +41,8 @@ pub enum StandardLeader<T: RealField + Copy, const M: usize> {
         radius: T,
         /// Angular rate ω (rad/s).
         omega: T,
+        /// The two axes of the circle's plane (distinct, < M; others are ignored).
+        joints: [usize; 2],
     },
     /// x0 = position for all t.
     Constant {
@@ -73,6 +75,7 @@ impl<T: RealField + Copy, const M: usize> Leader<T, M> for StandardLeader<T, M> 
                 center,
                 radius,
                 omega,
+                joints,
             } => {
                 let (s, c) = (*omega * t).sin_cos();
                 let (r, w) = (*radius, *omega);
@@ -83,7 +86,7 @@ impl<T: RealField + Copy, const M: usize> Leader<T, M> for StandardLeader<T, M> 
                     jerk: zero,
                 };
                 let axes = [(c, -s), (s, c)];
-                for (k, (cos_like, sin_like)) in axes.into_iter().enumerate().take(M) {
+                for (&k, (cos_like, sin_like)) in joints.iter().zip(axes).filter(|(k, _)| **k < M) {
                     // d/dt of (cos, sin) is ω (−sin, cos).
                     st.position[k] += r * cos_like;
                     st.velocity[k] = r * w * sin_like;

@@ -45,6 +45,7 @@ fn paper_circle() -> L2 {
         center: Vector2::zeros(),
         radius: 30.0,
         omega: 0.05 * core::f64::consts::PI,
+        joints: [0, 1],
     }
 }
 
@@ -111,6 +112,7 @@ fn circle() -> impl Strategy<Value = L2> {
             center: Vector2::new(cx, cy),
             radius: r,
             omega: w,
+            joints: [0, 1],
         }
     })
 }

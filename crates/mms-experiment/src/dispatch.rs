@@ -1,13 +1,14 @@
 //! From a scenario's arm description and joint count to the concrete, monomorphised
-//! simulation: the one place that names arm types. A new arm is one new variant of
-//! [`ArmSet`] and one arm in [`runner`].
+//! simulation: the one place that picks arm types. A team of the paper's arms runs the
+//! closed-form `Planar2` directly; any other team runs each agent's `TeamArm` (a new kind of
+//! arm is one new variant there).
 
 use crate::run::{RunOutcome, drive};
 use crate::setup::Setup;
 use crate::simulation::AnySimulation;
 use core::sync::atomic::AtomicBool;
-use mms_core::{Manipulator, Planar2, Simulation, StandardLeader};
-use mms_scenario::{InitialState, ModelSpec, Scenario, vectors};
+use mms_core::{Manipulator, Planar2, Simulation, StandardLeader, with_joints};
+use mms_scenario::{ArmSpec, InitialState, Scenario, TeamArm, vectors};
 use std::fmt::Debug;
 
 /// The runs of one scenario for its concrete arm type: object-safe, so the experiment holds
@@ -32,8 +33,10 @@ pub trait Runner: Send + Sync + Debug {
 /// The arms of a team, one per agent, of one concrete type.
 #[derive(Clone, Debug)]
 enum ArmSet {
-    /// The paper's 2-link planar arm.
+    /// The paper's 2-link planar arm for every agent: its closed form, called directly.
     Planar2(Vec<Planar2<f64>>),
+    /// Any other team (other kinds, mixed kinds, payloads): each agent's [`TeamArm`].
+    Any,
 }
 
 /// A scenario's simulation template (set-up done, state zero) for arm type `A` and `M`
@@ -108,16 +111,42 @@ where
     }
 }
 
-/// Every agent's arm, of one concrete type.
-fn arms(scenario: &Scenario) -> ArmSet {
-    match &scenario.agents.model {
-        ModelSpec::Planar2(p) => ArmSet::Planar2(vec![p.model(); scenario.agents()]),
+/// Every agent's arm, of one concrete type where the team allows.
+fn arm_set(scenario: &Scenario) -> ArmSet {
+    let n = scenario.agents();
+    let planar2: Option<Vec<Planar2<f64>>> = (0..n)
+        .map(|i| match scenario.agents.arm(i) {
+            ArmSpec::Planar2(p) => Some(p.model()),
+            _ => None,
+        })
+        .collect();
+    match planar2 {
+        Some(arms) => ArmSet::Planar2(arms),
+        None => ArmSet::Any,
     }
+}
+
+/// Agent by agent, the [`TeamArm`]s of a validated scenario with M joints.
+fn team_arms<const M: usize>(scenario: &Scenario) -> Vec<TeamArm<M>> {
+    (0..scenario.agents())
+        .map(|i| {
+            scenario
+                .agents
+                .arm(i)
+                .build::<M>()
+                .expect("a validated scenario's arms build")
+        })
+        .collect()
 }
 
 /// The runner of a validated scenario.
 pub(crate) fn runner(scenario: &Scenario) -> Box<dyn Runner> {
-    match arms(scenario) {
+    match arm_set(scenario) {
         ArmSet::Planar2(arms) => Box::new(Typed::<Planar2<f64>, 2>::new(scenario, arms)),
+        ArmSet::Any => with_joints!(
+            scenario.joints(),
+            M => Box::new(Typed::<TeamArm<M>, M>::new(scenario, team_arms::<M>(scenario))),
+            otherwise => unreachable!("validation keeps m in 1..=MAX_JOINTS")
+        ),
     }
 }

@@ -40,10 +40,12 @@ impl LeaderSpec {
                 radius,
                 omega,
                 center,
+                joints,
             } => StandardLeader::Circle {
                 center: vector(center),
                 radius: *radius,
                 omega: *omega,
+                joints: *joints,
             },
             LeaderSpec::Constant { position } => StandardLeader::Constant {
                 position: vector(position),

@@ -32,6 +32,7 @@
 //! ```
 #![warn(missing_docs)]
 
+mod arm;
 mod build;
 mod error;
 mod facts;
@@ -44,6 +45,9 @@ mod spec;
 mod validate;
 mod warnings;
 
+pub use arm::{
+    AnyArm, ArmSpec, LoadedUrdf, PayloadSpec, PlanarLinkSpec, SUPPORTED_JOINTS, TeamArm,
+};
 pub use build::vector;
 pub use error::ScenarioError;
 pub use facts::{BoundSetup, DwellInterval, Facts, GraphFacts};
@@ -51,8 +55,8 @@ pub use initial::{InitialState, flatten, vectors};
 pub use names::{name_of, variants};
 pub use spec::{
     AgentsSpec, ControllerSpec, EdgeSpec, FormationSpec, GraphPieceSpec, InitialSpec,
-    InitialValueSpec, LeaderSpec, ModelSpec, Planar2Spec, Scenario, SettleSpec, SimulationSpec,
-    SweepSpec,
+    InitialValueSpec, LeaderSpec, Planar2Spec, Scenario, SettleSpec, SimulationSpec, SweepSpec,
+    Team,
 };
 pub use warnings::{Assumption, Warning};
 
@@ -75,9 +79,19 @@ impl Scenario {
         text: &str,
         overrides: &[String],
     ) -> Result<Scenario, ScenarioError> {
+        Self::from_json_in(text, overrides, Path::new(""))
+    }
+
+    /// [`Scenario::from_json_with_overrides`] with relative file paths in the scenario (a
+    /// `urdf` arm's `path`) resolved against `base`.
+    pub fn from_json_in(
+        text: &str,
+        overrides: &[String],
+        base: &Path,
+    ) -> Result<Scenario, ScenarioError> {
         let mut value = reader::parse(text)?;
         overrides::apply(&mut value, overrides)?;
-        Self::from_value(value)
+        validate::scenario(&value, base)
     }
 
     /// Reads, parses and validates a scenario file.
@@ -95,12 +109,14 @@ impl Scenario {
             path: path.to_path_buf(),
             source,
         })?;
-        Self::from_json_with_overrides(&text, overrides)
+        let base = path.parent().unwrap_or(Path::new(""));
+        Self::from_json_in(&text, overrides, base)
     }
 
-    /// Validates a scenario given as a JSON value.
+    /// Validates a scenario given as a JSON value (relative file paths against the current
+    /// directory).
     pub fn from_value(value: Value) -> Result<Scenario, ScenarioError> {
-        validate::scenario(&value)
+        validate::scenario(&value, Path::new(""))
     }
 
     /// The paper's simulation (`scenarios/paper.json`, embedded).
@@ -126,7 +142,7 @@ impl Scenario {
 
     /// Joints per agent m (2 for `planar2`).
     pub fn joints(&self) -> usize {
-        self.agents.model.joints()
+        self.agents.joints()
     }
 
     /// α2: as given, or 2α1/(α1 + 1) (Theorem 1).

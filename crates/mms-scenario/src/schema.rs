@@ -15,13 +15,26 @@ pub(crate) const TOP: &[&str] = &[
     "settle",
     "sweep",
 ];
-/// `agents`.
-pub(crate) const AGENTS: &[&str] = &["count", "model"];
-/// `agents.model.type`.
-pub(crate) const MODEL_TYPES: &[&str] = &["planar2"];
-/// `agents.model` of type `planar2`.
+/// `agents` (`model` is the first format's name of `arm`).
+pub(crate) const AGENTS: &[&str] = &["count", "arm", "arms", "model"];
+/// `agents.arm.type`.
+pub(crate) const ARM_TYPES: &[&str] = &["planar2", "planar", "urdf"];
+/// `agents.arm` of type `planar2`.
 pub(crate) const PLANAR2: &[&str] = &[
     "type", "m1", "m2", "l1", "l2", "lc1", "lc2", "i1", "i2", "g",
+];
+/// `agents.arm` of type `planar`.
+pub(crate) const PLANAR: &[&str] = &["type", "links", "g", "payload"];
+/// `agents.arm.links[k]` of a `planar` arm.
+pub(crate) const PLANAR_LINK: &[&str] = &["length", "mass", "com", "inertia"];
+/// `agents.arm` of type `urdf`.
+pub(crate) const URDF: &[&str] = &["type", "path", "gravity", "payload"];
+/// `agents.arm.payload`.
+pub(crate) const PAYLOAD: &[&str] = &["mass", "com"];
+/// Every arm key, for an arm whose type is not (yet) known.
+const ARM_ANY: &[&str] = &[
+    "type", "m1", "m2", "l1", "l2", "lc1", "lc2", "i1", "i2", "g", "links", "path", "gravity",
+    "payload",
 ];
 /// `graph` as one object.
 pub(crate) const GRAPH: &[&str] = &["edges", "pinning"];
@@ -30,7 +43,7 @@ pub(crate) const GRAPH_PIECE: &[&str] = &["until", "edges", "pinning"];
 /// `leader.type`.
 pub(crate) const LEADER_TYPES: &[&str] = &["circle", "constant", "polynomial", "sinusoid"];
 /// `leader` of type `circle`.
-pub(crate) const CIRCLE: &[&str] = &["type", "radius", "omega", "center"];
+pub(crate) const CIRCLE: &[&str] = &["type", "radius", "omega", "center", "joints"];
 /// `leader` of type `constant`.
 pub(crate) const CONSTANT: &[&str] = &["type", "position"];
 /// `leader` of type `polynomial`.
@@ -43,6 +56,7 @@ const LEADER_ANY: &[&str] = &[
     "radius",
     "omega",
     "center",
+    "joints",
     "position",
     "coefficients",
     "amplitude",
@@ -78,7 +92,16 @@ pub(crate) fn object_keys(
     Some(match path {
         [] => TOP,
         ["agents"] => AGENTS,
-        ["agents", "model"] => PLANAR2,
+        ["agents", "model" | "arm"] | ["agents", "arms", "#"] => match type_of() {
+            Some("planar2") => PLANAR2,
+            Some("planar") => PLANAR,
+            Some("urdf") => URDF,
+            _ => ARM_ANY,
+        },
+        ["agents", "model" | "arm", "links", "#"] | ["agents", "arms", "#", "links", "#"] => {
+            PLANAR_LINK
+        }
+        ["agents", "model" | "arm", "payload"] | ["agents", "arms", "#", "payload"] => PAYLOAD,
         ["graph"] => GRAPH,
         ["graph", "#"] => GRAPH_PIECE,
         ["leader"] => match type_of() {

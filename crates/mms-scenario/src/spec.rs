@@ -2,6 +2,7 @@
 //! type serialises back to the file format, so [`crate::Scenario::to_value`] round-trips
 //! through [`crate::Scenario::from_value`].
 
+pub use crate::arm::ArmSpec;
 use mms_core::{Discretization, Integrator, Shaping};
 use serde::Serialize;
 use serde::ser::{SerializeMap, Serializer};
@@ -47,24 +48,34 @@ fn serialize_graph<S: Serializer>(pieces: &[GraphPieceSpec], s: S) -> Result<S::
 pub struct AgentsSpec {
     /// `count`: the number of agents n (≥ 1).
     pub count: usize,
-    /// `model`: every agent's arm.
-    pub model: ModelSpec,
+    /// `arm` (every agent the same) or `arms` (one per agent, all with the same m).
+    #[serde(flatten)]
+    pub team: Team,
 }
 
-/// `agents.model`, tagged by `type`.
+/// The agents' arms.
 #[derive(Clone, Debug, PartialEq, Serialize)]
-#[serde(tag = "type", rename_all = "kebab-case")]
-pub enum ModelSpec {
-    /// `planar2`: the paper's 2-link planar arm (docs/model.md#agents).
-    Planar2(Planar2Spec),
+pub enum Team {
+    /// `arm`: every agent has this arm.
+    #[serde(rename = "arm")]
+    Same(ArmSpec),
+    /// `arms`: agent i has `arms[i]`.
+    #[serde(rename = "arms")]
+    PerAgent(Vec<ArmSpec>),
 }
 
-impl ModelSpec {
-    /// The number of joints m of the model.
-    pub fn joints(&self) -> usize {
-        match self {
-            ModelSpec::Planar2(_) => 2,
+impl AgentsSpec {
+    /// Agent i's arm.
+    pub fn arm(&self, i: usize) -> &ArmSpec {
+        match &self.team {
+            Team::Same(a) => a,
+            Team::PerAgent(arms) => &arms[i],
         }
+    }
+
+    /// The number of joints m of every arm.
+    pub fn joints(&self) -> usize {
+        self.arm(0).joints()
     }
 }
 
@@ -124,7 +135,8 @@ impl Serialize for EdgeSpec {
 #[derive(Clone, Debug, PartialEq, Serialize)]
 #[serde(tag = "type", rename_all = "kebab-case")]
 pub enum LeaderSpec {
-    /// x0 = center + R (cos ωt, sin ωt) (the paper: R = 30, ω = 0.05π).
+    /// x0 = center + R (cos ωt, sin ωt) on two joints, the others at `center` (the paper:
+    /// R = 30, ω = 0.05π).
     Circle {
         /// R (rad).
         radius: f64,
@@ -132,6 +144,8 @@ pub enum LeaderSpec {
         omega: f64,
         /// Centre (rad, m entries; default 0).
         center: Vec<f64>,
+        /// The two joints (0-based) of the circle's plane (default [0, 1]).
+        joints: [usize; 2],
     },
     /// x0 = position.
     Constant {

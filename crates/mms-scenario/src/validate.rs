@@ -2,17 +2,21 @@
 //! format is checked here, and the first problem found is returned with its field path.
 //! Breaking one of the paper's assumptions is not an error (see `warnings.rs`).
 
+use crate::arm::{AnyArm, LoadedUrdf, PayloadSpec, PlanarLinkSpec, SUPPORTED_JOINTS};
 use crate::error::ScenarioError;
 use crate::reader::{Node, Obj, num};
 use crate::schema;
 use crate::spec::*;
 use mms_core::{Discretization, Integrator, MAX_POLY_COEFFS, Shaping};
 use serde_json::Value;
+use std::path::Path;
 
 type Result<T> = core::result::Result<T, ScenarioError>;
 
 /// Validates a whole scenario.
-pub(crate) fn scenario(value: &Value) -> Result<Scenario> {
+/// Validates a whole scenario; relative URDF paths are resolved against `base` (the
+/// scenario file's folder).
+pub(crate) fn scenario(value: &Value, base: &Path) -> Result<Scenario> {
     let root = Node::root(value);
     let top = root.object(schema::TOP)?;
     let name = top.req("name")?.string()?.to_owned();
@@ -20,8 +24,8 @@ pub(crate) fn scenario(value: &Value) -> Result<Scenario> {
         Some(d) => d.string()?.to_owned(),
         None => String::new(),
     };
-    let agents = agents(&top.req("agents")?)?;
-    let (n, m) = (agents.count, agents.model.joints());
+    let agents = agents(&top.req("agents")?, base)?;
+    let (n, m) = (agents.count, agents.joints());
     let graph = graph(&top.req("graph")?, n)?;
     let leader = leader(&top.req("leader")?, m)?;
     let formations = formations(&top.req("formations")?, n, m)?;
@@ -48,33 +52,150 @@ pub(crate) fn scenario(value: &Value) -> Result<Scenario> {
 /// The largest number of agents (indices are stored as u32 in the core's graphs).
 const MAX_AGENTS: u64 = 1 << 24;
 
-fn agents(node: &Node<'_>) -> Result<AgentsSpec> {
+fn agents(node: &Node<'_>, base: &Path) -> Result<AgentsSpec> {
     let obj = node.object(schema::AGENTS)?;
     let count_node = obj.req("count")?;
     let count = count_node.integer_at_least(1)?;
     if count > MAX_AGENTS {
         return Err(count_node.range_error(format!("must be <= {MAX_AGENTS}, got {count}")));
     }
-    let model_node = obj.req("model")?;
-    let model = model_node.map()?;
-    // `planar2` is the only model so far.
-    model.req("type")?.variant(schema::MODEL_TYPES)?;
-    model.only(schema::PLANAR2)?;
-    let model = ModelSpec::Planar2(Planar2Spec {
-        m1: model.req("m1")?.positive()?,
-        m2: model.req("m2")?.positive()?,
-        l1: model.req("l1")?.positive()?,
-        l2: model.req("l2")?.positive()?,
-        lc1: model.req("lc1")?.positive()?,
-        lc2: model.req("lc2")?.positive()?,
-        i1: model.req("i1")?.non_negative()?,
-        i2: model.req("i2")?.non_negative()?,
-        g: model.req("g")?.number()?,
-    });
+    let given: Vec<(&str, Node<'_>)> = ["arm", "arms", "model"]
+        .into_iter()
+        .filter_map(|k| obj.opt(k).map(|v| (k, v)))
+        .collect();
+    let team = match given.as_slice() {
+        [("arms", list)] => {
+            let items =
+                list.array_of_len(count as usize, &format!("{count} arms (agents.count)"))?;
+            let arms = items
+                .iter()
+                .map(|item| arm(item, base))
+                .collect::<Result<Vec<ArmSpec>>>()?;
+            let m = arms[0].joints();
+            if let Some((i, other)) = arms.iter().enumerate().find(|(_, a)| a.joints() != m) {
+                return Err(items[i].inconsistent(format!(
+                    "this arm has {} joints, agents.arms[0] has {m}: every arm of a team needs the same number of joints",
+                    other.joints()
+                )));
+            }
+            Team::PerAgent(arms)
+        }
+        [(_, one)] => Team::Same(arm(one, base)?),
+        [] => {
+            return Err(ScenarioError::MissingField {
+                path: node.path.clone(),
+                field: "arm".to_owned(),
+            });
+        }
+        [(a, _), (b, _), ..] => {
+            return Err(node.inconsistent(format!(
+                "give one of \"arm\" (every agent), \"arms\" (one per agent) or the older \"model\", not both \"{a}\" and \"{b}\""
+            )));
+        }
+    };
     Ok(AgentsSpec {
         count: count as usize,
-        model,
+        team,
     })
+}
+
+/// One arm: `planar2`, `planar` or `urdf` (docs/scenario.md).
+fn arm(node: &Node<'_>, base: &Path) -> Result<ArmSpec> {
+    let obj = node.map()?;
+    let spec = match obj.req("type")?.variant(schema::ARM_TYPES)? {
+        "planar2" => {
+            obj.only(schema::PLANAR2)?;
+            ArmSpec::Planar2(Planar2Spec {
+                m1: obj.req("m1")?.positive()?,
+                m2: obj.req("m2")?.positive()?,
+                l1: obj.req("l1")?.positive()?,
+                l2: obj.req("l2")?.positive()?,
+                lc1: obj.req("lc1")?.positive()?,
+                lc2: obj.req("lc2")?.positive()?,
+                i1: obj.req("i1")?.non_negative()?,
+                i2: obj.req("i2")?.non_negative()?,
+                g: obj.req("g")?.number()?,
+            })
+        }
+        "planar" => {
+            obj.only(schema::PLANAR)?;
+            let links_node = obj.req("links")?;
+            let items = links_node.array()?;
+            if items.is_empty() {
+                return Err(ScenarioError::Shape {
+                    path: links_node.path.clone(),
+                    expected: "at least 1 link".to_owned(),
+                    found: 0,
+                });
+            }
+            let links = items
+                .iter()
+                .map(|l| {
+                    let o = l.object(schema::PLANAR_LINK)?;
+                    Ok(PlanarLinkSpec {
+                        length: o.req("length")?.positive()?,
+                        mass: o.req("mass")?.positive()?,
+                        com: o.req("com")?.number()?,
+                        inertia: o.req("inertia")?.non_negative()?,
+                    })
+                })
+                .collect::<Result<Vec<_>>>()?;
+            ArmSpec::Planar {
+                links,
+                g: match obj.opt("g") {
+                    Some(g) => g.number()?,
+                    None => 9.81,
+                },
+                payload: obj.opt("payload").map(|p| payload(&p, 1)).transpose()?,
+            }
+        }
+        "urdf" => {
+            obj.only(schema::URDF)?;
+            let path_node = obj.req("path")?;
+            let (path, chain) = ArmSpec::read_urdf(path_node.string()?, base)
+                .map_err(|message| path_node.inconsistent(message))?;
+            let gravity = match obj.opt("gravity") {
+                Some(g) => {
+                    let v = g.coordinates(3)?;
+                    Some([v[0], v[1], v[2]])
+                }
+                None => None,
+            };
+            ArmSpec::Urdf {
+                path,
+                gravity,
+                payload: obj.opt("payload").map(|p| payload(&p, 3)).transpose()?,
+                chain: LoadedUrdf(std::sync::Arc::new(chain)),
+            }
+        }
+        other => return Err(unhandled(node, other)),
+    };
+    let m = spec.joints();
+    if !SUPPORTED_JOINTS.contains(&m) {
+        return Err(node.inconsistent(format!(
+            "the arm has {m} joints; mms supports {} to {}",
+            SUPPORTED_JOINTS.start(),
+            SUPPORTED_JOINTS.end()
+        )));
+    }
+    // Build it once: what the core rejects (a non-positive-definite inertia, …) is an error
+    // here, with the arm's path.
+    AnyArm::from_spec(&spec).map_err(|message| node.inconsistent(message))?;
+    Ok(spec)
+}
+
+/// `payload`: `{"mass": kg, "com": …}` with `com` of `dims` coordinates (1: along the last
+/// planar link; 3: in the last URDF link's frame).
+fn payload(node: &Node<'_>, dims: usize) -> Result<PayloadSpec> {
+    let obj = node.object(schema::PAYLOAD)?;
+    let mass = obj.req("mass")?.non_negative()?;
+    let com_node = obj.req("com")?;
+    let com = if dims == 1 {
+        vec![com_node.number()?]
+    } else {
+        com_node.coordinates(dims)?
+    };
+    Ok(PayloadSpec { mass, com })
 }
 
 /// `graph`: one object `{edges, pinning}`, or a list of `{until, edges, pinning}`.
@@ -222,10 +343,24 @@ fn leader(node: &Node<'_>, m: usize) -> Result<LeaderSpec> {
                     "a circle needs at least 2 joints, the model has {m}"
                 )));
             }
+            let joints = match obj.opt("joints") {
+                None => [0, 1],
+                Some(j) => {
+                    let parts = j.array_of_len(2, "2 joint indices [i, j]")?;
+                    let (a, b) = (parts[0].integer()?, parts[1].integer()?);
+                    if a >= m as u64 || b >= m as u64 || a == b {
+                        return Err(j.range_error(format!(
+                            "expected two different joints in 0..{m}, got [{a}, {b}]"
+                        )));
+                    }
+                    [a as usize, b as usize]
+                }
+            };
             LeaderSpec::Circle {
                 radius: obj.req("radius")?.non_negative()?,
                 omega: obj.req("omega")?.number()?,
                 center: optional("center")?,
+                joints,
             }
         }
         "constant" => {

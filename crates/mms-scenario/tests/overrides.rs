@@ -124,7 +124,7 @@ fn paths_outside_the_format_are_errors_naming_them() {
     let (_, message) = override_error(&["leader.position=[0, 0]"]);
     assert_eq!(
         message,
-        "unknown field \"position\" in leader, expected one of type, radius, omega, center"
+        "unknown field \"position\" in leader, expected one of type, radius, omega, center, joints"
     );
 
     let (key, message) = override_error(&["simulation.dt"]);

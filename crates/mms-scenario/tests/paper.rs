@@ -92,7 +92,9 @@ fn paper_builds_the_core_parts() {
     assert_eq!(law.discretization, mms_core::Discretization::Explicit);
     assert_eq!(s.stepping().dt, 0.01);
     assert_eq!(s.stepping().integrator, mms_core::Integrator::Rk4);
-    let mms_scenario::ModelSpec::Planar2(arm) = &s.agents.model;
+    let mms_scenario::ArmSpec::Planar2(arm) = s.agents.arm(0) else {
+        panic!("the paper's agents are planar2 arms");
+    };
     assert_eq!(arm.model(), mms_core::Planar2::uniform());
     // The formation in force at t = 15 (1500 × 0.01) is F1: agent 0 at (2, √3).
     let formations = s.formation_schedule::<2>();
@@ -106,12 +108,15 @@ fn paper_builds_the_core_parts() {
 fn paper_to_value_is_the_file_up_to_number_types() {
     let s = Scenario::paper();
     let mut canonical = s.to_value();
-    // The one default the file leaves out.
+    // The defaults the file leaves out, and the first format's `model` written as `arm`.
     assert_eq!(canonical["leader"]["center"], serde_json::json!([0.0, 0.0]));
-    canonical["leader"]
-        .as_object_mut()
-        .expect("object")
-        .remove("center");
+    assert_eq!(canonical["leader"]["joints"], serde_json::json!([0, 1]));
+    let leader = canonical["leader"].as_object_mut().expect("object");
+    leader.remove("center");
+    leader.remove("joints");
+    let agents = canonical["agents"].as_object_mut().expect("object");
+    let arm = agents.remove("arm").expect("arm");
+    agents.insert("model".to_owned(), arm);
     let file: serde_json::Value = serde_json::from_str(mms_scenario::PAPER_JSON).expect("parses");
     // Same keys everywhere, same numbers as f64.
     fn same(a: &serde_json::Value, b: &serde_json::Value) -> bool {

@@ -68,6 +68,7 @@ pub fn paper_leader() -> StandardLeader<f64, 2> {
         center: Vector2::zeros(),
         radius: 30.0,
         omega: 0.05 * core::f64::consts::PI,
+        joints: [0, 1],
     }
 }
 

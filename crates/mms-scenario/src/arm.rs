@@ -1,0 +1,363 @@
+//! The arms of the scenario format — `planar2` (the paper's), `planar` (n links in a
+//! vertical plane), `urdf` (a serial chain of revolute joints read from a file), each with
+//! an optional payload on its last link — and the arm of any joint count they build:
+//! [`TeamArm`] for a known M, [`AnyArm`] for an M known at run time (Python's `mms.Arm`).
+
+use mms_core::{
+    Manipulator, Matrix, Planar2, PlanarArm, PlanarLink, RigidInertia, SerialArm, Vector,
+};
+use mms_urdf::UrdfChain;
+use nalgebra::{Matrix3, Vector3};
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+pub use crate::spec::Planar2Spec;
+
+/// One link of a `planar` arm, SI units.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct PlanarLinkSpec {
+    /// Length (m, > 0).
+    pub length: f64,
+    /// Mass (kg, > 0).
+    pub mass: f64,
+    /// The centre of mass's distance from the joint along the link (m).
+    pub com: f64,
+    /// Inertia about the centre of mass (kg·m², ≥ 0).
+    pub inertia: f64,
+}
+
+/// A point mass carried by the last link: `mass` at `com` (for a `planar` arm, the distance
+/// along the last link; for a `urdf` arm, [x, y, z] in the last link's frame).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PayloadSpec {
+    /// Mass (kg, ≥ 0).
+    pub mass: f64,
+    /// Where it sits.
+    pub com: Vec<f64>,
+}
+
+/// A URDF file as read at load time.
+#[derive(Clone, Debug)]
+pub struct LoadedUrdf(pub Arc<UrdfChain>);
+
+impl PartialEq for LoadedUrdf {
+    /// The chain is a function of the file: arms compare by their path and keys.
+    fn eq(&self, _other: &Self) -> bool {
+        true
+    }
+}
+
+/// `agents.arm`, tagged by `type`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(tag = "type", rename_all = "kebab-case")]
+pub enum ArmSpec {
+    /// `planar2`: the paper's 2-link planar arm (docs/model.md#agents).
+    Planar2(Planar2Spec),
+    /// `planar`: n links in a vertical plane (docs/model.md#other-arms).
+    Planar {
+        /// The links, from the base.
+        links: Vec<PlanarLinkSpec>,
+        /// Gravitational acceleration along −y (m/s², default 9.81).
+        g: f64,
+        /// A payload on the last link.
+        #[serde(skip_serializing_if = "Option::is_none")]
+        payload: Option<PayloadSpec>,
+    },
+    /// `urdf`: a serial chain of revolute joints read from a URDF file.
+    Urdf {
+        /// The file, resolved against the scenario file's folder and made absolute (written so
+        /// in the canonical form).
+        path: PathBuf,
+        /// Gravity in the base frame (m/s²), if not (0, 0, −9.81).
+        #[serde(skip_serializing_if = "Option::is_none")]
+        gravity: Option<[f64; 3]>,
+        /// A payload on the last link.
+        #[serde(skip_serializing_if = "Option::is_none")]
+        payload: Option<PayloadSpec>,
+        /// The chain read from the file.
+        #[serde(skip)]
+        chain: LoadedUrdf,
+    },
+}
+
+/// The joint counts the front ends support.
+pub const SUPPORTED_JOINTS: core::ops::RangeInclusive<usize> = 1..=mms_core::MAX_JOINTS;
+
+impl ArmSpec {
+    /// The number of joints m.
+    pub fn joints(&self) -> usize {
+        match self {
+            ArmSpec::Planar2(_) => 2,
+            ArmSpec::Planar { links, .. } => links.len(),
+            ArmSpec::Urdf { chain, .. } => chain.0.dof(),
+        }
+    }
+
+    /// Reads the URDF file of a `urdf` arm (`path` as written, relative to `base`).
+    pub fn read_urdf(path: &str, base: &Path) -> Result<(PathBuf, UrdfChain), String> {
+        let joined = base.join(path);
+        let resolved = std::path::absolute(&joined).unwrap_or(joined);
+        let chain = UrdfChain::from_file(&resolved).map_err(|e| match e {
+            mms_urdf::UrdfError::Io { source, .. } => {
+                format!("cannot read {}: {source}", resolved.display())
+            }
+            other => format!("{}: {other}", resolved.display()),
+        })?;
+        Ok((resolved, chain))
+    }
+
+    /// The core's arm with M joints (M must be [`ArmSpec::joints`]).
+    pub fn build<const M: usize>(&self) -> Result<TeamArm<M>, String> {
+        let wrong = || format!("the arm has {} joints, not {M}", self.joints());
+        match self {
+            ArmSpec::Planar2(p) => {
+                if M == 2 {
+                    Ok(TeamArm::Planar2(p.model()))
+                } else {
+                    Err(wrong())
+                }
+            }
+            ArmSpec::Planar { links, g, payload } => {
+                if links.len() != M {
+                    return Err(wrong());
+                }
+                let mut l: [PlanarLink<f64>; M] = core::array::from_fn(|k| {
+                    let s = &links[k];
+                    PlanarLink::new(s.length, s.mass, s.com, s.inertia)
+                });
+                if let Some(p) = payload
+                    && M > 0
+                {
+                    let last = &mut l[M - 1];
+                    let d = p.com.first().copied().unwrap_or(0.0);
+                    let mass = last.mass + p.mass;
+                    let com = (last.mass * last.com + p.mass * d) / mass;
+                    // Parallel axes: both about the new centre of mass.
+                    let inertia = last.inertia
+                        + last.mass * (last.com - com).powi(2)
+                        + p.mass * (d - com).powi(2);
+                    *last = PlanarLink::new(last.length, mass, com, inertia);
+                }
+                PlanarArm::new(l, *g)
+                    .map(TeamArm::Planar)
+                    .map_err(|e| e.to_string())
+            }
+            ArmSpec::Urdf {
+                gravity,
+                payload,
+                chain,
+                ..
+            } => {
+                let mut chain = (*chain.0).clone();
+                if let Some(g) = gravity {
+                    chain = chain.with_gravity(Vector3::from(*g));
+                }
+                let arm = chain.arm::<M>().map_err(|e| e.to_string())?;
+                let arm = match payload {
+                    Some(p) if M > 0 => {
+                        let com = Vector3::from_fn(|k, _| p.com.get(k).copied().unwrap_or(0.0));
+                        let point = RigidInertia::new(p.mass, com, Matrix3::zeros());
+                        let last = arm.links()[M - 1].merged(&point);
+                        arm.with_link(M, last).map_err(|e| e.to_string())?
+                    }
+                    _ => arm,
+                };
+                Ok(TeamArm::Serial(Box::new(arm)))
+            }
+        }
+    }
+}
+
+/// One agent's arm with M joints, whatever its kind: what a mixed team holds.
+#[derive(Clone, Debug, PartialEq)]
+pub enum TeamArm<const M: usize> {
+    /// The paper's closed-form 2-link arm (only for M = 2).
+    Planar2(Planar2<f64>),
+    /// An n-link planar arm.
+    Planar(PlanarArm<f64, M>),
+    /// A serial chain (boxed: it is large).
+    Serial(Box<SerialArm<f64, M>>),
+}
+
+/// Vector<M> → Vector<2> and back for the `Planar2` variant (M = 2 there).
+fn to2<const M: usize>(v: &Vector<f64, M>) -> Vector<f64, 2> {
+    Vector::<f64, 2>::from_fn(|k, _| v[k])
+}
+fn from2<const M: usize>(v: Vector<f64, 2>) -> Vector<f64, M> {
+    Vector::<f64, M>::from_fn(|k, _| v[k])
+}
+fn from2m<const M: usize>(h: Matrix<f64, 2>) -> Matrix<f64, M> {
+    Matrix::<f64, M>::from_fn(|i, j| h[(i, j)])
+}
+
+impl<const M: usize> Manipulator<f64, M> for TeamArm<M> {
+    fn mass_matrix(&self, q: &Vector<f64, M>) -> Matrix<f64, M> {
+        match self {
+            TeamArm::Planar2(a) => from2m(a.mass_matrix(&to2(q))),
+            TeamArm::Planar(a) => a.mass_matrix(q),
+            TeamArm::Serial(a) => a.mass_matrix(q),
+        }
+    }
+    fn bias(&self, q: &Vector<f64, M>, qd: &Vector<f64, M>) -> Vector<f64, M> {
+        match self {
+            TeamArm::Planar2(a) => from2(a.bias(&to2(q), &to2(qd))),
+            TeamArm::Planar(a) => a.bias(q, qd),
+            TeamArm::Serial(a) => a.bias(q, qd),
+        }
+    }
+    fn gravity(&self, q: &Vector<f64, M>) -> Vector<f64, M> {
+        match self {
+            TeamArm::Planar2(a) => from2(a.gravity(&to2(q))),
+            TeamArm::Planar(a) => a.gravity(q),
+            TeamArm::Serial(a) => a.gravity(q),
+        }
+    }
+    #[inline]
+    fn inverse_dynamics(
+        &self,
+        q: &Vector<f64, M>,
+        qd: &Vector<f64, M>,
+        qdd: &Vector<f64, M>,
+    ) -> Vector<f64, M> {
+        match self {
+            TeamArm::Planar2(a) => from2(a.inverse_dynamics(&to2(q), &to2(qd), &to2(qdd))),
+            TeamArm::Planar(a) => a.inverse_dynamics(q, qd, qdd),
+            TeamArm::Serial(a) => a.inverse_dynamics(q, qd, qdd),
+        }
+    }
+    #[inline]
+    fn forward_dynamics(
+        &self,
+        q: &Vector<f64, M>,
+        qd: &Vector<f64, M>,
+        tau: &Vector<f64, M>,
+    ) -> Vector<f64, M> {
+        match self {
+            TeamArm::Planar2(a) => from2(a.forward_dynamics(&to2(q), &to2(qd), &to2(tau))),
+            TeamArm::Planar(a) => a.forward_dynamics(q, qd, tau),
+            TeamArm::Serial(a) => a.forward_dynamics(q, qd, tau),
+        }
+    }
+}
+
+/// One arm whose joint count is known at run time (1 through `mms_core::MAX_JOINTS`):
+/// dynamics over slices of length m.
+#[derive(Clone, Debug, PartialEq)]
+pub enum AnyArm {
+    /// m = 1.
+    J1(TeamArm<1>),
+    /// m = 2.
+    J2(TeamArm<2>),
+    /// m = 3.
+    J3(TeamArm<3>),
+    /// m = 4.
+    J4(TeamArm<4>),
+    /// m = 5.
+    J5(TeamArm<5>),
+    /// m = 6.
+    J6(TeamArm<6>),
+    /// m = 7.
+    J7(TeamArm<7>),
+}
+
+/// `$body` with `$arm: &TeamArm<M>` and `const M` bound, for every variant.
+macro_rules! on_arm {
+    ($self:expr, $arm:ident, $M:ident => $body:expr) => {
+        match $self {
+            AnyArm::J1($arm) => {
+                const $M: usize = 1;
+                $body
+            }
+            AnyArm::J2($arm) => {
+                const $M: usize = 2;
+                $body
+            }
+            AnyArm::J3($arm) => {
+                const $M: usize = 3;
+                $body
+            }
+            AnyArm::J4($arm) => {
+                const $M: usize = 4;
+                $body
+            }
+            AnyArm::J5($arm) => {
+                const $M: usize = 5;
+                $body
+            }
+            AnyArm::J6($arm) => {
+                const $M: usize = 6;
+                $body
+            }
+            AnyArm::J7($arm) => {
+                const $M: usize = 7;
+                $body
+            }
+        }
+    };
+}
+
+fn vec_of<const M: usize>(x: &[f64]) -> Vector<f64, M> {
+    Vector::<f64, M>::from_column_slice(x)
+}
+
+impl AnyArm {
+    /// The arm of a spec.
+    pub fn from_spec(spec: &ArmSpec) -> Result<AnyArm, String> {
+        Ok(match spec.joints() {
+            1 => AnyArm::J1(spec.build::<1>()?),
+            2 => AnyArm::J2(spec.build::<2>()?),
+            3 => AnyArm::J3(spec.build::<3>()?),
+            4 => AnyArm::J4(spec.build::<4>()?),
+            5 => AnyArm::J5(spec.build::<5>()?),
+            6 => AnyArm::J6(spec.build::<6>()?),
+            7 => AnyArm::J7(spec.build::<7>()?),
+            m => {
+                return Err(format!(
+                    "the arm has {m} joints; mms supports {} to {}",
+                    SUPPORTED_JOINTS.start(),
+                    SUPPORTED_JOINTS.end()
+                ));
+            }
+        })
+    }
+
+    /// The number of joints m.
+    pub fn joints(&self) -> usize {
+        on_arm!(self, _a, M => M)
+    }
+
+    /// H(q), row-major m × m (H is symmetric, so either order).
+    pub fn mass_matrix(&self, q: &[f64]) -> Vec<f64> {
+        on_arm!(self, a, M => {
+            let h = a.mass_matrix(&vec_of::<M>(q));
+            h.transpose().as_slice().to_vec()
+        })
+    }
+
+    /// C(q, q̇) q̇ + g(q).
+    pub fn bias(&self, q: &[f64], qd: &[f64]) -> Vec<f64> {
+        on_arm!(self, a, M => a.bias(&vec_of::<M>(q), &vec_of::<M>(qd)).as_slice().to_vec())
+    }
+
+    /// g(q).
+    pub fn gravity(&self, q: &[f64]) -> Vec<f64> {
+        on_arm!(self, a, M => a.gravity(&vec_of::<M>(q)).as_slice().to_vec())
+    }
+
+    /// τ = H q̈ + C q̇ + g.
+    pub fn inverse_dynamics(&self, q: &[f64], qd: &[f64], qdd: &[f64]) -> Vec<f64> {
+        on_arm!(self, a, M => a
+            .inverse_dynamics(&vec_of::<M>(q), &vec_of::<M>(qd), &vec_of::<M>(qdd))
+            .as_slice()
+            .to_vec())
+    }
+
+    /// q̈ = H⁻¹ (τ − C q̇ − g).
+    pub fn forward_dynamics(&self, q: &[f64], qd: &[f64], tau: &[f64]) -> Vec<f64> {
+        on_arm!(self, a, M => a
+            .forward_dynamics(&vec_of::<M>(q), &vec_of::<M>(qd), &vec_of::<M>(tau))
+            .as_slice()
+            .to_vec())
+    }
+}
