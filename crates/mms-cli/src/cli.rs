@@ -125,9 +125,10 @@ pub struct SimulateArgs {
 
     /// Draw the paper's figures into DIR (created if missing), each as SVG and PNG:
     /// fig3-tracking (q̄_i = q_i − η_i − x0 and q̄̇_i = q̇_i − v0 per component, switching
-    /// instants dashed), fig3-tracking-zoom (the same from just before the first switch),
-    /// fig5-paths (the agents' and the leader's paths in the plane with the formation at a
-    /// few instants), errors (the five errors and the tolerances, log scale).
+    /// instants dashed; the paper's 2 × 2 panels for 2 joints, otherwise one row of panels
+    /// per joint), fig3-tracking-zoom (the same from just before the first switch),
+    /// fig5-paths (the agents' and the leader's paths in the plane of the first two joints
+    /// with the formation at a few instants; q against t for one joint), errors (the five errors and the tolerances, log scale).
     #[arg(long, value_name = "DIR")]
     pub plot: Option<PathBuf>,
 }

@@ -1,17 +1,22 @@
 //! The paper's figures for one run, each as SVG and PNG (plotters, with an embedded DejaVu
-//! Sans so no system font is needed):
+//! Sans so no system font is needed), for arms with any number m of joints:
 //! - `fig3-tracking`: every component of q̄_i = q_i − η_i − x0 and q̄̇_i = q̇_i − v0 against
-//!   time, one panel per component, switching instants dashed (the paper's Fig. 3), and
+//!   time, one panel per component, switching instants dashed (the paper's Fig. 3): for the
+//!   paper's m = 2 its 2 × 2 arrangement (q̄ on top, q̄̇ below), otherwise one row of two
+//!   panels (q̄_j, q̄̇_j) per joint j, the figure growing 450 px per joint; and
 //!   `fig3-tracking-zoom`, the same from just before the first switching instant with the y
 //!   axis fitted to what follows (the jumps at the switching instants, Remark 5);
-//! - `fig5-paths`: the agents' and the leader's paths in the joint plane with the formation
-//!   drawn at a few instants (the paper's Fig. 5);
+//! - `fig5-paths`: the agents' and the leader's paths in the plane of two joints (`--plane`,
+//!   by default the first two) with the formation drawn at a few instants (the paper's
+//!   Fig. 5); for m = 1, q_i,1 against time instead;
 //! - `errors`: the five errors of docs/model.md#errors-and-settle-times against time on a log scale, with the tolerances.
 
+use crate::exit_codes::BadInput;
 use crate::output::write_atomic;
 use anyhow::{Context, Result, anyhow};
 use mms_core::Metric;
-use mms_experiment::{Experiment, Trajectory};
+use mms_experiment::{AnySimulation, Experiment, LeaderValues, Trajectory};
+use mms_scenario::Scenario;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
@@ -64,18 +69,120 @@ fn register_font() -> Result<()> {
     result
 }
 
-/// What the figures need, derived from the recorded rows.
+/// Two joints (0-based, distinct) whose plane `fig5-paths` draws.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Plane(pub usize, pub usize);
+
+impl Plane {
+    /// The paper's plane, the first two joints.
+    pub const PAPER: Plane = Plane(0, 1);
+}
+
+impl core::fmt::Display for Plane {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        write!(f, "{},{}", self.0, self.1)
+    }
+}
+
+/// What `fig5-paths` shows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Paths {
+    /// The paths in the plane of two joints (the paper's Fig. 5 for `Plane::PAPER`).
+    Plane(Plane),
+    /// q_i,1 against time: arms with one joint have no plane.
+    Time,
+}
+
+impl Paths {
+    /// The plane asked for (if any), checked against the scenario's m joints: the
+    /// default is the paper's plane, or q against time when m = 1.
+    pub fn of(plane: Option<Plane>, m: usize) -> Result<Paths, BadInput> {
+        match plane {
+            Some(p) if p.0 >= m || p.1 >= m => Err(BadInput(format!(
+                "--plane {p}: the scenario's arms have {m} joint{} (0..{m})",
+                if m == 1 { "" } else { "s" }
+            ))),
+            Some(p) => Ok(Paths::Plane(p)),
+            None if m >= 2 => Ok(Paths::Plane(Plane::PAPER)),
+            None => Ok(Paths::Time),
+        }
+    }
+
+    /// How the summary describes `fig5-paths`, when it is not the paper's plane.
+    pub fn note(self) -> Option<String> {
+        match self {
+            Paths::Plane(Plane::PAPER) => None,
+            Paths::Plane(Plane(i, j)) => Some(format!(
+                "fig5-paths in the plane of joints q{} and q{}",
+                i + 1,
+                j + 1
+            )),
+            Paths::Time => Some("fig5-paths shows q1 against t (the arms have one joint)".into()),
+        }
+    }
+}
+
+/// The reference the figures subtract: the formation offsets η_i and the leader at any t
+/// (a run of the scenario answers both; the tests use a fake).
+pub trait Reference {
+    /// η_i at t, n × m into `out`.
+    fn formation_at(&self, t: f64, out: &mut [f64]);
+    /// The leader at t (x0 and v0 are used).
+    fn leader_at(&self, t: f64) -> LeaderValues;
+}
+
+impl Reference for dyn AnySimulation {
+    fn formation_at(&self, t: f64, out: &mut [f64]) {
+        AnySimulation::formation_at(self, t, out);
+    }
+    fn leader_at(&self, t: f64) -> LeaderValues {
+        AnySimulation::leader_at(self, t)
+    }
+}
+
+/// The scenario's facts the figures show, besides the trajectory.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    /// The figures' title (the scenario's name).
+    pub title: String,
+    /// The five tolerances, in the order of [`Metric::ALL`].
+    pub tolerances: [f64; 5],
+    /// The dwell intervals [start, end).
+    pub intervals: Vec<(f64, f64)>,
+    /// The instants at which the graph switches.
+    pub graph_switches: Vec<f64>,
+}
+
+impl Scene {
+    /// The facts of `scenario`.
+    pub fn of(scenario: &Scenario) -> Scene {
+        Scene {
+            title: scenario.name.clone(),
+            tolerances: scenario.tolerances(),
+            intervals: scenario
+                .dwell_intervals()
+                .iter()
+                .map(|iv| (iv.start, iv.end))
+                .collect(),
+            graph_switches: scenario.graph.iter().filter_map(|g| g.until).collect(),
+        }
+    }
+}
+
+/// What the figures need, derived from the recorded rows. The per-agent values are flat,
+/// row-major: row r, agent i, joint j at `(r · n + i) · m + j`.
 struct PlotData {
     n: usize,
+    m: usize,
     t: Vec<f64>,
-    /// q̄_i per row, agent, component.
-    qbar: Vec<Vec<[f64; 2]>>,
-    /// q̄̇_i per row, agent, component.
-    qbar_dot: Vec<Vec<[f64; 2]>>,
-    /// q_i per row.
-    q: Vec<Vec<[f64; 2]>>,
-    /// x0 per row.
-    leader: Vec<[f64; 2]>,
+    /// q̄_i.
+    qbar: Vec<f64>,
+    /// q̄̇_i.
+    qbar_dot: Vec<f64>,
+    /// q_i.
+    q: Vec<f64>,
+    /// x0 per row (m values).
+    leader: Vec<f64>,
     /// The five errors per row.
     errors: Vec<[f64; 5]>,
     /// Switching instants of the formations and the graph inside the run.
@@ -87,77 +194,83 @@ struct PlotData {
 }
 
 impl PlotData {
-    /// From the samples `rows` of a recorded trajectory (the first two joints: the paper's
-    /// plane).
-    fn new(experiment: &Experiment, traj: &Trajectory, rows: &[usize]) -> PlotData {
-        let scenario = experiment.scenario();
-        // A throwaway run answers what the leader and the formation are at any t.
-        let sim = experiment.start_run(0, 0);
+    /// From the samples `rows` of a recorded trajectory, every joint.
+    fn new<R: Reference + ?Sized>(
+        scene: &Scene,
+        reference: &R,
+        traj: &Trajectory,
+        rows: &[usize],
+    ) -> Self {
         let n = traj.agents;
         let m = traj.joints;
+        let size = rows.len() * n * m;
         let mut eta = vec![0.0; n * m];
         let mut data = PlotData {
             n,
+            m,
             t: Vec::with_capacity(rows.len()),
-            qbar: Vec::with_capacity(rows.len()),
-            qbar_dot: Vec::with_capacity(rows.len()),
-            q: Vec::with_capacity(rows.len()),
-            leader: Vec::with_capacity(rows.len()),
+            qbar: Vec::with_capacity(size),
+            qbar_dot: Vec::with_capacity(size),
+            q: Vec::with_capacity(size),
+            leader: Vec::with_capacity(rows.len() * m),
             errors: Vec::with_capacity(rows.len()),
             switches: Vec::new(),
             snapshots: Vec::new(),
-            tolerances: scenario.tolerances(),
-            title: scenario.name.clone(),
+            tolerances: scene.tolerances,
+            title: scene.title.clone(),
         };
-        let pair = |v: &[f64], i: usize| [v[i * m], v[i * m + 1]];
         for &s in rows {
             let t = traj.t[s];
-            sim.formation_at(t, &mut eta);
-            let x0 = sim.leader_at(t);
+            reference.formation_at(t, &mut eta);
+            let x0 = reference.leader_at(t);
             let (q, qd) = (traj.sample(&traj.q, s), traj.sample(&traj.qd, s));
-            let qbar = (0..n)
-                .map(|i| {
-                    let (qi, ei) = (pair(q, i), pair(&eta, i));
-                    [
-                        qi[0] - ei[0] - x0.position[0],
-                        qi[1] - ei[1] - x0.position[1],
-                    ]
-                })
-                .collect();
-            let qbar_dot = (0..n)
-                .map(|i| {
-                    let v = pair(qd, i);
-                    [v[0] - x0.velocity[0], v[1] - x0.velocity[1]]
-                })
-                .collect();
+            for i in 0..n {
+                for j in 0..m {
+                    let k = i * m + j;
+                    data.qbar.push(q[k] - eta[k] - x0.position[j]);
+                    data.qbar_dot.push(qd[k] - x0.velocity[j]);
+                }
+            }
             data.t.push(t);
-            data.qbar.push(qbar);
-            data.qbar_dot.push(qbar_dot);
-            data.q.push((0..n).map(|i| pair(q, i)).collect());
-            data.leader.push([x0.position[0], x0.position[1]]);
+            data.q.extend_from_slice(q);
+            data.leader.extend_from_slice(&x0.position[..m]);
             data.errors.push(traj.errors_at(s));
         }
         let end = data.t.last().copied().unwrap_or(0.0);
-        let intervals = scenario.dwell_intervals();
-        let mut switches: Vec<f64> = intervals.iter().skip(1).map(|iv| iv.start).collect();
+        let mut switches: Vec<f64> = scene.intervals.iter().skip(1).map(|iv| iv.0).collect();
         switches.extend(
-            scenario
-                .graph
+            scene
+                .graph_switches
                 .iter()
-                .filter_map(|g| g.until)
+                .copied()
                 .filter(|&u| u > 0.0 && u < end),
         );
         switches.sort_by(f64::total_cmp);
         switches.dedup();
         data.switches = switches;
         // The formation late in each dwell interval (settled, if it settles).
-        for iv in &intervals {
-            let at = iv.start + 0.85 * (iv.end - iv.start);
+        for &(start, end) in &scene.intervals {
+            let at = start + 0.85 * (end - start);
             if let Some(i) = data.t.iter().position(|&t| t >= at) {
                 data.snapshots.push(i);
             }
         }
         data
+    }
+
+    /// Number of rows.
+    fn rows(&self) -> usize {
+        self.t.len()
+    }
+
+    /// Agent i's value of joint j in row r of one of `qbar`, `qbar_dot`, `q`.
+    fn at(&self, values: &[f64], r: usize, i: usize, j: usize) -> f64 {
+        values[(r * self.n + i) * self.m + j]
+    }
+
+    /// x0's joint j in row r.
+    fn leader_at(&self, r: usize, j: usize) -> f64 {
+        self.leader[r * self.m + j]
     }
 
     fn t_range(&self) -> (f64, f64) {
@@ -167,24 +280,50 @@ impl PlotData {
     }
 }
 
+/// Height of one joint's row of panels in `fig3-tracking` (m ≠ 2).
+const ROW_HEIGHT: u32 = 450;
+
+/// The pixel sizes of the figures, in the order of [`FIGURES`], for m joints.
+fn sizes(m: usize, paths: Paths) -> [(u32, u32); 4] {
+    let tracking = if m == 2 {
+        // The paper's 2 × 2 panels.
+        (1400, 900)
+    } else {
+        let rows = u32::try_from(m.max(1)).unwrap_or(u32::MAX);
+        (1400, 50u32.saturating_add(ROW_HEIGHT.saturating_mul(rows)))
+    };
+    let paths = match paths {
+        Paths::Plane(_) => (1000, 1000),
+        Paths::Time => (1400, 700),
+    };
+    [tracking, tracking, paths, (1200, 700)]
+}
+
 /// The figures of one run into `dir` (which exists).
-/// `rows` are the trajectory's samples to draw. The figures are of the paper's plane: the
-/// first two joints (m ≥ 2).
+/// `rows` are the trajectory's samples to draw; `paths` what `fig5-paths` shows.
 pub fn figures(
     dir: &Path,
     experiment: &Experiment,
     traj: &Trajectory,
     rows: &[usize],
+    paths: Paths,
 ) -> Result<()> {
+    // A throwaway run answers what the leader and the formation are at any t.
+    let sim = experiment.start_run(0, 0);
+    let scene = Scene::of(experiment.scenario());
+    write_figures(dir, &PlotData::new(&scene, &*sim, traj, rows), paths)
+}
+
+fn write_figures(dir: &Path, data: &PlotData, paths: Paths) -> Result<()> {
     register_font()?;
-    let data = PlotData::new(experiment, traj, rows);
-    for (name, figure, size) in [
-        (FIGURES[0], Figure::Tracking { zoom: false }, (1400, 900)),
-        (FIGURES[1], Figure::Tracking { zoom: true }, (1400, 900)),
-        (FIGURES[2], Figure::Paths, (1000, 1000)),
-        (FIGURES[3], Figure::Errors, (1200, 700)),
-    ] {
-        render(dir, name, size, figure, &data).with_context(|| format!("drawing {name}"))?;
+    let figures = [
+        Figure::Tracking { zoom: false },
+        Figure::Tracking { zoom: true },
+        Figure::Paths(paths),
+        Figure::Errors,
+    ];
+    for ((name, figure), size) in FIGURES.iter().zip(figures).zip(sizes(data.m, paths)) {
+        render(dir, name, size, figure, data).with_context(|| format!("drawing {name}"))?;
     }
     Ok(())
 }
@@ -192,7 +331,7 @@ pub fn figures(
 #[derive(Clone, Copy, Debug)]
 enum Figure {
     Tracking { zoom: bool },
-    Paths,
+    Paths(Paths),
     Errors,
 }
 
@@ -206,7 +345,8 @@ fn draw<DB: DrawingBackend>(
     root.fill(&WHITE)?;
     match figure {
         Figure::Tracking { zoom } => tracking(root, data, zoom),
-        Figure::Paths => paths(root, data),
+        Figure::Paths(Paths::Plane(plane)) => paths(root, data, plane),
+        Figure::Paths(Paths::Time) => paths_in_time(root, data),
         Figure::Errors => errors(root, data),
     }
 }
@@ -258,7 +398,9 @@ fn extremes(values: impl Iterator<Item = f64>) -> (f64, f64) {
         })
 }
 
-/// Fig. 3: panels q̄_i,1 … q̄_i,m (top) and q̄̇_i,1 … q̄̇_i,m (bottom).
+/// Fig. 3: q̄_i,j and q̄̇_i,j against time for every joint j. For the paper's two joints the
+/// paper's arrangement, q̄ on top and q̄̇ below; otherwise one row per joint, q̄ left and q̄̇
+/// right.
 fn tracking<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     data: &PlotData,
@@ -274,32 +416,47 @@ fn tracking<DB: DrawingBackend>(
     } else {
         t0
     };
+    let paper = data.m == 2;
+    let (first_place, second_place) = if paper {
+        ("top", "bottom")
+    } else {
+        ("left", "right")
+    };
     let caption = if zoom {
         format!(
-            "{}: tracking errors from t = {from:.1} s on, top q_i − η_i − x0, bottom dq_i/dt − v0 (Fig. 3, zoomed)",
+            "{}: tracking errors from t = {from:.1} s on, {first_place} q_i − η_i − x0, {second_place} dq_i/dt − v0 (Fig. 3, zoomed)",
             data.title
         )
     } else {
         format!(
-            "{}: tracking errors, top q_i − η_i − x0, bottom dq_i/dt − v0 (Fig. 3)",
+            "{}: tracking errors, {first_place} q_i − η_i − x0, {second_place} dq_i/dt − v0 (Fig. 3)",
             data.title
         )
     };
     let body = root.titled(&caption, (FAMILY, 26))?;
-    let panels = body.split_evenly((2, 2));
+    let panels = if paper {
+        body.split_evenly((2, 2))
+    } else {
+        body.split_evenly((data.m, 2))
+    };
     let first = data.t.iter().position(|&t| t >= from).unwrap_or(0);
     for (p, panel) in panels.iter().enumerate() {
-        let (series, comp) = (p / 2, p % 2);
+        // Which series (0: q̄, 1: q̄̇) and joint the panel shows.
+        let (series, joint) = if paper {
+            (p / 2, p % 2)
+        } else {
+            (p % 2, p / 2)
+        };
         let source = if series == 0 {
             &data.qbar
         } else {
             &data.qbar_dot
         };
-        let (lo, hi) = padded_range(source, comp, first);
+        let (lo, hi) = padded_range(data, source, joint, first);
         let label = if series == 0 {
-            format!("joint {}: q_i − η_i − x0 (rad)", comp + 1)
+            format!("joint {}: q_i − η_i − x0 (rad)", joint + 1)
         } else {
-            format!("joint {}: dq_i/dt − v0 (rad/s)", comp + 1)
+            format!("joint {}: dq_i/dt − v0 (rad/s)", joint + 1)
         };
         let mut chart = ChartBuilder::on(panel)
             .margin(12)
@@ -315,10 +472,7 @@ fn tracking<DB: DrawingBackend>(
             .draw()?;
         switch_lines(&mut chart, &data.switches, lo, hi)?;
         for i in 0..data.n {
-            let pts = data.t[first..]
-                .iter()
-                .zip(&source[first..])
-                .map(|(&t, row)| (t, row[i][comp]));
+            let pts = (first..data.rows()).map(|r| (data.t[r], data.at(source, r, i, joint)));
             chart
                 .draw_series(LineSeries::new(pts, color(i).stroke_width(2)))?
                 .label(format!("agent {i}"))
@@ -339,12 +493,10 @@ fn tracking<DB: DrawingBackend>(
     Ok(())
 }
 
-/// The y range of component `comp` of `source` from row `first` on.
-fn padded_range(source: &[Vec<[f64; 2]>], comp: usize, first: usize) -> (f64, f64) {
+/// The y range of joint `joint` of `source` (all agents) from row `first` on.
+fn padded_range(data: &PlotData, source: &[f64], joint: usize, first: usize) -> (f64, f64) {
     let (lo, hi) = extremes(
-        source[first..]
-            .iter()
-            .flat_map(|row| row.iter().map(move |v| v[comp])),
+        (first..data.rows()).flat_map(|r| (0..data.n).map(move |i| data.at(source, r, i, joint))),
     );
     padded(lo, hi)
 }
@@ -372,20 +524,25 @@ where
     Ok(())
 }
 
-/// Fig. 5: paths in the plane, the formation at a few instants.
-fn paths<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, data: &PlotData) -> DrawResult<DB> {
-    let all = data
-        .q
-        .iter()
-        .flat_map(|row| row.iter().copied())
-        .chain(data.leader.iter().copied());
+/// Fig. 5: paths in the plane of joints `plane`, the formation at a few instants.
+fn paths<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    data: &PlotData,
+    plane: Plane,
+) -> DrawResult<DB> {
+    let Plane(a, b) = plane;
+    let agent = |r: usize, i: usize| (data.at(&data.q, r, i, a), data.at(&data.q, r, i, b));
+    let leader = |r: usize| (data.leader_at(r, a), data.leader_at(r, b));
+    let all = (0..data.rows())
+        .flat_map(|r| (0..data.n).map(move |i| agent(r, i)))
+        .chain((0..data.rows()).map(leader));
     let (mut x0, mut x1, mut y0, mut y1) = (
         f64::INFINITY,
         f64::NEG_INFINITY,
         f64::INFINITY,
         f64::NEG_INFINITY,
     );
-    for [x, y] in all.filter(|p| p[0].is_finite() && p[1].is_finite()) {
+    for (x, y) in all.filter(|p| p.0.is_finite() && p.1.is_finite()) {
         (x0, x1, y0, y1) = (x0.min(x), x1.max(x), y0.min(y), y1.max(y));
     }
     if !x0.is_finite() {
@@ -394,10 +551,19 @@ fn paths<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, data: &PlotData) -> 
     // Equal scales on both axes: a square box around the data.
     let half = 0.5 * (x1 - x0).max(y1 - y0).max(1e-6) * 1.06;
     let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
-    let caption = format!(
-        "{}: paths of the agents and the leader (Fig. 5)",
-        data.title
-    );
+    let caption = if data.m == 2 && plane == Plane::PAPER {
+        format!(
+            "{}: paths of the agents and the leader (Fig. 5)",
+            data.title
+        )
+    } else {
+        format!(
+            "{}: paths of the agents and the leader, joints q{} and q{} (Fig. 5)",
+            data.title,
+            a + 1,
+            b + 1
+        )
+    };
     let mut chart = ChartBuilder::on(root)
         .caption(&caption, (FAMILY, 26))
         .margin(15)
@@ -406,15 +572,15 @@ fn paths<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, data: &PlotData) -> 
         .build_cartesian_2d(cx - half..cx + half, cy - half..cy + half)?;
     chart
         .configure_mesh()
-        .x_desc("q_i,1 (rad)")
-        .y_desc("q_i,2 (rad)")
+        .x_desc(format!("q_i,{} (rad)", a + 1))
+        .y_desc(format!("q_i,{} (rad)", b + 1))
         .label_style((FAMILY, 15))
         .light_line_style(RGBColor(244, 244, 244))
         .draw()?;
     for i in 0..data.n {
         chart
             .draw_series(LineSeries::new(
-                data.q.iter().map(|row| (row[i][0], row[i][1])),
+                (0..data.rows()).map(|r| agent(r, i)),
                 color(i).mix(0.9).stroke_width(2),
             ))?
             .label(format!("agent {i}"))
@@ -422,9 +588,9 @@ fn paths<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, data: &PlotData) -> 
                 PathElement::new(vec![(x, y), (x + 20, y)], color(i).stroke_width(2))
             });
         // Where each agent starts.
-        if let Some(first) = data.q.first() {
+        if data.rows() > 0 {
             chart.draw_series(std::iter::once(Circle::new(
-                (first[i][0], first[i][1]),
+                agent(0, i),
                 4,
                 color(i).stroke_width(2),
             )))?;
@@ -432,7 +598,7 @@ fn paths<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, data: &PlotData) -> 
     }
     chart
         .draw_series(DashedLineSeries::new(
-            data.leader.iter().map(|p| (p[0], p[1])),
+            (0..data.rows()).map(leader),
             10,
             6,
             BLACK.stroke_width(2),
@@ -440,8 +606,7 @@ fn paths<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, data: &PlotData) -> 
         .label("leader x0")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(2)));
     for &k in &data.snapshots {
-        let row = &data.q[k];
-        let mut ring: Vec<(f64, f64)> = row.iter().map(|p| (p[0], p[1])).collect();
+        let mut ring: Vec<(f64, f64)> = (0..data.n).map(|i| agent(k, i)).collect();
         if let Some(&p) = ring.first() {
             ring.push(p);
         }
@@ -449,26 +614,91 @@ fn paths<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, data: &PlotData) -> 
             ring,
             BLACK.stroke_width(2),
         )))?;
-        chart.draw_series(
-            row.iter()
-                .enumerate()
-                .map(|(i, p)| Circle::new((p[0], p[1]), 5, color(i).filled())),
-        )?;
-        let l = data.leader[k];
-        chart.draw_series(std::iter::once(Cross::new(
-            (l[0], l[1]),
-            6,
-            BLACK.stroke_width(2),
-        )))?;
+        chart.draw_series((0..data.n).map(|i| Circle::new(agent(k, i), 5, color(i).filled())))?;
+        let l = leader(k);
+        chart.draw_series(std::iter::once(Cross::new(l, 6, BLACK.stroke_width(2))))?;
         chart.draw_series(std::iter::once(Text::new(
             format!("t = {:.1} s", data.t[k]),
-            (l[0] + 0.04 * half, l[1] + 0.09 * half),
+            (l.0 + 0.04 * half, l.1 + 0.09 * half),
             (FAMILY, 16),
         )))?;
     }
     chart
         .configure_series_labels()
         .position(SeriesLabelPosition::UpperLeft)
+        .label_font((FAMILY, 14))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()?;
+    Ok(())
+}
+
+/// Fig. 5 for arms with one joint: q_i,1 and x0 against time, the formation (the agents'
+/// positions, joined) at the same instants as in the plane.
+fn paths_in_time<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    data: &PlotData,
+) -> DrawResult<DB> {
+    let (t0, t1) = data.t_range();
+    let (lo, hi) = padded_range(data, &data.q, 0, 0);
+    let (lo, hi) = padded(
+        lo.min(extremes((0..data.rows()).map(|r| data.leader_at(r, 0))).0),
+        hi.max(extremes((0..data.rows()).map(|r| data.leader_at(r, 0))).1),
+    );
+    let caption = format!(
+        "{}: paths of the agents and the leader, joint q1 against time (Fig. 5)",
+        data.title
+    );
+    let mut chart = ChartBuilder::on(root)
+        .caption(&caption, (FAMILY, 26))
+        .margin(15)
+        .x_label_area_size(45)
+        .y_label_area_size(70)
+        .build_cartesian_2d(t0..t1, lo..hi)?;
+    chart
+        .configure_mesh()
+        .x_desc("t (s)")
+        .y_desc("q_i,1 (rad)")
+        .label_style((FAMILY, 15))
+        .light_line_style(RGBColor(244, 244, 244))
+        .draw()?;
+    switch_lines(&mut chart, &data.switches, lo, hi)?;
+    let agent = |r: usize, i: usize| (data.t[r], data.at(&data.q, r, i, 0));
+    for i in 0..data.n {
+        chart
+            .draw_series(LineSeries::new(
+                (0..data.rows()).map(|r| agent(r, i)),
+                color(i).mix(0.9).stroke_width(2),
+            ))?
+            .label(format!("agent {i}"))
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], color(i).stroke_width(2))
+            });
+    }
+    chart
+        .draw_series(DashedLineSeries::new(
+            (0..data.rows()).map(|r| (data.t[r], data.leader_at(r, 0))),
+            10,
+            6,
+            BLACK.stroke_width(2),
+        ))?
+        .label("leader x0")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(2)));
+    for &k in &data.snapshots {
+        let (a, b) = extremes((0..data.n).map(|i| data.at(&data.q, k, i, 0)));
+        if a.is_finite() {
+            chart.draw_series(std::iter::once(PathElement::new(
+                vec![(data.t[k], a), (data.t[k], b)],
+                BLACK.stroke_width(2),
+            )))?;
+        }
+        chart.draw_series((0..data.n).map(|i| Circle::new(agent(k, i), 5, color(i).filled())))?;
+        let l = (data.t[k], data.leader_at(k, 0));
+        chart.draw_series(std::iter::once(Cross::new(l, 6, BLACK.stroke_width(2))))?;
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
         .label_font((FAMILY, 14))
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
@@ -557,4 +787,184 @@ fn errors<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, data: &PlotData) ->
         .border_style(BLACK)
         .draw()?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A leader moving along (t, 2t, 3t, …) and a formation that puts agent i at i/10 on
+    /// every joint.
+    struct Fake {
+        n: usize,
+        m: usize,
+    }
+
+    impl Reference for Fake {
+        fn formation_at(&self, _t: f64, out: &mut [f64]) {
+            for (k, x) in out.iter_mut().enumerate() {
+                *x = (k / self.m) as f64 / 10.0;
+            }
+            assert_eq!(out.len(), self.n * self.m);
+        }
+        fn leader_at(&self, t: f64) -> LeaderValues {
+            let v = |f: &dyn Fn(f64) -> f64| (0..self.m).map(|j| f((j + 1) as f64)).collect();
+            LeaderValues {
+                position: v(&|c| c * t),
+                velocity: v(&|c| c),
+                acceleration: v(&|_| 0.0),
+                jerk: v(&|_| 0.0),
+            }
+        }
+    }
+
+    /// A recorded run of n agents with m joints that converges onto the fake's reference,
+    /// sampled every 0.1 s for 4 s.
+    fn synthetic(n: usize, m: usize) -> (Trajectory, Fake, Scene) {
+        let fake = Fake { n, m };
+        let samples = 41;
+        let mut traj = Trajectory {
+            agents: n,
+            joints: m,
+            ..Trajectory::default()
+        };
+        let mut eta = vec![0.0; n * m];
+        for s in 0..samples {
+            let t = 0.1 * s as f64;
+            fake.formation_at(t, &mut eta);
+            let x0 = fake.leader_at(t);
+            let decay = (-2.0 * t).exp();
+            for i in 0..n {
+                for j in 0..m {
+                    let offset = 0.3 * ((i + 2 * j) as f64).sin();
+                    traj.q
+                        .push(x0.position[j] + eta[i * m + j] + offset * decay);
+                    traj.qd.push(x0.velocity[j] - 2.0 * offset * decay);
+                    traj.a.push(0.0);
+                    traj.tau.push(0.0);
+                }
+            }
+            traj.k.push(s as u64);
+            traj.t.push(t);
+            for (e, buf) in traj.errors.iter_mut().enumerate() {
+                buf.push((e + 1) as f64 * decay);
+            }
+        }
+        let scene = Scene {
+            title: format!("synthetic {n} × {m}"),
+            tolerances: [1e-3; 5],
+            intervals: vec![(0.0, 2.0), (2.0, 4.0)],
+            graph_switches: vec![3.0],
+        };
+        (traj, fake, scene)
+    }
+
+    /// The width and height of a PNG file, decoded.
+    fn png_size(path: &Path) -> (u32, u32) {
+        let decoder = png::Decoder::new(std::fs::File::open(path).unwrap());
+        let mut reader = decoder.read_info().unwrap();
+        let mut buf = vec![0; reader.output_buffer_size()];
+        let frame = reader.next_frame(&mut buf).unwrap();
+        (frame.width, frame.height)
+    }
+
+    /// Draws the figures of the synthetic run into a new directory.
+    fn draw(n: usize, m: usize, paths: Paths) -> tempfile::TempDir {
+        let (traj, fake, scene) = synthetic(n, m);
+        let rows: Vec<usize> = (0..traj.len()).collect();
+        let data = PlotData::new(&scene, &fake, &traj, &rows);
+        let dir = tempfile::tempdir().unwrap();
+        write_figures(dir.path(), &data, paths).unwrap();
+        dir
+    }
+
+    #[test]
+    fn q_bar_subtracts_the_formation_and_the_leader() {
+        let (traj, fake, scene) = synthetic(3, 3);
+        let rows: Vec<usize> = (0..traj.len()).collect();
+        let data = PlotData::new(&scene, &fake, &traj, &rows);
+        let (r, i, j) = (10, 2, 1);
+        let decay = (-2.0f64 * 1.0).exp();
+        let offset = 0.3 * ((i + 2 * j) as f64).sin();
+        assert!((data.at(&data.qbar, r, i, j) - offset * decay).abs() < 1e-12);
+        assert!((data.at(&data.qbar_dot, r, i, j) + 2.0 * offset * decay).abs() < 1e-12);
+        assert_eq!(data.switches, vec![2.0, 3.0]);
+        assert_eq!(data.snapshots.len(), 2);
+    }
+
+    #[test]
+    fn one_row_of_panels_per_joint() {
+        for m in [1, 3, 6] {
+            let paths = Paths::of(None, m).unwrap();
+            let dir = draw(3, m, paths);
+            let height = 50 + 450 * m as u32;
+            for stem in ["fig3-tracking", "fig3-tracking-zoom"] {
+                assert_eq!(
+                    png_size(&dir.path().join(format!("{stem}.png"))),
+                    (1400, height),
+                    "{stem}, m = {m}"
+                );
+                let svg = std::fs::read_to_string(dir.path().join(format!("{stem}.svg"))).unwrap();
+                for j in 1..=m {
+                    for title in [
+                        format!("joint {j}: q_i − η_i − x0 (rad)"),
+                        format!("joint {j}: dq_i/dt − v0 (rad/s)"),
+                    ] {
+                        assert_eq!(svg.matches(&title).count(), 1, "{stem}, m = {m}: {title}");
+                    }
+                }
+                assert!(!svg.contains(&format!("joint {}:", m + 1)));
+                assert!(svg.contains("left q_i − η_i − x0, right dq_i/dt − v0"));
+            }
+            assert_eq!(png_size(&dir.path().join("errors.png")), (1200, 700));
+        }
+    }
+
+    #[test]
+    fn the_paper_s_two_joints_keep_its_arrangement() {
+        let dir = draw(4, 2, Paths::Plane(Plane::PAPER));
+        assert_eq!(png_size(&dir.path().join("fig3-tracking.png")), (1400, 900));
+        assert_eq!(png_size(&dir.path().join("fig5-paths.png")), (1000, 1000));
+        let svg = std::fs::read_to_string(dir.path().join("fig3-tracking.svg")).unwrap();
+        assert!(svg.contains("top q_i − η_i − x0, bottom dq_i/dt − v0"));
+        let svg = std::fs::read_to_string(dir.path().join("fig5-paths.svg")).unwrap();
+        assert!(svg.contains("paths of the agents and the leader (Fig. 5)"));
+        assert!(svg.contains("q_i,1 (rad)") && svg.contains("q_i,2 (rad)"));
+    }
+
+    #[test]
+    fn paths_in_the_chosen_plane_or_against_time() {
+        let dir = draw(3, 6, Paths::of(Some(Plane(2, 5)), 6).unwrap());
+        assert_eq!(png_size(&dir.path().join("fig5-paths.png")), (1000, 1000));
+        let svg = std::fs::read_to_string(dir.path().join("fig5-paths.svg")).unwrap();
+        assert!(
+            svg.contains("q_i,3 (rad)") && svg.contains("q_i,6 (rad)"),
+            "{svg}"
+        );
+        assert!(svg.contains("joints q3 and q6"));
+
+        let dir = draw(3, 1, Paths::of(None, 1).unwrap());
+        assert_eq!(png_size(&dir.path().join("fig5-paths.png")), (1400, 700));
+        let svg = std::fs::read_to_string(dir.path().join("fig5-paths.svg")).unwrap();
+        assert!(svg.contains("q_i,1 (rad)") && svg.contains("t (s)"));
+    }
+
+    #[test]
+    fn paths_are_checked_against_m() {
+        assert_eq!(Paths::of(None, 2).ok(), Some(Paths::Plane(Plane::PAPER)));
+        assert_eq!(Paths::of(None, 7).ok(), Some(Paths::Plane(Plane::PAPER)));
+        assert_eq!(Paths::of(None, 1).ok(), Some(Paths::Time));
+        assert_eq!(
+            Paths::of(Some(Plane(5, 2)), 6).ok(),
+            Some(Paths::Plane(Plane(5, 2)))
+        );
+        assert_eq!(
+            Paths::of(Some(Plane(0, 5)), 3).unwrap_err().0,
+            "--plane 0,5: the scenario's arms have 3 joints (0..3)"
+        );
+        assert_eq!(
+            Paths::of(Some(Plane(0, 1)), 1).unwrap_err().0,
+            "--plane 0,1: the scenario's arms have 1 joint (0..1)"
+        );
+    }
 }

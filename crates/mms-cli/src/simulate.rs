@@ -41,6 +41,7 @@ pub fn run(args: &SimulateArgs) -> Result<ExitCode> {
     if let Some(d) = &args.plot {
         check_output_dir("--plot", d)?;
     }
+    let paths = plot::Paths::of(None, scenario.joints())?;
     load::warn(scenario);
 
     let periods = scenario.periods();
@@ -73,7 +74,7 @@ pub fn run(args: &SimulateArgs) -> Result<ExitCode> {
     }
     if let Some(dir) = &args.plot {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-        plot::figures(dir, &experiment, traj, &on(plot_stride))?;
+        plot::figures(dir, &experiment, traj, &on(plot_stride), paths)?;
     }
 
     let text = report(
@@ -82,7 +83,7 @@ pub fn run(args: &SimulateArgs) -> Result<ExitCode> {
         &initial,
         &run,
         wall,
-        args.plot.as_deref(),
+        args.plot.as_deref().map(|dir| (dir, paths)),
     );
     let mut stdout = std::io::stdout().lock();
     stdout.write_all(text.as_bytes())?;
@@ -240,7 +241,7 @@ fn report(
     initial: &InitialState,
     result: &RecordedRun,
     wall: f64,
-    plot_dir: Option<&Path>,
+    plot: Option<(&Path, plot::Paths)>,
 ) -> String {
     let scenario = experiment.scenario();
     let traj = &result.trajectory;
@@ -323,13 +324,19 @@ fn report(
             let _ = writeln!(out, "\nestimator bound T_f: none (A1 or A2 fails)");
         }
     }
-    if let Some(dir) = plot_dir {
-        let _ = writeln!(
+    if let Some((dir, paths)) = plot {
+        let _ = write!(
             out,
             "figures in {}: {}",
             dir.display(),
             plot::FIGURES.join(", ")
         );
+        match paths.note() {
+            Some(note) => {
+                let _ = writeln!(out, "; {note}");
+            }
+            None => out.push('\n'),
+        }
     }
     out
 }
