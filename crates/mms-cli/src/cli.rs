@@ -1,6 +1,7 @@
 //! The command line, as typed options (clap derive). Everything here is syntax: the values
 //! are checked against the scenario in the subcommands.
 
+use crate::plot::Plane;
 use clap::{Args, Parser, Subcommand};
 use std::num::{NonZeroU64, NonZeroUsize};
 use std::path::PathBuf;
@@ -127,10 +128,17 @@ pub struct SimulateArgs {
     /// fig3-tracking (q̄_i = q_i − η_i − x0 and q̄̇_i = q̇_i − v0 per component, switching
     /// instants dashed; the paper's 2 × 2 panels for 2 joints, otherwise one row of panels
     /// per joint), fig3-tracking-zoom (the same from just before the first switch),
-    /// fig5-paths (the agents' and the leader's paths in the plane of the first two joints
-    /// with the formation at a few instants; q against t for one joint), errors (the five errors and the tolerances, log scale).
+    /// fig5-paths (the agents' and the leader's paths in the plane of --plane with the
+    /// formation at a few instants), errors (the five errors and the tolerances, log scale).
     #[arg(long, value_name = "DIR")]
     pub plot: Option<PathBuf>,
+
+    /// The plane of fig5-paths (with --plot): joints I and J, 0-based and distinct, on the
+    /// x and y axes (labelled q_i,I+1 and q_i,J+1) [default: 0,1, the paper's plane]. Both
+    /// must be below the scenario's joint count m. Arms with one joint have no plane:
+    /// fig5-paths then shows q_i,1 against time.
+    #[arg(long, value_name = "I,J", requires = "plot", value_parser = Plane::parse)]
+    pub plane: Option<Plane>,
 }
 
 /// `mms-cli validate`.

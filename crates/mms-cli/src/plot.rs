@@ -69,13 +69,25 @@ fn register_font() -> Result<()> {
     result
 }
 
-/// Two joints (0-based, distinct) whose plane `fig5-paths` draws.
+/// Two joints (0-based, distinct) whose plane `fig5-paths` draws: `--plane I,J`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Plane(pub usize, pub usize);
 
 impl Plane {
     /// The paper's plane, the first two joints.
     pub const PAPER: Plane = Plane(0, 1);
+
+    /// Parses `I,J` (clap's value parser of `--plane`): two distinct 0-based joint indices.
+    pub fn parse(text: &str) -> Result<Plane, String> {
+        let usage = "expected I,J: two distinct 0-based joint indices, e.g. 0,1";
+        let (i, j) = text.split_once(',').ok_or(usage)?;
+        let index = |s: &str| s.trim().parse::<usize>().map_err(|_| usage.to_owned());
+        let (i, j) = (index(i)?, index(j)?);
+        if i == j {
+            return Err(format!("the two joints must differ ({usage})"));
+        }
+        Ok(Plane(i, j))
+    }
 }
 
 impl core::fmt::Display for Plane {
@@ -94,7 +106,7 @@ pub enum Paths {
 }
 
 impl Paths {
-    /// The plane asked for (if any), checked against the scenario's m joints: the
+    /// What `--plane` (if given) asks for, checked against the scenario's m joints: the
     /// default is the paper's plane, or q against time when m = 1.
     pub fn of(plane: Option<Plane>, m: usize) -> Result<Paths, BadInput> {
         match plane {
@@ -950,7 +962,12 @@ mod tests {
     }
 
     #[test]
-    fn paths_are_checked_against_m() {
+    fn plane_is_parsed_and_checked_against_m() {
+        assert_eq!(Plane::parse("0,1"), Ok(Plane(0, 1)));
+        assert_eq!(Plane::parse(" 4 , 2"), Ok(Plane(4, 2)));
+        for bad in ["", "1", "1,1", "a,b", "-1,0", "0,1,2"] {
+            assert!(Plane::parse(bad).is_err(), "{bad}");
+        }
         assert_eq!(Paths::of(None, 2).ok(), Some(Paths::Plane(Plane::PAPER)));
         assert_eq!(Paths::of(None, 7).ok(), Some(Paths::Plane(Plane::PAPER)));
         assert_eq!(Paths::of(None, 1).ok(), Some(Paths::Time));

@@ -41,7 +41,7 @@ pub fn run(args: &SimulateArgs) -> Result<ExitCode> {
     if let Some(d) = &args.plot {
         check_output_dir("--plot", d)?;
     }
-    let paths = plot::Paths::of(None, scenario.joints())?;
+    let paths = plot::Paths::of(args.plane, scenario.joints())?;
     load::warn(scenario);
 
     let periods = scenario.periods();

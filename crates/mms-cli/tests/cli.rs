@@ -76,6 +76,7 @@ fn help_documents_every_flag() {
                 "--out",
                 "--every",
                 "--plot",
+                "--plane",
                 "--set",
             ][..],
         ),
@@ -543,6 +544,53 @@ fn plots_are_written() {
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .collect();
     assert!(names.iter().all(|n| !n.starts_with('.')), "{names:?}");
+}
+
+#[test]
+fn plane_is_checked_against_the_arms() {
+    let dir = tempfile::tempdir().unwrap();
+    let figs = dir.path().join("figs");
+    let simulate = |plane: &str, plot: bool| {
+        let mut cmd = mms();
+        cmd.arg("simulate").arg(scenario("paper-implicit.json"));
+        if plot {
+            cmd.arg("--plot").arg(&figs);
+        }
+        cmd.args(["--plane", plane]).args(SHORT);
+        cmd
+    };
+    let stderr = |cmd: &mut Command| {
+        let assert = cmd.assert().code(2);
+        String::from_utf8(assert.get_output().stderr.clone()).unwrap()
+    };
+    // A joint the paper's 2-link arms do not have: rejected before the run, nothing written.
+    let text = stderr(&mut simulate("0,5", true));
+    assert!(
+        text.contains("--plane 0,5: the scenario's arms have 2 joints (0..2)"),
+        "{text}"
+    );
+    assert_eq!(text.trim().lines().count(), 1, "one message: {text}");
+    assert!(!figs.exists());
+    // Not two distinct indices (clap's message names the flag).
+    for bad in ["1,1", "0", "a,b", "0,1,2"] {
+        let text = stderr(&mut simulate(bad, true));
+        assert!(text.contains("--plane"), "{bad}: {text}");
+    }
+    let text = stderr(&mut simulate("1,1", true));
+    assert!(text.contains("the two joints must differ"), "{text}");
+    // Only with --plot.
+    let text = stderr(&mut simulate("0,1", false));
+    assert!(text.contains("--plot"), "{text}");
+    assert!(!figs.exists());
+    // The plane swapped: joint 2 on the x axis, and the summary says so.
+    let out = simulate("1,0", true).stdout_ok();
+    let out = String::from_utf8(out).unwrap();
+    assert!(
+        out.contains("fig5-paths in the plane of joints q2 and q1"),
+        "{out}"
+    );
+    let svg = std::fs::read_to_string(figs.join("fig5-paths.svg")).unwrap();
+    assert!(svg.contains("joints q2 and q1 (Fig. 5)"));
 }
 
 #[cfg(target_os = "linux")]
