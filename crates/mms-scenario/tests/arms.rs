@@ -1,0 +1,211 @@
+//! Arms in scenario files: the three kinds load with their joint count, a team of one arm per
+//! agent needs one m, the leader, formations and initial states live in R^m, and every bad
+//! arm is an error with its field path (never a panic).
+
+use mms_scenario::{ArmSpec, Scenario, ScenarioError};
+use serde_json::{Value, json};
+use std::path::Path;
+
+fn scenarios() -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios")
+}
+
+fn load(name: &str) -> Scenario {
+    Scenario::from_path(&scenarios().join(format!("{name}.json"))).unwrap()
+}
+
+/// `value` with `arm` as every agent's arm and everything in R^m made to fit (a constant
+/// leader, zero offsets, uniform initial states).
+fn with_arm(arm: Value, m: usize) -> Value {
+    let mut v = Scenario::paper().to_value();
+    let agents = v["agents"].as_object_mut().unwrap();
+    agents.remove("arm");
+    agents.insert("arm".into(), arm);
+    v["leader"] = json!({"type": "constant", "position": vec![0.0; m]});
+    v["formations"] = json!([{"offsets": vec![vec![0.0; m]; 6]}]);
+    v
+}
+
+fn error_of(v: Value) -> ScenarioError {
+    Scenario::from_value(v).expect_err("invalid")
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> String {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p.display().to_string()
+}
+
+#[test]
+fn shipped_teams_load_with_their_joint_counts() {
+    assert_eq!(load("planar3").joints(), 3);
+    assert_eq!(load("ur5-team").joints(), 6);
+    assert_eq!(load("panda-team").joints(), 7);
+    let mixed = load("mixed-payload");
+    assert_eq!(mixed.joints(), 6);
+    let ArmSpec::Urdf { payload, .. } = mixed.agents.arm(5) else {
+        panic!("urdf arm")
+    };
+    assert_eq!(payload.as_ref().map(|p| p.mass), Some(5.0));
+    // The canonical form (absolute URDF paths) loads back equal, from anywhere.
+    for s in [load("ur5-team"), mixed] {
+        assert_eq!(Scenario::from_value(s.to_value()).unwrap(), s);
+    }
+}
+
+#[test]
+fn urdf_paths_are_relative_to_the_scenario_file() {
+    let text = std::fs::read_to_string(scenarios().join("ur5-team.json")).unwrap();
+    // From the text alone the path is relative to the current directory (the crate's), where
+    // there is no robots/ folder.
+    let e = Scenario::from_json(&text).expect_err("not found from here");
+    assert_eq!(e.path(), Some("agents.arm.path"));
+    assert!(e.to_string().contains("cannot read"), "{e}");
+    let s = Scenario::from_json_in(&text, &[], &scenarios()).unwrap();
+    assert_eq!(s, load("ur5-team"));
+}
+
+#[test]
+fn bad_urdf_files_are_errors_naming_the_field_and_the_element() {
+    let dir = tempfile::tempdir().unwrap();
+    let joint = |name: &str, kind: &str, parent: &str, child: &str| {
+        format!(
+            r#"<joint name="{name}" type="{kind}"><parent link="{parent}"/><child link="{child}"/>
+               <origin xyz="0 0 0.1" rpy="0 0 0"/><axis xyz="0 0 1"/>
+               <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>"#
+        )
+    };
+    let link = |name: &str| {
+        format!(
+            r#"<link name="{name}"><inertial><origin xyz="0 0 0.05" rpy="0 0 0"/><mass value="1"/>
+               <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>"#
+        )
+    };
+    let robot = |body: String| {
+        format!(r#"<?xml version="1.0"?><robot name="r"><link name="base"/>{body}</robot>"#)
+    };
+    let cases: Vec<(&str, String, &str)> = vec![
+        ("malformed.urdf", "<robot name=\"r\"><link".to_owned(), ""),
+        (
+            "prismatic.urdf",
+            robot(format!(
+                "{}{}",
+                joint("slider", "prismatic", "base", "a"),
+                link("a")
+            )),
+            "slider",
+        ),
+        (
+            "branching.urdf",
+            robot(format!(
+                "{}{}{}{}",
+                joint("j1", "revolute", "base", "a"),
+                link("a"),
+                joint("j2", "revolute", "base", "b"),
+                link("b")
+            )),
+            "base",
+        ),
+        (
+            "floating.urdf",
+            robot(format!(
+                "{}{}",
+                joint("free", "floating", "base", "a"),
+                link("a")
+            )),
+            "free",
+        ),
+    ];
+    for (file, text, element) in cases {
+        let path = write(dir.path(), file, &text);
+        let e = error_of(with_arm(json!({"type": "urdf", "path": path}), 1));
+        assert_eq!(e.path(), Some("agents.arm.path"), "{file}: {e}");
+        assert!(e.to_string().contains(element), "{file}: {e}");
+    }
+    let e = error_of(with_arm(
+        json!({"type": "urdf", "path": "/no/such/robot.urdf"}),
+        6,
+    ));
+    assert_eq!(e.path(), Some("agents.arm.path"));
+    assert!(e.to_string().contains("/no/such/robot.urdf"), "{e}");
+    let e = error_of(with_arm(
+        json!({"type": "urdf", "path": "x.urdf", "lenght": 1}),
+        6,
+    ));
+    assert!(e.to_string().contains("unknown field \"lenght\""), "{e}");
+}
+
+#[test]
+fn planar_arms_are_validated_link_by_link() {
+    let good = json!({"length": 1.0, "mass": 1.0, "com": 0.5, "inertia": 0.1});
+    let s = Scenario::from_value(with_arm(
+        json!({"type": "planar", "links": [good, good, good]}),
+        3,
+    ))
+    .unwrap();
+    assert_eq!(s.joints(), 3);
+    let e = error_of(with_arm(
+        json!({"type": "planar", "links": [good, {"length": 1.0, "mass": -1.0, "com": 0.5, "inertia": 0.1}]}),
+        2,
+    ));
+    assert_eq!(
+        e.to_string(),
+        "agents.arm.links[1].mass: must be > 0, got -1"
+    );
+    let e = error_of(with_arm(json!({"type": "planar", "links": []}), 1));
+    assert_eq!(e.path(), Some("agents.arm.links"));
+    let eight = vec![good.clone(); 8];
+    let e = error_of(with_arm(json!({"type": "planar", "links": eight}), 8));
+    assert!(e.to_string().contains("mms supports 1 to 7"), "{e}");
+}
+
+#[test]
+fn a_team_needs_one_joint_count_and_one_arm_per_agent() {
+    let link = json!({"length": 1.0, "mass": 1.0, "com": 0.5, "inertia": 0.1});
+    let two = json!({"type": "planar", "links": [link, link]});
+    let three = json!({"type": "planar", "links": [link, link, link]});
+    let mut v = with_arm(two.clone(), 2);
+    let agents = v["agents"].as_object_mut().unwrap();
+    agents.remove("arm");
+    agents.insert("arms".into(), json!([two, two, two, three, two, two]));
+    let e = error_of(v.clone());
+    assert_eq!(e.path(), Some("agents.arms[3]"));
+    assert!(e.to_string().contains("same number of joints"), "{e}");
+    v["agents"]["arms"] = json!([two, two]);
+    let e = error_of(v.clone());
+    assert_eq!(
+        e.to_string(),
+        "agents.arms: expected 6 arms (agents.count), got 2"
+    );
+    v["agents"]["arm"] = two;
+    let e = error_of(v);
+    assert!(e.to_string().contains("not both"), "{e}");
+}
+
+#[test]
+fn everything_in_joint_space_has_m_coordinates() {
+    let sc = load("planar3");
+    let text = sc.to_value().to_string();
+    let set = |o: &str| Scenario::from_json_with_overrides(&text, &[o.to_owned()]).expect_err(o);
+    let e = set("formations.0.offsets.2=[1, 2]");
+    assert_eq!(
+        e.to_string(),
+        "formations[0].offsets[2]: expected 3 coordinates, got 2"
+    );
+    let e = set("leader.center=[0, 0]");
+    assert_eq!(
+        e.to_string(),
+        "leader.center: expected 3 coordinates, got 2"
+    );
+    let e = set("leader.joints=[0, 3]");
+    assert_eq!(e.path(), Some("leader.joints"));
+    let e = set("initial.q=[[0, 0, 0]]");
+    assert_eq!(e.path(), Some("initial.q"));
+    let e = set(
+        r#"agents.arm={"type": "planar2", "m1": 1, "m2": 1, "l1": 1, "l2": 1, "lc1": 0.5, "lc2": 0.5, "i1": 0.1, "i2": 0.1, "g": 9.81}"#,
+    );
+    assert!(
+        e.to_string().contains("expected 2 coordinates, got 3"),
+        "{e}"
+    );
+}
