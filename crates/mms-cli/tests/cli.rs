@@ -668,3 +668,79 @@ fn pinned_sweeps_are_unchanged() {
         );
     }
 }
+
+/// A team of URDF arms runs through every subcommand; a bad robot file is bad input (exit
+/// 2, one message naming the field and the URDF element, nothing written).
+#[test]
+fn urdf_teams_run_and_bad_robots_exit_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let ur5 = scenario("ur5-team.json");
+    let out = dir.path().join("sweep.json");
+    mms()
+        .args([
+            "sweep",
+            "--runs",
+            "2",
+            "--quiet",
+            "--set",
+            "simulation.duration=0.5",
+            "--out",
+        ])
+        .arg(&out)
+        .arg(&ur5)
+        .assert()
+        .success();
+    assert_eq!(read_json(&out)["per_run"].as_array().unwrap().len(), 2);
+    let traj = dir.path().join("traj.csv");
+    mms()
+        .args(["simulate", "--set", "simulation.duration=0.2", "--out"])
+        .arg(&traj)
+        .arg(&ur5)
+        .assert()
+        .success();
+    let header = std::fs::read_to_string(&traj).unwrap();
+    // 6 agents × 6 joints of q, qd, a, tau, and t and the five errors.
+    assert_eq!(
+        header.lines().next().unwrap().split(',').count(),
+        1 + 4 * 36 + 5
+    );
+    let text = String::from_utf8(mms().arg("validate").arg(&ur5).stdout_ok()).unwrap();
+    assert!(text.contains("joints m = 6"), "{text}");
+
+    let robot = dir.path().join("slider.urdf");
+    std::fs::write(
+        &robot,
+        r#"<robot name="r"><link name="base"/>
+           <joint name="slider" type="prismatic"><parent link="base"/><child link="a"/>
+             <axis xyz="0 0 1"/><limit lower="0" upper="1" effort="1" velocity="1"/></joint>
+           <link name="a"><inertial><mass value="1"/>
+             <inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link></robot>"#,
+    )
+    .unwrap();
+    let figs = dir.path().join("figs");
+    for (arm, needle) in [
+        (
+            format!(r#"{{"type": "urdf", "path": "{}"}}"#, robot.display()),
+            "joint \"slider\": prismatic",
+        ),
+        (
+            r#"{"type": "urdf", "path": "no/such.urdf"}"#.to_owned(),
+            "cannot read",
+        ),
+    ] {
+        let assert = mms()
+            .args(["simulate", "--plot"])
+            .arg(&figs)
+            .args(["--set", &format!("agents.arm={arm}")])
+            .arg(&ur5)
+            .assert()
+            .code(2);
+        let stderr = String::from_utf8(assert.get_output().stderr.clone()).unwrap();
+        assert!(
+            stderr.contains("agents.arm.path") && stderr.contains(needle),
+            "{stderr}"
+        );
+        assert_eq!(stderr.trim().lines().count(), 1, "{stderr}");
+        assert!(!figs.exists());
+    }
+}
