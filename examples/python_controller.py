@@ -213,7 +213,10 @@ def control(sim: mms.Simulation, law: Law, arm: Planar2) -> tuple[np.ndarray, np
 
 
 def arm_of(scenario: mms.Scenario) -> Planar2:
-    model = dict(scenario.to_dict()["agents"]["model"])
+    agents = scenario.to_dict()["agents"]
+    if "arm" not in agents:
+        raise ValueError("this example implements teams of one arm (agents.arm)")
+    model = dict(agents["arm"])
     kind = model.pop("type")
     if kind != "planar2":
         raise ValueError(f"this example implements planar2 arms, not {kind!r}")

@@ -3,7 +3,8 @@
 //! The Python binding of mms (`import mms`): `Scenario` loads and
 //! validates scenarios, `Simulation` steps one run with the state
 //! as NumPy arrays (optionally driving agents with the caller's torques and estimates),
-//! `sweep` runs the same Monte-Carlo sweep as `mms-cli sweep`.
+//! `sweep` runs the same Monte-Carlo sweep as `mms-cli sweep`, `Arm` evaluates one arm's
+//! dynamics (a scenario's, the paper's 2-link arm, an n-link planar arm or a URDF chain).
 //!
 //! The crate only converts and calls the library: NumPy arrays are borrowed and read in
 //! place, the GIL is released while the library works (in chunks, so that Ctrl-C raises
@@ -13,9 +14,11 @@
 //! Errors: one `Error` type, mapped to Python by one `From<Error> for PyErr` —
 //! `mms.ScenarioError` (a `ValueError`, with the field path), `mms.SimulationError` (a
 //! `RuntimeError`, with the time and agent of a diverged run), `ValueError` for wrongly
-//! shaped or typed arrays.
+//! shaped or typed arrays and bad arm parameters, `FileNotFoundError` / `OSError` for
+//! scenario or URDF files that cannot be read, `IndexError` for an agent index out of range.
 #![warn(missing_docs)]
 
+mod arm;
 mod convert;
 mod scenario;
 mod simulation;
@@ -24,8 +27,11 @@ mod sweep;
 use mms_core::Diverged;
 use mms_experiment::SweepError;
 use mms_scenario::ScenarioError as LibScenarioError;
-use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyRuntimeError, PyValueError};
+use pyo3::exceptions::{
+    PyFileNotFoundError, PyIndexError, PyOSError, PyRuntimeError, PyValueError,
+};
 use pyo3::prelude::*;
+use std::path::PathBuf;
 
 pyo3::create_exception!(
     mms,
@@ -54,6 +60,11 @@ pub(crate) enum Error {
     /// A wrong argument (array shape, dtype, non-finite value, out-of-range count):
     /// `ValueError` with this message.
     Argument(String),
+    /// A URDF file (the path read) that does not load: `FileNotFoundError` or `OSError` if
+    /// it cannot be read, else `ValueError` with the library's message after the path.
+    Urdf(PathBuf, mms_urdf::UrdfError),
+    /// An index out of range: `IndexError` with this message.
+    Index(String),
 }
 
 impl From<LibScenarioError> for Error {
@@ -123,6 +134,16 @@ impl From<Error> for PyErr {
             Error::Sweep(SweepError::NoRuns) => PyValueError::new_err("runs: must be >= 1, got 0"),
             Error::Sweep(e) => PyRuntimeError::new_err(e.to_string()),
             Error::Argument(message) => PyValueError::new_err(message),
+            Error::Urdf(_, mms_urdf::UrdfError::Io { path, source }) => {
+                let message = format!("cannot read {}: {source}", path.display());
+                if source.kind() == std::io::ErrorKind::NotFound {
+                    PyFileNotFoundError::new_err(message)
+                } else {
+                    PyOSError::new_err(message)
+                }
+            }
+            Error::Urdf(path, e) => PyValueError::new_err(format!("{}: {e}", path.display())),
+            Error::Index(message) => PyIndexError::new_err(message),
         }
     }
 }
@@ -134,6 +155,7 @@ fn _mms(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ScenarioError", py.get_type::<ScenarioError>())?;
     m.add("SimulationError", py.get_type::<SimulationError>())?;
     m.add_class::<scenario::PyScenario>()?;
+    m.add_class::<arm::PyArm>()?;
     m.add_class::<simulation::PySimulation>()?;
     m.add_class::<simulation::Trajectory>()?;
     m.add_class::<sweep::SweepResult>()?;

@@ -3,6 +3,7 @@
 //! and shared by every `Simulation` and `sweep` of it.
 
 use crate::Error;
+use crate::arm::PyArm;
 use crate::convert::{borrow_rows, flat, flat_to_array, metric_names, py_to_value, value_to_py};
 use mms_experiment::Experiment;
 use mms_scenario::Scenario;
@@ -233,6 +234,22 @@ impl PyScenario {
         Ok(self
             .experiment()
             .estimator_bound(&flat(&borrowed.as_array())))
+    }
+
+    /// Agent `i`'s arm (0-based; negative counts from the end, as for a list).
+    fn arm(&self, i: isize) -> PyResult<PyArm> {
+        let n = self.inner.agents();
+        let k = if i < 0 {
+            i.checked_add_unsigned(n)
+        } else {
+            Some(i)
+        };
+        match k.and_then(|k| usize::try_from(k).ok()).filter(|&k| k < n) {
+            Some(k) => Ok(PyArm::from_spec(self.inner.agents.arm(k).clone())?),
+            None => Err(
+                Error::Index(format!("arm: agent index {i} out of range for {n} agents")).into(),
+            ),
+        }
     }
 
     fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {

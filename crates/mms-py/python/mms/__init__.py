@@ -17,14 +17,20 @@ finite-time formation-tracking control (Ge et al., Neurocomputing 202, 2016).
   :class:`Trajectory`. Everything is computed by the same library as ``mms-cli``, so the
   numbers are the CLI's bit for bit.
 - :func:`sweep` runs the CLI's Monte-Carlo sweep and returns its summary and settle times.
+- :class:`Arm` evaluates one arm's dynamics (``mass_matrix``, ``bias``, ``gravity``,
+  ``inverse_dynamics``, ``forward_dynamics``) with the simulator's own code: a scenario's
+  (``Scenario.arm(i)``), the paper's 2-link arm (``Arm.planar2``), an n-link planar arm
+  (``Arm.planar``) or a serial chain read from URDF (``Arm.from_urdf``).
 
 Errors: :class:`ScenarioError` (a ``ValueError``; ``.path`` names the field) for a bad
 scenario or initial state, :class:`SimulationError` (a ``RuntimeError``; ``.time``,
-``.agent``) for a diverged run, ``ValueError`` for arrays of the wrong shape or dtype.
+``.agent``) for a diverged run, ``ValueError`` for arrays of the wrong shape or dtype and
+for bad arm parameters or URDF files, ``FileNotFoundError`` for a missing file.
 """
 
 from mms._mms import (
     METRICS,
+    Arm,
     Scenario,
     ScenarioError,
     Simulation,
@@ -37,6 +43,7 @@ from mms._mms import (
 
 __all__ = [
     "METRICS",
+    "Arm",
     "Scenario",
     "ScenarioError",
     "Simulation",

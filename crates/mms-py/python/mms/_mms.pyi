@@ -12,6 +12,7 @@ __all__ = [
     "ScenarioError",
     "SimulationError",
     "Scenario",
+    "Arm",
     "Simulation",
     "Trajectory",
     "SweepResult",
@@ -27,6 +28,19 @@ METRICS: Final[list[str]]
 _F64Array = npt.NDArray[np.float64]
 _ArrayLike2 = npt.ArrayLike
 """An (n, m) float64 NumPy array (any strides), or a nested sequence of floats."""
+_ArrayLike1 = npt.ArrayLike
+"""A 1-D array of floats: a float64 NumPy array, or anything ``numpy.asarray(x,
+dtype=float64)`` makes one of."""
+
+class _PlanarLink(TypedDict):
+    length: float
+    """m, > 0."""
+    mass: float
+    """kg, > 0."""
+    com: float
+    """The centre of mass's distance from the joint along the link, m."""
+    inertia: float
+    """About the centre of mass, kg m², > 0."""
 
 class _Errors(TypedDict):
     formation: float
@@ -111,6 +125,52 @@ class Scenario:
     def seed(self) -> int: ...
     def initial_state(self, seed: int | None = None, run: int = 0) -> dict[str, _F64Array]: ...
     def estimator_bound(self, a: _ArrayLike2) -> float | None: ...
+    def arm(self, i: int) -> Arm:
+        """Agent ``i``'s arm (IndexError out of range)."""
+
+@final
+class Arm:
+    """One arm's dynamics (docs/model.md#agents, docs/model.md#other-arms): 1-D arrays of
+    length ``joints`` in, new float64 arrays out. Immutable."""
+
+    @staticmethod
+    def from_urdf(
+        path: str | PathLike[str], gravity: Sequence[float] | _ArrayLike1 | None = ...
+    ) -> Arm:
+        """A serial chain of revolute joints read from URDF; gravity in the base frame,
+        default (0, 0, -9.81)."""
+    @staticmethod
+    def planar2(
+        m1: float = ...,
+        m2: float = ...,
+        l1: float = ...,
+        l2: float = ...,
+        lc1: float = ...,
+        lc2: float = ...,
+        i1: float = ...,
+        i2: float = ...,
+        g: float = ...,
+    ) -> Arm:
+        """The paper's 2-link arm; the defaults are the uniform arm of paper.json."""
+    @staticmethod
+    def planar(links: Sequence[_PlanarLink], g: float = ...) -> Arm:
+        """An n-link planar arm (1 <= n <= 7) in a vertical plane, gravity along -y."""
+    @property
+    def joints(self) -> int: ...
+    @property
+    def kind(self) -> Literal["planar2", "planar", "urdf"]: ...
+    def mass_matrix(self, q: _ArrayLike1) -> _F64Array:
+        """H(q), shape (m, m)."""
+    def bias(self, q: _ArrayLike1, qd: _ArrayLike1) -> _F64Array:
+        """C(q, qd) qd + g(q)."""
+    def gravity(self, q: _ArrayLike1) -> _F64Array:
+        """g(q) = bias(q, 0)."""
+    def inverse_dynamics(self, q: _ArrayLike1, qd: _ArrayLike1, qdd: _ArrayLike1) -> _F64Array:
+        """tau = H(q) qdd + C(q, qd) qd + g(q)."""
+    def forward_dynamics(self, q: _ArrayLike1, qd: _ArrayLike1, tau: _ArrayLike1) -> _F64Array:
+        """qdd = H(q)^-1 (tau - C(q, qd) qd - g(q))."""
+    def __copy__(self) -> Arm: ...
+    def __deepcopy__(self, memo: Any) -> Arm: ...
 
 @final
 class Trajectory:

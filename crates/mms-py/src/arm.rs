@@ -1,0 +1,537 @@
+//! `mms.Arm`: one manipulator's dynamics (docs/model.md#agents, docs/model.md#other-arms) —
+//! H(q), C(q, q̇) q̇ + g(q), g(q), inverse and forward dynamics — for an arm of 1 to 7
+//! joints: the paper's `planar2`, an n-link `planar` arm, or a serial chain read from URDF.
+//! Every number comes from `mms_scenario::AnyArm`, the arm the simulations step; this module
+//! only checks and converts the arguments.
+
+use crate::Error;
+use crate::convert::shape_text;
+use mms_core::Planar2;
+use mms_scenario::{AnyArm, ArmSpec, LoadedUrdf, PayloadSpec, Planar2Spec, PlanarLinkSpec};
+use mms_urdf::UrdfChain;
+use numpy::prelude::*;
+use numpy::{PyArray1, PyArray2, PyUntypedArray};
+use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyBytes, PyDict, PyMapping, PyString, PyTuple};
+use std::path::PathBuf;
+use std::sync::Arc;
+
+/// The keys of one `planar` link, in the order of the scenario format.
+const LINK_KEYS: [&str; 4] = ["length", "mass", "com", "inertia"];
+
+/// One arm's dynamics, of any kind: `Arm.from_urdf`, `Arm.planar2`, `Arm.planar`, or
+/// `Scenario.arm(i)`. Immutable.
+#[pyclass(name = "Arm", module = "mms", frozen)]
+#[derive(Debug, Clone)]
+pub(crate) struct PyArm {
+    spec: ArmSpec,
+    arm: AnyArm,
+}
+
+impl PyArm {
+    /// The arm of `spec`; what the core rejects is a `ValueError` with its message (for a URDF
+    /// arm, after the file's path).
+    pub(crate) fn from_spec(spec: ArmSpec) -> Result<Self, Error> {
+        let arm = AnyArm::from_spec(&spec).map_err(|message| match &spec {
+            ArmSpec::Urdf { path, .. } => Error::Argument(format!("{}: {message}", path.display())),
+            _ => Error::Argument(message),
+        })?;
+        Ok(PyArm { spec, arm })
+    }
+
+    fn m(&self) -> usize {
+        self.arm.joints()
+    }
+
+    /// `x` as m finite numbers.
+    fn vector(&self, x: &Bound<'_, PyAny>, name: &str) -> Result<Vec<f64>, Error> {
+        vector(x, name, self.m())
+    }
+
+    /// The same arm without its payload, and the payload (for pickling).
+    fn split_payload(&self) -> (ArmSpec, Option<PayloadSpec>) {
+        let mut spec = self.spec.clone();
+        let payload = match &mut spec {
+            ArmSpec::Planar2(_) => None,
+            ArmSpec::Planar { payload, .. } | ArmSpec::Urdf { payload, .. } => payload.take(),
+        };
+        (spec, payload)
+    }
+}
+
+/// The paper's uniform arm, whose numbers are `Arm.planar2`'s defaults.
+fn uniform() -> Planar2<f64> {
+    Planar2::uniform()
+}
+
+/// The type name of `obj`, for messages.
+fn type_name(obj: &Bound<'_, PyAny>) -> String {
+    obj.get_type()
+        .name()
+        .map(|n| n.to_string())
+        .unwrap_or_else(|_| "object".to_owned())
+}
+
+/// `obj` (a float64 NumPy array, or anything `numpy.asarray(obj, dtype=float64)` takes) as a
+/// vector of `m` finite numbers; anything else is a `ValueError` naming `name` and the shape
+/// expected.
+pub(crate) fn vector(obj: &Bound<'_, PyAny>, name: &str, m: usize) -> Result<Vec<f64>, Error> {
+    let expected = format!(
+        "{name}: expected a float64 array of shape {}",
+        shape_text(&[m])
+    );
+    let array: Bound<'_, PyUntypedArray> = match obj.cast::<PyArray1<f64>>() {
+        Ok(a) => a.as_untyped().clone(),
+        Err(_) => numpy::get_array_module(obj.py())
+            .and_then(|np| np.call_method1("asarray", (obj, "float64")))
+            .map_err(|e| Error::Argument(format!("{expected}, got a {} ({e})", type_name(obj))))?
+            .cast_into::<PyUntypedArray>()
+            .map_err(|_| Error::Argument(format!("{expected}, got a {}", type_name(obj))))?,
+    };
+    if array.shape() != [m] {
+        return Err(Error::Argument(format!(
+            "{expected}, got {}",
+            shape_text(array.shape())
+        )));
+    }
+    let typed = array.cast_into::<PyArray1<f64>>().map_err(|_| {
+        Error::Argument(format!(
+            "{expected}, got an array NumPy cannot view as float64"
+        ))
+    })?;
+    let values: Vec<f64> = typed
+        .try_readonly()
+        .map_err(|e| Error::Argument(format!("{name}: cannot borrow the array: {e}")))?
+        .as_array()
+        .iter()
+        .copied()
+        .collect();
+    finite(&values, &expected)?;
+    Ok(values)
+}
+
+/// An error naming the first non-finite entry of `values`.
+fn finite(values: &[f64], expected: &str) -> Result<(), Error> {
+    match values.iter().position(|x| !x.is_finite()) {
+        Some(k) => Err(Error::Argument(format!(
+            "{expected} of finite numbers, got {} at index {k}",
+            values[k]
+        ))),
+        None => Ok(()),
+    }
+}
+
+/// What a number of an arm must be.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Range {
+    /// > 0.
+    Positive,
+    /// ≥ 0.
+    NonNegative,
+    /// Any finite number.
+    Finite,
+}
+
+/// `x` checked against `bound`; the error names `name`.
+fn checked(name: &str, x: f64, bound: Range) -> Result<f64, Error> {
+    let problem = if !x.is_finite() {
+        Some("must be a finite number")
+    } else {
+        match bound {
+            Range::Positive if x <= 0.0 => Some("must be > 0"),
+            Range::NonNegative if x < 0.0 => Some("must be >= 0"),
+            _ => None,
+        }
+    };
+    match problem {
+        Some(p) => Err(Error::Argument(format!("{name}: {p}, got {x}"))),
+        None => Ok(x),
+    }
+}
+
+/// A Python number (int or float, not bool) as f64; the error names `name`.
+fn number(obj: &Bound<'_, PyAny>, name: &str) -> Result<f64, Error> {
+    let wrong = || {
+        Error::Argument(format!(
+            "{name}: expected a number, got an object of type {}",
+            type_name(obj)
+        ))
+    };
+    if obj.cast::<PyBool>().is_ok() {
+        return Err(wrong());
+    }
+    obj.extract::<f64>().map_err(|_| wrong())
+}
+
+/// Link `k` of `Arm.planar`: a mapping with exactly the keys of [`LINK_KEYS`]. Bounds: the
+/// scenario format's, except that the inertia must be > 0 (the planar model inverts it).
+fn planar_link(obj: &Bound<'_, PyAny>, k: usize) -> Result<PlanarLinkSpec, Error> {
+    let at = format!("links[{k}]");
+    let map = obj.cast::<PyMapping>().map_err(|_| {
+        Error::Argument(format!(
+            "{at}: expected a dict with keys {}, got an object of type {}",
+            LINK_KEYS.join(", "),
+            type_name(obj)
+        ))
+    })?;
+    let keys = map
+        .keys()
+        .map_err(|e| Error::Argument(format!("{at}: {e}")))?;
+    for key in keys.iter() {
+        let text = key
+            .cast::<PyString>()
+            .ok()
+            .and_then(|s| s.to_str().ok().map(str::to_owned));
+        if !text.as_deref().is_some_and(|s| LINK_KEYS.contains(&s)) {
+            let shown =
+                text.unwrap_or_else(|| key.repr().map(|r| r.to_string()).unwrap_or_default());
+            return Err(Error::Argument(format!(
+                "{at}.{shown}: unknown key (expected {})",
+                LINK_KEYS.join(", ")
+            )));
+        }
+    }
+    let field = |key: &str, bound: Range| -> Result<f64, Error> {
+        let name = format!("{at}.{key}");
+        let value = map
+            .get_item(key)
+            .map_err(|_| Error::Argument(format!("{name}: missing")))?;
+        checked(&name, number(&value, &name)?, bound)
+    };
+    Ok(PlanarLinkSpec {
+        length: field("length", Range::Positive)?,
+        mass: field("mass", Range::Positive)?,
+        com: field("com", Range::Finite)?,
+        inertia: field("inertia", Range::Positive)?,
+    })
+}
+
+/// A `planar` link as the dict `Arm.planar` takes.
+fn link_dict<'py>(py: Python<'py>, l: &PlanarLinkSpec) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("length", l.length)?;
+    d.set_item("mass", l.mass)?;
+    d.set_item("com", l.com)?;
+    d.set_item("inertia", l.inertia)?;
+    Ok(d)
+}
+
+type Reduced<'py> = (Bound<'py, PyAny>, Bound<'py, PyTuple>);
+
+#[pymethods]
+impl PyArm {
+    /// A serial chain of revolute joints read from a URDF file, under `gravity` (m/s², in the
+    /// base frame; default (0, 0, -9.81)). A missing file is `FileNotFoundError`; a file
+    /// that is not such a chain (malformed XML, a prismatic or floating joint, a branching
+    /// tree, a bad inertia, more than 7 joints, ...) a `ValueError` naming the element.
+    #[staticmethod]
+    #[pyo3(signature = (path, gravity = None))]
+    fn from_urdf(path: PathBuf, gravity: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+        let gravity = match gravity {
+            Some(g) if !g.is_none() => {
+                let v = vector(g, "gravity", 3)?;
+                Some([v[0], v[1], v[2]])
+            }
+            _ => None,
+        };
+        let path = std::path::absolute(&path).unwrap_or(path);
+        let chain = UrdfChain::from_file(&path).map_err(|e| Error::Urdf(path.clone(), e))?;
+        Ok(Self::from_spec(ArmSpec::Urdf {
+            path,
+            gravity,
+            payload: None,
+            chain: LoadedUrdf(Arc::new(chain)),
+        })?)
+    }
+
+    /// The paper's 2-link planar arm (docs/model.md#agents): link masses, lengths, centres of
+    /// mass from the joints, inertias about the centres of mass, gravity along -y. The
+    /// defaults are the uniform arm of `scenarios/paper.json`.
+    #[staticmethod]
+    #[pyo3(signature = (
+        m1 = uniform().m1, m2 = uniform().m2, l1 = uniform().l1, l2 = uniform().l2,
+        lc1 = uniform().lc1, lc2 = uniform().lc2, i1 = uniform().i1, i2 = uniform().i2,
+        g = uniform().g
+    ))]
+    #[allow(clippy::too_many_arguments)]
+    fn planar2(
+        m1: f64,
+        m2: f64,
+        l1: f64,
+        l2: f64,
+        lc1: f64,
+        lc2: f64,
+        i1: f64,
+        i2: f64,
+        g: f64,
+    ) -> PyResult<Self> {
+        use Range::{Finite, NonNegative, Positive};
+        Ok(Self::from_spec(ArmSpec::Planar2(Planar2Spec {
+            m1: checked("m1", m1, Positive)?,
+            m2: checked("m2", m2, Positive)?,
+            l1: checked("l1", l1, Positive)?,
+            l2: checked("l2", l2, Positive)?,
+            lc1: checked("lc1", lc1, Positive)?,
+            lc2: checked("lc2", lc2, Positive)?,
+            i1: checked("i1", i1, NonNegative)?,
+            i2: checked("i2", i2, NonNegative)?,
+            g: checked("g", g, Finite)?,
+        }))?)
+    }
+
+    /// An n-link planar arm in a vertical plane (docs/model.md#other-arms), 1 <= n <= 7:
+    /// `links` from the base, each `{"length", "mass", "com", "inertia"}` (m, kg, m from the
+    /// joint along the link, kg m² about the centre of mass); gravity `g` along -y.
+    #[staticmethod]
+    #[pyo3(signature = (links, g = 9.81))]
+    fn planar(links: &Bound<'_, PyAny>, g: f64) -> PyResult<Self> {
+        let joints = mms_scenario::SUPPORTED_JOINTS;
+        let not_a_list = || {
+            Error::Argument(format!(
+                "links: expected a list of {} to {} dicts, got an object of type {}",
+                joints.start(),
+                joints.end(),
+                type_name(links)
+            ))
+        };
+        if links.cast::<PyString>().is_ok()
+            || links.cast::<PyBytes>().is_ok()
+            || links.cast::<PyMapping>().is_ok()
+        {
+            return Err(not_a_list().into());
+        }
+        let items = links.try_iter().map_err(|_| not_a_list())?;
+        let mut specs = Vec::new();
+        for (k, item) in items.enumerate() {
+            let item = item.map_err(|e| Error::Argument(format!("links: {e}")))?;
+            specs.push(planar_link(&item, k)?);
+        }
+        if !joints.contains(&specs.len()) {
+            return Err(Error::Argument(format!(
+                "links: expected {} to {} links, got {}",
+                joints.start(),
+                joints.end(),
+                specs.len()
+            ))
+            .into());
+        }
+        Ok(Self::from_spec(ArmSpec::Planar {
+            links: specs,
+            g: checked("g", g, Range::Finite)?,
+            payload: None,
+        })?)
+    }
+
+    /// The number of joints m.
+    #[getter]
+    fn joints(&self) -> usize {
+        self.m()
+    }
+
+    /// `"planar2"`, `"planar"` or `"urdf"`.
+    #[getter]
+    fn kind(&self) -> &'static str {
+        match self.spec {
+            ArmSpec::Planar2(_) => "planar2",
+            ArmSpec::Planar { .. } => "planar",
+            ArmSpec::Urdf { .. } => "urdf",
+        }
+    }
+
+    /// The inertia matrix H(q), shape (m, m), symmetric positive definite.
+    fn mass_matrix<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let q = self.vector(q, "q")?;
+        let m = self.m();
+        PyArray1::from_vec(py, self.arm.mass_matrix(&q)).reshape([m, m])
+    }
+
+    /// The bias C(q, qd) qd + g(q), shape (m,).
+    fn bias<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let (q, qd) = (self.vector(q, "q")?, self.vector(qd, "qd")?);
+        Ok(PyArray1::from_vec(py, self.arm.bias(&q, &qd)))
+    }
+
+    /// The gravity torques g(q) (those that hold the arm still), shape (m,).
+    fn gravity<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let q = self.vector(q, "q")?;
+        Ok(PyArray1::from_vec(py, self.arm.gravity(&q)))
+    }
+
+    /// The torques tau = H(q) qdd + C(q, qd) qd + g(q), shape (m,).
+    fn inverse_dynamics<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        qdd: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let (q, qd) = (self.vector(q, "q")?, self.vector(qd, "qd")?);
+        let qdd = self.vector(qdd, "qdd")?;
+        Ok(PyArray1::from_vec(
+            py,
+            self.arm.inverse_dynamics(&q, &qd, &qdd),
+        ))
+    }
+
+    /// The accelerations qdd = H(q)^-1 (tau - C(q, qd) qd - g(q)), shape (m,).
+    fn forward_dynamics<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        tau: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let (q, qd) = (self.vector(q, "q")?, self.vector(qd, "qd")?);
+        let tau = self.vector(tau, "tau")?;
+        Ok(PyArray1::from_vec(
+            py,
+            self.arm.forward_dynamics(&q, &qd, &tau),
+        ))
+    }
+
+    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
+        other
+            .cast::<PyArm>()
+            .is_ok_and(|o| o.get().spec == self.spec)
+    }
+
+    fn __repr__(&self) -> String {
+        let mut text = format!("Arm(kind={:?}, joints={}", self.kind(), self.m());
+        match &self.spec {
+            ArmSpec::Urdf { path, payload, .. } => {
+                text += &format!(", path={:?}", path.display().to_string());
+                if let Some(p) = payload {
+                    text += &format!(", payload={:?}", p.mass);
+                }
+            }
+            ArmSpec::Planar {
+                payload: Some(p), ..
+            } => text += &format!(", payload={:?}", p.mass),
+            _ => {}
+        }
+        text + ")"
+    }
+
+    fn __copy__(slf: PyRef<'_, Self>) -> PyRef<'_, Self> {
+        slf
+    }
+
+    fn __deepcopy__<'py>(slf: PyRef<'py, Self>, _memo: &Bound<'py, PyAny>) -> PyRef<'py, Self> {
+        slf
+    }
+
+    /// Pickling: the constructor call (a URDF arm reads its file again), then the payload of
+    /// a scenario's arm, if any.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Reduced<'py>> {
+        let cls = py.get_type::<PyArm>();
+        let (bare, payload) = self.split_payload();
+        if let Some(p) = payload {
+            let inner = Bound::new(py, PyArm::from_spec(bare)?)?;
+            let args = (inner, p.mass, p.com).into_pyobject(py)?;
+            return Ok((cls.getattr("_with_payload")?, args));
+        }
+        Ok(match &self.spec {
+            ArmSpec::Planar2(s) => (
+                cls.getattr("planar2")?,
+                (s.m1, s.m2, s.l1, s.l2, s.lc1, s.lc2, s.i1, s.i2, s.g).into_pyobject(py)?,
+            ),
+            ArmSpec::Planar { links, g, .. } => {
+                let dicts = links
+                    .iter()
+                    .map(|l| link_dict(py, l))
+                    .collect::<PyResult<Vec<_>>>()?;
+                (cls.getattr("planar")?, (dicts, *g).into_pyobject(py)?)
+            }
+            ArmSpec::Urdf { path, gravity, .. } => (
+                cls.getattr("from_urdf")?,
+                (path.clone(), gravity.map(|g| g.to_vec())).into_pyobject(py)?,
+            ),
+        })
+    }
+
+    /// `arm` with a point mass `mass` at `com` on its last link (what a scenario's `payload`
+    /// does); for unpickling the arms of scenarios.
+    #[staticmethod]
+    fn _with_payload(arm: &PyArm, mass: f64, com: Vec<f64>) -> PyResult<Self> {
+        let mut spec = arm.spec.clone();
+        let payload = PayloadSpec { mass, com };
+        match &mut spec {
+            ArmSpec::Planar2(_) => {
+                return Err(Error::Argument("a planar2 arm carries no payload".into()).into());
+            }
+            ArmSpec::Planar { payload: p, .. } | ArmSpec::Urdf { payload: p, .. } => {
+                *p = Some(payload);
+            }
+        }
+        Ok(Self::from_spec(spec)?)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bounds_name_the_argument() {
+        assert_eq!(checked("m1", 2.0, Range::Positive).ok(), Some(2.0));
+        let message = |r: Result<f64, Error>| match r {
+            Err(Error::Argument(m)) => m,
+            other => panic!("{other:?}"),
+        };
+        assert_eq!(
+            message(checked("m1", 0.0, Range::Positive)),
+            "m1: must be > 0, got 0"
+        );
+        assert_eq!(
+            message(checked("i1", -1.0, Range::NonNegative)),
+            "i1: must be >= 0, got -1"
+        );
+        assert_eq!(
+            message(checked("g", f64::NAN, Range::Finite)),
+            "g: must be a finite number, got NaN"
+        );
+        assert_eq!(checked("i1", 0.0, Range::NonNegative).ok(), Some(0.0));
+    }
+
+    #[test]
+    fn non_finite_entries_are_located() {
+        assert!(finite(&[1.0, 2.0], "q").is_ok());
+        match finite(&[1.0, f64::INFINITY], "q: expected") {
+            Err(Error::Argument(m)) => {
+                assert_eq!(m, "q: expected of finite numbers, got inf at index 1")
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn the_defaults_are_the_papers_arm() {
+        let spec = ArmSpec::Planar2(Planar2Spec {
+            m1: 1.0,
+            m2: 1.0,
+            l1: 1.0,
+            l2: 1.0,
+            lc1: 0.5,
+            lc2: 0.5,
+            i1: 1.0 / 12.0,
+            i2: 1.0 / 12.0,
+            g: 9.81,
+        });
+        assert_eq!(uniform(), Planar2::<f64>::uniform());
+        let paper = mms_scenario::Scenario::paper();
+        assert_eq!(paper.agents.arm(0), &spec);
+    }
+}
