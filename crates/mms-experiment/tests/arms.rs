@@ -188,3 +188,25 @@ const PLANAR2_URDF: &str = r#"<?xml version="1.0"?>
   </link>
 </robot>
 "#;
+
+/// Every example in `scenarios/` builds its experiment and steps without diverging.
+#[test]
+fn every_example_builds_and_steps() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios");
+    let mut count = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_none_or(|e| e != "json") {
+            continue;
+        }
+        let scenario = Scenario::from_path(&path).unwrap();
+        let experiment = Experiment::new(scenario);
+        let mut sim = experiment.start_run(1, 0);
+        for _ in 0..5 {
+            sim.step()
+                .unwrap_or_else(|e| panic!("{}: diverged {e:?}", path.display()));
+        }
+        count += 1;
+    }
+    assert!(count >= 14, "{count} examples");
+}

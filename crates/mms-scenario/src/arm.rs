@@ -23,7 +23,7 @@ pub struct PlanarLinkSpec {
     pub mass: f64,
     /// The centre of mass's distance from the joint along the link (m).
     pub com: f64,
-    /// Inertia about the centre of mass (kg·m², ≥ 0).
+    /// Inertia about the centre of mass (kg·m², > 0).
     pub inertia: f64,
 }
 

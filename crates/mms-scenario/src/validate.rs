@@ -136,7 +136,7 @@ fn arm(node: &Node<'_>, base: &Path) -> Result<ArmSpec> {
                         length: o.req("length")?.positive()?,
                         mass: o.req("mass")?.positive()?,
                         com: o.req("com")?.number()?,
-                        inertia: o.req("inertia")?.non_negative()?,
+                        inertia: o.req("inertia")?.positive()?,
                     })
                 })
                 .collect::<Result<Vec<_>>>()?;
