@@ -21,6 +21,27 @@ NumPy only.  Sections of docs/model.md implemented here:
 * docs/model.md#errors-and-settle-times  -- the five metrics e_F, e_C, e_V, e_A, e_Q.
 * docs/scenario.md -- the scenario file format (only the keys the dynamics need; the
   keys ``name``, ``description``, ``initial``, ``settle``, ``sweep`` are ignored).
+  Arms: ``planar2`` only, given as ``agents.arm``, ``agents.model`` (the first
+  format's name) or ``agents.arms`` (one per agent).
+* The optional top-level ``imperfections`` (an imperfect plant and network):
+
+  - ``plant.arm`` / ``plant.arms``: the true arm(s) the plant integrates; the
+    law's inverse dynamics keeps the nominal ``agents`` arm (model mismatch).
+  - ``torque_limit``: τmax per joint (or one such list per agent); τ is clipped
+    to [−τmax, τmax] after the law, before the plant.  The estimator's update
+    is the law's, unaffected by the clip.
+  - ``disturbance`` ``{"type": "sinusoid", "amplitude": A, "frequency": f,
+    "phase_step": φ}``: d_i(t) = A ⊙ sin(2π f t + i φ) added to τ_i inside the
+    plant, at every integrator stage's own time.
+  - ``delay`` d (periods): at t_k agent i uses neighbour j's packet
+    (q_j, q̇_j, a_j, η_j) sampled at t_max(k−d, 0), η_j being the offset in
+    force at that sampling time; its own values, the leader's and the graph
+    are current.
+  - ``noise``, ``packet_loss``, ``plant.mismatch`` are random and are NOT
+    modelled: a non-neutral value raises NotImplementedError.
+
+  The errors are always of the true state.  Without the key (or with neutral
+  values) the run is bit for bit the ideal one.
 
 Array conventions: agent states are NumPy arrays of shape (n, m) (n agents,
 m = 2 joints), agents numbered from 0.
@@ -42,6 +63,7 @@ import copy
 import json
 import math
 import sys
+from collections import deque
 from dataclasses import dataclass
 from typing import Callable, Sequence
 
@@ -82,7 +104,9 @@ class Planar2:
                + self.m2 * (self.l1 ** 2 + self.lc2 ** 2 + 2.0 * self.l1 * self.lc2 * c2)
                + self.i1 + self.i2)
         h12 = self.m2 * (self.lc2 ** 2 + self.l1 * self.lc2 * c2) + self.i2
-        h22 = np.full_like(h11, self.m2 * self.lc2 ** 2 + self.i2)
+        # (zeros + value rather than full_like so that per-agent parameters,
+        # arrays of shape (n,), broadcast too; the same numbers for scalars)
+        h22 = np.zeros_like(h11) + (self.m2 * self.lc2 ** 2 + self.i2)
         return np.stack([np.stack([h11, h12], axis=-1),
                          np.stack([h12, h22], axis=-1)], axis=-2)
 
@@ -122,11 +146,39 @@ def _matvec(A: np.ndarray, x: np.ndarray) -> np.ndarray:
     return np.einsum("...ij,...j->...i", A, x)
 
 
-def make_model(spec: dict) -> Planar2:
+PLANAR2_KEYS = ("m1", "m2", "l1", "l2", "lc1", "lc2", "i1", "i2", "g")
+
+
+def make_model(spec: dict, where: str = "agents.model") -> Planar2:
+    """One arm (docs/scenario.md, ``agents``): only ``planar2`` is implemented here."""
+    if not isinstance(spec, dict):
+        raise ValueError(f"{where}: expected an arm object")
     if spec.get("type", "planar2") != "planar2":
-        raise ValueError(f"agents.model.type: unsupported {spec.get('type')!r}")
-    keys = ("m1", "m2", "l1", "l2", "lc1", "lc2", "i1", "i2", "g")
-    return Planar2(**{k: float(spec[k]) for k in keys})
+        raise NotImplementedError(f"{where}.type: the reference model implements only "
+                                  f"'planar2', not {spec.get('type')!r}")
+    return Planar2(**{k: float(spec[k]) for k in PLANAR2_KEYS})
+
+
+def make_team(specs, n: int, where: str = "agents.arms") -> Planar2:
+    """One ``planar2`` arm per agent, as a single Planar2 whose parameters are
+    arrays of shape (n,): it then acts on (n, 2) states agent by agent."""
+    if not isinstance(specs, list) or len(specs) != n:
+        raise ValueError(f"{where}: need a list of {n} arms (agents.count)")
+    arms = [make_model(s, f"{where}[{i}]") for i, s in enumerate(specs)]
+    return Planar2(**{k: np.array([getattr(a, k) for a in arms]) for k in PLANAR2_KEYS})
+
+
+def make_arms(spec: dict, n: int, where: str) -> Planar2:
+    """The arm of an object that has exactly one of ``arm``, ``arms`` (or, for
+    ``agents``, the first format's ``model``): one arm for all, or one per agent."""
+    given = [key for key in ("arm", "arms", "model") if spec.get(key) is not None]
+    if len(given) != 1:
+        allowed = "arm, arms" + (", model" if where == "agents" else "")
+        raise ValueError(f"{where}: need exactly one of {allowed}, got {given or 'none'}")
+    key = given[0]
+    if key == "arms":
+        return make_team(spec[key], n, f"{where}.arms")
+    return make_model(spec[key], f"{where}.{key}")
 
 
 # ---------------------------------------------------------------------------
@@ -383,6 +435,157 @@ class State:
         return State(self.q.copy(), self.qd.copy(), self.a.copy())
 
 
+@dataclass(frozen=True)
+class Packet:
+    """What agent j sends its neighbours at a sampling instant t_k: its state
+    and the formation offset it has in force at t_k; each (n, m), row j."""
+
+    q: np.ndarray
+    qd: np.ndarray
+    a: np.ndarray
+    eta: np.ndarray
+
+
+class DelayLine:
+    """The network's delay of d periods: push the packet sampled at t_k (k = 0,
+    1, ... in order) and get back the one sampled at t_max(k-d, 0)."""
+
+    def __init__(self, d: int):
+        self.d = int(d)
+        self.buf: deque = deque(maxlen=self.d + 1)
+
+    def push(self, packet: Packet) -> Packet:
+        self.buf.append(packet)
+        # holds the packets of k-d..k once k >= d, of 0..k before: the oldest
+        # is t_max(k-d, 0)'s either way
+        return self.buf[0]
+
+
+@dataclass(frozen=True)
+class Disturbance:
+    """d_i(t) = A ⊙ sin(2π f t + i φ), added to τ_i inside the plant."""
+
+    amplitude: np.ndarray   # (m,)
+    frequency: float        # Hz
+    phase_step: float       # rad per agent index
+
+    def __call__(self, t: float, n: int) -> np.ndarray:
+        phase = np.arange(n, dtype=float)[:, None] * self.phase_step     # (n, 1)
+        return self.amplitude * np.sin(2.0 * math.pi * self.frequency * t + phase)
+
+
+IMPERFECTION_KEYS = ("plant", "torque_limit", "disturbance", "noise", "delay", "packet_loss")
+
+
+def _number(x, where: str) -> float:
+    if isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x):
+        raise ValueError(f"{where}: expected a finite number, got {x!r}")
+    return float(x)
+
+
+def _not_modelled(where: str, what: str):
+    return NotImplementedError(
+        f"{where}: {what} is not modelled by the reference model (it is random, drawn "
+        f"from keyed streams; mms checks it by statistics); only 0 is accepted here")
+
+
+@dataclass
+class Imperfections:
+    """The scenario's optional ``imperfections`` (an imperfect plant and network).
+
+    plant        the true arm the plant integrates (None: the nominal arm)
+    torque_limit τmax, (m,) or (n, m), or None
+    disturbance  a Disturbance or None
+    delay        d ≥ 0 periods
+
+    Random imperfections (``noise``, ``packet_loss``, ``plant.mismatch``) are
+    rejected unless neutral: the reference does not model them.
+    """
+
+    plant: Planar2 | None = None
+    torque_limit: np.ndarray | None = None
+    disturbance: Disturbance | None = None
+    delay: int = 0
+
+    @classmethod
+    def parse(cls, spec, n: int, m: int) -> "Imperfections":
+        where = "imperfections"
+        if spec is None:
+            return cls()
+        if not isinstance(spec, dict):
+            raise ValueError(f"{where}: expected an object")
+        unknown = sorted(set(spec) - set(IMPERFECTION_KEYS))
+        if unknown:
+            raise ValueError(f"{where}: unknown key(s) {unknown}, expected one of "
+                             f"{', '.join(IMPERFECTION_KEYS)}")
+        out = cls()
+
+        plant = spec.get("plant")
+        if plant is not None:
+            if not isinstance(plant, dict):
+                raise ValueError(f"{where}.plant: expected an object")
+            unknown = sorted(set(plant) - {"arm", "arms", "mismatch"})
+            if unknown:
+                raise ValueError(f"{where}.plant: unknown key(s) {unknown}, "
+                                 f"expected one of arm, arms, mismatch")
+            mismatch = plant.get("mismatch")
+            if mismatch is not None:
+                rel = mismatch.get("relative") if isinstance(mismatch, dict) else mismatch
+                if _number(rel, f"{where}.plant.mismatch.relative") != 0.0:
+                    raise _not_modelled(f"{where}.plant.mismatch.relative",
+                                        "model mismatch (a random per-run perturbation)")
+            if plant.get("arm") is not None or plant.get("arms") is not None:
+                out.plant = make_arms(plant, n, f"{where}.plant")
+
+        lim = spec.get("torque_limit")
+        if lim is not None:
+            L = np.asarray(lim, dtype=float)
+            if L.shape not in ((m,), (n, m)):
+                raise ValueError(f"{where}.torque_limit: need {m} numbers (one per joint) "
+                                 f"or {n} such lists (one per agent), got shape {L.shape}")
+            if not np.all(np.isfinite(L)) or np.any(L <= 0):
+                raise ValueError(f"{where}.torque_limit: every limit must be finite and > 0")
+            out.torque_limit = L
+
+        dist = spec.get("disturbance")
+        if dist is not None:
+            w = f"{where}.disturbance"
+            if not isinstance(dist, dict) or dist.get("type") != "sinusoid":
+                raise ValueError(f"{w}.type: expected 'sinusoid'")
+            unknown = sorted(set(dist) - {"type", "amplitude", "frequency", "phase_step"})
+            if unknown:
+                raise ValueError(f"{w}: unknown key(s) {unknown}")
+            A = np.asarray(dist["amplitude"], dtype=float)
+            if A.shape != (m,) or not np.all(np.isfinite(A)):
+                raise ValueError(f"{w}.amplitude: need {m} finite numbers (one per joint)")
+            out.disturbance = Disturbance(A, _number(dist["frequency"], f"{w}.frequency"),
+                                          _number(dist.get("phase_step", 0.0),
+                                                  f"{w}.phase_step"))
+
+        noise = spec.get("noise")
+        if noise is not None:
+            if not isinstance(noise, dict):
+                raise ValueError(f"{where}.noise: expected an object")
+            for key in noise:
+                if key not in ("q", "qd"):
+                    raise ValueError(f"{where}.noise: unknown key {key!r}")
+                if _number(noise[key], f"{where}.noise.{key}") != 0.0:
+                    raise _not_modelled(f"{where}.noise.{key}", "measurement noise")
+
+        loss = spec.get("packet_loss")
+        if loss is not None and _number(loss, f"{where}.packet_loss") != 0.0:
+            raise _not_modelled(f"{where}.packet_loss", "packet loss")
+
+        delay = spec.get("delay")
+        if delay is not None:
+            dv = _number(delay, f"{where}.delay")
+            if dv != int(dv) or dv < 0:
+                raise ValueError(f"{where}.delay: expected an integer >= 0 (periods), "
+                                 f"got {delay!r}")
+            out.delay = int(dv)
+        return out
+
+
 INTEGRATORS = ("rk4", "semi-implicit-euler", "euler")
 DISCRETIZATIONS = ("explicit", "implicit-local")
 METRICS = ("formation", "centroid", "velocity", "estimator", "tracking")
@@ -394,7 +597,8 @@ class Scenario:
     def __init__(self, spec: dict):
         agents = spec["agents"]
         self.n = int(agents["count"])
-        self.model = make_model(agents["model"])
+        # the nominal arm, the controller's model (docs/scenario.md, agents)
+        self.model = make_arms(agents, self.n, "agents")
         self.m = self.model.dof
         self.leader = make_leader(spec["leader"])
 
@@ -435,6 +639,10 @@ class Scenario:
         if self.substeps < 1:
             raise ValueError("simulation.substeps: must be >= 1")
 
+        self.imperfections = Imperfections.parse(spec.get("imperfections"), self.n, self.m)
+        # the true arm the plant integrates: the nominal one unless given
+        self.plant = self.imperfections.plant or self.model
+
     # -- time ---------------------------------------------------------------
 
     def time(self, k: int) -> float:
@@ -446,27 +654,38 @@ class Scenario:
 
     # -- docs/model.md#control-law: the distributed control law --------------------------------
 
-    def errors_of_consensus(self, t: float, st: State):
-        """(s_q, s_v, s_a), each (n, m), with graph, formation, leader at t."""
+    def packet(self, t: float, st: State) -> Packet:
+        """The packets every agent sends at t: (q, q̇, a) and the formation in force at t."""
+        return Packet(st.q, st.qd, st.a, self.formations.at(t, self.h))
+
+    def errors_of_consensus(self, t: float, st: State, nbr: Packet | None = None):
+        """(s_q, s_v, s_a), each (n, m), with graph, formation, leader at t.
+
+        Agent i's own terms use st and the formation at t; its neighbours' use
+        the packets ``nbr`` (default: the current ones, no delay)."""
         topo = self.graph.at(t, self.h)
         eta = self.formations.at(t, self.h)
         x0, v0, a0 = self.leader.state(t)
         W, p = topo.W, topo.p[:, None]
+        if nbr is None:
+            nbr = Packet(st.q, st.qd, st.a, eta)
 
-        def disagreement(z):
+        def disagreement(z_own, z_nbr):
             # Σ_j w_ij (z_i − z_j), as written in docs/model.md#control-law
-            return np.einsum("ij,ijk->ik", W, z[:, None, :] - z[None, :, :])
+            return np.einsum("ij,ijk->ik", W, z_own[:, None, :] - z_nbr[None, :, :])
 
         e = st.q - eta
-        s_q = disagreement(e) + p * (e - x0)
-        s_v = disagreement(st.qd) + p * (st.qd - v0)
-        s_a = disagreement(st.a) + p * (st.a - a0)
+        s_q = disagreement(e, nbr.q - nbr.eta) + p * (e - x0)
+        s_v = disagreement(st.qd, nbr.qd) + p * (st.qd - v0)
+        s_a = disagreement(st.a, nbr.a) + p * (st.a - a0)
         return s_q, s_v, s_a
 
-    def control(self, k: int, st: State):
-        """Torque τ (n, m) and next estimates a⁺ (n, m) from the state at t_k."""
+    def control(self, k: int, st: State, nbr: Packet | None = None):
+        """The law's torque τ (n, m) and next estimates a⁺ (n, m) from the state
+        at t_k and the neighbours' packets ``nbr`` (default: current).  τ is
+        before any torque limit (see ``applied_torque``)."""
         t, h, beta = self.time(k), self.h, self.beta
-        s_q, s_v, s_a = self.errors_of_consensus(t, st)
+        s_q, s_v, s_a = self.errors_of_consensus(t, st, nbr)
         F = self.phi(sig(s_q, self.alpha1))
         if self.discretization == "explicit":
             qdd_r = st.a - F - self.psi(sig(s_v, self.alpha2))
@@ -488,38 +707,64 @@ class Scenario:
 
     # -- docs/model.md#sampled-data-stepping: sampled-data stepping ---------------------------------------
 
-    def integrate_plant(self, q: np.ndarray, qd: np.ndarray, tau: np.ndarray):
-        """Integrate (q, q̇) over one period with τ held, in `substeps` steps."""
-        f = lambda q_, qd_: self.model.forward(q_, qd_, tau)
+    def applied_torque(self, tau: np.ndarray) -> np.ndarray:
+        """The torque the plant receives: τ clipped to [−τmax, τmax] per joint
+        (imperfections.torque_limit); the law's τ itself without a limit."""
+        lim = self.imperfections.torque_limit
+        return tau if lim is None else np.clip(tau, -lim, lim)
+
+    def integrate_plant(self, q: np.ndarray, qd: np.ndarray, tau: np.ndarray,
+                        t0: float = 0.0):
+        """Integrate (q, q̇) of the true arm over one period [t0, t0 + h] with τ
+        held, in `substeps` steps; the disturbance d(t), if any, is added to τ
+        at each stage's own time (sub-step j starts at s = t0 + j δ; the RK4
+        stages are at s, s + δ/2, s + δ/2, s + δ, the Euler schemes' at s)."""
+        dist, n = self.imperfections.disturbance, q.shape[0]
+        if dist is None:
+            f = lambda t_, q_, qd_: self.plant.forward(q_, qd_, tau)
+        else:
+            f = lambda t_, q_, qd_: self.plant.forward(q_, qd_, tau + dist(t_, n))
         dl = self.h / self.substeps
-        for _ in range(self.substeps):
+        for j in range(self.substeps):
+            s = t0 + j * dl
             if self.integrator == "rk4":
-                k1q, k1v = qd, f(q, qd)
-                k2q, k2v = qd + 0.5 * dl * k1v, f(q + 0.5 * dl * k1q, qd + 0.5 * dl * k1v)
-                k3q, k3v = qd + 0.5 * dl * k2v, f(q + 0.5 * dl * k2q, qd + 0.5 * dl * k2v)
-                k4q, k4v = qd + dl * k3v, f(q + dl * k3q, qd + dl * k3v)
+                k1q, k1v = qd, f(s, q, qd)
+                k2q, k2v = (qd + 0.5 * dl * k1v,
+                            f(s + 0.5 * dl, q + 0.5 * dl * k1q, qd + 0.5 * dl * k1v))
+                k3q, k3v = (qd + 0.5 * dl * k2v,
+                            f(s + 0.5 * dl, q + 0.5 * dl * k2q, qd + 0.5 * dl * k2v))
+                k4q, k4v = qd + dl * k3v, f(s + dl, q + dl * k3q, qd + dl * k3v)
                 q = q + dl / 6.0 * (k1q + 2.0 * k2q + 2.0 * k3q + k4q)
                 qd = qd + dl / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v)
             elif self.integrator == "semi-implicit-euler":
-                qd = qd + dl * f(q, qd)
+                qd = qd + dl * f(s, q, qd)
                 q = q + dl * qd
             else:  # euler: both from the old values
-                q, qd = q + dl * qd, qd + dl * f(q, qd)
+                q, qd = q + dl * qd, qd + dl * f(s, q, qd)
         return q, qd
 
-    def step(self, k: int, st: State) -> State:
-        """Advance the closed loop from t_k to t_{k+1}."""
-        tau, a_next = self.control(k, st)
-        q, qd = self.integrate_plant(st.q, st.qd, tau)
+    def step(self, k: int, st: State, nbr: Packet | None = None) -> State:
+        """Advance the closed loop from t_k to t_{k+1}; ``nbr`` are the
+        neighbours' packets in use at t_k (default: current, no delay)."""
+        tau, a_next = self.control(k, st, nbr)
+        q, qd = self.integrate_plant(st.q, st.qd, self.applied_torque(tau), self.time(k))
         return State(q, qd, a_next)
 
     def simulate(self, st: State, periods: int,
                  record: Callable[[int, float, State], None] | None = None) -> State:
         """Run `periods` periods from t_0 = 0.  `record(k, t_k, state)` is called
-        after every period (k = 1..periods), as errors are recorded at t_{k+1}."""
+        after every period (k = 1..periods), as errors are recorded at t_{k+1}.
+
+        Per period k: every agent samples its packet (q, q̇, a, η in force at
+        t_k) and sends it into the network; the packets delivered at t_k are
+        those sampled at t_max(k−d, 0); the law runs with the agent's own
+        current values and the delivered neighbours' packets; the plant gets
+        the clipped torque."""
         st = st.copy()
+        line = DelayLine(self.imperfections.delay)
         for k in range(periods):
-            st = self.step(k, st)
+            nbr = line.push(self.packet(self.time(k), st))
+            st = self.step(k, st, nbr)
             if record is not None:
                 record(k + 1, self.time(k + 1), st)
         return st
