@@ -342,3 +342,253 @@ def test_cli_round_trip(tmp_path):
     for k in ("q", "qd", "a"):
         assert final[k] == direct[k]           # bit for bit: repr round-trips
     assert set(final["errors"]) == set(rm.METRICS)
+
+
+# --- imperfections: an imperfect plant and network --------------------------------
+
+def implicit_paper(imperfections=None, **simulation):
+    spec = copy.deepcopy(PAPER)
+    spec["simulation"]["discretization"] = "implicit-local"
+    spec["simulation"].update(simulation)
+    if imperfections is not None:
+        spec["imperfections"] = imperfections
+    return spec
+
+
+def final_state(spec, periods, seed=13):
+    st = random_state(np.random.default_rng(seed))
+    return rm.Scenario(spec).simulate(st, periods)
+
+
+def assert_same_run(x, y):
+    for key in ("q", "qd", "a"):
+        assert np.array_equal(getattr(x, key), getattr(y, key)), key
+
+
+def test_delay_line_returns_the_packet_of_k_minus_d():
+    for d in (0, 1, 2, 5):
+        line = rm.DelayLine(d)
+        assert [line.push(k) for k in range(12)] == [max(k - d, 0) for k in range(12)]
+
+
+def test_delay_neighbours_packets_are_those_sampled_d_periods_ago():
+    # d = 2, and a formation switch at t = 0.04 (k = 4) between sampling and use
+    spec = implicit_paper({"delay": 2})
+    spec["formations"][0]["until"] = 0.04
+    sc = rm.Scenario(spec)
+    eta0, eta1 = sc.formations.values[0], sc.formations.values[1]
+    seen = {}
+    step = sc.step
+
+    def spy(k, st, nbr=None):
+        seen[k] = (st.copy(), nbr)
+        return step(k, st, nbr)
+
+    sc.step = spy
+    sc.simulate(random_state(np.random.default_rng(14)), 8)
+    states = {k: seen[k][0] for k in seen}
+    for k in range(8):
+        src = states[max(k - 2, 0)]
+        nbr = seen[k][1]
+        assert np.array_equal(nbr.q, src.q) and np.array_equal(nbr.qd, src.qd)
+        assert np.array_equal(nbr.a, src.a)
+        assert np.array_equal(nbr.eta, sc.formations.at(sc.time(max(k - 2, 0)), sc.h))
+    # k <= d: the packets of k = 0
+    for k in (0, 1, 2):
+        assert np.array_equal(seen[k][1].q, states[0].q)
+    # k = 5: the neighbours' values of k = 3, with the offsets in force at t_3 (F0),
+    # while agent 0's own offset is F1's; by hand for agent 0 (neighbours 2, 3, pinned)
+    k, i = 5, 0
+    own, old = states[5], states[3]
+    assert np.array_equal(seen[5][1].eta, eta0)
+    t = sc.time(k)
+    x0, v0, a0 = sc.leader.state(t)
+    e_i = own.q[i] - eta1[i]
+    s_q = sum((e_i - (old.q[j] - eta0[j])) for j in (2, 3)) + (e_i - x0)
+    s_v = sum((own.qd[i] - old.qd[j]) for j in (2, 3)) + (own.qd[i] - v0)
+    s_a = sum((own.a[i] - old.a[j]) for j in (2, 3)) + (own.a[i] - a0)
+    got = sc.errors_of_consensus(t, own, seen[5][1])
+    for want, have in zip((s_q, s_v, s_a), got):
+        assert np.allclose(have[i], want, rtol=0, atol=1e-12)
+    # and the delay matters
+    assert not np.allclose(got[0], sc.errors_of_consensus(t, own)[0])
+
+
+def test_delay_zero_is_the_ideal_run_and_a_delay_changes_it():
+    ideal = final_state(implicit_paper(), 60)
+    assert_same_run(final_state(implicit_paper({"delay": 0}), 60), ideal)
+    assert_same_run(final_state(implicit_paper({}), 60), ideal)
+    delayed = final_state(implicit_paper({"delay": 3}), 60)
+    assert not np.allclose(delayed.q, ideal.q)
+
+
+def test_delayed_run_by_hand():
+    # the same run stepped by hand from a stored history of states
+    spec = implicit_paper({"delay": 3})
+    sc = rm.Scenario(spec)
+    states = [random_state(np.random.default_rng(15))]
+    for k in range(40):
+        j = max(k - 3, 0)
+        nbr = rm.Packet(states[j].q, states[j].qd, states[j].a,
+                        sc.formations.at(sc.time(j), sc.h))
+        states.append(sc.step(k, states[k], nbr))
+    assert_same_run(sc.simulate(states[0], 40), states[-1])
+
+
+def law_torques(spec, periods, seed=13):
+    """Max |τ| per joint of the law over a run, and the torques the plant received."""
+    sc = rm.Scenario(spec)
+    law, applied = [], []
+    control, integrate = sc.control, sc.integrate_plant
+
+    def spy_control(*args):
+        tau, a_next = control(*args)
+        law.append(tau)
+        return tau, a_next
+
+    def spy_integrate(q, qd, tau, t0=0.0):
+        applied.append(tau)
+        return integrate(q, qd, tau, t0)
+
+    sc.control, sc.integrate_plant = spy_control, spy_integrate
+    final = sc.simulate(random_state(np.random.default_rng(seed)), periods)
+    return np.array(law), np.array(applied), final
+
+
+def test_torque_limit_above_every_torque_changes_nothing():
+    law, _, ideal = law_torques(implicit_paper(), 200)
+    tau_max = np.abs(law).max(axis=(0, 1))
+    assert np.all(tau_max > 10)      # the initial transient needs large torques
+    per_joint = (tau_max * 1.0001).tolist()
+    assert_same_run(final_state(implicit_paper({"torque_limit": per_joint}), 200), ideal)
+    per_agent = [per_joint] * 6
+    assert_same_run(final_state(implicit_paper({"torque_limit": per_agent}), 200), ideal)
+
+
+def test_torque_limit_below_clips_and_leaves_the_estimator_alone():
+    law, _, ideal = law_torques(implicit_paper(), 200)
+    tau_max = 0.3 * np.abs(law).max(axis=(0, 1))
+    spec = implicit_paper({"torque_limit": tau_max.tolist()})
+    law_c, applied, clipped = law_torques(spec, 200)
+    assert np.all(np.abs(applied) <= tau_max)
+    assert np.any(np.abs(law_c) > tau_max)                     # it did clip
+    assert np.array_equal(applied, np.clip(law_c, -tau_max, tau_max))
+    assert not np.allclose(clipped.q, ideal.q)
+    # the a's evolve from the a's alone (s_a involves no q, q̇): bit for bit unchanged
+    assert np.array_equal(clipped.a, ideal.a)
+
+
+def test_torque_limit_per_agent():
+    lim = [[1e6, 1e6]] * 6
+    lim[4] = [5.0, 1.0]
+    _, applied, _ = law_torques(implicit_paper({"torque_limit": lim}), 20)
+    assert np.all(np.abs(applied[:, 4]) <= [5.0, 1.0])
+    assert np.any(np.abs(applied[:, 0]) > 5.0)
+
+
+def test_disturbance_values():
+    dist = rm.Disturbance(np.array([5.0, 2.0]), 0.5, 0.7)
+    t = 1.3
+    d = dist(t, 6)
+    for i in range(6):
+        for j, A in enumerate((5.0, 2.0)):
+            assert d[i, j] == pytest.approx(A * math.sin(2 * math.pi * 0.5 * t + 0.7 * i),
+                                            abs=1e-14)
+
+
+def test_disturbance_of_amplitude_zero_changes_nothing():
+    ideal = final_state(implicit_paper(), 100)
+    spec = implicit_paper({"disturbance": {"type": "sinusoid", "amplitude": [0.0, 0.0],
+                                           "frequency": 0.5, "phase_step": 0.7}})
+    assert_same_run(final_state(spec, 100), ideal)
+    spec["imperfections"]["disturbance"]["amplitude"] = [5.0, 2.0]
+    assert not np.allclose(final_state(spec, 100).q, ideal.q)
+
+
+@pytest.mark.parametrize("integrator,order", [("rk4", 4), ("semi-implicit-euler", 1)])
+def test_disturbance_is_evaluated_at_the_stage_times(integrator, order):
+    # a fast disturbance, one period split into more and more substeps: RK4 keeps
+    # its 4th order, and semi-implicit Euler its 1st, only if d is evaluated at
+    # each stage's own time (held at the period's start neither converges)
+    dist = {"type": "sinusoid", "amplitude": [30.0, 20.0], "frequency": 3.0, "phase_step": 0.7}
+    spec = implicit_paper({"disturbance": dist}, dt=0.2, integrator=integrator)
+    rng = np.random.default_rng(16)
+    q, qd, tau = (rng.uniform(-2, 2, (6, 2)) for _ in range(3))
+    t0 = 0.3
+
+    def run(substeps, integ=integrator):
+        spec["simulation"].update(substeps=substeps, integrator=integ)
+        return rm.Scenario(spec).integrate_plant(q, qd, tau, t0)[0]
+
+    ref = run(2000, "rk4")
+    errs = [np.max(np.abs(run(s) - ref)) for s in (16, 32, 64)]
+    rates = [math.log2(errs[i] / errs[i + 1]) for i in range(2)]
+    # (measured 4.36, 4.26 and 1.008, 1.004; with d held at t0 both are about 0)
+    assert all(abs(r - order) < 0.5 for r in rates), rates
+    # and the start time matters
+    spec["simulation"].update(substeps=8, integrator=integrator)
+    assert not np.allclose(rm.Scenario(spec).integrate_plant(q, qd, tau, 0.0)[0], run(8))
+
+
+def test_true_arm_equal_to_the_nominal_changes_nothing():
+    ideal = final_state(implicit_paper(), 100)
+    arm = PAPER["agents"]["model"]
+    assert_same_run(final_state(implicit_paper({"plant": {"arm": arm}}), 100), ideal)
+    assert_same_run(final_state(implicit_paper({"plant": {"arms": [arm] * 6}}), 100), ideal)
+    # the nominal arm given per agent, too
+    spec = implicit_paper()
+    spec["agents"]["arms"] = [spec["agents"].pop("model")] * 6
+    assert_same_run(final_state(spec, 100), ideal)
+
+
+def test_true_arm_is_integrated_and_nominal_arm_is_inverted():
+    heavy = dict(PAPER["agents"]["model"], m1=2.0, m2=2.0)
+    sc = rm.Scenario(implicit_paper({"plant": {"arm": heavy}}))
+    assert sc.model == ARM and sc.plant == rm.make_model(heavy)
+    # one agent heavier only
+    arms = [PAPER["agents"]["model"]] * 6
+    arms = arms[:2] + [heavy] + arms[3:]
+    sc = rm.Scenario(implicit_paper({"plant": {"arms": arms}}))
+    assert sc.plant.m1.tolist() == [1, 1, 2, 1, 1, 1]
+
+
+def test_heavier_true_arm_leaves_a_tracking_error():
+    # exact inverse dynamics of the nominal arm no longer cancels the true one's
+    # dynamics: started on the target (in formation around the leader, with its
+    # velocity and acceleration), the ideal run stays within e_Q < 1e-2 over 3 s
+    # (measured ≤ 4e-3), the twice-as-heavy plant is pushed off it (measured 0.2-0.5)
+    heavy = dict(PAPER["agents"]["model"], m1=2.0, m2=2.0)
+    errors = {}
+    for name, imp in (("ideal", None), ("heavy", {"plant": {"arm": heavy}})):
+        sc = rm.Scenario(implicit_paper(imp))
+        x0, v0, a0 = sc.leader.state(0.0)
+        st = rm.State(sc.formations.values[0] + x0, np.tile(v0, (6, 1)), np.tile(a0, (6, 1)))
+        worst = []
+        sc.simulate(st, 300, lambda k, t, st: worst.append(sc.metrics(t, st)["tracking"]))
+        errors[name] = max(worst[100:])
+    assert errors["ideal"] < 1e-2
+    assert errors["heavy"] > 0.1
+
+
+@pytest.mark.parametrize("imp", [{"noise": {"q": 0.01, "qd": 0.0}}, {"packet_loss": 0.1},
+                                 {"plant": {"mismatch": {"relative": 0.1}}}])
+def test_random_imperfections_are_not_modelled(imp):
+    with pytest.raises(NotImplementedError, match="not modelled by the reference"):
+        rm.Scenario(implicit_paper(imp))
+
+
+def test_neutral_random_imperfections_are_the_ideal_run():
+    imp = {"noise": {"q": 0.0, "qd": 0.0}, "packet_loss": 0.0,
+           "plant": {"mismatch": {"relative": 0.0}}}
+    assert_same_run(final_state(implicit_paper(imp), 30), final_state(implicit_paper(), 30))
+
+
+@pytest.mark.parametrize("imp,match", [
+    ({"delay": 1.5}, "delay"), ({"delay": -1}, "delay"), ({"torque_limit": [1, 2, 3]}, "torque_limit"),
+    ({"torque_limit": [1, 0]}, "torque_limit"), ({"lag": 1}, "unknown"),
+    ({"disturbance": {"type": "square", "amplitude": [1, 1], "frequency": 1}}, "sinusoid"),
+    ({"plant": {"arm": PAPER["agents"]["model"], "arms": [PAPER["agents"]["model"]] * 6}},
+     "exactly one")])
+def test_bad_imperfections_are_errors(imp, match):
+    with pytest.raises(ValueError, match=match):
+        rm.Scenario(implicit_paper(imp))
