@@ -55,7 +55,10 @@ pub fn run(args: &SimulateArgs) -> Result<ExitCode> {
         (false, false) => periods.saturating_add(1),
     };
     let start = Instant::now();
-    let run = experiment.simulate(&initial, grid);
+    // The random imperfections (noise, losses, mismatch) of run K of seed S, also for an
+    // `--initial` state.
+    let seed = args.seed.unwrap_or(scenario.sweep.seed);
+    let run = experiment.simulate(&initial, seed, args.run.unwrap_or(0), grid);
     let wall = start.elapsed().as_secs_f64();
     let traj = &run.trajectory;
     // The samples on a stride, and always the last one.

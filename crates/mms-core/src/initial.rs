@@ -7,7 +7,8 @@ use nalgebra::RealField;
 use rand_chacha::ChaCha20Rng;
 use rand_core::{RngCore, SeedableRng};
 
-/// Which variable a generator stream draws.
+/// Which variable a generator stream draws (the initial state's three, and the random
+/// imperfections').
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum InitialStream {
     /// Joint positions q_i.
@@ -16,6 +17,12 @@ pub enum InitialStream {
     Velocities = 1,
     /// Estimates a_i.
     Estimates = 2,
+    /// Measurement noise of an imperfect run, per agent, joint and period.
+    Noise = 3,
+    /// Packet losses of an imperfect run, per directed link and period.
+    Loss = 4,
+    /// The true arms' parameter perturbations (model mismatch), per agent and parameter.
+    Mismatch = 5,
 }
 
 /// The generator of run `run` of a sweep with seed `seed`, for one variable: the 32-byte

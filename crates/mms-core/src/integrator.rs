@@ -49,44 +49,77 @@ pub fn integrate_held_torque_from<T, A, const M: usize>(
     q: &mut Vector<T, M>,
     qd: &mut Vector<T, M>,
     tau: &Vector<T, M>,
-    mut first_acceleration: Option<Vector<T, M>>,
+    first_acceleration: Option<Vector<T, M>>,
     h: T,
     substeps: u32,
 ) where
     T: RealField + Copy,
     A: Manipulator<T, M> + ?Sized,
 {
+    integrate_torque_profile(
+        integrator,
+        model,
+        q,
+        qd,
+        |_| *tau,
+        first_acceleration,
+        h,
+        substeps,
+    );
+}
+
+/// As [`integrate_held_torque_from`], with the torque a function of the time since the
+/// start of the period, evaluated at each stage's own time (RK4: s, s + δ/2, s + δ/2, s + δ
+/// for the sub-step starting at s; the Euler schemes: s): a held torque plus a disturbance.
+#[inline]
+#[allow(clippy::too_many_arguments)]
+pub fn integrate_torque_profile<T, A, F, const M: usize>(
+    integrator: Integrator,
+    model: &A,
+    q: &mut Vector<T, M>,
+    qd: &mut Vector<T, M>,
+    torque_at: F,
+    mut first_acceleration: Option<Vector<T, M>>,
+    h: T,
+    substeps: u32,
+) where
+    T: RealField + Copy,
+    A: Manipulator<T, M> + ?Sized,
+    F: Fn(T) -> Vector<T, M>,
+{
     let delta = h / real::<T>(substeps as f64);
     let half = delta * real::<T>(0.5);
     let sixth = delta / real::<T>(6.0);
     let two = real::<T>(2.0);
-    for _ in 0..substeps {
+    for step in 0..substeps {
+        let start = real::<T>(step as f64) * delta;
         match integrator {
             Integrator::Rk4 => {
                 let (q0, v0) = (*q, *qd);
                 let a1 = first_acceleration
                     .take()
-                    .unwrap_or_else(|| model.forward_dynamics(&q0, &v0, tau));
+                    .unwrap_or_else(|| model.forward_dynamics(&q0, &v0, &torque_at(start)));
                 let (q2, v2) = (q0 + v0 * half, v0 + a1 * half);
-                let a2 = model.forward_dynamics(&q2, &v2, tau);
+                let mid = torque_at(start + half);
+                let a2 = model.forward_dynamics(&q2, &v2, &mid);
                 let (q3, v3) = (q0 + v2 * half, v0 + a2 * half);
-                let a3 = model.forward_dynamics(&q3, &v3, tau);
+                let a3 = model.forward_dynamics(&q3, &v3, &mid);
                 let (q4, v4) = (q0 + v3 * delta, v0 + a3 * delta);
-                let a4 = model.forward_dynamics(&q4, &v4, tau);
+                let a4 = model.forward_dynamics(&q4, &v4, &torque_at(start + delta));
                 *q = q0 + (v0 + v2 * two + v3 * two + v4) * sixth;
                 *qd = v0 + (a1 + a2 * two + a3 * two + a4) * sixth;
             }
             Integrator::SemiImplicitEuler => {
                 let acc = first_acceleration
                     .take()
-                    .unwrap_or_else(|| model.forward_dynamics(q, qd, tau));
+                    .unwrap_or_else(|| model.forward_dynamics(q, qd, &torque_at(start)));
                 *qd += acc * delta;
                 *q += *qd * delta;
             }
             Integrator::Euler => {
                 let acc = first_acceleration
                     .take()
-                    .unwrap_or_else(|| model.forward_dynamics(q, qd, tau));
+                    .unwrap_or_else(|| model.forward_dynamics(q, qd, &torque_at(start)));
                 *q += *qd * delta;
                 *qd += acc * delta;
             }

@@ -25,6 +25,8 @@ extern crate alloc;
 mod bound;
 mod controller;
 mod formation;
+#[cfg(feature = "alloc")]
+mod imperfect;
 mod initial;
 mod integrator;
 mod leader;
@@ -54,8 +56,12 @@ pub use controller::{
 #[cfg(feature = "alloc")]
 pub use formation::FormationBuf;
 pub use formation::FormationSchedule;
+#[cfg(feature = "alloc")]
+pub use imperfect::{Disturbance, Imperfections};
 pub use initial::{InitialStream, initial_rng, uniform_fill, uniform_fill_values};
-pub use integrator::{Integrator, integrate_held_torque, integrate_held_torque_from};
+pub use integrator::{
+    Integrator, integrate_held_torque, integrate_held_torque_from, integrate_torque_profile,
+};
 pub use leader::{Leader, LeaderState, MAX_POLY_COEFFS, StandardLeader};
 pub use metrics::{Errors, Metric, record_errors};
 pub use model::{CoriolisMatrix, Manipulator};

@@ -117,26 +117,37 @@ where
         a: &[Vector<T, M>],
         commands: &mut [AgentCommand<T, M>],
     ) {
+        let eta = self.formations.at(self.stepping.time(k), self.stepping.dt);
+        let state = |j: usize| AgentMeasurement {
+            q: q[j],
+            qd: qd[j],
+            a: a[j],
+            eta: eta[j],
+        };
+        self.commands_from(k, state, |_, _, j| state(j), commands);
+    }
+
+    /// Every agent's command at t_k from what each agent knows: `own(i)` its own
+    /// measurement, `heard(i, e, j)` what it has from neighbour j over the graph's entry e
+    /// (an index into the schedule's shared neighbour arrays, stable across switches): the
+    /// current state in the ideal network, a delayed or lost packet in an imperfect one. The
+    /// leader's values are current.
+    pub fn commands_from(
+        &self,
+        k: u64,
+        own: impl Fn(usize) -> AgentMeasurement<T, M>,
+        mut heard: impl FnMut(usize, usize, usize) -> AgentMeasurement<T, M>,
+        commands: &mut [AgentCommand<T, M>],
+    ) {
         let h = self.stepping.dt;
         let t = self.stepping.time(k);
         let graph = self.topology.at(t, h);
-        let eta = self.formations.at(t, h);
         let x0 = self.leader.state(t);
-        for i in 0..self.agents() {
-            let own = AgentMeasurement {
-                q: q[i],
-                qd: qd[i],
-                a: a[i],
-                eta: eta[i],
-            };
-            let neighbors = graph.neighbors(i).map(|(j, w)| Neighbor {
+        for (i, command) in commands.iter_mut().enumerate().take(self.agents()) {
+            let mine = own(i);
+            let neighbors = graph.entries(i).map(|(e, j, w)| Neighbor {
                 weight: w,
-                state: AgentMeasurement {
-                    q: q[j],
-                    qd: qd[j],
-                    a: a[j],
-                    eta: eta[j],
-                },
+                state: heard(i, e, j),
             });
             let p = graph.pinning[i];
             let leader = PinnedLeader {
@@ -146,7 +157,7 @@ where
                 acceleration: x0.acceleration,
             };
             let pinned = if p > T::zero() { Some(&leader) } else { None };
-            commands[i] = agent_command(&self.law, &self.models[i], &own, neighbors, pinned, h);
+            *command = agent_command(&self.law, &self.models[i], &mine, neighbors, pinned, h);
         }
     }
 

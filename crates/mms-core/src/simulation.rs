@@ -4,6 +4,8 @@
 use crate::Vector;
 use crate::controller::{AgentCommand, ControlLaw};
 use crate::formation::FormationBuf;
+use crate::imperfect::{Imperfections, NetworkState, slot};
+use crate::integrator::integrate_torque_profile;
 use crate::leader::Leader;
 use crate::metrics::Errors;
 use crate::model::Manipulator;
@@ -57,6 +59,16 @@ pub struct Simulation<T: RealField + Copy, A, L, const M: usize> {
     commands: Vec<AgentCommand<T, M>>,
     /// `commands` were computed at the current state.
     fresh: bool,
+    /// What is imperfect about the plant and the network, with its per-run state; `None`:
+    /// the ideal path.
+    imperfect: Option<Box<Imperfect<T, A, M>>>,
+}
+
+/// The imperfections of a run and their state.
+#[derive(Clone, Debug)]
+struct Imperfect<T: RealField + Copy, A, const M: usize> {
+    config: Imperfections<T, A, M>,
+    state: NetworkState<T, M>,
 }
 
 impl<T, A, L, const M: usize> Simulation<T, A, L, M>
@@ -100,7 +112,74 @@ where
                 n
             ],
             fresh: false,
+            imperfect: None,
         }
+    }
+
+    /// Makes the plant and the network imperfect (all buffers sized here); neutral
+    /// imperfections ([`Imperfections::is_none`]) keep the ideal path. Call
+    /// [`Simulation::reseed`] before each run to key its random streams.
+    pub fn set_imperfections(&mut self, config: Imperfections<T, A, M>) {
+        if config.is_none() {
+            self.imperfect = None;
+            return;
+        }
+        let entries = self.problem.topology.view().neighbor.len();
+        let state = NetworkState::new(self.agents(), entries, config.delay);
+        self.imperfect = Some(Box::new(Imperfect { config, state }));
+        self.fresh = false;
+    }
+
+    /// The imperfections in force, if any.
+    pub fn imperfections(&self) -> Option<&Imperfections<T, A, M>> {
+        self.imperfect.as_ref().map(|i| &i.config)
+    }
+
+    /// Replaces the true arms the plant integrates (e.g. a run's perturbed arms).
+    pub fn set_plant(&mut self, models: Vec<A>) {
+        if let Some(imp) = &mut self.imperfect {
+            imp.config.plant = Some(models);
+        }
+    }
+
+    /// Keys the noise and loss streams by (seed, run) and forgets the packets received and
+    /// the clip count: the start of a run.
+    pub fn reseed(&mut self, seed: u64, run: u64) {
+        if let Some(imp) = &mut self.imperfect {
+            imp.state.reseed(seed, run);
+        }
+        self.fresh = false;
+    }
+
+    /// The fraction of agent-periods whose torque the limit clipped (`None` without a
+    /// limit or before the first period).
+    pub fn clip_fraction(&self) -> Option<f64> {
+        let imp = self.imperfect.as_ref()?;
+        imp.config.torque_limit.as_ref()?;
+        let s = &imp.state;
+        (s.agent_periods > 0).then(|| s.clipped as f64 / s.agent_periods as f64)
+    }
+
+    /// Every agent's command at the current state under the imperfections: packets sampled,
+    /// delayed or lost, the law of the measured own state.
+    fn imperfect_commands(&mut self) {
+        let Some(imp) = &mut self.imperfect else {
+            return;
+        };
+        let net = self.problem.view();
+        let n = self.q.len();
+        let k = self.k;
+        let eta = net.formations.at(net.stepping.time(k), net.stepping.dt);
+        let Imperfect { config, state } = imp.as_mut();
+        state.sample(config, k, (&self.q, &self.qd, &self.a), eta);
+        let mine = slot(config.delay, k, n);
+        let (history, links) = (&state.history, &mut state.links);
+        net.commands_from(
+            k,
+            |i| history[mine + i],
+            |_, e, j| links.heard(config, history, k, e, j),
+            &mut self.commands,
+        );
     }
 
     /// The borrowed problem.
@@ -189,14 +268,21 @@ where
     /// Phase 1: every agent's law at t_k (torques into [`Simulation::tau`], estimator
     /// updates kept for [`Simulation::advance`]).
     pub fn control(&mut self) {
-        self.problem.view().control(
-            self.k,
-            &self.q,
-            &self.qd,
-            &self.a,
-            &mut self.tau,
-            &mut self.commands,
-        );
+        if self.imperfect.is_some() {
+            self.imperfect_commands();
+            for (t, c) in self.tau.iter_mut().zip(&self.commands) {
+                *t = c.torque;
+            }
+        } else {
+            self.problem.view().control(
+                self.k,
+                &self.q,
+                &self.qd,
+                &self.a,
+                &mut self.tau,
+                &mut self.commands,
+            );
+        }
         self.fresh = true;
     }
 
@@ -206,6 +292,9 @@ where
     /// torques another period), the law is evaluated for the estimators and the torques are
     /// left as they are. On `Err` the state has still advanced (to the non-finite values).
     pub fn advance(&mut self) -> Result<Errors<T>, Diverged<T>> {
+        if self.imperfect.is_some() {
+            return self.advance_imperfect();
+        }
         let net = self.problem.view();
         if !self.fresh {
             net.commands(self.k, &self.q, &self.qd, &self.a, &mut self.commands);
@@ -221,6 +310,61 @@ where
         self.k += 1;
         self.fresh = false;
         out
+    }
+
+    /// [`Simulation::advance`] of an imperfect run: the torques clipped (the clipped ones
+    /// are what [`Simulation::tau`] then holds), the true arms integrated with the
+    /// disturbance, the estimators by the law (which does not see the clip).
+    fn advance_imperfect(&mut self) -> Result<Errors<T>, Diverged<T>> {
+        if !self.fresh {
+            self.imperfect_commands();
+        }
+        let Some(imp) = &mut self.imperfect else {
+            unreachable!("advance_imperfect runs only with imperfections");
+        };
+        let net = self.problem.view();
+        let Imperfect { config, state } = imp.as_mut();
+        if let Some(limit) = &config.torque_limit {
+            for (t, l) in self.tau.iter_mut().zip(limit) {
+                let clipped = t.zip_map(l, |x, m| x.clamp(-m, m));
+                state.clipped += u64::from(clipped != *t);
+                *t = clipped;
+            }
+        }
+        state.agent_periods += self.q.len() as u64;
+        let s = net.stepping;
+        let t0 = s.time(self.k);
+        let nominal = config.plant_is_nominal();
+        for i in 0..self.q.len() {
+            let model = config.plant.as_ref().map_or(&net.models[i], |p| &p[i]);
+            let held = self.tau[i];
+            // q̈_r is the plant's acceleration at t_k only when the law's own torque drives
+            // the nominal arm from the true state.
+            let first = (nominal && held == self.commands[i].torque)
+                .then_some(self.commands[i].reference_acceleration);
+            let disturbance = config.disturbance;
+            integrate_torque_profile(
+                s.integrator,
+                model,
+                &mut self.q[i],
+                &mut self.qd[i],
+                |since| match &disturbance {
+                    Some(d) => held + d.at(i, t0 + since),
+                    None => held,
+                },
+                first,
+                s.dt,
+                s.substeps,
+            );
+        }
+        for (ai, c) in self.a.iter_mut().zip(&self.commands) {
+            *ai = c.next_estimate;
+        }
+        let k = self.k + 1;
+        self.k = k;
+        self.fresh = false;
+        net.check_finite(k, &self.q, &self.qd, &self.a)?;
+        Ok(net.errors(k, &self.q, &self.qd, &self.a))
     }
 
     /// One period under the built-in law.

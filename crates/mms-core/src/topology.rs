@@ -39,6 +39,15 @@ impl<'a, T: RealField + Copy> Topology<'a, T> {
         (a..b).map(move |e| (neighbor[e] as usize, weight[e]))
     }
 
+    /// Agent i's neighbours with their entry index e (into the shared `neighbor`/`weight`
+    /// arrays): (e, j, w_ij).
+    #[inline]
+    pub fn entries(&self, i: usize) -> impl Iterator<Item = (usize, usize, T)> + 'a {
+        let (a, b) = (self.row_start[i] as usize, self.row_start[i + 1] as usize);
+        let (neighbor, weight) = (self.neighbor, self.weight);
+        (a..b).map(move |e| (e, neighbor[e] as usize, weight[e]))
+    }
+
     /// d_i = Σ_j w_ij + p_i.
     pub fn degree(&self, i: usize) -> T {
         self.neighbors(i).fold(self.pinning[i], |d, (_, w)| d + w)

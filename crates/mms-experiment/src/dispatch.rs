@@ -7,15 +7,19 @@ use crate::run::{RunOutcome, drive};
 use crate::setup::Setup;
 use crate::simulation::AnySimulation;
 use core::sync::atomic::AtomicBool;
-use mms_core::{Manipulator, Planar2, Simulation, StandardLeader, with_joints};
+use mms_core::{
+    Disturbance, Imperfections, InitialStream, Manipulator, Planar2, Simulation, StandardLeader,
+    initial_rng, with_joints,
+};
 use mms_scenario::{ArmSpec, InitialState, Scenario, TeamArm, vectors};
 use std::fmt::Debug;
 
 /// The runs of one scenario for its concrete arm type: object-safe, so the experiment holds
 /// one behind a `Box` whatever the arm and the joint count.
 pub trait Runner: Send + Sync + Debug {
-    /// A fresh simulation at t = 0 from `initial`.
-    fn start(&self, initial: &InitialState) -> Box<dyn AnySimulation>;
+    /// A fresh simulation at t = 0 from `initial`; an imperfect one draws its random
+    /// imperfections from the streams of run `run` of seed `seed`.
+    fn start(&self, initial: &InitialState, seed: u64, run: u64) -> Box<dyn AnySimulation>;
     /// T_f for initial estimates `a` (n × m), `None` where A1 or A2 fails.
     fn bound(&self, setup: &Setup, a: &[f64]) -> Option<f64>;
     /// Run `run` of a sweep with seed `seed`, stepped in monomorphised code; `None` once
@@ -39,31 +43,97 @@ enum ArmSet {
     Any,
 }
 
-/// A scenario's simulation template (set-up done, state zero) for arm type `A` and `M`
-/// joints; cloned per run.
+/// An arm the plant may integrate in place of the nominal one.
+trait PlantArm<const M: usize>: Manipulator<f64, M> + Clone + Send + Sync + Debug + 'static {
+    /// The arm of agent i as the spec gives it.
+    fn from_spec(spec: &ArmSpec) -> Option<Self>;
+    /// The arm with each mass, centre-of-mass coordinate and inertia times its own 1 + δ.
+    fn perturbed(&self, r: f64, rng: &mut rand_chacha::ChaCha20Rng) -> Self;
+}
+
+impl<const M: usize> PlantArm<M> for TeamArm<M> {
+    fn from_spec(spec: &ArmSpec) -> Option<Self> {
+        spec.build::<M>().ok()
+    }
+    fn perturbed(&self, r: f64, rng: &mut rand_chacha::ChaCha20Rng) -> Self {
+        TeamArm::perturbed(self, r, rng)
+    }
+}
+
+impl PlantArm<2> for Planar2<f64> {
+    fn from_spec(spec: &ArmSpec) -> Option<Self> {
+        match spec {
+            ArmSpec::Planar2(p) => Some(p.model()),
+            _ => None,
+        }
+    }
+    fn perturbed(&self, r: f64, rng: &mut rand_chacha::ChaCha20Rng) -> Self {
+        match TeamArm::<2>::Planar2(*self).perturbed(r, rng) {
+            TeamArm::Planar2(a) => a,
+            _ => *self,
+        }
+    }
+}
+
+/// A scenario's simulation template (set-up done, state zero, imperfections sized) for arm
+/// type `A` and `M` joints; cloned per run.
 #[derive(Clone, Debug)]
 struct Typed<A, const M: usize> {
     template: Simulation<f64, A, StandardLeader<f64, M>, M>,
+    /// Model mismatch r > 0 and the arms it perturbs (the true arms given, or the nominal).
+    mismatch: Option<(f64, Vec<A>)>,
 }
 
-impl<A, const M: usize> Typed<A, M>
-where
-    A: Manipulator<f64, M> + Clone + Send + Sync + Debug + 'static,
-{
+impl<A: PlantArm<M>, const M: usize> Typed<A, M> {
     fn new(scenario: &Scenario, arms: Vec<A>) -> Self {
-        Typed {
-            template: Simulation::new(
-                arms,
-                scenario.leader_model::<M>(),
-                scenario.topology(),
-                scenario.formation_schedule::<M>(),
-                scenario.control_law(),
-                scenario.stepping(),
-            ),
+        let mut template = Simulation::new(
+            arms.clone(),
+            scenario.leader_model::<M>(),
+            scenario.topology(),
+            scenario.formation_schedule::<M>(),
+            scenario.control_law(),
+            scenario.stepping(),
+        );
+        let mut mismatch = None;
+        if let Some(spec) = scenario.imperfections.as_ref().filter(|i| !i.is_neutral()) {
+            let n = scenario.agents();
+            let given: Option<Vec<A>> = (0..n)
+                .map(|i| spec.plant_arm(i).and_then(A::from_spec))
+                .collect();
+            let r = spec.mismatch();
+            if r > 0.0 {
+                mismatch = Some((r, given.clone().unwrap_or(arms)));
+            }
+            let limit = spec
+                .torque_limit
+                .as_ref()
+                .map(|l| (0..n).map(|i| mms_scenario::vector::<M>(l.of(i))).collect());
+            let noise = spec
+                .noise
+                .unwrap_or(mms_scenario::NoiseSpec { q: 0.0, qd: 0.0 });
+            template.set_imperfections(Imperfections {
+                plant: given,
+                torque_limit: limit,
+                disturbance: spec.disturbance.as_ref().map(|d| Disturbance {
+                    amplitude: mms_scenario::vector::<M>(&d.amplitude),
+                    frequency: d.frequency,
+                    phase_step: d.phase_step,
+                }),
+                noise_q: noise.q,
+                noise_qd: noise.qd,
+                delay: spec.delay as usize,
+                packet_loss: spec.packet_loss,
+            });
         }
+        Typed { template, mismatch }
     }
 
-    fn started(&self, initial: &InitialState) -> Simulation<f64, A, StandardLeader<f64, M>, M> {
+    fn started(
+        &self,
+        initial: &InitialState,
+        seed: u64,
+        run: u64,
+    ) -> Simulation<f64, A, StandardLeader<f64, M>, M> {
         let mut sim = self.template.clone();
         sim.set_state(
             0,
@@ -71,16 +141,18 @@ where
             &vectors::<M>(&initial.qd),
             &vectors::<M>(&initial.a),
         );
+        sim.reseed(seed, run);
+        if let Some((r, arms)) = &self.mismatch {
+            let mut rng = initial_rng(seed, run, InitialStream::Mismatch);
+            sim.set_plant(arms.iter().map(|a| a.perturbed(*r, &mut rng)).collect());
+        }
         sim
     }
 }
 
-impl<A, const M: usize> Runner for Typed<A, M>
-where
-    A: Manipulator<f64, M> + Clone + Send + Sync + Debug + 'static,
-{
-    fn start(&self, initial: &InitialState) -> Box<dyn AnySimulation> {
-        Box::new(self.started(initial))
+impl<A: PlantArm<M>, const M: usize> Runner for Typed<A, M> {
+    fn start(&self, initial: &InitialState, seed: u64, run: u64) -> Box<dyn AnySimulation> {
+        Box::new(self.started(initial, seed, run))
     }
 
     fn bound(&self, setup: &Setup, a: &[f64]) -> Option<f64> {
@@ -100,13 +172,14 @@ where
     ) -> Option<RunOutcome> {
         let initial = scenario.initial_state(seed, run);
         let bound = self.bound(setup, &initial.a);
-        let mut sim = self.started(&initial);
+        let mut sim = self.started(&initial, seed, run);
         let (settle, diverged) = drive(&mut sim, setup, |_, _| {}, cancel)?;
         Some(RunOutcome {
             run,
             settle,
             bound,
             diverged,
+            clip_fraction: sim.clip_fraction(),
         })
     }
 }
@@ -114,6 +187,14 @@ where
 /// Every agent's arm, of one concrete type where the team allows.
 fn arm_set(scenario: &Scenario) -> ArmSet {
     let n = scenario.agents();
+    // True arms of another kind than the nominal need the common type.
+    if scenario
+        .imperfections
+        .as_ref()
+        .is_some_and(|i| i.plant_arm(0).is_some())
+    {
+        return ArmSet::Any;
+    }
     let planar2: Option<Vec<Planar2<f64>>> = (0..n)
         .map(|i| match scenario.agents.arm(i) {
             ArmSpec::Planar2(p) => Some(p.model()),

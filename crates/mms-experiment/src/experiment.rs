@@ -78,14 +78,15 @@ impl Experiment {
         self.scenario.stepping()
     }
 
-    /// A simulation at t = 0 from `initial` (which must have the scenario's n and m).
-    pub fn start(&self, initial: &InitialState) -> Box<dyn AnySimulation> {
-        self.runner.start(initial)
+    /// A simulation at t = 0 from `initial` (which must have the scenario's n and m), its
+    /// random imperfections (noise, losses, mismatch) those of run `run` of seed `seed`.
+    pub fn start(&self, initial: &InitialState, seed: u64, run: u64) -> Box<dyn AnySimulation> {
+        self.runner.start(initial, seed, run)
     }
 
     /// A simulation at t = 0 from the initial state of run `run` of seed `seed`.
     pub fn start_run(&self, seed: u64, run: u64) -> Box<dyn AnySimulation> {
-        self.start(&self.scenario.initial_state(seed, run))
+        self.start(&self.scenario.initial_state(seed, run), seed, run)
     }
 
     /// T_f for initial estimates `a` (n × m), `None` where A1 or A2 fails.
@@ -111,10 +112,10 @@ impl Experiment {
             .run_one(&self.scenario, &self.setup, seed, run, cancel)
     }
 
-    /// One run from `initial` to the end of the horizon, recorded every `every` periods (and
-    /// at the last instant).
-    pub fn simulate(&self, initial: &InitialState, every: u64) -> RecordedRun {
-        let mut sim = self.start(initial);
+    /// One run from `initial` (random imperfections of run `run` of seed `seed`) to the end
+    /// of the horizon, recorded every `every` periods (and at the last instant).
+    pub fn simulate(&self, initial: &InitialState, seed: u64, run: u64, every: u64) -> RecordedRun {
+        let mut sim = self.start(initial, seed, run);
         let samples = usize::try_from(self.setup.periods / every.max(1) + 2).unwrap_or(0);
         let mut rec = Recorder::start(sim.as_ref(), every, samples.min(1 << 20));
         let never = AtomicBool::new(false);

@@ -24,6 +24,9 @@ pub struct RunOutcome {
     pub bound: Option<f64>,
     /// Where the run left the finite numbers, if it did.
     pub diverged: Option<Diverged<f64>>,
+    /// The fraction of agent-periods whose torque the limit clipped (`None` without a
+    /// torque limit).
+    pub clip_fraction: Option<f64>,
 }
 
 impl RunOutcome {

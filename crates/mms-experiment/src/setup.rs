@@ -35,7 +35,7 @@ pub struct Setup {
     pub bound: BoundSetup,
     /// The scenario uses the explicit discretisation.
     pub explicit: bool,
-    /// Broken A1/A2 assumptions, as text, for the notes.
+    /// Broken assumptions (A1, A2, the ideal plant and network), as text, for the notes.
     pub broken_assumptions: Vec<String>,
     /// The sweep block's default run count and seed.
     pub default_runs: u64,
@@ -50,7 +50,7 @@ impl Setup {
         let broken_assumptions = scenario
             .warnings()
             .iter()
-            .filter(|w| matches!(w.assumption, Assumption::A1 | Assumption::A2))
+            .filter(|w| !matches!(w.assumption, Assumption::Alpha1 | Assumption::Alpha2))
             .map(ToString::to_string)
             .collect();
         Setup {

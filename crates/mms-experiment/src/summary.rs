@@ -104,6 +104,9 @@ pub struct PerRun {
     pub settle: PerMetric<Vec<Option<f64>>>,
     /// T_f for this run (`null` where A1 or A2 fails).
     pub bound: Option<f64>,
+    /// The fraction of agent-periods whose torque was clipped (only with a torque limit).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub clip_fraction: Option<f64>,
 }
 
 /// Wall-clock figures: the only part of a summary that varies between identical sweeps.
@@ -198,6 +201,7 @@ impl Summary {
                 run: o.run,
                 settle: PerMetric::from_fn(|m| o.settle.iter().map(|s| s[m as usize]).collect()),
                 bound: o.bound,
+                clip_fraction: o.clip_fraction,
             })
             .collect();
         let runs = outcomes.len() as u64;

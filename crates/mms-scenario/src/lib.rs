@@ -36,6 +36,7 @@ mod arm;
 mod build;
 mod error;
 mod facts;
+mod imperfections;
 mod initial;
 mod names;
 mod overrides;
@@ -51,6 +52,10 @@ pub use arm::{
 pub use build::vector;
 pub use error::ScenarioError;
 pub use facts::{BoundSetup, DwellInterval, Facts, GraphFacts};
+pub use imperfections::{
+    DisturbanceKind, DisturbanceSpec, ImperfectionsSpec, MismatchSpec, NoiseSpec, PlantSpec,
+    TorqueLimitSpec,
+};
 pub use initial::{InitialState, flatten, vectors};
 pub use names::{name_of, variants};
 pub use spec::{

@@ -14,7 +14,25 @@ pub(crate) const TOP: &[&str] = &[
     "initial",
     "settle",
     "sweep",
+    "imperfections",
 ];
+/// `imperfections`.
+pub(crate) const IMPERFECTIONS: &[&str] = &[
+    "plant",
+    "torque_limit",
+    "disturbance",
+    "noise",
+    "delay",
+    "packet_loss",
+];
+/// `imperfections.plant`.
+pub(crate) const PLANT: &[&str] = &["arm", "arms", "mismatch"];
+/// `imperfections.plant.mismatch`.
+pub(crate) const MISMATCH: &[&str] = &["relative"];
+/// `imperfections.disturbance`.
+pub(crate) const DISTURBANCE: &[&str] = &["type", "amplitude", "frequency", "phase_step"];
+/// `imperfections.noise`.
+pub(crate) const NOISE: &[&str] = &["q", "qd"];
 /// `agents` (`model` is the first format's name of `arm`).
 pub(crate) const AGENTS: &[&str] = &["count", "arm", "arms", "model"];
 /// `agents.arm.type`.
@@ -92,6 +110,23 @@ pub(crate) fn object_keys(
     Some(match path {
         [] => TOP,
         ["agents"] => AGENTS,
+        ["imperfections"] => IMPERFECTIONS,
+        ["imperfections", "plant"] => PLANT,
+        ["imperfections", "plant", "mismatch"] => MISMATCH,
+        ["imperfections", "disturbance"] => DISTURBANCE,
+        ["imperfections", "noise"] => NOISE,
+        ["imperfections", "plant", "arm"] | ["imperfections", "plant", "arms", "#"] => {
+            match type_of() {
+                Some("planar2") => PLANAR2,
+                Some("planar") => PLANAR,
+                Some("urdf") => URDF,
+                _ => ARM_ANY,
+            }
+        }
+        ["imperfections", "plant", "arm", "links", "#"]
+        | ["imperfections", "plant", "arms", "#", "links", "#"] => PLANAR_LINK,
+        ["imperfections", "plant", "arm", "payload"]
+        | ["imperfections", "plant", "arms", "#", "payload"] => PAYLOAD,
         ["agents", "model" | "arm"] | ["agents", "arms", "#"] => match type_of() {
             Some("planar2") => PLANAR2,
             Some("planar") => PLANAR,

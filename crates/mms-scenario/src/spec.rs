@@ -3,6 +3,7 @@
 //! through [`crate::Scenario::from_value`].
 
 pub use crate::arm::ArmSpec;
+pub use crate::imperfections::ImperfectionsSpec;
 use mms_core::{Discretization, Integrator, Shaping};
 use serde::Serialize;
 use serde::ser::{SerializeMap, Serializer};
@@ -33,6 +34,9 @@ pub struct Scenario {
     pub settle: SettleSpec,
     /// `sweep`: Monte-Carlo size and seed.
     pub sweep: SweepSpec,
+    /// `imperfections`: what makes the plant or the network imperfect (absent: ideal).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub imperfections: Option<ImperfectionsSpec>,
 }
 
 /// A fixed graph is written as one object, a switching one as a list.

@@ -4,6 +4,7 @@
 
 use crate::arm::{AnyArm, LoadedUrdf, PayloadSpec, PlanarLinkSpec, SUPPORTED_JOINTS};
 use crate::error::ScenarioError;
+use crate::imperfections::{DisturbanceSpec, MismatchSpec, NoiseSpec, PlantSpec, TorqueLimitSpec};
 use crate::reader::{Node, Obj, num};
 use crate::schema;
 use crate::spec::*;
@@ -34,6 +35,10 @@ pub(crate) fn scenario(value: &Value, base: &Path) -> Result<Scenario> {
     let initial = initial(&top.req("initial")?, n, m)?;
     let settle = settle(&top.req("settle")?)?;
     let sweep = sweep(&top.req("sweep")?)?;
+    let imperfections = top
+        .opt("imperfections")
+        .map(|node| imperfections(&node, n, m, base))
+        .transpose()?;
     Ok(Scenario {
         name,
         description,
@@ -46,6 +51,7 @@ pub(crate) fn scenario(value: &Value, base: &Path) -> Result<Scenario> {
         initial,
         settle,
         sweep,
+        imperfections,
     })
 }
 
@@ -59,14 +65,35 @@ fn agents(node: &Node<'_>, base: &Path) -> Result<AgentsSpec> {
     if count > MAX_AGENTS {
         return Err(count_node.range_error(format!("must be <= {MAX_AGENTS}, got {count}")));
     }
-    let given: Vec<(&str, Node<'_>)> = ["arm", "arms", "model"]
-        .into_iter()
-        .filter_map(|k| obj.opt(k).map(|v| (k, v)))
+    let team =
+        team(&obj, node, count as usize, &["arm", "arms", "model"], base)?.ok_or_else(|| {
+            ScenarioError::MissingField {
+                path: node.path.clone(),
+                field: "arm".to_owned(),
+            }
+        })?;
+    Ok(AgentsSpec {
+        count: count as usize,
+        team,
+    })
+}
+
+/// The arms of `obj`'s `arm` (every agent) or `arms` (one per agent, one m) keys (`keys`:
+/// the names allowed, the first format's `model` too for `agents`); `None` if none given.
+fn team(
+    obj: &Obj<'_>,
+    node: &Node<'_>,
+    count: usize,
+    keys: &[&'static str],
+    base: &Path,
+) -> Result<Option<Team>> {
+    let given: Vec<(&str, Node<'_>)> = keys
+        .iter()
+        .filter_map(|k| obj.opt(k).map(|v| (*k, v)))
         .collect();
-    let team = match given.as_slice() {
+    Ok(Some(match given.as_slice() {
         [("arms", list)] => {
-            let items =
-                list.array_of_len(count as usize, &format!("{count} arms (agents.count)"))?;
+            let items = list.array_of_len(count, &format!("{count} arms (agents.count)"))?;
             let arms = items
                 .iter()
                 .map(|item| arm(item, base))
@@ -81,22 +108,13 @@ fn agents(node: &Node<'_>, base: &Path) -> Result<AgentsSpec> {
             Team::PerAgent(arms)
         }
         [(_, one)] => Team::Same(arm(one, base)?),
-        [] => {
-            return Err(ScenarioError::MissingField {
-                path: node.path.clone(),
-                field: "arm".to_owned(),
-            });
-        }
+        [] => return Ok(None),
         [(a, _), (b, _), ..] => {
             return Err(node.inconsistent(format!(
-                "give one of \"arm\" (every agent), \"arms\" (one per agent) or the older \"model\", not both \"{a}\" and \"{b}\""
+                "give one of \"arm\" (every agent) or \"arms\" (one per agent), not both \"{a}\" and \"{b}\""
             )));
         }
-    };
-    Ok(AgentsSpec {
-        count: count as usize,
-        team,
-    })
+    }))
 }
 
 /// One arm: `planar2`, `planar` or `urdf` (docs/scenario.md).
@@ -567,3 +585,125 @@ fn unhandled(node: &Node<'_>, name: &str) -> ScenarioError {
         "type \"{name}\" is listed in the format but not implemented (a bug of mms)"
     ))
 }
+
+/// `imperfections` (docs/scenario.md#imperfections): every key optional; vectors in R^m.
+fn imperfections(node: &Node<'_>, n: usize, m: usize, base: &Path) -> Result<ImperfectionsSpec> {
+    let obj = node.object(schema::IMPERFECTIONS)?;
+    let plant = match obj.opt("plant") {
+        None => None,
+        Some(p) => {
+            let o = p.object(schema::PLANT)?;
+            let team = team(&o, &p, n, &["arm", "arms"], base)?;
+            if let Some(t) = &team {
+                let first = match t {
+                    Team::Same(a) => a,
+                    Team::PerAgent(arms) => &arms[0],
+                };
+                if first.joints() != m {
+                    return Err(p.inconsistent(format!(
+                        "the true arm has {} joints, the nominal arms {m}",
+                        first.joints()
+                    )));
+                }
+            }
+            let mismatch = match o.opt("mismatch") {
+                None => None,
+                Some(mm) => {
+                    let r_node = mm.object(schema::MISMATCH)?.req("relative")?;
+                    let relative = r_node.non_negative()?;
+                    if relative >= 1.0 {
+                        return Err(r_node.range_error(format!(
+                            "must be < 1 (a factor 1 + δ, |δ| ≤ r, must stay positive), got {}",
+                            num(relative)
+                        )));
+                    }
+                    Some(MismatchSpec { relative })
+                }
+            };
+            Some(PlantSpec { team, mismatch })
+        }
+    };
+    let positive_vector = |v: &Node<'_>| -> Result<Vec<f64>> {
+        v.array_of_len(m, &format!("{m} coordinates"))?
+            .iter()
+            .map(Node::positive)
+            .collect()
+    };
+    let torque_limit = match obj.opt("torque_limit") {
+        None => None,
+        Some(t) => {
+            let items = t.array()?;
+            if items
+                .first()
+                .is_some_and(|i| matches!(i.value, Value::Array(_)))
+            {
+                let rows = t.array_of_len(n, &format!("{n} rows (agents.count) or {m} numbers"))?;
+                Some(TorqueLimitSpec::PerAgent(
+                    rows.iter().map(positive_vector).collect::<Result<_>>()?,
+                ))
+            } else {
+                Some(TorqueLimitSpec::Same(positive_vector(&t)?))
+            }
+        }
+    };
+    let disturbance = match obj.opt("disturbance") {
+        None => None,
+        Some(d) => {
+            let o = d.object(schema::DISTURBANCE)?;
+            Some(DisturbanceSpec {
+                kind: o.req("type")?.named()?,
+                amplitude: o.req("amplitude")?.coordinates(m)?,
+                frequency: o.req("frequency")?.non_negative()?,
+                phase_step: match o.opt("phase_step") {
+                    Some(p) => p.number()?,
+                    None => 0.0,
+                },
+            })
+        }
+    };
+    let noise = match obj.opt("noise") {
+        None => None,
+        Some(v) => {
+            let o = v.object(schema::NOISE)?;
+            let sigma = |k: &str| -> Result<f64> { o.opt(k).map_or(Ok(0.0), |s| s.non_negative()) };
+            Some(NoiseSpec {
+                q: sigma("q")?,
+                qd: sigma("qd")?,
+            })
+        }
+    };
+    let delay = match obj.opt("delay") {
+        None => 0,
+        Some(d) => {
+            let k = d.integer()?;
+            if k > MAX_DELAY {
+                return Err(d.range_error(format!("must be <= {MAX_DELAY} periods, got {k}")));
+            }
+            k
+        }
+    };
+    let packet_loss = match obj.opt("packet_loss") {
+        None => 0.0,
+        Some(p) => {
+            let v = p.non_negative()?;
+            if v >= 1.0 {
+                return Err(p.range_error(format!(
+                    "must be in [0, 1) (a probability; 1 would cut every link), got {}",
+                    num(v)
+                )));
+            }
+            v
+        }
+    };
+    Ok(ImperfectionsSpec {
+        plant,
+        torque_limit,
+        disturbance,
+        noise,
+        delay,
+        packet_loss,
+    })
+}
+
+/// The longest communication delay (periods): the packet ring holds d + 1 periods.
+const MAX_DELAY: u64 = 100_000;

@@ -18,6 +18,16 @@ pub enum Assumption {
     Alpha1,
     /// α2 = 2α1/(α1 + 1).
     Alpha2,
+    /// The law's model is the plant (exact inverse dynamics).
+    ExactModel,
+    /// The actuators deliver any torque the law asks for.
+    UnlimitedTorque,
+    /// No disturbance acts on the plant.
+    NoDisturbance,
+    /// Each agent measures its state exactly.
+    ExactMeasurement,
+    /// Neighbours' values arrive at once and always.
+    IdealCommunication,
 }
 
 impl fmt::Display for Assumption {
@@ -27,6 +37,11 @@ impl fmt::Display for Assumption {
             Assumption::A2 => "A2",
             Assumption::Alpha1 => "alpha1",
             Assumption::Alpha2 => "alpha2",
+            Assumption::ExactModel => "exact model",
+            Assumption::UnlimitedTorque => "unlimited torque",
+            Assumption::NoDisturbance => "no disturbance",
+            Assumption::ExactMeasurement => "exact measurement",
+            Assumption::IdealCommunication => "ideal communication",
         })
     }
 }
@@ -101,8 +116,72 @@ impl Scenario {
                 });
             }
         }
+        if let Some(imp) = &self.imperfections {
+            out.extend(imperfection_warnings(imp));
+        }
         out
     }
+}
+
+/// What each non-neutral imperfection breaks (Theorem 1 is proved for the ideal plant and
+/// network): studying exactly that is what the block is for, so these are warnings.
+fn imperfection_warnings(imp: &crate::ImperfectionsSpec) -> Vec<Warning> {
+    let mut out = Vec::new();
+    let mut warn = |assumption, message: String| {
+        out.push(Warning {
+            assumption,
+            message,
+        })
+    };
+    if imp.changes_plant() {
+        warn(
+            Assumption::ExactModel,
+            format!(
+                "the plant integrates other arms than the law's model (imperfections.plant{}): \
+                 the inverse dynamics no longer cancel the plant's",
+                if imp.mismatch() > 0.0 {
+                    format!(", mismatch up to {} %", num(100.0 * imp.mismatch()))
+                } else {
+                    String::new()
+                }
+            ),
+        );
+    }
+    if imp.torque_limit.is_some() {
+        warn(
+            Assumption::UnlimitedTorque,
+            "torques are clipped (imperfections.torque_limit): the law's torque is not always applied"
+                .to_owned(),
+        );
+    }
+    if imp
+        .disturbance
+        .as_ref()
+        .is_some_and(|d| d.amplitude.iter().any(|a| *a != 0.0))
+    {
+        warn(
+            Assumption::NoDisturbance,
+            "a disturbance torque acts on every arm (imperfections.disturbance)".to_owned(),
+        );
+    }
+    if imp.noise.is_some_and(|n| n.q > 0.0 || n.qd > 0.0) {
+        warn(
+            Assumption::ExactMeasurement,
+            "agents measure q and q̇ with noise (imperfections.noise)".to_owned(),
+        );
+    }
+    if imp.delay > 0 || imp.packet_loss > 0.0 {
+        warn(
+            Assumption::IdealCommunication,
+            format!(
+                "neighbours' packets arrive {} periods late and are lost with probability {} \
+                 (imperfections.delay, packet_loss)",
+                imp.delay,
+                num(imp.packet_loss)
+            ),
+        );
+    }
+    out
 }
 
 /// α2 = 2α1/(α1 + 1) of Theorem 1.

@@ -144,7 +144,7 @@ fn cases() -> Vec<(Value, &'static str, &'static str)> {
         (set("/sweep/runs", json!(0)), "sweep.runs", "sweep.runs: must be >= 1, got 0"),
         (set("/sweep/runs", json!(10.5)), "sweep.runs", "sweep.runs: expected an integer, got 10.5"),
         (set("/sweep/seed", json!(-1)), "sweep.seed", "sweep.seed: must be >= 0, got -1"),
-        (set("/nmae", json!("x")), "", "(root): unknown field \"nmae\", expected one of name, description, agents, graph, leader, formations, controller, simulation, initial, settle, sweep"),
+        (set("/nmae", json!("x")), "", "(root): unknown field \"nmae\", expected one of name, description, agents, graph, leader, formations, controller, simulation, initial, settle, sweep, imperfections"),
         (remove("/name"), "", "(root): missing field \"name\""),
         (set("/name", json!(7)), "name", "name: expected a string, got a number"),
         (set("/description", json!(["x"])), "description", "description: expected a string, got an array"),

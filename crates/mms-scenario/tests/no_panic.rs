@@ -23,7 +23,7 @@ fn exercise(result: Result<Scenario, mms_scenario::ScenarioError>) -> Result<(),
             let _ = s.estimator_bound(&x.a);
             let substeps = s.simulation.substeps;
             let experiment = mms_experiment::Experiment::new(s.clone());
-            let mut sim = experiment.start(&x);
+            let mut sim = experiment.start(&x, 1, 0);
             // One period (unless a mutation asked for millions of plant sub-steps).
             if substeps <= 1000 {
                 let _ = sim.step();

@@ -1,0 +1,241 @@
+//! Imperfect plants and networks (docs/model.md#imperfect-plants-and-networks): model
+//! mismatch (the plant integrates true arms, the law uses the nominal ones), torque limits,
+//! a sinusoidal disturbance inside the plant integration, measurement noise, communication
+//! delay and packet loss. Each is optional; with none the simulation takes the ideal path,
+//! bit for bit.
+//!
+//! Per period t_k: every agent measures q̃_i = q_i + σ_q ξ, q̇̃_i = q̇_i + σ_v ξ' and samples
+//! its packet (q̃_i, q̇̃_i, a_i, η_i(t_k)) into a ring of d + 1 periods; agent i's law uses its
+//! own packet, neighbour j's packet of t_max(k−d, 0) — or, if the link j → i lost this
+//! period's packet, the last one it received — and the leader's current values; the torque
+//! is clipped to ±τmax; the true arm is integrated with τ + d_i(t) at each stage's time.
+//! Noise and losses come from ChaCha streams keyed by (seed, run) alone, drawn in a fixed
+//! order (noise: every agent's q then every agent's q̇, joint by joint; losses: agent by
+//! agent, entry by entry, from k = 1 on), so a run's results depend on (seed, run) only.
+
+use crate::Vector;
+use crate::controller::AgentMeasurement;
+use crate::initial::{InitialStream, initial_rng};
+use crate::scalar::real;
+use alloc::vec;
+use alloc::vec::Vec;
+use nalgebra::RealField;
+use rand_chacha::ChaCha20Rng;
+use rand_core::RngCore;
+
+/// d_i(t) = A ⊙ sin(2π f t + i φ), added to τ_i inside the plant integration.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Disturbance<T: RealField + Copy, const M: usize> {
+    /// A, per joint (N·m).
+    pub amplitude: Vector<T, M>,
+    /// f (Hz).
+    pub frequency: T,
+    /// φ, the phase step from agent to agent (rad).
+    pub phase_step: T,
+}
+
+impl<T: RealField + Copy, const M: usize> Disturbance<T, M> {
+    /// d_i(t).
+    #[inline]
+    pub fn at(&self, agent: usize, t: T) -> Vector<T, M> {
+        let phase = real::<T>(2.0) * T::pi() * self.frequency * t
+            + real::<T>(agent as f64) * self.phase_step;
+        self.amplitude * phase.sin()
+    }
+}
+
+/// What is imperfect about a run: every part optional (`None`, 0: ideal).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Imperfections<T: RealField + Copy, A, const M: usize> {
+    /// The true arms the plant integrates, one per agent (`None`: the nominal ones).
+    pub plant: Option<Vec<A>>,
+    /// τmax per agent and joint (`None`: no limit).
+    pub torque_limit: Option<Vec<Vector<T, M>>>,
+    /// A disturbance torque.
+    pub disturbance: Option<Disturbance<T, M>>,
+    /// σ_q of the position measurement noise (rad).
+    pub noise_q: T,
+    /// σ_v of the velocity measurement noise (rad/s).
+    pub noise_qd: T,
+    /// Communication delay in periods.
+    pub delay: usize,
+    /// Probability that a directed link loses a period's packet, in [0, 1).
+    pub packet_loss: T,
+}
+
+impl<T: RealField + Copy, A, const M: usize> Imperfections<T, A, M> {
+    /// Nothing imperfect.
+    pub fn none() -> Self {
+        Imperfections {
+            plant: None,
+            torque_limit: None,
+            disturbance: None,
+            noise_q: T::zero(),
+            noise_qd: T::zero(),
+            delay: 0,
+            packet_loss: T::zero(),
+        }
+    }
+
+    /// Every part is neutral (the run is the ideal one).
+    pub fn is_none(&self) -> bool {
+        self.plant.is_none()
+            && self.torque_limit.is_none()
+            && self.disturbance.is_none()
+            && self.noise_q == T::zero()
+            && self.noise_qd == T::zero()
+            && self.delay == 0
+            && self.packet_loss == T::zero()
+    }
+
+    /// The measured state differs from the true one.
+    pub(crate) fn noisy(&self) -> bool {
+        self.noise_q != T::zero() || self.noise_qd != T::zero()
+    }
+
+    /// The law's torque drives the nominal arm exactly (so q̈_r is the plant's acceleration
+    /// at the start of the period, where the torque was not clipped).
+    pub(crate) fn plant_is_nominal(&self) -> bool {
+        self.plant.is_none() && self.disturbance.is_none() && !self.noisy()
+    }
+}
+
+/// The per-run state of an imperfect network: the packet ring, the last packet each link
+/// received, the random streams, the clip count.
+#[derive(Clone, Debug)]
+pub(crate) struct NetworkState<T: RealField + Copy, const M: usize> {
+    /// (d + 1) × n packets: slot k mod (d + 1) holds every agent's packet of period k.
+    pub(crate) history: Vec<AgentMeasurement<T, M>>,
+    /// The links' side: what each received last, and the loss stream.
+    pub(crate) links: Links<T, M>,
+    noise: ChaCha20Rng,
+    /// Agent-periods whose torque the limit changed, and all agent-periods.
+    pub(crate) clipped: u64,
+    pub(crate) agent_periods: u64,
+}
+
+/// Per graph entry (directed link j → i), the last packet received; the loss stream.
+#[derive(Clone, Debug)]
+pub(crate) struct Links<T: RealField + Copy, const M: usize> {
+    received: Vec<AgentMeasurement<T, M>>,
+    /// Whether `received[e]` holds a packet yet.
+    valid: Vec<bool>,
+    loss: ChaCha20Rng,
+}
+
+/// (q, q̇, a), one entry per agent.
+pub(crate) type State<'a, T, const M: usize> =
+    (&'a [Vector<T, M>], &'a [Vector<T, M>], &'a [Vector<T, M>]);
+
+/// A uniform on [0, 1) with 53 random bits.
+fn uniform(rng: &mut ChaCha20Rng) -> f64 {
+    (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+}
+
+/// A standard normal (Box-Muller, the cosine branch; fdlibm's log, cos and sqrt, so the
+/// draws are the same on every platform).
+fn normal(rng: &mut ChaCha20Rng) -> f64 {
+    let u1 = 1.0 - uniform(rng);
+    let u2 = uniform(rng);
+    libm::sqrt(-2.0 * libm::log(u1)) * libm::cos(2.0 * core::f64::consts::PI * u2)
+}
+
+impl<T: RealField + Copy, const M: usize> NetworkState<T, M> {
+    /// Buffers for n agents, `entries` graph entries (all pieces) and a delay of d periods.
+    pub(crate) fn new(agents: usize, entries: usize, delay: usize) -> Self {
+        let blank = AgentMeasurement {
+            q: Vector::<T, M>::zeros(),
+            qd: Vector::<T, M>::zeros(),
+            a: Vector::<T, M>::zeros(),
+            eta: Vector::<T, M>::zeros(),
+        };
+        NetworkState {
+            history: vec![blank; (delay + 1) * agents],
+            links: Links {
+                received: vec![blank; entries],
+                valid: vec![false; entries],
+                loss: initial_rng(0, 0, InitialStream::Loss),
+            },
+            noise: initial_rng(0, 0, InitialStream::Noise),
+            clipped: 0,
+            agent_periods: 0,
+        }
+    }
+
+    /// Starts run `run` of seed `seed`: fresh streams, no packet received, no clip counted.
+    pub(crate) fn reseed(&mut self, seed: u64, run: u64) {
+        self.noise = initial_rng(seed, run, InitialStream::Noise);
+        self.links.loss = initial_rng(seed, run, InitialStream::Loss);
+        self.links.valid.iter_mut().for_each(|v| *v = false);
+        self.clipped = 0;
+        self.agent_periods = 0;
+    }
+
+    /// Samples every agent's packet of period k (measured q, q̇; a; η in force) into the ring.
+    pub(crate) fn sample<A>(
+        &mut self,
+        imp: &Imperfections<T, A, M>,
+        k: u64,
+        state: State<'_, T, M>,
+        eta: &[Vector<T, M>],
+    ) {
+        let (q, qd, a) = state;
+        let n = q.len();
+        let slot = slot(imp.delay, k, n);
+        for i in 0..n {
+            self.history[slot + i] = AgentMeasurement {
+                q: q[i],
+                qd: qd[i],
+                a: a[i],
+                eta: eta[i],
+            };
+        }
+        if imp.noise_q != T::zero() {
+            for p in &mut self.history[slot..slot + n] {
+                for x in p.q.iter_mut() {
+                    *x += imp.noise_q * real::<T>(normal(&mut self.noise));
+                }
+            }
+        }
+        if imp.noise_qd != T::zero() {
+            for p in &mut self.history[slot..slot + n] {
+                for x in p.qd.iter_mut() {
+                    *x += imp.noise_qd * real::<T>(normal(&mut self.noise));
+                }
+            }
+        }
+    }
+}
+
+/// The ring slot of period k's packets, as an offset into the history.
+#[inline]
+pub(crate) fn slot(delay: usize, k: u64, n: usize) -> usize {
+    (k as usize % (delay + 1)) * n
+}
+
+impl<T: RealField + Copy, const M: usize> Links<T, M> {
+    /// What agent i hears from j over entry e at period k: j's packet of t_max(k−d, 0), or,
+    /// when this period's packet is lost, the last one received (a link's first packet
+    /// always arrives: at k = 0 every packet does).
+    pub(crate) fn heard<A>(
+        &mut self,
+        imp: &Imperfections<T, A, M>,
+        history: &[AgentMeasurement<T, M>],
+        k: u64,
+        e: usize,
+        j: usize,
+    ) -> AgentMeasurement<T, M> {
+        let n = history.len() / (imp.delay + 1);
+        let packet = history[slot(imp.delay, k.saturating_sub(imp.delay as u64), n) + j];
+        if imp.packet_loss == T::zero() {
+            return packet;
+        }
+        let lost = k > 0 && real::<T>(uniform(&mut self.loss)) < imp.packet_loss;
+        if lost && self.valid[e] {
+            return self.received[e];
+        }
+        self.received[e] = packet;
+        self.valid[e] = true;
+        packet
+    }
+}
