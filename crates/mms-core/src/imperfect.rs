@@ -121,6 +121,9 @@ pub(crate) struct Links<T: RealField + Copy, const M: usize> {
     /// Whether `received[e]` holds a packet yet.
     valid: Vec<bool>,
     loss: ChaCha20Rng,
+    /// Packets lost, and packets sent over links that can lose them (k ≥ 1).
+    pub(crate) lost: u64,
+    pub(crate) sent: u64,
 }
 
 /// (q, q̇, a), one entry per agent.
@@ -155,6 +158,8 @@ impl<T: RealField + Copy, const M: usize> NetworkState<T, M> {
                 received: vec![blank; entries],
                 valid: vec![false; entries],
                 loss: initial_rng(0, 0, InitialStream::Loss),
+                lost: 0,
+                sent: 0,
             },
             noise: initial_rng(0, 0, InitialStream::Noise),
             clipped: 0,
@@ -167,6 +172,7 @@ impl<T: RealField + Copy, const M: usize> NetworkState<T, M> {
         self.noise = initial_rng(seed, run, InitialStream::Noise);
         self.links.loss = initial_rng(seed, run, InitialStream::Loss);
         self.links.valid.iter_mut().for_each(|v| *v = false);
+        (self.links.lost, self.links.sent) = (0, 0);
         self.clipped = 0;
         self.agent_periods = 0;
     }
@@ -231,6 +237,8 @@ impl<T: RealField + Copy, const M: usize> Links<T, M> {
             return packet;
         }
         let lost = k > 0 && real::<T>(uniform(&mut self.loss)) < imp.packet_loss;
+        self.sent += u64::from(k > 0);
+        self.lost += u64::from(lost);
         if lost && self.valid[e] {
             return self.received[e];
         }

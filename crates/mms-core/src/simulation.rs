@@ -2,7 +2,7 @@
 //! (compute the law, optionally override torques, advance) for bindings and tools.
 
 use crate::Vector;
-use crate::controller::{AgentCommand, ControlLaw};
+use crate::controller::{AgentCommand, AgentMeasurement, ControlLaw};
 use crate::formation::FormationBuf;
 use crate::imperfect::{Imperfections, NetworkState, slot};
 use crate::integrator::integrate_torque_profile;
@@ -158,6 +158,23 @@ where
         imp.config.torque_limit.as_ref()?;
         let s = &imp.state;
         (s.agent_periods > 0).then(|| s.clipped as f64 / s.agent_periods as f64)
+    }
+
+    /// The fraction of packets the links lost so far in this run (`None` without packet
+    /// loss or before the first loss draw at k = 1).
+    pub fn loss_rate(&self) -> Option<f64> {
+        let imp = self.imperfect.as_ref()?;
+        let l = &imp.state.links;
+        (imp.config.packet_loss > T::zero() && l.sent > 0).then(|| l.lost as f64 / l.sent as f64)
+    }
+
+    /// What every agent measured and sent at the current period (q̃, q̇̃ with noise; a; η),
+    /// after [`Simulation::control`]; `None` in the ideal network, where it is the state.
+    pub fn measured(&self) -> Option<&[AgentMeasurement<T, M>]> {
+        let imp = self.imperfect.as_ref()?;
+        let n = self.q.len();
+        let at = slot(imp.config.delay, self.k, n);
+        Some(&imp.state.history[at..at + n])
     }
 
     /// Every agent's command at the current state under the imperfections: packets sampled,

@@ -104,6 +104,8 @@ impl<A: PlantArm<M>, const M: usize> Typed<A, M> {
             if r > 0.0 {
                 mismatch = Some((r, given.clone().unwrap_or(arms)));
             }
+            // Under mismatch the plant has its own arms (drawn per run in `started`).
+            let plant = given.or_else(|| mismatch.as_ref().map(|(_, a)| a.clone()));
             let limit = spec
                 .torque_limit
                 .as_ref()
@@ -112,7 +114,7 @@ impl<A: PlantArm<M>, const M: usize> Typed<A, M> {
                 .noise
                 .unwrap_or(mms_scenario::NoiseSpec { q: 0.0, qd: 0.0 });
             template.set_imperfections(Imperfections {
-                plant: given,
+                plant,
                 torque_limit: limit,
                 disturbance: spec.disturbance.as_ref().map(|d| Disturbance {
                     amplitude: mms_scenario::vector::<M>(&d.amplitude),
