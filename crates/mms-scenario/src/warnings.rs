@@ -170,15 +170,24 @@ fn imperfection_warnings(imp: &crate::ImperfectionsSpec) -> Vec<Warning> {
             "agents measure q and q̇ with noise (imperfections.noise)".to_owned(),
         );
     }
-    if imp.delay > 0 || imp.packet_loss > 0.0 {
+    let mut faults = Vec::new();
+    if imp.delay > 0 {
+        faults.push(format!(
+            "arrive {} period{} late (imperfections.delay)",
+            imp.delay,
+            if imp.delay == 1 { "" } else { "s" }
+        ));
+    }
+    if imp.packet_loss > 0.0 {
+        faults.push(format!(
+            "are lost with probability {} (imperfections.packet_loss)",
+            num(imp.packet_loss)
+        ));
+    }
+    if !faults.is_empty() {
         warn(
             Assumption::IdealCommunication,
-            format!(
-                "neighbours' packets arrive {} periods late and are lost with probability {} \
-                 (imperfections.delay, packet_loss)",
-                imp.delay,
-                num(imp.packet_loss)
-            ),
+            format!("neighbours' packets {}", faults.join(" and ")),
         );
     }
     out
