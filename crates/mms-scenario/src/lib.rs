@@ -54,9 +54,9 @@ pub use facts::{BoundSetup, DwellInterval, Facts, GraphFacts};
 pub use initial::{InitialState, flatten, vectors};
 pub use names::{name_of, variants};
 pub use spec::{
-    AgentsSpec, ControllerSpec, EdgeSpec, FormationSpec, GraphPieceSpec, InitialSpec,
-    InitialValueSpec, LeaderSpec, Planar2Spec, Scenario, SettleSpec, SimulationSpec, SweepSpec,
-    Team,
+    AgentsSpec, ControllerSpec, DEFAULT_SETTLE_WINDOW, EdgeSpec, FormationSpec, GraphPieceSpec,
+    InitialSpec, InitialValueSpec, LeaderSpec, Planar2Spec, Scenario, SettleSpec, SimulationSpec,
+    SweepSpec, Team,
 };
 pub use warnings::{Assumption, Warning};
 
@@ -162,5 +162,10 @@ impl Scenario {
     pub fn tolerances(&self) -> [f64; 5] {
         let s = &self.settle;
         [s.formation, s.centroid, s.velocity, s.estimator, s.tracking]
+    }
+
+    /// The ultimate bound's window `settle.window` (s, default 1).
+    pub fn settle_window(&self) -> f64 {
+        self.settle.window
     }
 }

@@ -76,8 +76,15 @@ pub(crate) const SIMULATION: &[&str] =
 pub(crate) const INITIAL: &[&str] = &["q", "qd", "a"];
 /// `initial.q` as a distribution.
 pub(crate) const UNIFORM: &[&str] = &["uniform"];
-/// `settle`, in the order of `mms_core::Metric::ALL`.
-pub(crate) const SETTLE: &[&str] = &["formation", "centroid", "velocity", "estimator", "tracking"];
+/// `settle`: the tolerances in the order of `mms_core::Metric::ALL`, then the window.
+pub(crate) const SETTLE: &[&str] = &[
+    "formation",
+    "centroid",
+    "velocity",
+    "estimator",
+    "tracking",
+    "window",
+];
 /// `sweep`.
 pub(crate) const SWEEP: &[&str] = &["runs", "seed"];
 

@@ -249,7 +249,8 @@ impl Serialize for InitialValueSpec {
     }
 }
 
-/// `settle`: the tolerance of each error (docs/model.md#errors-and-settle-times), all > 0, in the units of the error.
+/// `settle`: the tolerance of each error (docs/model.md#errors-and-settle-times), all > 0, in the units of the error,
+/// and the window of the ultimate bound.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct SettleSpec {
     /// e_F (rad).
@@ -262,7 +263,14 @@ pub struct SettleSpec {
     pub estimator: f64,
     /// e_Q (rad).
     pub tracking: f64,
+    /// The ultimate bound's window (s, > 0): the max and RMS of each error over the last
+    /// `window` seconds of each dwell interval. Optional in the file, default
+    /// [`DEFAULT_SETTLE_WINDOW`]; the canonical form always writes it.
+    pub window: f64,
 }
+
+/// `settle.window` when the file leaves it out (s).
+pub const DEFAULT_SETTLE_WINDOW: f64 = 1.0;
 
 /// `sweep`: Monte-Carlo size and seed (docs/model.md#monte-carlo-runs).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]

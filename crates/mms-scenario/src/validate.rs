@@ -549,6 +549,10 @@ fn settle(node: &Node<'_>) -> Result<SettleSpec> {
         velocity: obj.req("velocity")?.positive()?,
         estimator: obj.req("estimator")?.positive()?,
         tracking: obj.req("tracking")?.positive()?,
+        window: match obj.opt("window") {
+            Some(w) => w.positive()?,
+            None => DEFAULT_SETTLE_WINDOW,
+        },
     })
 }
 

@@ -28,6 +28,8 @@ fn paper_numbers() {
     assert!(close(s.alpha2(), 1.0 / 3.0, 1e-15));
     assert_eq!(s.periods(), 5000);
     assert_eq!(s.tolerances(), [0.05; 5]);
+    assert_eq!(s.settle_window(), mms_scenario::DEFAULT_SETTLE_WINDOW);
+    assert_eq!(s.settle_window(), 1.0);
     assert_eq!(s.sweep.runs, 1000);
     assert_eq!(s.sweep.seed, 1);
     assert_eq!(
@@ -108,12 +110,17 @@ fn paper_builds_the_core_parts() {
 fn paper_to_value_is_the_file_up_to_number_types() {
     let s = Scenario::paper();
     let mut canonical = s.to_value();
-    // The defaults the file leaves out, and the first format's `model` written as `arm`.
+    // The defaults the file leaves out (the leader's center and joints, settle.window), and the first format's `model` written as `arm`.
     assert_eq!(canonical["leader"]["center"], serde_json::json!([0.0, 0.0]));
     assert_eq!(canonical["leader"]["joints"], serde_json::json!([0, 1]));
     let leader = canonical["leader"].as_object_mut().expect("object");
     leader.remove("center");
     leader.remove("joints");
+    assert_eq!(canonical["settle"]["window"], serde_json::json!(1.0));
+    canonical["settle"]
+        .as_object_mut()
+        .expect("object")
+        .remove("window");
     let agents = canonical["agents"].as_object_mut().expect("object");
     let arm = agents.remove("arm").expect("arm");
     agents.insert("model".to_owned(), arm);
@@ -131,4 +138,20 @@ fn paper_to_value_is_the_file_up_to_number_types() {
         }
     }
     assert!(same(&canonical, &file), "{canonical}");
+}
+
+/// `settle.window` is optional (1 s), can be given or overridden, and survives the canonical
+/// form.
+#[test]
+fn settle_window_defaults_to_one_second() {
+    let given = Scenario::from_json_with_overrides(
+        mms_scenario::PAPER_JSON,
+        &["settle.window=2.5".to_owned()],
+    )
+    .expect("override");
+    assert_eq!(given.settle_window(), 2.5);
+    assert_eq!(given.tolerances(), [0.05; 5]);
+    let again = Scenario::from_value(given.to_value()).expect("canonical form loads");
+    assert_eq!(again.settle_window(), 2.5);
+    assert_eq!(again, given);
 }
