@@ -101,12 +101,13 @@ where
         let initial = scenario.initial_state(seed, run);
         let bound = self.bound(setup, &initial.a);
         let mut sim = self.started(&initial);
-        let (settle, diverged) = drive(&mut sim, setup, |_, _| {}, cancel)?;
+        let out = drive(&mut sim, setup, |_, _| {}, cancel)?;
         Some(RunOutcome {
             run,
-            settle,
+            settle: out.settle,
+            ultimate: out.ultimate,
             bound,
-            diverged,
+            diverged: out.diverged,
         })
     }
 }

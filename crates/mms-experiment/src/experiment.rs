@@ -4,9 +4,10 @@
 
 use crate::dispatch::{Runner, runner};
 use crate::record::{Recorder, Trajectory};
-use crate::run::{RunOutcome, drive};
+use crate::run::{RunOutcome, RunSettle, drive};
 use crate::setup::Setup;
 use crate::simulation::AnySimulation;
+use crate::ultimate::UltimateBound;
 use core::sync::atomic::AtomicBool;
 use mms_core::{ControlLaw, Diverged, Stepping};
 use mms_scenario::{InitialState, Scenario};
@@ -24,6 +25,9 @@ pub struct Experiment {
 pub struct RecordedRun {
     /// Settle times per dwell interval (order of `mms_core::Metric::ALL`).
     pub settle: Vec<[Option<f64>; 5]>,
+    /// Ultimate bounds per dwell interval (order of `mms_core::Metric::ALL`), `None` where
+    /// the run diverged.
+    pub ultimate: Vec<[Option<UltimateBound>; 5]>,
     /// Where the run diverged, if it did.
     pub diverged: Option<Diverged<f64>>,
     /// The trajectory (the last row is the last finite instant).
@@ -93,7 +97,8 @@ impl Experiment {
         self.runner.bound(&self.setup, a)
     }
 
-    /// Run `run` of a sweep with seed `seed`: settle times and T_f, no trajectory.
+    /// Run `run` of a sweep with seed `seed`: settle times, ultimate bounds and T_f, no
+    /// trajectory.
     pub fn run_one(&self, seed: u64, run: u64) -> RunOutcome {
         let never = AtomicBool::new(false);
         let out = self.run_one_cancellable(seed, run, &never);
@@ -118,7 +123,11 @@ impl Experiment {
         let samples = usize::try_from(self.setup.periods / every.max(1) + 2).unwrap_or(0);
         let mut rec = Recorder::start(sim.as_ref(), every, samples.min(1 << 20));
         let never = AtomicBool::new(false);
-        let (settle, diverged) = drive(sim.as_mut(), &self.setup, |s, e| rec.observe(s, e), &never)
+        let RunSettle {
+            settle,
+            ultimate,
+            diverged,
+        } = drive(sim.as_mut(), &self.setup, |s, e| rec.observe(s, e), &never)
             .expect("a run that is never cancelled finishes");
         let trajectory = rec.finish(sim.as_mut(), diverged.is_some());
         let rows = |v: Vec<f64>| -> Vec<Vec<f64>> {
@@ -132,6 +141,7 @@ impl Experiment {
         };
         RecordedRun {
             settle,
+            ultimate,
             diverged,
             trajectory,
             final_state,

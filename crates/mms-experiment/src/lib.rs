@@ -9,12 +9,12 @@
 //! - [`Experiment::start`] gives one run behind [`AnySimulation`], stepped from any front
 //!   end, and [`Recorder`] records its [`Trajectory`] (the one recorder of mms);
 //! - [`Experiment::simulate`] runs one initial state to the end of the horizon with settle
-//!   times and its trajectory;
+//!   times, ultimate bounds and its trajectory;
 //! - [`Experiment::sweep`] is the Monte-Carlo sweep: run k with seed S starts from the
 //!   initial state drawn from (S, k) alone, runs are spread over a rayon pool, and the
-//!   [`Summary`] (settle statistics per dwell interval and metric, the estimator bound, the
-//!   diverged runs, one row per run) does not depend on the thread count. Memory grows only
-//!   by one summary row per run.
+//!   [`Summary`] (settle statistics and ultimate bounds per dwell interval and metric, the
+//!   estimator bound, the diverged runs, one row per run) does not depend on the thread
+//!   count. Memory grows only by one summary row per run.
 //!
 //! The math is described in the repository's `docs/model.md`.
 //!
@@ -42,6 +42,7 @@ mod simulation;
 mod stats;
 mod summary;
 mod sweep;
+mod ultimate;
 
 pub use dispatch::Runner;
 pub use experiment::{Experiment, FinalState, RecordedRun};
@@ -52,6 +53,7 @@ pub use simulation::{AnySimulation, LeaderValues, Var};
 pub use stats::{SettleStats, settle_stats};
 pub use summary::{
     DivergedRun, EstimatorBoundSummary, IntervalSummary, MetricSummary, Note, PerMetric, PerRun,
-    SetSyntax, Summary, Timing,
+    PerRunUltimate, SetSyntax, Spread, Summary, Timing, UltimateSummary,
 };
 pub use sweep::{SweepError, SweepOptions};
+pub use ultimate::{UltimateBound, UltimateDetector};

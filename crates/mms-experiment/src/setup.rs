@@ -1,5 +1,5 @@
 //! What a sweep computes once and every run borrows: sizes, the time grid, the dwell
-//! intervals, the settle tolerances, the estimator bound's inputs (the extremes of
+//! intervals, the settle tolerances and window, the estimator bound's inputs (the extremes of
 //! L + diag P in graph 0, the leader's jerk bound), and what the notes of a summary need.
 
 use mms_scenario::{Assumption, BoundSetup, DwellInterval, Scenario};
@@ -31,6 +31,8 @@ pub struct Setup {
     pub dwell_intervals: Vec<DwellInterval>,
     /// Settle tolerances, in the order of `mms_core::Metric::ALL`.
     pub tolerances: [f64; 5],
+    /// The ultimate bound's window `settle.window` (s).
+    pub window: f64,
     /// What T_f needs.
     pub bound: BoundSetup,
     /// The scenario uses the explicit discretisation.
@@ -61,6 +63,7 @@ impl Setup {
             periods: scenario.periods(),
             dwell_intervals: scenario.dwell_intervals(),
             tolerances: scenario.tolerances(),
+            window: scenario.settle_window(),
             bound: scenario.bound_setup(),
             explicit: scenario.simulation.discretization == mms_core::Discretization::Explicit,
             broken_assumptions,

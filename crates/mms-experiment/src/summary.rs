@@ -1,9 +1,14 @@
 //! The sweep's result as stable JSON (the CLI's `--out`, Python's `sweep(...).summary`):
 //! everything but `timing` depends only on the scenario, the seed and the run count.
+//!
+//! Per dwell interval and metric it holds the settle statistics and the ultimate bound's
+//! (max and RMS over the interval's last `settle.window` seconds), per run one value of each
+//! per interval.
 
 use crate::run::RunOutcome;
 use crate::setup::Setup;
 use crate::stats::settle_stats;
+use crate::ultimate::UltimateBound;
 use mms_core::Metric;
 use serde::Serialize;
 
@@ -60,6 +65,54 @@ pub struct MetricSummary {
     pub p95: Option<f64>,
     /// Largest settle time.
     pub max: Option<f64>,
+    /// The ultimate bound across the runs.
+    pub ultimate: UltimateSummary,
+}
+
+/// Median, 95th percentile (nearest rank) and largest value of one quantity across the runs
+/// that have it (all `null` if none has).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Spread {
+    /// Median (mean of the two middle values for an even count).
+    pub median: Option<f64>,
+    /// 95th percentile (nearest rank).
+    pub p95: Option<f64>,
+    /// Largest value.
+    pub max: Option<f64>,
+}
+
+impl Spread {
+    fn of(values: &mut [f64]) -> Spread {
+        let stats = settle_stats(values);
+        Spread {
+            median: stats.map(|s| s.median),
+            p95: stats.map(|s| s.p95),
+            max: stats.map(|s| s.max),
+        }
+    }
+}
+
+/// The ultimate bound of one metric in one dwell interval across the runs (diverged runs
+/// have none).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct UltimateSummary {
+    /// The window (s): the last `window` seconds of the interval (all of it if shorter).
+    pub window: f64,
+    /// Runs with a bound.
+    pub runs: usize,
+    /// The runs' max of the error over the window.
+    pub max: Spread,
+    /// The runs' RMS of the error over the window.
+    pub rms: Spread,
+}
+
+/// One run's ultimate bounds: per metric, one value per dwell interval (`null` where none).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PerRunUltimate {
+    /// Max of each error over the window.
+    pub max: PerMetric<Vec<Option<f64>>>,
+    /// RMS of each error over the window.
+    pub rms: PerMetric<Vec<Option<f64>>>,
 }
 
 /// One dwell interval [start, end).
@@ -104,6 +157,8 @@ pub struct PerRun {
     pub settle: PerMetric<Vec<Option<f64>>>,
     /// T_f for this run (`null` where A1 or A2 fails).
     pub bound: Option<f64>,
+    /// Per metric, the max and RMS over the window of each dwell interval.
+    pub ultimate: PerRunUltimate,
 }
 
 /// Wall-clock figures: the only part of a summary that varies between identical sweeps.
@@ -161,6 +216,12 @@ impl Summary {
                         .filter_map(|o| o.settle.get(s).and_then(|x| x[m as usize]))
                         .collect();
                     let stats = settle_stats(&mut times);
+                    let bounds: Vec<UltimateBound> = outcomes
+                        .iter()
+                        .filter_map(|o| o.ultimate.get(s).and_then(|x| x[m as usize]))
+                        .collect();
+                    let mut max: Vec<f64> = bounds.iter().map(|b| b.max).collect();
+                    let mut rms: Vec<f64> = bounds.iter().map(|b| b.rms).collect();
                     MetricSummary {
                         tol: tol[m as usize],
                         settled: stats.map_or(0, |s| s.settled),
@@ -168,6 +229,12 @@ impl Summary {
                         median: stats.map(|s| s.median),
                         p95: stats.map(|s| s.p95),
                         max: stats.map(|s| s.max),
+                        ultimate: UltimateSummary {
+                            window: setup.window,
+                            runs: bounds.len(),
+                            max: Spread::of(&mut max),
+                            rms: Spread::of(&mut rms),
+                        },
                     }
                 }),
             })
@@ -198,6 +265,20 @@ impl Summary {
                 run: o.run,
                 settle: PerMetric::from_fn(|m| o.settle.iter().map(|s| s[m as usize]).collect()),
                 bound: o.bound,
+                ultimate: PerRunUltimate {
+                    max: PerMetric::from_fn(|m| {
+                        o.ultimate
+                            .iter()
+                            .map(|u| u[m as usize].map(|b| b.max))
+                            .collect()
+                    }),
+                    rms: PerMetric::from_fn(|m| {
+                        o.ultimate
+                            .iter()
+                            .map(|u| u[m as usize].map(|b| b.rms))
+                            .collect()
+                    }),
+                },
             })
             .collect();
         let runs = outcomes.len() as u64;

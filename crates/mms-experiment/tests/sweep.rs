@@ -1,6 +1,6 @@
-//! Sweeps: independent of the thread count, streaming settle times equal to a brute-force
-//! computation over the stored trajectory, the estimator bound held with implicit-local,
-//! the set-up built once per sweep whatever n.
+//! Sweeps: independent of the thread count, streaming settle times and ultimate bounds equal
+//! to a brute-force computation over the stored trajectory, the estimator bound held with
+//! implicit-local, the set-up built once per sweep whatever n.
 
 use mms_core::Metric;
 use mms_experiment::{Experiment, SweepOptions, drive};
@@ -81,13 +81,14 @@ fn streaming_settle_matches_stored_trajectory() {
     let experiment = Experiment::new(sc.clone());
     let mut sim = experiment.start_run(3, 1);
     let mut samples: Vec<(usize, f64, [f64; 5])> = Vec::new();
-    let (settle, diverged) = drive(
+    let out = drive(
         sim.as_mut(),
         experiment.setup(),
         |s, e| samples.push((s.dwell_interval(), s.time(), e.values())),
         &AtomicBool::new(false),
     )
     .unwrap();
+    let (settle, diverged) = (out.settle, out.diverged);
     assert!(diverged.is_none());
     let intervals = sc.dwell_intervals();
     for (s, iv) in intervals.iter().enumerate() {
@@ -110,6 +111,186 @@ fn streaming_settle_matches_stored_trajectory() {
         settle.iter().all(|s| s.iter().all(Option::is_some)),
         "{settle:?}"
     );
+}
+
+/// One run's recorded instants: (dwell interval, period k, errors at t_k).
+type Samples = Vec<(usize, u64, [f64; 5])>;
+
+fn drive_stored(
+    sc: &Scenario,
+    seed: u64,
+    run: u64,
+) -> (mms_experiment::RunSettle, Samples, mms_experiment::Setup) {
+    let experiment = Experiment::new(sc.clone());
+    let mut sim = experiment.start_run(seed, run);
+    let mut samples = Vec::new();
+    let out = drive(
+        sim.as_mut(),
+        experiment.setup(),
+        |s, e| samples.push((s.dwell_interval(), s.period(), e.values())),
+        &AtomicBool::new(false),
+    )
+    .unwrap();
+    (out, samples, experiment.setup().clone())
+}
+
+/// Max and RMS of each metric over `window` (all recorded errors of it, in time order).
+fn brute_force(window: &[&(usize, u64, [f64; 5])], m: usize) -> (f64, f64) {
+    let max = window
+        .iter()
+        .map(|x| x.2[m])
+        .fold(f64::NEG_INFINITY, f64::max);
+    let sum_sq: f64 = window.iter().map(|x| x.2[m] * x.2[m]).sum();
+    (max, (sum_sq / window.len() as f64).sqrt())
+}
+
+/// Checks the streaming bounds of one run against the brute force over the instants of
+/// each interval with k ≥ `first(s)` (periods, counted in integers: no floating-point
+/// window test), and that the window holds `count(s)` instants.
+fn check_ultimate(
+    out: &mms_experiment::RunSettle,
+    samples: &Samples,
+    first: impl Fn(usize) -> u64,
+    count: impl Fn(usize) -> usize,
+) {
+    assert!(out.diverged.is_none());
+    assert_eq!(out.ultimate.len(), out.settle.len());
+    for (s, bounds) in out.ultimate.iter().enumerate() {
+        let window: Vec<_> = samples
+            .iter()
+            .filter(|x| x.0 == s && x.1 >= first(s))
+            .collect();
+        assert_eq!(window.len(), count(s), "interval {s}");
+        for (m, bound) in bounds.iter().enumerate() {
+            let b = bound.expect("a finite run has a bound everywhere");
+            let (max, rms) = brute_force(&window, m);
+            assert_eq!(b.max, max, "interval {s} metric {m}");
+            assert!(
+                (b.rms - rms).abs() <= 1e-15 * rms,
+                "interval {s} metric {m}: {} vs {rms}",
+                b.rms
+            );
+            assert!(b.rms <= b.max && b.rms > 0.0);
+        }
+    }
+}
+
+/// The streaming ultimate bounds (docs/model.md#errors-and-settle-times) equal the max and
+/// RMS of all recorded errors of each interval's last second: at the switch t = 1500 × 0.01
+/// = 15 the window of [0, 15) is the 100 instants k = 1400..1499 (t = 14.00 … 14.99), the
+/// last interval [15, 20) holds the horizon's instant too: k = 1900..2000, 101 instants.
+#[test]
+fn streaming_ultimate_matches_stored_trajectory() {
+    for discretization in ["implicit-local", "explicit"] {
+        let sc = short_paper(discretization, 20.0);
+        assert_eq!(sc.settle_window(), 1.0);
+        let (out, samples, setup) = drive_stored(&sc, 3, 1);
+        assert_eq!(setup.window, 1.0);
+        assert_eq!(out.ultimate.len(), 2);
+        check_ultimate(&out, &samples, |s| [1400, 1900][s], |s| [100, 101][s]);
+    }
+}
+
+/// A window longer than an interval takes all of the interval's instants (k = 1..1499 and
+/// 1500..2000), one as long as the first interval too; a window of a few periods takes
+/// those few.
+#[test]
+fn window_longer_than_an_interval_takes_it_whole() {
+    for (window, first, count) in [
+        ("100", [1, 1500], [1499, 501]),
+        ("15", [1, 1500], [1499, 501]),
+        ("0.03", [1497, 1997], [3, 4]),
+    ] {
+        let sc = Scenario::from_json_with_overrides(
+            include_str!("../../../scenarios/paper.json"),
+            &[
+                "simulation.discretization=explicit".into(),
+                "simulation.duration=20".into(),
+                format!("settle.window={window}"),
+            ],
+        )
+        .unwrap();
+        let (out, samples, _) = drive_stored(&sc, 5, 0);
+        check_ultimate(&out, &samples, |s| first[s], |s| count[s]);
+    }
+}
+
+/// The sweep's summary carries the bounds of every run and their statistics: the explicit
+/// scheme's chattering leaves a velocity residual far above implicit-local's; a diverged
+/// run has none.
+#[test]
+fn summary_has_ultimate_bounds() {
+    let explicit = serde_json::to_value(run_sweep(&short_paper("explicit", 20.0), 4, 2)).unwrap();
+    let implicit =
+        serde_json::to_value(run_sweep(&short_paper("implicit-local", 20.0), 4, 2)).unwrap();
+    for v in [&explicit, &implicit] {
+        for iv in v["intervals"].as_array().unwrap() {
+            for m in Metric::ALL {
+                let u = &iv["metrics"][m.name()]["ultimate"];
+                assert_eq!(u["window"], 1.0);
+                assert_eq!(u["runs"], 4);
+                for q in ["max", "rms"] {
+                    let (med, p95, max) = (
+                        u[q]["median"].as_f64().unwrap(),
+                        u[q]["p95"].as_f64().unwrap(),
+                        u[q]["max"].as_f64().unwrap(),
+                    );
+                    assert!(0.0 < med && med <= p95 && p95 <= max, "{u}");
+                }
+            }
+        }
+        for row in v["per_run"].as_array().unwrap() {
+            for q in ["max", "rms"] {
+                for m in Metric::ALL {
+                    assert_eq!(row["ultimate"][q][m.name()].as_array().unwrap().len(), 2);
+                }
+            }
+        }
+    }
+    // Run 2's velocity bound in interval 1, as the per-run row and as the streaming run.
+    let direct = Experiment::new(short_paper("explicit", 20.0)).run_one(7, 2);
+    let bound = direct.ultimate[1][Metric::Velocity as usize].unwrap();
+    assert_eq!(
+        explicit["per_run"][2]["ultimate"]["max"]["velocity"][1],
+        bound.max
+    );
+    assert_eq!(
+        explicit["per_run"][2]["ultimate"]["rms"]["velocity"][1],
+        bound.rms
+    );
+    // Velocity residual of order 1 (docs/model.md#discretisations) against implicit-local's.
+    for s in 0..2 {
+        let p95 = |v: &serde_json::Value| {
+            v["intervals"][s]["metrics"]["velocity"]["ultimate"]["max"]["p95"]
+                .as_f64()
+                .unwrap()
+        };
+        let (e, i) = (p95(&explicit), p95(&implicit));
+        assert!(e > 0.5 && e > 10.0 * i, "interval {s}: {e} vs {i}");
+    }
+}
+
+/// A diverged run has no ultimate bound (`None` everywhere, `null` in its row) and the
+/// statistics leave it out.
+#[test]
+fn diverged_runs_have_no_ultimate_bound() {
+    let sc = Scenario::from_json_with_overrides(
+        include_str!("../../../scenarios/paper.json"),
+        &[
+            "simulation.duration=3".into(),
+            "controller.beta=1e300".into(),
+        ],
+    )
+    .unwrap();
+    let experiment = Experiment::new(sc);
+    let out = experiment.run_one(1, 0);
+    assert!(out.diverged.is_some(), "beta = 1e300 diverges");
+    assert!(out.ultimate.iter().all(|u| u.iter().all(Option::is_none)));
+    let v = serde_json::to_value(run_sweep(experiment.scenario(), 2, 1)).unwrap();
+    let u = &v["intervals"][0]["metrics"]["tracking"]["ultimate"];
+    assert_eq!(u["runs"], 0);
+    assert!(u["max"]["median"].is_null() && u["rms"]["p95"].is_null());
+    assert!(v["per_run"][0]["ultimate"]["max"]["formation"][0].is_null());
 }
 
 #[test]
