@@ -24,9 +24,11 @@ pub struct Cli {
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Monte-Carlo sweep: many runs from random initial states, in parallel; settle-time
-    /// statistics per dwell interval and metric.
+    /// statistics and ultimate bounds per dwell interval and metric.
     ///
-    /// Run k starts from the initial state drawn from (seed, k) alone, so the results do not
+    /// The ultimate bound of a metric in a dwell interval is the max and the RMS of its error
+    /// over the last `settle.window` seconds of the interval (default 1; e.g. `--set
+    /// settle.window=2`): what is left where the errors do not reach 0. Run k starts from the initial state drawn from (seed, k) alone, so the results do not
     /// depend on --threads. The table goes to stdout, a progress bar to stderr when it is a
     /// terminal, the scenario's warnings to stderr.
     Sweep(SweepArgs),
@@ -71,13 +73,15 @@ pub struct SweepArgs {
     #[arg(long, value_name = "T")]
     pub threads: Option<NonZeroUsize>,
 
-    /// Write the whole summary as JSON (per interval and metric, the estimator bound,
-    /// diverged runs, one row per run, and wall-clock figures under `timing` only).
+    /// Write the whole summary as JSON (per interval and metric the settle statistics and
+    /// the ultimate bound's, the estimator bound, diverged runs, one row per run, and
+    /// wall-clock figures under `timing` only).
     #[arg(long, value_name = "FILE.json")]
     pub out: Option<PathBuf>,
 
     /// Write one CSV row per run and dwell interval: the settle time of each metric (empty:
-    /// not settled) and the run's estimator bound T_f.
+    /// not settled), the run's estimator bound T_f, and the ultimate bound of each metric
+    /// (`ub_max_<metric>`, `ub_rms_<metric>`; empty for a diverged run).
     #[arg(long, value_name = "FILE.csv")]
     pub csv: Option<PathBuf>,
 

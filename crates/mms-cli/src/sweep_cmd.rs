@@ -83,27 +83,41 @@ fn progress_bar(runs: u64, quiet: bool) -> ProgressBar {
     bar
 }
 
-/// One row per run and dwell interval: the settle time of each metric (empty: not settled)
-/// and the run's T_f.
+/// One row per run and dwell interval: the settle time of each metric (empty: not settled),
+/// the run's T_f, then the ultimate bound of each metric, max (`ub_max_<metric>`) and RMS
+/// (`ub_rms_<metric>`) over the interval's last `settle.window` seconds (empty: none, a
+/// diverged run).
 fn write_csv(path: &Path, summary: &Summary) -> Result<()> {
     write_atomic(path, |w| {
         let names: Vec<&str> = Metric::ALL.iter().map(|m| m.name()).collect();
-        writeln!(w, "run,interval,start,end,{},bound", names.join(","))?;
+        let ub = |q: &str| -> Vec<String> { names.iter().map(|n| format!("ub_{q}_{n}")).collect() };
+        writeln!(
+            w,
+            "run,interval,start,end,{},bound,{},{}",
+            names.join(","),
+            ub("max").join(","),
+            ub("rms").join(",")
+        )?;
         for row in &summary.per_run {
             for (s, iv) in summary.intervals.iter().enumerate() {
-                let settle: Vec<String> = Metric::ALL
-                    .iter()
-                    .map(|&m| cell(row.settle.get(m).get(s).copied().flatten()))
-                    .collect();
+                let cells = |per: &mms_experiment::PerMetric<Vec<Option<f64>>>| -> String {
+                    Metric::ALL
+                        .iter()
+                        .map(|&m| cell(per.get(m).get(s).copied().flatten()))
+                        .collect::<Vec<_>>()
+                        .join(",")
+                };
                 writeln!(
                     w,
-                    "{},{},{},{},{},{}",
+                    "{},{},{},{},{},{},{},{}",
                     row.run,
                     s,
                     iv.start,
                     iv.end,
-                    settle.join(","),
-                    cell(row.bound)
+                    cells(&row.settle),
+                    cell(row.bound),
+                    cells(&row.ultimate.max),
+                    cells(&row.ultimate.rms),
                 )?;
             }
         }

@@ -22,13 +22,20 @@ pub fn time(x: Option<f64>, decimals: usize) -> String {
     x.map_or_else(|| "-".to_owned(), |x| format!("{x:.decimals$}"))
 }
 
+/// An error value (ultimate bound) in three significant digits (`1.23e-4`), or `-` when
+/// absent.
+pub fn error(x: Option<f64>) -> String {
+    x.map_or_else(|| "-".to_owned(), |x| format!("{x:.2e}"))
+}
+
 /// An interval bound without trailing zeros (15, 0.5).
 pub fn instant(x: f64) -> String {
     format!("{x}")
 }
 
-/// The sweep's report: per dwell interval a table of the five metrics, the estimator bound,
-/// diverged runs, notes, throughput.
+/// The sweep's report: per dwell interval a table of the five metrics (settle times, then
+/// the ultimate bound's median and p95 across the runs), the estimator bound, diverged
+/// runs, notes, throughput.
 pub fn sweep_report(summary: &Summary, name: &str, dt: f64) -> String {
     let d = time_decimals(dt);
     let runs = summary.runs;
@@ -38,6 +45,18 @@ pub fn sweep_report(summary: &Summary, name: &str, dt: f64) -> String {
         "sweep of {name}: {runs} runs, seed {}; settle times in s after the start of each dwell interval",
         summary.seed
     );
+    if let Some(ub) = summary
+        .intervals
+        .first()
+        .map(|iv| iv.metrics.formation.ultimate)
+    {
+        let _ = writeln!(
+            out,
+            "ultimate bound (UB med, UB p95): the max of each error over the last {} s of each \
+             interval,\n  median and p95 over the runs (every run's max and RMS in --out and --csv)",
+            instant(ub.window)
+        );
+    }
     for (s, iv) in summary.intervals.iter().enumerate() {
         let _ = writeln!(
             out,
@@ -47,15 +66,15 @@ pub fn sweep_report(summary: &Summary, name: &str, dt: f64) -> String {
         );
         let _ = writeln!(
             out,
-            "  {:<10} {:>9} {:>13} {:>9} {:>9} {:>9} {:>9}",
-            "metric", "tol", "settled", "min", "median", "p95", "max"
+            "  {:<10} {:>9} {:>13} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9}",
+            "metric", "tol", "settled", "min", "median", "p95", "max", "UB med", "UB p95"
         );
         for m in Metric::ALL {
             let ms = iv.metrics.get(m);
             let settled = format!("{}/{}", ms.settled, runs);
             let _ = writeln!(
                 out,
-                "  {:<10} {:>9} {:>13} {:>9} {:>9} {:>9} {:>9}",
+                "  {:<10} {:>9} {:>13} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9}",
                 m.name(),
                 format!("{}", ms.tol),
                 settled,
@@ -63,6 +82,8 @@ pub fn sweep_report(summary: &Summary, name: &str, dt: f64) -> String {
                 time(ms.median, d),
                 time(ms.p95, d),
                 time(ms.max, d),
+                error(ms.ultimate.max.median),
+                error(ms.ultimate.max.p95),
             );
         }
     }
@@ -169,5 +190,8 @@ mod tests {
         assert_eq!(time(Some(9.4251), 2), "9.43");
         assert_eq!(time(None, 2), "-");
         assert_eq!(instant(15.0), "15");
+        assert_eq!(error(Some(1.234_56e-4)), "1.23e-4");
+        assert_eq!(error(Some(0.0)), "0.00e0");
+        assert_eq!(error(None), "-");
     }
 }

@@ -215,14 +215,71 @@ fn sweep_table_and_csv() {
     ] {
         assert!(text.contains(needle), "table lacks {needle}:\n{text}");
     }
+    for needle in ["UB med", "UB p95", "last 1 s"] {
+        assert!(text.contains(needle), "table lacks {needle}:\n{text}");
+    }
     let csv = std::fs::read_to_string(&csv).unwrap();
     let lines: Vec<&str> = csv.lines().collect();
     assert_eq!(
         lines[0],
-        "run,interval,start,end,formation,centroid,velocity,estimator,tracking,bound"
+        "run,interval,start,end,formation,centroid,velocity,estimator,tracking,bound,\
+         ub_max_formation,ub_max_centroid,ub_max_velocity,ub_max_estimator,ub_max_tracking,\
+         ub_rms_formation,ub_rms_centroid,ub_rms_velocity,ub_rms_estimator,ub_rms_tracking"
     );
     // 2 s lie in the first dwell interval only: one row per run.
     assert_eq!(lines.len(), 1 + 4);
+}
+
+/// The CSV's ultimate-bound columns are the JSON's per-run values, the table's UB columns
+/// its medians and p95s; `settle.window` changes them and the table says which window.
+#[test]
+fn csv_ultimate_bounds_are_the_json_ones() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("s.csv");
+    let out = dir.path().join("s.json");
+    let text = mms()
+        .arg("sweep")
+        .arg(paper())
+        .args(["--runs", "3", "--set", "simulation.duration=16", "--csv"])
+        .arg(&csv)
+        .arg("--out")
+        .arg(&out)
+        .args(["--set", "settle.window=0.5"])
+        .stdout_ok();
+    let text = String::from_utf8(text).unwrap();
+    assert!(text.contains("last 0.5 s"), "{text}");
+    let json = read_json(&out);
+    let csv = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(header.len(), 20);
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    // [0, 15) and [15, 16): two rows per run.
+    assert_eq!(rows.len(), 3 * 2);
+    for row in &rows {
+        let (k, s): (usize, usize) = (row[0].parse().unwrap(), row[1].parse().unwrap());
+        for q in ["max", "rms"] {
+            for m in ["formation", "centroid", "velocity", "estimator", "tracking"] {
+                let col = header
+                    .iter()
+                    .position(|h| *h == format!("ub_{q}_{m}"))
+                    .unwrap();
+                let want = json["per_run"][k]["ultimate"][q][m][s].as_f64().unwrap();
+                assert_eq!(
+                    row[col].parse::<f64>().unwrap(),
+                    want,
+                    "run {k} interval {s} {q} {m}"
+                );
+            }
+        }
+    }
+    for iv in json["intervals"].as_array().unwrap() {
+        let u = &iv["metrics"]["velocity"]["ultimate"];
+        assert_eq!(u["window"], 0.5);
+        assert_eq!(u["runs"], 3);
+        let med = format!("{:.2e}", u["max"]["median"].as_f64().unwrap());
+        assert!(text.contains(&med), "table lacks {med}:\n{text}");
+    }
 }
 
 #[test]
