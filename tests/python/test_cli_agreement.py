@@ -111,3 +111,13 @@ def test_sweep_equals_cli(run_cli, scenario_file, tmp_path, paper, discretizatio
         ]
         np.testing.assert_array_equal(result.settle[metric], np.array(rows, dtype=float))
         assert result.settle[metric].shape == (6, len(expected["intervals"]))
+    # ultimate: the per-run max and RMS the same way.
+    for q in ("max", "rms"):
+        for metric in mms.METRICS:
+            rows = [
+                [np.nan if x is None else x for x in r["ultimate"][q][metric]]
+                for r in expected["per_run"]
+            ]
+            np.testing.assert_array_equal(
+                bits(result.ultimate[q][metric]), bits(np.array(rows, dtype=float))
+            )

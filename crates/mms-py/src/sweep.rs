@@ -8,7 +8,7 @@ use core::num::NonZeroUsize;
 use core::sync::atomic::{AtomicBool, Ordering};
 use core::time::Duration;
 use mms_core::Metric;
-use mms_experiment::{Experiment, Summary, SweepError, SweepOptions};
+use mms_experiment::{Experiment, PerMetric, PerRun, Summary, SweepError, SweepOptions};
 use numpy::PyArray1;
 use numpy::prelude::*;
 use pyo3::exceptions::PyRuntimeError;
@@ -31,6 +31,10 @@ pub(crate) struct SweepResult {
     /// NaN where not settled.
     #[pyo3(get)]
     settle: Py<PyDict>,
+    /// `{"max": {metric: array}, "rms": {metric: array}}`: each run's ultimate bound per
+    /// dwell interval as (runs, intervals) arrays, NaN where none (a diverged run).
+    #[pyo3(get)]
+    ultimate: Py<PyDict>,
 }
 
 #[pymethods]
@@ -110,19 +114,38 @@ fn run_interruptible(
     })
 }
 
-/// Settle times per metric as (runs, intervals) arrays, NaN where not settled.
-fn settle_arrays<'py>(py: Python<'py>, summary: &Summary) -> PyResult<Bound<'py, PyDict>> {
+/// One per-run quantity per metric (`pick` chooses it from a run's row) as (runs,
+/// intervals) arrays, NaN where a run has none.
+fn per_run_arrays<'py>(
+    py: Python<'py>,
+    summary: &Summary,
+    pick: impl Fn(&PerRun) -> &PerMetric<Vec<Option<f64>>>,
+) -> PyResult<Bound<'py, PyDict>> {
     let runs = summary.per_run.len();
     let intervals = summary.intervals.len();
     let d = PyDict::new(py);
     for (m, name) in Metric::ALL.into_iter().zip(metric_names()) {
         let flat = summary.per_run.iter().flat_map(|r| {
-            let row = r.settle.get(m);
+            let row = pick(r).get(m);
             (0..intervals).map(move |s| row.get(s).copied().flatten().unwrap_or(f64::NAN))
         });
         let arr = PyArray1::from_iter(py, flat).reshape([runs, intervals])?;
         d.set_item(name, arr)?;
     }
+    Ok(d)
+}
+
+/// Settle times per metric as (runs, intervals) arrays, NaN where not settled.
+fn settle_arrays<'py>(py: Python<'py>, summary: &Summary) -> PyResult<Bound<'py, PyDict>> {
+    per_run_arrays(py, summary, |r| &r.settle)
+}
+
+/// `{"max": …, "rms": …}`, each metric → (runs, intervals) array of the ultimate bound, NaN
+/// where none.
+fn ultimate_arrays<'py>(py: Python<'py>, summary: &Summary) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("max", per_run_arrays(py, summary, |r| &r.ultimate.max)?)?;
+    d.set_item("rms", per_run_arrays(py, summary, |r| &r.ultimate.rms)?)?;
     Ok(d)
 }
 
@@ -166,5 +189,6 @@ pub(crate) fn sweep(
     Ok(SweepResult {
         summary: summary_dict.unbind(),
         settle: settle_arrays(py, &summary)?.unbind(),
+        ultimate: ultimate_arrays(py, &summary)?.unbind(),
     })
 }

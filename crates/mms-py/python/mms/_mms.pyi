@@ -209,6 +209,11 @@ class SweepResult:
     @property
     def settle(self) -> dict[str, _F64Array]:
         """metric -> (runs, intervals) settle times, NaN where not settled."""
+    @property
+    def ultimate(self) -> dict[str, dict[str, _F64Array]]:
+        """``{"max": {metric: a}, "rms": {metric: a}}``: each run's ultimate bound (max and
+        RMS of the error over the last ``settle.window`` seconds of each dwell interval) as
+        (runs, intervals) arrays, NaN where none (a diverged run)."""
 
 def sweep(
     scenario: Scenario,
