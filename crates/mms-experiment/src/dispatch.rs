@@ -175,12 +175,13 @@ impl<A: PlantArm<M>, const M: usize> Runner for Typed<A, M> {
         let initial = scenario.initial_state(seed, run);
         let bound = self.bound(setup, &initial.a);
         let mut sim = self.started(&initial, seed, run);
-        let (settle, diverged) = drive(&mut sim, setup, |_, _| {}, cancel)?;
+        let out = drive(&mut sim, setup, |_, _| {}, cancel)?;
         Some(RunOutcome {
             run,
-            settle,
+            settle: out.settle,
+            ultimate: out.ultimate,
             bound,
-            diverged,
+            diverged: out.diverged,
             clip_fraction: sim.clip_fraction(),
         })
     }

@@ -59,9 +59,9 @@ pub use imperfections::{
 pub use initial::{InitialState, flatten, vectors};
 pub use names::{name_of, variants};
 pub use spec::{
-    AgentsSpec, ControllerSpec, EdgeSpec, FormationSpec, GraphPieceSpec, InitialSpec,
-    InitialValueSpec, LeaderSpec, Planar2Spec, Scenario, SettleSpec, SimulationSpec, SweepSpec,
-    Team,
+    AgentsSpec, ControllerSpec, DEFAULT_SETTLE_WINDOW, EdgeSpec, FormationSpec, GraphPieceSpec,
+    InitialSpec, InitialValueSpec, LeaderSpec, Planar2Spec, Scenario, SettleSpec, SimulationSpec,
+    SweepSpec, Team,
 };
 pub use warnings::{Assumption, Warning};
 
@@ -167,5 +167,10 @@ impl Scenario {
     pub fn tolerances(&self) -> [f64; 5] {
         let s = &self.settle;
         [s.formation, s.centroid, s.velocity, s.estimator, s.tracking]
+    }
+
+    /// The ultimate bound's window `settle.window` (s, default 1).
+    pub fn settle_window(&self) -> f64 {
+        self.settle.window
     }
 }

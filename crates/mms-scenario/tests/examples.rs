@@ -45,7 +45,7 @@ fn every_example_loads_round_trips_and_builds() {
 }
 
 #[test]
-fn only_the_corollary1_example_warns() {
+fn only_the_corollary1_and_robustness_examples_warn() {
     for path in examples() {
         let s = Scenario::from_path(&path).expect("loads");
         let warnings = s.warnings();
@@ -57,6 +57,17 @@ fn only_the_corollary1_example_warns() {
                 "A1: agents [1] cannot be reached from the leader in graph interval 0"
             );
             assert_eq!(s.facts().worst_estimator_bound, None);
+        } else if s.imperfections.is_some() {
+            // The robustness studies break the ideal plant or network on purpose, and say so;
+            // never A1 or A2.
+            assert!(!warnings.is_empty(), "{}", path.display());
+            assert!(
+                warnings
+                    .iter()
+                    .all(|w| !matches!(w.assumption, Assumption::A1 | Assumption::A2)),
+                "{}: {warnings:?}",
+                path.display()
+            );
         } else {
             assert!(warnings.is_empty(), "{}: {warnings:?}", path.display());
             assert!(
