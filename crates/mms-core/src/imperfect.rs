@@ -108,7 +108,7 @@ pub(crate) struct NetworkState<T: RealField + Copy, const M: usize> {
     pub(crate) history: Vec<AgentMeasurement<T, M>>,
     /// The links' side: what each received last, and the loss stream.
     pub(crate) links: Links<T, M>,
-    noise: ChaCha20Rng,
+    noise: Normals,
     /// Agent-periods whose torque the limit changed, and all agent-periods.
     pub(crate) clipped: u64,
     pub(crate) agent_periods: u64,
@@ -135,12 +135,30 @@ fn uniform(rng: &mut ChaCha20Rng) -> f64 {
     (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
 }
 
-/// A standard normal (Box-Muller, the cosine branch; fdlibm's log, cos and sqrt, so the
-/// draws are the same on every platform).
-fn normal(rng: &mut ChaCha20Rng) -> f64 {
-    let u1 = 1.0 - uniform(rng);
-    let u2 = uniform(rng);
-    libm::sqrt(-2.0 * libm::log(u1)) * libm::cos(2.0 * core::f64::consts::PI * u2)
+/// Standard normals in pairs (Box-Muller: r cos θ, then r sin θ; fdlibm's log, sincos and
+/// sqrt, so the draws are the same on every platform), the second kept for the next call.
+#[derive(Clone, Debug)]
+struct Normals {
+    rng: ChaCha20Rng,
+    spare: Option<f64>,
+}
+
+impl Normals {
+    fn new(rng: ChaCha20Rng) -> Self {
+        Normals { rng, spare: None }
+    }
+
+    fn next(&mut self) -> f64 {
+        if let Some(z) = self.spare.take() {
+            return z;
+        }
+        let u1 = 1.0 - uniform(&mut self.rng);
+        let u2 = uniform(&mut self.rng);
+        let r = libm::sqrt(-2.0 * libm::log(u1));
+        let (s, c) = libm::sincos(2.0 * core::f64::consts::PI * u2);
+        self.spare = Some(r * s);
+        r * c
+    }
 }
 
 impl<T: RealField + Copy, const M: usize> NetworkState<T, M> {
@@ -161,7 +179,7 @@ impl<T: RealField + Copy, const M: usize> NetworkState<T, M> {
                 lost: 0,
                 sent: 0,
             },
-            noise: initial_rng(0, 0, InitialStream::Noise),
+            noise: Normals::new(initial_rng(0, 0, InitialStream::Noise)),
             clipped: 0,
             agent_periods: 0,
         }
@@ -169,7 +187,7 @@ impl<T: RealField + Copy, const M: usize> NetworkState<T, M> {
 
     /// Starts run `run` of seed `seed`: fresh streams, no packet received, no clip counted.
     pub(crate) fn reseed(&mut self, seed: u64, run: u64) {
-        self.noise = initial_rng(seed, run, InitialStream::Noise);
+        self.noise = Normals::new(initial_rng(seed, run, InitialStream::Noise));
         self.links.loss = initial_rng(seed, run, InitialStream::Loss);
         self.links.valid.iter_mut().for_each(|v| *v = false);
         (self.links.lost, self.links.sent) = (0, 0);
@@ -199,14 +217,14 @@ impl<T: RealField + Copy, const M: usize> NetworkState<T, M> {
         if imp.noise_q != T::zero() {
             for p in &mut self.history[slot..slot + n] {
                 for x in p.q.iter_mut() {
-                    *x += imp.noise_q * real::<T>(normal(&mut self.noise));
+                    *x += imp.noise_q * real::<T>(self.noise.next());
                 }
             }
         }
         if imp.noise_qd != T::zero() {
             for p in &mut self.history[slot..slot + n] {
                 for x in p.qd.iter_mut() {
-                    *x += imp.noise_qd * real::<T>(normal(&mut self.noise));
+                    *x += imp.noise_qd * real::<T>(self.noise.next());
                 }
             }
         }
