@@ -91,12 +91,15 @@ fn write_csv(path: &Path, summary: &Summary) -> Result<()> {
     write_atomic(path, |w| {
         let names: Vec<&str> = Metric::ALL.iter().map(|m| m.name()).collect();
         let ub = |q: &str| -> Vec<String> { names.iter().map(|n| format!("ub_{q}_{n}")).collect() };
+        // With a torque limit, each run's clip fraction closes the row.
+        let clipping = summary.per_run.iter().any(|r| r.clip_fraction.is_some());
         writeln!(
             w,
-            "run,interval,start,end,{},bound,{},{}",
+            "run,interval,start,end,{},bound,{},{}{}",
             names.join(","),
             ub("max").join(","),
-            ub("rms").join(",")
+            ub("rms").join(","),
+            if clipping { ",clip_fraction" } else { "" }
         )?;
         for row in &summary.per_run {
             for (s, iv) in summary.intervals.iter().enumerate() {
@@ -107,9 +110,14 @@ fn write_csv(path: &Path, summary: &Summary) -> Result<()> {
                         .collect::<Vec<_>>()
                         .join(",")
                 };
+                let clip = if clipping {
+                    format!(",{}", cell(row.clip_fraction))
+                } else {
+                    String::new()
+                };
                 writeln!(
                     w,
-                    "{},{},{},{},{},{},{},{}",
+                    "{},{},{},{},{},{},{},{}{clip}",
                     row.run,
                     s,
                     iv.start,

@@ -120,6 +120,20 @@ pub fn sweep_report(summary: &Summary, name: &str, dt: f64) -> String {
         }
     }
 
+    let mut clipped: Vec<f64> = summary
+        .per_run
+        .iter()
+        .filter_map(|r| r.clip_fraction)
+        .collect();
+    if let Some(stats) = mms_experiment::settle_stats(&mut clipped) {
+        let _ = writeln!(
+            out,
+            "\ntorque limit: clipped in {:.2} % of agent-periods (median over runs; max {:.2} %)",
+            100.0 * stats.median,
+            100.0 * stats.max
+        );
+    }
+
     if summary.diverged.is_empty() {
         let _ = writeln!(out, "\ndiverged: none");
     } else {

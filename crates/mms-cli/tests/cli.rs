@@ -828,3 +828,36 @@ fn urdf_teams_run_and_bad_robots_exit_2() {
         assert!(!figs.exists());
     }
 }
+
+/// A robustness sweep: the imperfections' warnings on stderr, the clip fraction in the
+/// table and as the CSV's last column, one per run.
+#[test]
+fn torque_limited_sweeps_report_the_clip_fraction() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("sweep.csv");
+    let assert = mms()
+        .args([
+            "sweep",
+            "--runs",
+            "3",
+            "--set",
+            "simulation.duration=2",
+            "--csv",
+        ])
+        .arg(&csv)
+        .arg(scenario("robust-torque-limit.json"))
+        .assert()
+        .success();
+    let out = assert.get_output();
+    let stdout = String::from_utf8(out.stdout.clone()).unwrap();
+    let stderr = String::from_utf8(out.stderr.clone()).unwrap();
+    assert!(stderr.contains("warning: unlimited torque"), "{stderr}");
+    assert!(stdout.contains("torque limit: clipped in"), "{stdout}");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    assert!(lines.next().unwrap().ends_with(",clip_fraction"));
+    for line in lines {
+        let f: f64 = line.rsplit(',').next().unwrap().parse().unwrap();
+        assert!((0.0..=1.0).contains(&f), "{line}");
+    }
+}

@@ -265,3 +265,58 @@ impl<T: RealField + Copy, const M: usize> Links<T, M> {
         packet
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// With a delay of d periods, what is heard at period k is the packet of period
+    /// max(k − d, 0) — never a newer one, never an older one.
+    #[test]
+    fn delay_uses_packets_exactly_d_periods_old() {
+        for delay in [0usize, 1, 2, 5] {
+            let mut imp = Imperfections::<f64, (), 1>::none();
+            imp.delay = delay;
+            let mut state = NetworkState::<f64, 1>::new(2, 2, delay);
+            for k in 0..12u64 {
+                // Agent j's q at period k is 100 j + k: the packet names its period.
+                let q: Vec<_> = (0..2)
+                    .map(|j| Vector::<f64, 1>::new(100.0 * j as f64 + k as f64))
+                    .collect();
+                state.sample(&imp, k, (&q, &q, &q), &[Vector::zeros(); 2]);
+                let (history, links) = (&state.history, &mut state.links);
+                let heard = links.heard(&imp, history, k, 0, 1);
+                let sent = k.saturating_sub(delay as u64) as f64;
+                assert_eq!(heard.q[0], 100.0 + sent, "d = {delay}, k = {k}");
+                let own = history[slot(delay, k, 2)];
+                assert_eq!(own.q[0], k as f64);
+            }
+        }
+    }
+
+    /// A lost packet is replaced by the last one received over that link.
+    #[test]
+    fn a_lost_packet_is_the_last_one_received() {
+        let mut imp = Imperfections::<f64, (), 1>::none();
+        imp.packet_loss = 0.5;
+        let mut state = NetworkState::<f64, 1>::new(2, 1, 0);
+        let mut last = None;
+        for k in 0..200u64 {
+            let q = [
+                Vector::<f64, 1>::new(k as f64),
+                Vector::<f64, 1>::new(1000.0 + k as f64),
+            ];
+            state.sample(&imp, k, (&q, &q, &q), &[Vector::zeros(); 2]);
+            let (history, links) = (&state.history, &mut state.links);
+            let heard = links.heard(&imp, history, k, 0, 1).q[0];
+            if k == 0 {
+                assert_eq!(heard, 1000.0, "at k = 0 every packet arrives");
+            }
+            // Either this period's packet, or exactly the one heard before.
+            assert!(heard == 1000.0 + k as f64 || Some(heard) == last, "k = {k}");
+            last = Some(heard);
+        }
+        let rate = state.links.lost as f64 / state.links.sent as f64;
+        assert!((rate - 0.5).abs() < 0.15, "{rate}");
+    }
+}

@@ -91,6 +91,38 @@ fn simulation_steps_allocate_nothing() {
     }
 }
 
+/// Every imperfection at once (true arms, a torque limit, a disturbance, noise, a delay of
+/// 3 periods, packet loss): the buffers are sized when the imperfections are set, and
+/// stepping allocates nothing.
+#[test]
+fn imperfect_steps_allocate_nothing() {
+    let mut sim = paper_sim(Discretization::ImplicitLocal, 0.01);
+    let mut heavy = Planar2::<f64>::uniform();
+    heavy.m2 = 1.4;
+    sim.set_imperfections(Imperfections {
+        plant: Some(vec![heavy; 6]),
+        torque_limit: Some(vec![Vector2::new(60.0, 25.0); 6]),
+        disturbance: Some(Disturbance {
+            amplitude: Vector2::new(2.0, 1.0),
+            frequency: 0.5,
+            phase_step: 1.0,
+        }),
+        noise_q: 1e-3,
+        noise_qd: 1e-2,
+        delay: 3,
+        packet_loss: 0.1,
+    });
+    draw_initial(&mut sim, 2, 3);
+    sim.reseed(2, 3);
+    let n = allocations_in(|| {
+        for _ in 0..1500 {
+            sim.step().expect("finite");
+        }
+    });
+    assert_eq!(n, 0, "{n} allocations in 1500 imperfect steps");
+    assert!(sim.clip_fraction().is_some() && sim.loss_rate().is_some());
+}
+
 /// The paper's network from plain arrays only, as a `no_std` caller would build it.
 mod borrowed {
     use super::*;
