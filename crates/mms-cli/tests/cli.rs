@@ -719,37 +719,9 @@ fn pinned_sweeps_are_unchanged() {
         let got = read_json(&out);
         let fixture = Path::new(env!("CARGO_MANIFEST_DIR"))
             .join(format!("../../tests/fixtures/sweep-{name}-100.json"));
-        if let Some(difference) = first_difference(&got, &read_json(&fixture), "") {
+        if let Some(difference) = mms_experiment::first_difference(&got, &read_json(&fixture), "") {
             panic!("{name}: differs from {} at {difference}", fixture.display());
         }
-    }
-}
-
-/// Where `got` lacks or changes a value of `want` (`None`: nowhere): every key of every
-/// object of `want` must be in `got`'s object with a value holding `want`'s, recursively;
-/// arrays must have the same length and hold `want`'s elements in order; other values must be
-/// equal (numbers bit for bit). `got` may have keys `want` has not (`timing`, the ultimate
-/// bounds).
-fn first_difference(got: &Value, want: &Value, path: &str) -> Option<String> {
-    match (got, want) {
-        (Value::Object(g), Value::Object(w)) => w.iter().find_map(|(k, wv)| {
-            let at = format!("{path}.{k}");
-            match g.get(k) {
-                None => Some(format!("{at}: missing")),
-                Some(gv) => first_difference(gv, wv, &at),
-            }
-        }),
-        (Value::Array(g), Value::Array(w)) if g.len() != w.len() => Some(format!(
-            "{path}: {} elements instead of {}",
-            g.len(),
-            w.len()
-        )),
-        (Value::Array(g), Value::Array(w)) => g
-            .iter()
-            .zip(w)
-            .enumerate()
-            .find_map(|(i, (gv, wv))| first_difference(gv, wv, &format!("{path}[{i}]"))),
-        _ => (got != want).then(|| format!("{path}: {got} instead of {want}")),
     }
 }
 

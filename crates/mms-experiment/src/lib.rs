@@ -53,7 +53,7 @@ pub use simulation::{AnySimulation, LeaderValues, Var};
 pub use stats::{SettleStats, settle_stats};
 pub use summary::{
     DivergedRun, EstimatorBoundSummary, IntervalSummary, MetricSummary, Note, PerMetric, PerRun,
-    PerRunUltimate, SetSyntax, Spread, Summary, Timing, UltimateSummary,
+    PerRunUltimate, SetSyntax, Spread, Summary, Timing, UltimateSummary, first_difference,
 };
 pub use sweep::{SweepError, SweepOptions};
 pub use ultimate::{UltimateBound, UltimateDetector};

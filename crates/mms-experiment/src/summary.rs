@@ -434,3 +434,37 @@ fn notes(
     }
     notes
 }
+
+/// Where `got` lacks or changes a value of `want` (`None`: nowhere), `path` naming the root:
+/// every key of every object of `want` must be in `got`'s object with a value holding
+/// `want`'s, recursively; arrays must have the same length and hold `want`'s elements in
+/// order; other values must be equal (numbers bit for bit with serde_json's
+/// `float_roundtrip`). `got` may have keys `want` has not: how a summary is checked against
+/// one saved by an earlier version that had fewer fields.
+pub fn first_difference(
+    got: &serde_json::Value,
+    want: &serde_json::Value,
+    path: &str,
+) -> Option<String> {
+    use serde_json::Value;
+    match (got, want) {
+        (Value::Object(g), Value::Object(w)) => w.iter().find_map(|(k, wv)| {
+            let at = format!("{path}.{k}");
+            match g.get(k) {
+                None => Some(format!("{at}: missing")),
+                Some(gv) => first_difference(gv, wv, &at),
+            }
+        }),
+        (Value::Array(g), Value::Array(w)) if g.len() != w.len() => Some(format!(
+            "{path}: {} elements instead of {}",
+            g.len(),
+            w.len()
+        )),
+        (Value::Array(g), Value::Array(w)) => g
+            .iter()
+            .zip(w)
+            .enumerate()
+            .find_map(|(i, (gv, wv))| first_difference(gv, wv, &format!("{path}[{i}]"))),
+        _ => (got != want).then(|| format!("{path}: {got} instead of {want}")),
+    }
+}

@@ -32,43 +32,11 @@ fn check(name: &str) {
     let mut got = got;
     got.as_object_mut().unwrap().remove("notes");
     // serde_json's float_roundtrip makes every f64 compare exactly.
-    if let Some(difference) = first_difference(&got, &want, "") {
+    if let Some(difference) = mms_experiment::first_difference(&got, &want, "") {
         panic!(
             "{name}: the sweep summary differs from {} at {difference}",
             fixture.display()
         );
-    }
-}
-
-/// Where `got` lacks or changes a value of `want` (`None`: nowhere): every key of every
-/// object of `want` must be in `got`'s object with a value holding `want`'s, recursively;
-/// arrays must have the same length and hold `want`'s elements in order; other values must be
-/// equal. `got` may have keys `want` has not.
-fn first_difference(
-    got: &serde_json::Value,
-    want: &serde_json::Value,
-    path: &str,
-) -> Option<String> {
-    use serde_json::Value;
-    match (got, want) {
-        (Value::Object(g), Value::Object(w)) => w.iter().find_map(|(k, wv)| {
-            let at = format!("{path}.{k}");
-            match g.get(k) {
-                None => Some(format!("{at}: missing")),
-                Some(gv) => first_difference(gv, wv, &at),
-            }
-        }),
-        (Value::Array(g), Value::Array(w)) if g.len() != w.len() => Some(format!(
-            "{path}: {} elements instead of {}",
-            g.len(),
-            w.len()
-        )),
-        (Value::Array(g), Value::Array(w)) => g
-            .iter()
-            .zip(w)
-            .enumerate()
-            .find_map(|(i, (gv, wv))| first_difference(gv, wv, &format!("{path}[{i}]"))),
-        _ => (got != want).then(|| format!("{path}: {got} instead of {want}")),
     }
 }
 
@@ -77,19 +45,19 @@ fn first_difference(
 fn extra_keys_pass_and_changed_values_fail() {
     let want = serde_json::json!({"a": [1.0, {"b": null}], "c": "x"});
     let got = serde_json::json!({"a": [1.0, {"b": null, "new": 2}], "c": "x", "d": 3});
-    assert_eq!(first_difference(&got, &want, ""), None);
+    assert_eq!(mms_experiment::first_difference(&got, &want, ""), None);
     let changed = serde_json::json!({"a": [1.0, {"b": 0.5}], "c": "x"});
     assert_eq!(
-        first_difference(&changed, &want, "").as_deref(),
+        mms_experiment::first_difference(&changed, &want, "").as_deref(),
         Some(".a[1].b: 0.5 instead of null")
     );
     let missing = serde_json::json!({"a": [1.0, {"b": null}]});
     assert_eq!(
-        first_difference(&missing, &want, "").as_deref(),
+        mms_experiment::first_difference(&missing, &want, "").as_deref(),
         Some(".c: missing")
     );
     let shorter = serde_json::json!({"a": [1.0], "c": "x"});
-    assert!(first_difference(&shorter, &want, "").is_some());
+    assert!(mms_experiment::first_difference(&shorter, &want, "").is_some());
 }
 
 #[test]
