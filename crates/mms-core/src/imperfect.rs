@@ -195,6 +195,23 @@ impl<T: RealField + Copy, const M: usize> NetworkState<T, M> {
         self.agent_periods = 0;
     }
 
+    /// Fills every slot of the ring with the state at k (as if it had been so for d periods)
+    /// and forgets what the links received: a run (re)starting at period k.
+    pub(crate) fn restart(&mut self, state: State<'_, T, M>, eta: &[Vector<T, M>]) {
+        let (q, qd, a) = state;
+        let n = q.len();
+        for (s, p) in self.history.iter_mut().enumerate() {
+            let i = s % n.max(1);
+            *p = AgentMeasurement {
+                q: q[i],
+                qd: qd[i],
+                a: a[i],
+                eta: eta[i],
+            };
+        }
+        self.links.valid.iter_mut().for_each(|v| *v = false);
+    }
+
     /// Samples every agent's packet of period k (measured q, q̇; a; η in force) into the ring.
     pub(crate) fn sample<A>(
         &mut self,
@@ -255,9 +272,12 @@ impl<T: RealField + Copy, const M: usize> Links<T, M> {
             return packet;
         }
         let lost = k > 0 && real::<T>(uniform(&mut self.loss)) < imp.packet_loss;
-        self.sent += u64::from(k > 0);
-        self.lost += u64::from(lost);
+        // A link's first packet (at k = 0, or the first after a graph switch brings the link
+        // in) always arrives: there is nothing older to reuse. Counted are the losses that
+        // happened.
+        self.sent += u64::from(k > 0 && self.valid[e]);
         if lost && self.valid[e] {
+            self.lost += 1;
             return self.received[e];
         }
         self.received[e] = packet;

@@ -254,7 +254,9 @@ where
         &mut self.tau
     }
 
-    /// Sets the state and time index k (t = k·h). Slices must have n entries.
+    /// Sets the state and time index k (t = k·h). Slices must have n entries. With a delay,
+    /// the packet ring is filled with this state (the neighbours are heard where it puts
+    /// them); the noise and loss streams go on (see [`Simulation::reseed`]).
     pub fn set_state(
         &mut self,
         k: u64,
@@ -267,6 +269,13 @@ where
         self.q.copy_from_slice(q);
         self.qd.copy_from_slice(qd);
         self.a.copy_from_slice(a);
+        if let Some(imp) = &mut self.imperfect {
+            // A delayed neighbour is heard where the new state puts it, not at a slot of
+            // the ring this run never wrote.
+            let net = self.problem.view();
+            let eta = net.formations.at(net.stepping.time(k), net.stepping.dt);
+            imp.state.restart((&self.q, &self.qd, &self.a), eta);
+        }
     }
 
     /// Mutable state (q, q̇, a) for filling in place.
@@ -343,7 +352,9 @@ where
         let Imperfect { config, state } = imp.as_mut();
         if let Some(limit) = &config.torque_limit {
             for (t, l) in self.tau.iter_mut().zip(limit) {
-                let clipped = t.zip_map(l, |x, m| x.clamp(-m, m));
+                // max/min rather than clamp: a limit that is not a positive number (the
+                // scenario format forbids it) must not panic here.
+                let clipped = t.zip_map(l, |x, m| x.max(-m).min(m));
                 state.clipped += u64::from(clipped != *t);
                 *t = clipped;
             }
@@ -353,7 +364,11 @@ where
         let t0 = s.time(self.k);
         let nominal = config.plant_is_nominal();
         for i in 0..self.q.len() {
-            let model = config.plant.as_ref().map_or(&net.models[i], |p| &p[i]);
+            let model = config
+                .plant
+                .as_ref()
+                .and_then(|p| p.get(i))
+                .unwrap_or(&net.models[i]);
             let held = self.tau[i];
             // q̈_r is the plant's acceleration at t_k only when the law's own torque drives
             // the nominal arm from the true state.

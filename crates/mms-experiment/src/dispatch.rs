@@ -106,10 +106,14 @@ impl<A: PlantArm<M>, const M: usize> Typed<A, M> {
             }
             // Under mismatch the plant has its own arms (drawn per run in `started`).
             let plant = given.or_else(|| mismatch.as_ref().map(|(_, a)| a.clone()));
-            let limit = spec
-                .torque_limit
-                .as_ref()
-                .map(|l| (0..n).map(|i| mms_scenario::vector::<M>(l.of(i))).collect());
+            let limit = spec.torque_limit.as_ref().map(|l| {
+                (0..n)
+                    .map(|i| match l.of(i) {
+                        Some(limit) => mms_scenario::vector::<M>(limit),
+                        None => mms_core::Vector::<f64, M>::repeat(f64::INFINITY),
+                    })
+                    .collect()
+            });
             let noise = spec
                 .noise
                 .unwrap_or(mms_scenario::NoiseSpec { q: 0.0, qd: 0.0 });
@@ -123,7 +127,8 @@ impl<A: PlantArm<M>, const M: usize> Typed<A, M> {
                 }),
                 noise_q: noise.q,
                 noise_qd: noise.qd,
-                delay: spec.delay as usize,
+                // The loader caps the delay; a hand-built scenario must not overflow the ring.
+                delay: usize::try_from(spec.delay).map_or(100_000, |d| d.min(100_000)),
                 packet_loss: spec.packet_loss,
             });
         }

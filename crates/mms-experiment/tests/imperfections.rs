@@ -204,3 +204,28 @@ fn mismatch_is_drawn_per_run() {
         .fold(0.0, f64::max);
     assert!(gap > 0.0 && gap < 1.0, "{gap}");
 }
+
+/// Moving a delayed run to another period (Python's `set_state(k=…)`) fills the packet ring
+/// with the new state: for the first periods the neighbours are heard where that state puts
+/// them, not at the origin (which an unwritten slot would hold).
+#[test]
+fn a_delayed_run_restarted_later_hears_its_neighbours() {
+    let mut config = Imperfections::none();
+    config.delay = 5;
+    let mut sim = core_simulation(config);
+    let x = paper(&[]).initial_state(1, 0);
+    let (q, qd, a) = (
+        mms_scenario::vectors::<2>(&x.q),
+        mms_scenario::vectors::<2>(&x.qd),
+        mms_scenario::vectors::<2>(&x.a),
+    );
+    sim.set_state(500, &q, &qd, &a);
+    sim.control();
+    // With delay 0 at the same state the law computes the same commands: what is heard is
+    // the state itself (the ring holds it in every slot).
+    let delayed = sim.tau().to_vec();
+    let mut ideal = core_simulation(Imperfections::none());
+    ideal.set_state(500, &q, &qd, &a);
+    ideal.control();
+    assert!(delayed == ideal.tau());
+}

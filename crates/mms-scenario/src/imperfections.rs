@@ -59,11 +59,11 @@ pub enum TorqueLimitSpec {
 }
 
 impl TorqueLimitSpec {
-    /// Agent i's limits.
-    pub fn of(&self, i: usize) -> &[f64] {
+    /// Agent i's limits (`None` for an agent a hand-built per-agent list leaves out).
+    pub fn of(&self, i: usize) -> Option<&[f64]> {
         match self {
-            TorqueLimitSpec::Same(v) => v,
-            TorqueLimitSpec::PerAgent(rows) => &rows[i],
+            TorqueLimitSpec::Same(v) => Some(v),
+            TorqueLimitSpec::PerAgent(rows) => rows.get(i).map(Vec::as_slice),
         }
     }
 }
@@ -112,7 +112,7 @@ impl ImperfectionsSpec {
     pub fn plant_arm(&self, i: usize) -> Option<&ArmSpec> {
         match self.plant.as_ref()?.team.as_ref()? {
             Team::Same(a) => Some(a),
-            Team::PerAgent(arms) => Some(&arms[i]),
+            Team::PerAgent(arms) => arms.get(i),
         }
     }
 
