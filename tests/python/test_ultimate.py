@@ -89,3 +89,17 @@ def test_bad_window_is_a_scenario_error():
     assert err.value.path == "settle.window"
     assert "must be > 0" in str(err.value)
     assert mms.Scenario.paper().to_dict()["settle"]["window"] == 1.0
+
+
+def test_trajectory_has_the_sweeps_ultimate_bounds():
+    sc = mms.Scenario.paper().with_overrides(["simulation.duration=20"])
+    traj = mms.Simulation(sc, seed=5, run=1).run(every=1)
+    result = mms.sweep(sc, runs=2, seed=5, threads=1)
+    for kind in ("max", "rms"):
+        for metric in mms.METRICS:
+            np.testing.assert_array_equal(
+                traj.ultimate[kind][metric], result.ultimate[kind][metric][1]
+            )
+    # Recorded every 10 periods: the same definition over fewer samples, at most the full max.
+    sparse = mms.Simulation(sc, seed=5, run=1).run(every=10)
+    assert np.all(sparse.ultimate["max"]["formation"] <= traj.ultimate["max"]["formation"])

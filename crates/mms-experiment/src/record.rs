@@ -2,7 +2,9 @@
 //! `Simulation.run`): the state and errors at t_k, k = k0, k0 + every, …, and always the
 //! last instant, each row with the torque held from t_k on (over [t_k, t_{k+1})).
 
+use crate::setup::Setup;
 use crate::simulation::{AnySimulation, Var};
+use crate::ultimate::{UltimateBound, UltimateDetector};
 use mms_core::{Errors, Metric};
 
 /// A recorded run, in row-major flat buffers: sample s, agent i, joint j of `q` is
@@ -54,6 +56,27 @@ impl Trajectory {
     /// One metric over the samples.
     pub fn metric(&self, m: Metric) -> &[f64] {
         &self.errors[m as usize]
+    }
+
+    /// The ultimate bounds of the recorded samples, per dwell interval of `setup` and
+    /// metric: the sweep's definition applied to the samples after t = 0 (recorded every
+    /// period, they are the sweep's values for this run).
+    pub fn ultimate(&self, setup: &Setup) -> Vec<[Option<UltimateBound>; 5]> {
+        let intervals = &setup.dwell_intervals;
+        let mut out = vec![[None; 5]; intervals.len()];
+        let mut detector = UltimateDetector::new(setup.window, setup.dt);
+        for s in 0..self.len() {
+            if self.k[s] == 0 {
+                continue;
+            }
+            let t = self.t[s];
+            let i = mms_core::piece_at(&setup.formation_untils, t, setup.dt);
+            if let Some(iv) = intervals.get(i) {
+                detector.observe(i, iv.end, t, &self.errors_at(s), &mut out);
+            }
+        }
+        detector.finish(&mut out);
+        out
     }
 }
 

@@ -29,6 +29,9 @@ pub struct Setup {
     pub periods: u64,
     /// The formations' dwell intervals within the horizon.
     pub dwell_intervals: Vec<DwellInterval>,
+    /// When each formation but the last ends (the instants' dwell interval is
+    /// `mms_core::piece_at(untils, t, dt)`, as the simulation's).
+    pub formation_untils: Vec<f64>,
     /// Settle tolerances, in the order of `mms_core::Metric::ALL`.
     pub tolerances: [f64; 5],
     /// The ultimate bound's window `settle.window` (s).
@@ -62,6 +65,7 @@ impl Setup {
             dt: scenario.simulation.dt,
             periods: scenario.periods(),
             dwell_intervals: scenario.dwell_intervals(),
+            formation_untils: scenario.formations.iter().filter_map(|f| f.until).collect(),
             tolerances: scenario.tolerances(),
             window: scenario.settle_window(),
             bound: scenario.bound_setup(),

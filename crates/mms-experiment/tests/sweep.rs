@@ -430,3 +430,16 @@ fn setup_is_built_once_per_sweep() {
         "set-up took {setup_time:?}"
     );
 }
+
+/// A trajectory recorded every period has the run's own ultimate bounds.
+#[test]
+fn a_recorded_trajectory_has_the_runs_ultimate_bounds() {
+    let experiment = Experiment::new(short_paper("explicit", 20.0));
+    let initial = experiment.scenario().initial_state(7, 2);
+    let recorded = experiment.simulate(&initial, 7, 2, 1);
+    let outcome = experiment.run_one(7, 2);
+    assert_eq!(
+        recorded.trajectory.ultimate(experiment.setup()),
+        outcome.ultimate
+    );
+}

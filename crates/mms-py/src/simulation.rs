@@ -91,8 +91,35 @@ fn step_to<S: AnySimulation + ?Sized>(
     Ok(last)
 }
 
+/// `{"max": {metric: (intervals,)}, "rms": {…}}` of a recorded trajectory, NaN where an
+/// interval has no recorded instant.
+fn ultimate_dict<'py>(
+    py: Python<'py>,
+    traj: &mms_experiment::Trajectory,
+    setup: &mms_experiment::Setup,
+) -> PyResult<Bound<'py, PyDict>> {
+    let bounds = traj.ultimate(setup);
+    let d = PyDict::new(py);
+    for (key, pick) in [("max", 0usize), ("rms", 1)] {
+        let per = PyDict::new(py);
+        for (m, name) in metric_names().into_iter().enumerate() {
+            let values = bounds
+                .iter()
+                .map(|b| b[m].map_or(f64::NAN, |u| if pick == 0 { u.max } else { u.rms }));
+            per.set_item(name, PyArray1::from_iter(py, values))?;
+        }
+        d.set_item(key, per)?;
+    }
+    Ok(d)
+}
+
 /// A recorded trajectory as NumPy arrays.
-fn trajectory_to_py(py: Python<'_>, traj: mms_experiment::Trajectory) -> PyResult<Trajectory> {
+fn trajectory_to_py(
+    py: Python<'_>,
+    traj: mms_experiment::Trajectory,
+    setup: &mms_experiment::Setup,
+) -> PyResult<Trajectory> {
+    let ultimate = ultimate_dict(py, &traj, setup)?.unbind();
     let shape = [traj.len(), traj.agents, traj.joints];
     let cube = |v: Vec<f64>| -> PyResult<Py<PyArray3<f64>>> {
         Ok(PyArray1::from_vec(py, v).reshape(shape)?.unbind())
@@ -109,6 +136,7 @@ fn trajectory_to_py(py: Python<'_>, traj: mms_experiment::Trajectory) -> PyResul
         a: cube(traj.a)?,
         tau: cube(traj.tau)?,
         errors: errors.unbind(),
+        ultimate,
     })
 }
 
@@ -450,7 +478,8 @@ impl PySimulation {
         let reserve = usize::try_from(samples.min(1 << 20)).unwrap_or(0);
         let mut rec = Recorder::start(&*sim, every, reserve);
         step_to(py, sim, end, |s, e| rec.observe(s, e))?;
-        trajectory_to_py(py, rec.finish(sim, false))
+        let traj = rec.finish(sim, false);
+        trajectory_to_py(py, traj, slf.experiment.setup())
     }
 
     /// Replaces q, q̇, a (those given, (n, m) each) and the period index k.
@@ -525,6 +554,12 @@ pub(crate) struct Trajectory {
     /// metric → (K,) array.
     #[pyo3(get)]
     errors: Py<PyDict>,
+    /// The ultimate bound of the recorded samples: `{"max": {metric: (intervals,)},
+    /// "rms": {…}}`, the max and RMS of each error over the last `settle.window` seconds of
+    /// each dwell interval (recorded every period from t = 0 to the horizon: the sweep's
+    /// values for this run); NaN where an interval has no recorded instant.
+    #[pyo3(get)]
+    ultimate: Py<PyDict>,
 }
 
 #[pymethods]

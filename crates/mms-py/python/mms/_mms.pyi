@@ -190,6 +190,11 @@ class Trajectory:
     def tau(self) -> _F64Array: ...
     @property
     def errors(self) -> dict[str, _F64Array]: ...
+    @property
+    def ultimate(self) -> dict[str, dict[str, _F64Array]]:
+        """``{"max": {metric: (intervals,)}, "rms": {...}}``: the max and RMS of each error over
+        the last ``settle.window`` seconds of each dwell interval, over the recorded samples
+        (every period: the sweep's values for the run); NaN where none."""
     def __len__(self) -> int: ...
 
 @final
