@@ -2,6 +2,8 @@
 //! computations that do not reuse the crate's formulas (link kinematics, potential energy
 //! from link heights, finite differences, the trait's generic defaults).
 
+mod common;
+use common::planar2_strategy;
 use mms_core::{
     CoriolisMatrix, Integrator, Manipulator, Matrix, Planar2, Vector, integrate_held_torque,
 };
@@ -59,27 +61,6 @@ impl Manipulator<f64, 2> for Weightless {
     }
 }
 
-fn arm_strategy() -> impl Strategy<Value = Planar2<f64>> {
-    (
-        (0.1f64..10.0, 0.1f64..10.0),
-        (0.1f64..3.0, 0.1f64..3.0),
-        (0.05f64..1.0, 0.05f64..1.0),
-        (0.001f64..2.0, 0.001f64..2.0),
-        0.0f64..20.0,
-    )
-        .prop_map(|((m1, m2), (l1, l2), (f1, f2), (i1, i2), g)| Planar2 {
-            m1,
-            m2,
-            l1,
-            l2,
-            lc1: f1 * l1,
-            lc2: f2 * l2,
-            i1,
-            i2,
-            g,
-        })
-}
-
 fn vec2(range: f64) -> impl Strategy<Value = Vector2<f64>> {
     (-range..range, -range..range).prop_map(|(a, b)| Vector2::new(a, b))
 }
@@ -109,7 +90,7 @@ fn uniform_arm_matches_the_documented_parameters() {
 
 proptest! {
     #[test]
-    fn inertia_is_symmetric_positive_definite(arm in arm_strategy(), q in vec2(10.0)) {
+    fn inertia_is_symmetric_positive_definite(arm in planar2_strategy(), q in vec2(10.0)) {
         let h = arm.mass_matrix(&q);
         prop_assert_eq!(h[(0, 1)], h[(1, 0)]);
         let eig = h.symmetric_eigenvalues();
@@ -120,7 +101,7 @@ proptest! {
 
     #[test]
     fn inertia_gives_the_kinetic_energy_of_the_links(
-        arm in arm_strategy(), q in vec2(10.0), qd in vec2(10.0)
+        arm in planar2_strategy(), q in vec2(10.0), qd in vec2(10.0)
     ) {
         let h = arm.mass_matrix(&q);
         let ke = 0.5 * qd.dot(&(h * qd));
@@ -130,7 +111,7 @@ proptest! {
 
     #[test]
     fn hdot_minus_two_c_is_skew_symmetric(
-        arm in arm_strategy(), q in vec2(10.0), qd in vec2(10.0)
+        arm in planar2_strategy(), q in vec2(10.0), qd in vec2(10.0)
     ) {
         let eps = 1e-6;
         let hdot = (arm.mass_matrix(&(q + qd * eps)) - arm.mass_matrix(&(q - qd * eps))) / (2.0 * eps);
@@ -144,7 +125,7 @@ proptest! {
 
     #[test]
     fn coriolis_matches_christoffel_symbols_of_the_inertia(
-        arm in arm_strategy(), q in vec2(10.0), qd in vec2(10.0)
+        arm in planar2_strategy(), q in vec2(10.0), qd in vec2(10.0)
     ) {
         // C q̇ = Ḣ q̇ − ½ ∂/∂q (q̇ᵀ H q̇), both by central differences of H alone.
         let eps = 1e-6;
@@ -163,7 +144,7 @@ proptest! {
     }
 
     #[test]
-    fn gravity_is_the_gradient_of_the_potential_energy(arm in arm_strategy(), q in vec2(10.0)) {
+    fn gravity_is_the_gradient_of_the_potential_energy(arm in planar2_strategy(), q in vec2(10.0)) {
         let eps = 1e-6;
         let g = arm.gravity(&q);
         for k in 0..2 {
@@ -179,7 +160,7 @@ proptest! {
 
     #[test]
     fn forward_dynamics_inverts_inverse_dynamics(
-        arm in arm_strategy(), q in vec2(10.0), qd in vec2(10.0), qdd in vec2(100.0)
+        arm in planar2_strategy(), q in vec2(10.0), qd in vec2(10.0), qdd in vec2(100.0)
     ) {
         let tau = arm.inverse_dynamics(&q, &qd, &qdd);
         // τ = H q̈ + C q̇ + g, with the products formed here.
@@ -198,7 +179,7 @@ proptest! {
 
     #[test]
     fn closed_form_dynamics_agree_with_the_generic_defaults(
-        arm in arm_strategy(), q in vec2(10.0), qd in vec2(10.0), v in vec2(100.0)
+        arm in planar2_strategy(), q in vec2(10.0), qd in vec2(10.0), v in vec2(100.0)
     ) {
         let generic = GenericOnly(arm);
         let a = arm.inverse_dynamics(&q, &qd, &v);

@@ -1,30 +1,11 @@
 //! The n-link planar arm: with two links it is the paper's arm, and any planar arm equals
 //! the serial arm built from it (two independent algorithms).
 
+mod common;
+use common::planar2_strategy;
 use mms_core::{ArmError, Manipulator, Matrix, Planar2, PlanarArm, PlanarLink, SerialArm, Vector};
 use nalgebra::Vector2;
 use proptest::prelude::*;
-
-fn planar2_strategy() -> impl Strategy<Value = Planar2<f64>> {
-    (
-        (0.1f64..10.0, 0.1f64..10.0),
-        (0.1f64..3.0, 0.1f64..3.0),
-        (0.05f64..1.0, 0.05f64..1.0),
-        (0.001f64..2.0, 0.001f64..2.0),
-        0.0f64..20.0,
-    )
-        .prop_map(|((m1, m2), (l1, l2), (f1, f2), (i1, i2), g)| Planar2 {
-            m1,
-            m2,
-            l1,
-            l2,
-            lc1: f1 * l1,
-            lc2: f2 * l2,
-            i1,
-            i2,
-            g,
-        })
-}
 
 fn vector<const M: usize>(range: f64) -> impl Strategy<Value = Vector<f64, M>> {
     proptest::array::uniform::<_, M>(-range..range).prop_map(Vector::<f64, M>::from)

@@ -4,6 +4,7 @@
 
 use mms_core::*;
 use nalgebra::Vector2;
+use proptest::prelude::*;
 
 pub type PaperSim = Simulation<f64, Planar2<f64>, StandardLeader<f64, 2>, 2>;
 
@@ -158,4 +159,27 @@ pub fn run_with_settle(
     }
     det.finish(&mut settle);
     (settle, tail)
+}
+
+/// Random 2-link planar arms: masses 0.1–10 kg, lengths 0.1–3 m, centres of mass along the
+/// links, inertias 0.001–2 kg·m², gravity 0–20 m/s².
+pub fn planar2_strategy() -> impl Strategy<Value = Planar2<f64>> {
+    (
+        (0.1f64..10.0, 0.1f64..10.0),
+        (0.1f64..3.0, 0.1f64..3.0),
+        (0.05f64..1.0, 0.05f64..1.0),
+        (0.001f64..2.0, 0.001f64..2.0),
+        0.0f64..20.0,
+    )
+        .prop_map(|((m1, m2), (l1, l2), (f1, f2), (i1, i2), g)| Planar2 {
+            m1,
+            m2,
+            l1,
+            l2,
+            lc1: f1 * l1,
+            lc2: f2 * l2,
+            i1,
+            i2,
+            g,
+        })
 }
