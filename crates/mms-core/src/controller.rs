@@ -6,15 +6,16 @@
 //! with the weights w_ij, and the leader's (x0, v0, a0) only if it is pinned.
 
 use crate::Vector;
+use crate::lanes::Real;
 use crate::model::Manipulator;
 use crate::root::velocity_root_argument;
 use crate::scalar::{sgn, sig};
-use crate::shaping::Shaping;
+use crate::shaping::{Shaping, clamp_unit};
 use nalgebra::RealField;
 
 /// What an agent knows of itself or hears from a neighbour.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct AgentMeasurement<T: RealField + Copy, const M: usize> {
+pub struct AgentMeasurement<T: Real, const M: usize> {
     /// Joint positions q.
     pub q: Vector<T, M>,
     /// Joint velocities q̇.
@@ -27,18 +28,18 @@ pub struct AgentMeasurement<T: RealField + Copy, const M: usize> {
 
 /// A neighbour j of agent i: the weight w_ij > 0 and what j shares.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Neighbor<T: RealField + Copy, const M: usize> {
-    /// w_ij.
-    pub weight: T,
+pub struct Neighbor<T: Real, const M: usize> {
+    /// w_ij (the graph is the same in every lane).
+    pub weight: f64,
     /// (q_j, q̇_j, a_j, η_j).
     pub state: AgentMeasurement<T, M>,
 }
 
 /// The leader as a pinned agent hears it: pinning gain p_i > 0 and (x0, v0, a0).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct PinnedLeader<T: RealField + Copy, const M: usize> {
-    /// p_i.
-    pub pinning: T,
+pub struct PinnedLeader<T: Real, const M: usize> {
+    /// p_i (the same in every lane).
+    pub pinning: f64,
     /// x0.
     pub position: Vector<T, M>,
     /// v0.
@@ -81,7 +82,7 @@ pub struct ControlLaw<T: RealField + Copy> {
 
 /// What one agent's law produces at t_k.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct AgentCommand<T: RealField + Copy, const M: usize> {
+pub struct AgentCommand<T: Real, const M: usize> {
     /// τ_i, held over [t_k, t_k + h).
     pub torque: Vector<T, M>,
     /// a_i at t_k + h.
@@ -90,60 +91,68 @@ pub struct AgentCommand<T: RealField + Copy, const M: usize> {
     pub reference_acceleration: Vector<T, M>,
 }
 
-/// Agent i's control law at one sampling instant, period `h` (eqs. 1.5–1.8, docs/model.md).
-#[inline]
+/// Agent i's control law at one sampling instant, period `h` (eqs. 1.5–1.8, docs/model.md),
+/// lane by lane: the gains, the weights and `h` are the same in every lane, the states are
+/// each lane's own.
+#[inline(always)]
 pub fn agent_command<T, A, I, const M: usize>(
-    law: &ControlLaw<T>,
+    law: &ControlLaw<f64>,
     model: &A,
     own: &AgentMeasurement<T, M>,
     neighbors: I,
     leader: Option<&PinnedLeader<T, M>>,
-    h: T,
+    h: f64,
 ) -> AgentCommand<T, M>
 where
-    T: RealField + Copy,
+    T: Real,
     A: Manipulator<T, M> + ?Sized,
     I: IntoIterator<Item = Neighbor<T, M>>,
 {
     let mut s_q = Vector::<T, M>::zeros();
     let mut s_v = Vector::<T, M>::zeros();
     let mut s_a = Vector::<T, M>::zeros();
-    let mut degree = T::zero();
+    let mut degree = 0.0;
     for nb in neighbors {
-        let w = nb.weight;
+        let w = T::splat(nb.weight);
         let j = &nb.state;
         s_q += (own.q - j.q - own.eta + j.eta) * w;
         s_v += (own.qd - j.qd) * w;
         s_a += (own.a - j.a) * w;
-        degree += w;
+        degree += nb.weight;
     }
     if let Some(l) = leader {
-        let p = l.pinning;
+        let p = T::splat(l.pinning);
         s_q += (own.q - own.eta - l.position) * p;
         s_v += (own.qd - l.velocity) * p;
         s_a += (own.a - l.acceleration) * p;
-        degree += p;
+        degree += l.pinning;
     }
 
     let mut qdd_r = own.a;
     let mut next = own.a;
     let hb = h * law.beta;
+    let (alpha1, alpha2) = (T::splat(law.alpha1), T::splat(law.alpha2));
     for k in 0..M {
-        let f = law.phi.apply(sig(s_q[k], law.alpha1));
+        let f = law.phi.apply(sig(s_q[k], alpha1));
         let v = match law.discretization {
-            Discretization::Explicit => law.psi.apply(sig(s_v[k], law.alpha2)),
+            Discretization::Explicit => law.psi.apply(sig(s_v[k], alpha2)),
             Discretization::ImplicitLocal => {
                 let gain = h * degree;
-                let y = velocity_root_argument(s_v[k] - gain * f, gain, law.alpha2, &law.psi);
+                let y = velocity_root_argument(
+                    s_v[k] - T::splat(gain) * f,
+                    gain,
+                    law.alpha2,
+                    &law.psi,
+                );
                 law.psi.apply(y)
             }
         };
         qdd_r[k] = qdd_r[k] - f - v;
         next[k] -= match law.discretization {
-            Discretization::Explicit => hb * sgn(s_a[k]),
+            Discretization::Explicit => T::splat(hb) * sgn(s_a[k]),
             Discretization::ImplicitLocal => {
-                if degree > T::zero() {
-                    hb * (s_a[k] / (degree * hb)).clamp(-T::one(), T::one())
+                if degree > 0.0 {
+                    T::splat(hb) * clamp_unit(s_a[k] / T::splat(degree * hb))
                 } else {
                     T::zero()
                 }

@@ -16,9 +16,9 @@
 use crate::Vector;
 use crate::controller::AgentMeasurement;
 use crate::initial::{InitialStream, initial_rng};
-use crate::scalar::real;
 use alloc::vec;
 use alloc::vec::Vec;
+use crate::lanes::Real;
 use nalgebra::RealField;
 use rand_chacha::ChaCha20Rng;
 use rand_core::RngCore;
@@ -38,8 +38,8 @@ impl<T: RealField + Copy, const M: usize> Disturbance<T, M> {
     /// d_i(t).
     #[inline]
     pub fn at(&self, agent: usize, t: T) -> Vector<T, M> {
-        let phase = real::<T>(2.0) * T::pi() * self.frequency * t
-            + real::<T>(agent as f64) * self.phase_step;
+        let phase = nalgebra::convert::<f64, T>(2.0) * T::pi() * self.frequency * t
+            + nalgebra::convert::<f64, T>(agent as f64) * self.phase_step;
         self.amplitude * phase.sin()
     }
 }
@@ -103,7 +103,7 @@ impl<T: RealField + Copy, A, const M: usize> Imperfections<T, A, M> {
 /// The per-run state of an imperfect network: the packet ring, the last packet each link
 /// received, the random streams, the clip count.
 #[derive(Clone, Debug)]
-pub(crate) struct NetworkState<T: RealField + Copy, const M: usize> {
+pub(crate) struct NetworkState<T: RealField + Real, const M: usize> {
     /// (d + 1) × n packets: slot k mod (d + 1) holds every agent's packet of period k.
     pub(crate) history: Vec<AgentMeasurement<T, M>>,
     /// The links' side: what each received last, and the loss stream.
@@ -116,7 +116,7 @@ pub(crate) struct NetworkState<T: RealField + Copy, const M: usize> {
 
 /// Per graph entry (directed link j → i), the last packet received; the loss stream.
 #[derive(Clone, Debug)]
-pub(crate) struct Links<T: RealField + Copy, const M: usize> {
+pub(crate) struct Links<T: RealField + Real, const M: usize> {
     received: Vec<AgentMeasurement<T, M>>,
     /// Whether `received[e]` holds a packet yet.
     valid: Vec<bool>,
@@ -161,7 +161,7 @@ impl Normals {
     }
 }
 
-impl<T: RealField + Copy, const M: usize> NetworkState<T, M> {
+impl<T: RealField + Real, const M: usize> NetworkState<T, M> {
     /// Buffers for n agents, `entries` graph entries (all pieces) and a delay of d periods.
     pub(crate) fn new(agents: usize, entries: usize, delay: usize) -> Self {
         let blank = AgentMeasurement {
@@ -234,14 +234,14 @@ impl<T: RealField + Copy, const M: usize> NetworkState<T, M> {
         if imp.noise_q != T::zero() {
             for p in &mut self.history[slot..slot + n] {
                 for x in p.q.iter_mut() {
-                    *x += imp.noise_q * real::<T>(self.noise.next());
+                    *x += imp.noise_q * nalgebra::convert::<f64, T>(self.noise.next());
                 }
             }
         }
         if imp.noise_qd != T::zero() {
             for p in &mut self.history[slot..slot + n] {
                 for x in p.qd.iter_mut() {
-                    *x += imp.noise_qd * real::<T>(self.noise.next());
+                    *x += imp.noise_qd * nalgebra::convert::<f64, T>(self.noise.next());
                 }
             }
         }
@@ -254,7 +254,7 @@ pub(crate) fn slot(delay: usize, k: u64, n: usize) -> usize {
     (k as usize % (delay + 1)) * n
 }
 
-impl<T: RealField + Copy, const M: usize> Links<T, M> {
+impl<T: RealField + Real, const M: usize> Links<T, M> {
     /// What agent i hears from j over entry e at period k: j's packet of t_max(k−d, 0), or,
     /// when this period's packet is lost, the last one received (a link's first packet
     /// always arrives: at k = 0 every packet does).
@@ -271,7 +271,7 @@ impl<T: RealField + Copy, const M: usize> Links<T, M> {
         if imp.packet_loss == T::zero() {
             return packet;
         }
-        let lost = k > 0 && real::<T>(uniform(&mut self.loss)) < imp.packet_loss;
+        let lost = k > 0 && nalgebra::convert::<f64, T>(uniform(&mut self.loss)) < imp.packet_loss;
         // A link's first packet (at k = 0, or the first after a graph switch brings the link
         // in) always arrives: there is nothing older to reuse. Counted are the losses that
         // happened.

@@ -2,8 +2,7 @@
 
 use crate::Vector;
 use crate::model::Manipulator;
-use crate::scalar::real;
-use nalgebra::RealField;
+use crate::lanes::Real;
 
 /// The plant integrator.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -29,10 +28,10 @@ pub fn integrate_held_torque<T, A, const M: usize>(
     q: &mut Vector<T, M>,
     qd: &mut Vector<T, M>,
     tau: &Vector<T, M>,
-    h: T,
+    h: f64,
     substeps: u32,
 ) where
-    T: RealField + Copy,
+    T: Real,
     A: Manipulator<T, M> + ?Sized,
 {
     integrate_held_torque_from(integrator, model, q, qd, tau, None, h, substeps);
@@ -41,7 +40,7 @@ pub fn integrate_held_torque<T, A, const M: usize>(
 /// As [`integrate_held_torque`], with the acceleration at the initial (q, q̇) given when the
 /// caller already knows it (`Some(q̈)`: the first stage of the first sub-step uses it instead
 /// of evaluating the forward dynamics).
-#[inline]
+#[inline(always)]
 #[allow(clippy::too_many_arguments)]
 pub fn integrate_held_torque_from<T, A, const M: usize>(
     integrator: Integrator,
@@ -50,10 +49,10 @@ pub fn integrate_held_torque_from<T, A, const M: usize>(
     qd: &mut Vector<T, M>,
     tau: &Vector<T, M>,
     first_acceleration: Option<Vector<T, M>>,
-    h: T,
+    h: f64,
     substeps: u32,
 ) where
-    T: RealField + Copy,
+    T: Real,
     A: Manipulator<T, M> + ?Sized,
 {
     integrate_torque_profile(
@@ -80,19 +79,20 @@ pub fn integrate_torque_profile<T, A, F, const M: usize>(
     qd: &mut Vector<T, M>,
     torque_at: F,
     mut first_acceleration: Option<Vector<T, M>>,
-    h: T,
+    h: f64,
     substeps: u32,
 ) where
-    T: RealField + Copy,
+    T: Real,
     A: Manipulator<T, M> + ?Sized,
-    F: Fn(T) -> Vector<T, M>,
+    F: Fn(f64) -> Vector<T, M>,
 {
-    let delta = h / real::<T>(substeps as f64);
-    let half = delta * real::<T>(0.5);
-    let sixth = delta / real::<T>(6.0);
-    let two = real::<T>(2.0);
+    let delta_s = h / substeps as f64;
+    let half_s = delta_s * 0.5;
+    let (delta, half) = (T::splat(delta_s), T::splat(half_s));
+    let sixth = T::splat(delta_s / 6.0);
+    let two = T::splat(2.0);
     for step in 0..substeps {
-        let start = real::<T>(step as f64) * delta;
+        let start = step as f64 * delta_s;
         match integrator {
             Integrator::Rk4 => {
                 let (q0, v0) = (*q, *qd);
@@ -100,12 +100,12 @@ pub fn integrate_torque_profile<T, A, F, const M: usize>(
                     .take()
                     .unwrap_or_else(|| model.forward_dynamics(&q0, &v0, &torque_at(start)));
                 let (q2, v2) = (q0 + v0 * half, v0 + a1 * half);
-                let mid = torque_at(start + half);
+                let mid = torque_at(start + half_s);
                 let a2 = model.forward_dynamics(&q2, &v2, &mid);
                 let (q3, v3) = (q0 + v2 * half, v0 + a2 * half);
                 let a3 = model.forward_dynamics(&q3, &v3, &mid);
                 let (q4, v4) = (q0 + v3 * delta, v0 + a3 * delta);
-                let a4 = model.forward_dynamics(&q4, &v4, &torque_at(start + delta));
+                let a4 = model.forward_dynamics(&q4, &v4, &torque_at(start + delta_s));
                 *q = q0 + (v0 + v2 * two + v3 * two + v4) * sixth;
                 *qd = v0 + (a1 + a2 * two + a3 * two + a4) * sixth;
             }

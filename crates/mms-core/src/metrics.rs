@@ -3,8 +3,7 @@
 
 use crate::Vector;
 use crate::leader::LeaderState;
-use crate::scalar::real;
-use nalgebra::RealField;
+use crate::lanes::Real;
 
 /// The metrics, in the order of [`Errors::values`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -76,37 +75,65 @@ impl<T: Copy> Errors<T> {
     }
 }
 
-/// The five errors of the state (q, q̇, a) against formation `eta` and the leader. O(n).
-pub fn record_errors<T: RealField + Copy, const M: usize>(
+/// ‖v‖ = √(v·v).
+#[inline(always)]
+pub(crate) fn norm<T: Real, const M: usize>(v: &Vector<T, M>) -> T {
+    v.dot(v).sqrt()
+}
+
+/// The five errors of the state (q, q̇, a) against formation `eta` and the leader, lane by
+/// lane. O(n).
+#[inline(always)]
+pub fn record_errors<T: Real, const M: usize>(
     q: &[Vector<T, M>],
     qd: &[Vector<T, M>],
     a: &[Vector<T, M>],
-    eta: &[Vector<T, M>],
-    leader: &LeaderState<T, M>,
+    eta: &[Vector<f64, M>],
+    leader: &LeaderState<f64, M>,
 ) -> Errors<T> {
     let n = q.len();
+    let splat = |v: &Vector<f64, M>| v.map(T::splat);
+    let (x0, v0, a0) = (
+        splat(&leader.position),
+        splat(&leader.velocity),
+        splat(&leader.acceleration),
+    );
     let mut mean_rel = Vector::<T, M>::zeros();
     let mut mean_q = Vector::<T, M>::zeros();
     for i in 0..n {
-        mean_rel += q[i] - eta[i];
+        mean_rel += q[i] - splat(&eta[i]);
         mean_q += q[i];
     }
-    let inv_n = real::<T>(1.0) / real::<T>(n as f64);
+    let inv_n = T::splat(1.0 / n as f64);
     mean_rel *= inv_n;
     mean_q *= inv_n;
     let mut e = Errors {
         formation: T::zero(),
-        centroid: (mean_q - leader.position).norm(),
+        centroid: norm(&(mean_q - x0)),
         velocity: T::zero(),
         estimator: T::zero(),
         tracking: T::zero(),
     };
     for i in 0..n {
-        let rel = q[i] - eta[i];
-        e.formation = e.formation.max((rel - mean_rel).norm());
-        e.velocity = e.velocity.max((qd[i] - leader.velocity).norm());
-        e.estimator = e.estimator.max((a[i] - leader.acceleration).norm());
-        e.tracking = e.tracking.max((rel - leader.position).norm());
+        let rel = q[i] - splat(&eta[i]);
+        e.formation = e.formation.max(norm(&(rel - mean_rel)));
+        e.velocity = e.velocity.max(norm(&(qd[i] - v0)));
+        e.estimator = e.estimator.max(norm(&(a[i] - a0)));
+        e.tracking = e.tracking.max(norm(&(rel - x0)));
     }
     e
+}
+
+impl<T: Real> Errors<T> {
+    /// The errors of lane `i`.
+    #[inline]
+    pub fn lane(&self, i: usize) -> Errors<f64> {
+        Errors {
+            formation: self.formation.lane(i),
+            centroid: self.centroid.lane(i),
+            velocity: self.velocity.lane(i),
+            estimator: self.estimator.lane(i),
+            tracking: self.tracking.lane(i),
+        }
+    }
 }

@@ -6,11 +6,12 @@
 //! form implement [`CoriolisMatrix`] too (the passivity tests use it).
 
 use crate::{Matrix, Vector};
-use nalgebra::RealField;
+use crate::lanes::Real;
+use crate::spatial::solve_spd;
 
 /// An `M`-joint Euler-Lagrange arm. Implementations must keep H symmetric positive definite
 /// and Ḣ − 2C skew-symmetric (the passivity property).
-pub trait Manipulator<T: RealField + Copy, const M: usize> {
+pub trait Manipulator<T: Real, const M: usize> {
     /// The mass (inertia) matrix H(q).
     fn mass_matrix(&self, q: &Vector<T, M>) -> Matrix<T, M>;
 
@@ -32,25 +33,21 @@ pub trait Manipulator<T: RealField + Copy, const M: usize> {
         self.mass_matrix(q) * qdd + self.bias(q, qd)
     }
 
-    /// Forward dynamics q̈ = H(q)⁻¹ (τ − C(q, q̇) q̇ − g(q)) by a Cholesky solve; all zeros if
-    /// H is not positive definite (which a valid model never is).
+    /// Forward dynamics q̈ = H(q)⁻¹ (τ − C(q, q̇) q̇ − g(q)) by an LDLᵀ solve (H is
+    /// symmetric positive definite for a valid model).
     fn forward_dynamics(
         &self,
         q: &Vector<T, M>,
         qd: &Vector<T, M>,
         tau: &Vector<T, M>,
     ) -> Vector<T, M> {
-        let rhs = tau - self.bias(q, qd);
-        match self.mass_matrix(q).cholesky() {
-            Some(chol) => chol.solve(&rhs),
-            None => Vector::<T, M>::zeros(),
-        }
+        solve_spd(&self.mass_matrix(q), &(tau - self.bias(q, qd)))
     }
 }
 
 /// An arm whose Coriolis and centrifugal matrix C(q, q̇) is known in closed form (with
 /// Ḣ − 2C skew-symmetric), so that C q̇ is the velocity part of [`Manipulator::bias`].
-pub trait CoriolisMatrix<T: RealField + Copy, const M: usize>: Manipulator<T, M> {
+pub trait CoriolisMatrix<T: Real, const M: usize>: Manipulator<T, M> {
     /// C(q, q̇).
     fn coriolis(&self, q: &Vector<T, M>, qd: &Vector<T, M>) -> Matrix<T, M>;
 }

@@ -13,8 +13,8 @@ use crate::formation::FormationSchedule;
 use crate::integrator::{Integrator, integrate_held_torque_from};
 use crate::leader::Leader;
 use crate::metrics::{Errors, record_errors};
+use crate::lanes::{Mask, Real};
 use crate::model::Manipulator;
-use crate::scalar::real;
 use crate::topology::TopologySchedule;
 use nalgebra::RealField;
 
@@ -35,7 +35,7 @@ impl<T: RealField + Copy> Stepping<T> {
     /// t_k = k·h, by multiplication (never by accumulation).
     #[inline]
     pub fn time(&self, k: u64) -> T {
-        real::<T>(k as f64) * self.dt
+        nalgebra::convert::<f64, T>(k as f64) * self.dt
     }
 
     /// The number of periods of the horizon, round(duration / dt).
@@ -55,35 +55,65 @@ pub struct Diverged<T> {
 }
 
 /// The network problem, borrowed: one model per agent, the leader, the graph and formation
-/// schedules, the law and the time stepping.
+/// schedules, the law and the time stepping. The states it steps are of type `T` (`f64`, or
+/// a lane vector carrying several runs); the schedules, the gains and time are `f64`, the
+/// same in every lane.
 #[derive(Debug)]
-pub struct Network<'a, T: RealField + Copy, A, L, const M: usize> {
+pub struct Network<'a, T, A, L, const M: usize> {
     /// Agent i's arm.
     pub models: &'a [A],
     /// The leader.
     pub leader: &'a L,
     /// Graphs and pinning over time.
-    pub topology: TopologySchedule<'a, T>,
+    pub topology: TopologySchedule<'a, f64>,
     /// Formations over time.
-    pub formations: FormationSchedule<'a, T, M>,
+    pub formations: FormationSchedule<'a, f64, M>,
     /// The control law's gains and discretisation.
-    pub law: ControlLaw<T>,
+    pub law: ControlLaw<f64>,
     /// Time stepping.
-    pub stepping: Stepping<T>,
+    pub stepping: Stepping<f64>,
+    /// The number type of the states.
+    pub lanes: core::marker::PhantomData<fn() -> T>,
 }
 
-impl<'a, T: RealField + Copy, A, L, const M: usize> Clone for Network<'a, T, A, L, M> {
+impl<'a, T, A, L, const M: usize> Clone for Network<'a, T, A, L, M> {
     fn clone(&self) -> Self {
         *self
     }
 }
-impl<'a, T: RealField + Copy, A, L, const M: usize> Copy for Network<'a, T, A, L, M> {}
+impl<'a, T, A, L, const M: usize> Copy for Network<'a, T, A, L, M> {}
+
+/// Every lane of an `f64` vector.
+#[inline(always)]
+fn splat<T: Real, const M: usize>(v: &Vector<f64, M>) -> Vector<T, M> {
+    v.map(T::splat)
+}
+
+/// The lanes in which two vectors are equal in every component.
+#[inline(always)]
+pub(crate) fn lanes_equal<T: Real, const M: usize>(a: &Vector<T, M>, b: &Vector<T, M>) -> T::Mask {
+    let mut same = T::Mask::splat(true);
+    for k in 0..M {
+        same = same & a[k].equal(b[k]);
+    }
+    same
+}
+
+/// The lanes in which every component of `v` is finite.
+#[inline(always)]
+fn finite_lanes<T: Real, const M: usize>(v: &Vector<T, M>) -> T::Mask {
+    let mut finite = T::Mask::splat(true);
+    for k in 0..M {
+        finite = finite & v[k].is_finite();
+    }
+    finite
+}
 
 impl<'a, T, A, L, const M: usize> Network<'a, T, A, L, M>
 where
-    T: RealField + Copy,
+    T: Real,
     A: Manipulator<T, M>,
-    L: Leader<T, M>,
+    L: Leader<f64, M>,
 {
     /// Number of agents n.
     pub fn agents(&self) -> usize {
@@ -122,7 +152,7 @@ where
             q: q[j],
             qd: qd[j],
             a: a[j],
-            eta: eta[j],
+            eta: splat(&eta[j]),
         };
         self.commands_from(k, state, |_, _, j| state(j), commands);
     }
@@ -132,6 +162,7 @@ where
     /// (an index into the schedule's shared neighbour arrays, stable across switches): the
     /// current state in the ideal network, a delayed or lost packet in an imperfect one. The
     /// leader's values are current.
+    #[inline(always)]
     pub fn commands_from(
         &self,
         k: u64,
@@ -143,6 +174,11 @@ where
         let t = self.stepping.time(k);
         let graph = self.topology.at(t, h);
         let x0 = self.leader.state(t);
+        let (position, velocity, acceleration) = (
+            splat(&x0.position),
+            splat(&x0.velocity),
+            splat(&x0.acceleration),
+        );
         for (i, command) in commands.iter_mut().enumerate().take(self.agents()) {
             let mine = own(i);
             let neighbors = graph.entries(i).map(|(e, j, w)| Neighbor {
@@ -152,11 +188,11 @@ where
             let p = graph.pinning[i];
             let leader = PinnedLeader {
                 pinning: p,
-                position: x0.position,
-                velocity: x0.velocity,
-                acceleration: x0.acceleration,
+                position,
+                velocity,
+                acceleration,
             };
-            let pinned = if p > T::zero() { Some(&leader) } else { None };
+            let pinned = if p > 0.0 { Some(&leader) } else { None };
             *command = agent_command(&self.law, &self.models[i], &mine, neighbors, pinned, h);
         }
     }
@@ -164,7 +200,9 @@ where
     /// Integrates every arm over one period with its torque `tau[i]` held. Where that torque
     /// is the law's own (`commands[i].torque`), the first RK4 stage takes q̈ = q̈_ri, which
     /// is what H⁻¹(τ − C q̇ − g) equals for τ = H q̈_ri + C q̇ + g (exact inverse dynamics), and
-    /// saves one forward-dynamics evaluation per period.
+    /// saves one forward-dynamics evaluation per period (lane by lane: a lane whose torque
+    /// is not the law's evaluates it).
+    #[inline(always)]
     pub fn advance_plant(
         &self,
         q: &mut [Vector<T, M>],
@@ -174,8 +212,16 @@ where
     ) {
         let s = &self.stepping;
         for i in 0..self.agents() {
-            let first =
-                (tau[i] == commands[i].torque).then_some(commands[i].reference_acceleration);
+            let same = lanes_equal(&tau[i], &commands[i].torque);
+            let qdd_r = commands[i].reference_acceleration;
+            let first = if same.all() {
+                Some(qdd_r)
+            } else if !same.any() {
+                None
+            } else {
+                let own = self.models[i].forward_dynamics(&q[i], &qd[i], &tau[i]);
+                Some(qdd_r.zip_map(&own, |r, o| T::select(same, r, o)))
+            };
             integrate_held_torque_from(
                 s.integrator,
                 &self.models[i],
@@ -202,6 +248,28 @@ where
         record_errors(q, qd, a, eta, &self.leader.state(t))
     }
 
+    /// The lanes in which every agent's state is finite.
+    #[inline(always)]
+    pub fn finite(&self, q: &[Vector<T, M>], qd: &[Vector<T, M>], a: &[Vector<T, M>]) -> T::Mask {
+        let mut finite = T::Mask::splat(true);
+        for i in 0..self.agents() {
+            finite = finite & finite_lanes(&q[i]) & finite_lanes(&qd[i]) & finite_lanes(&a[i]);
+        }
+        finite
+    }
+
+    /// The first agent whose state is not finite in lane `lane`.
+    pub fn first_diverged(
+        &self,
+        lane: usize,
+        q: &[Vector<T, M>],
+        qd: &[Vector<T, M>],
+        a: &[Vector<T, M>],
+    ) -> Option<usize> {
+        let finite = |v: &Vector<T, M>| v.iter().all(|x| x.lane(lane).is_finite());
+        (0..self.agents()).find(|&i| !(finite(&q[i]) && finite(&qd[i]) && finite(&a[i])))
+    }
+
     /// The dwell interval (formation piece) that the recorded instant t_k belongs to.
     pub fn dwell_interval(&self, k: u64) -> usize {
         self.formations
@@ -209,16 +277,15 @@ where
             .piece_at(self.stepping.time(k), self.stepping.dt)
     }
 
-    /// `Err` with the first agent whose state is not finite.
+    /// `Err` with the first agent whose state is not finite (in lane 0: for scalar states).
     pub fn check_finite(
         &self,
         k: u64,
         q: &[Vector<T, M>],
         qd: &[Vector<T, M>],
         a: &[Vector<T, M>],
-    ) -> Result<(), Diverged<T>> {
-        let finite = |v: &Vector<T, M>| v.iter().all(|x| x.is_finite());
-        match (0..self.agents()).find(|&i| !(finite(&q[i]) && finite(&qd[i]) && finite(&a[i]))) {
+    ) -> Result<(), Diverged<f64>> {
+        match self.first_diverged(0, q, qd, a) {
             None => Ok(()),
             Some(agent) => Err(Diverged {
                 time: self.stepping.time(k),
@@ -237,7 +304,7 @@ where
         a: &mut [Vector<T, M>],
         tau: &mut [Vector<T, M>],
         commands: &mut [AgentCommand<T, M>],
-    ) -> Result<Errors<T>, Diverged<T>> {
+    ) -> Result<Errors<T>, Diverged<f64>> {
         self.control(k, q, qd, a, tau, commands);
         self.finish_step(k, q, qd, a, tau, commands)
     }
@@ -254,12 +321,26 @@ where
         a: &mut [Vector<T, M>],
         tau: &[Vector<T, M>],
         commands: &[AgentCommand<T, M>],
-    ) -> Result<Errors<T>, Diverged<T>> {
+    ) -> Result<Errors<T>, Diverged<f64>> {
+        self.advance_states(q, qd, a, tau, commands);
+        self.check_finite(k + 1, q, qd, a)?;
+        Ok(self.errors(k + 1, q, qd, a))
+    }
+
+    /// The plant over the period and the estimators by their law: the state at t_{k+1},
+    /// non-finite values included.
+    #[inline(always)]
+    pub fn advance_states(
+        &self,
+        q: &mut [Vector<T, M>],
+        qd: &mut [Vector<T, M>],
+        a: &mut [Vector<T, M>],
+        tau: &[Vector<T, M>],
+        commands: &[AgentCommand<T, M>],
+    ) {
         self.advance_plant(q, qd, tau, commands);
         for (ai, c) in a.iter_mut().zip(commands) {
             *ai = c.next_estimate;
         }
-        self.check_finite(k + 1, q, qd, a)?;
-        Ok(self.errors(k + 1, q, qd, a))
     }
 }

@@ -19,8 +19,8 @@
 //!
 //! No allocation, no branch on the data.
 
+use crate::lanes::Real;
 use crate::model::Manipulator;
-use crate::scalar::FastTrig;
 use crate::serial::{ArmError, Joint, SerialArm};
 use crate::spatial::{Pose, RigidInertia, solve_spd};
 use crate::{Matrix, Planar2, Vector};
@@ -39,7 +39,7 @@ pub struct PlanarLink<T> {
     pub inertia: T,
 }
 
-impl<T: FastTrig> PlanarLink<T> {
+impl<T: Real> PlanarLink<T> {
     /// A link of the given length, mass, centre-of-mass distance and inertia.
     pub fn new(length: T, mass: T, com: T, inertia: T) -> Self {
         PlanarLink {
@@ -66,15 +66,15 @@ struct Kinematics<T, const M: usize> {
 
 /// a × b for plane vectors.
 #[inline(always)]
-fn cross2<T: FastTrig>(a: &Vector2<T>, b: &Vector2<T>) -> T {
+fn cross2<T: Real>(a: &Vector2<T>, b: &Vector2<T>) -> T {
     a.x * b.y - a.y * b.x
 }
 
-impl<T: FastTrig, const M: usize> PlanarArm<T, M> {
+impl<const M: usize> PlanarArm<f64, M> {
     /// An arm from its links (from the base out) and gravity g (m/s², along −y).
     ///
     /// Errors: a mass or inertia that is not > 0, a negative length, any non-finite number.
-    pub fn new(links: [PlanarLink<T>; M], g: T) -> Result<Self, ArmError> {
+    pub fn new(links: [PlanarLink<f64>; M], g: f64) -> Result<Self, ArmError> {
         if !g.is_finite() {
             return Err(ArmError::NonFiniteGravity);
         }
@@ -94,19 +94,19 @@ impl<T: FastTrig, const M: usize> PlanarArm<T, M> {
                     });
                 }
             }
-            if link.mass <= T::zero() {
+            if link.mass <= 0.0 {
                 return Err(ArmError::NonPositiveMass {
                     link: link_number,
-                    mass: link.mass.to_subset().unwrap_or(f64::NAN),
+                    mass: link.mass,
                 });
             }
-            if link.inertia <= T::zero() {
+            if link.inertia <= 0.0 {
                 return Err(ArmError::InertiaNotPositiveDefinite { link: link_number });
             }
-            if link.length < T::zero() {
+            if link.length < 0.0 {
                 return Err(ArmError::NegativeLength {
                     link: link_number,
-                    length: link.length.to_subset().unwrap_or(f64::NAN),
+                    length: link.length,
                 });
             }
         }
@@ -114,12 +114,12 @@ impl<T: FastTrig, const M: usize> PlanarArm<T, M> {
     }
 
     /// The links, from the base out.
-    pub fn links(&self) -> &[PlanarLink<T>; M] {
+    pub fn links(&self) -> &[PlanarLink<f64>; M] {
         &self.links
     }
 
     /// Gravity g (m/s², along −y).
-    pub fn g(&self) -> T {
+    pub fn g(&self) -> f64 {
         self.g
     }
 
@@ -127,15 +127,15 @@ impl<T: FastTrig, const M: usize> PlanarArm<T, M> {
     /// (joint k + 1 at (l_k, 0, 0) in link k's frame), centres of mass at (c_k, 0, 0), the
     /// rotational inertia I_k about every axis (only the z one matters in the plane), gravity
     /// (0, −g, 0).
-    pub fn to_serial(&self) -> SerialArm<T, M> {
+    pub fn to_serial(&self) -> SerialArm<f64, M> {
         let joints = core::array::from_fn(|k| {
             let offset = if k == 0 {
-                T::zero()
+                0.0
             } else {
                 self.links[k - 1].length
             };
             Joint::new(
-                Pose::from_translation(Vector3::new(offset, T::zero(), T::zero())),
+                Pose::from_translation(Vector3::new(offset, 0.0, 0.0)),
                 Vector3::z(),
             )
         });
@@ -143,20 +143,35 @@ impl<T: FastTrig, const M: usize> PlanarArm<T, M> {
             let link = &self.links[k];
             RigidInertia::new(
                 link.mass,
-                Vector3::new(link.com, T::zero(), T::zero()),
+                Vector3::new(link.com, 0.0, 0.0),
                 Matrix3::identity() * link.inertia,
             )
         });
-        SerialArm::new(joints, links, Vector3::new(T::zero(), -self.g, T::zero()))
+        SerialArm::new(joints, links, Vector3::new(0.0, -self.g, 0.0))
             .expect("a valid planar arm is a valid serial arm")
     }
 
+    /// The same arm over another number type: each parameter in every lane of `L`.
+    pub fn to_lanes<L: Real>(&self) -> PlanarArm<L, M> {
+        PlanarArm {
+            links: self.links.map(|l| PlanarLink {
+                length: L::splat(l.length),
+                mass: L::splat(l.mass),
+                com: L::splat(l.com),
+                inertia: L::splat(l.inertia),
+            }),
+            g: L::splat(self.g),
+        }
+    }
+}
+
+impl<T: Real, const M: usize> PlanarArm<T, M> {
     #[inline(always)]
     fn kinematics(&self, q: &Vector<T, M>) -> Kinematics<T, M> {
         let mut u = [Vector2::zeros(); M];
         let (mut s, mut c) = (T::zero(), T::one());
         for k in 0..M {
-            let (sk, ck) = q[k].fast_sin_cos();
+            let (sk, ck) = q[k].sin_cos();
             (s, c) = (s * ck + c * sk, c * ck - s * sk);
             u[k] = Vector2::new(c, s);
         }
@@ -230,9 +245,9 @@ impl<T: FastTrig, const M: usize> PlanarArm<T, M> {
     }
 }
 
-impl<T: FastTrig> PlanarArm<T, 2> {
+impl PlanarArm<f64, 2> {
     /// The paper's arm as a [`PlanarArm`].
-    pub fn from_planar2(arm: &Planar2<T>) -> Result<Self, ArmError> {
+    pub fn from_planar2(arm: &Planar2<f64>) -> Result<Self, ArmError> {
         PlanarArm::new(
             [
                 PlanarLink::new(arm.l1, arm.m1, arm.lc1, arm.i1),
@@ -243,7 +258,7 @@ impl<T: FastTrig> PlanarArm<T, 2> {
     }
 }
 
-impl<T: FastTrig, const M: usize> Manipulator<T, M> for PlanarArm<T, M> {
+impl<T: Real, const M: usize> Manipulator<T, M> for PlanarArm<T, M> {
     fn mass_matrix(&self, q: &Vector<T, M>) -> Matrix<T, M> {
         self.composite(&self.kinematics(q))
     }

@@ -2,9 +2,9 @@
 //! plane, angles measured from the horizontal.
 
 use crate::model::{CoriolisMatrix, Manipulator};
-use crate::scalar::{FastTrig, real};
+use crate::lanes::Real;
+use crate::scalar::real;
 use crate::{Matrix, Vector};
-use nalgebra::RealField;
 
 /// A 2-link planar arm: link masses `m1`, `m2`, lengths `l1`, `l2`, distances of the centres
 /// of mass from the joints `lc1`, `lc2`, inertias about the centres of mass `i1`, `i2`,
@@ -31,7 +31,7 @@ pub struct Planar2<T> {
     pub g: T,
 }
 
-impl<T: FastTrig> Planar2<T> {
+impl<T: Real> Planar2<T> {
     /// The documented uniform arm of `scenarios/paper.json`: 1 kg, 1 m links, centres of mass
     /// at mid-length, I = 1/12 kg·m², g = 9.81 m/s².
     pub fn uniform() -> Self {
@@ -48,11 +48,27 @@ impl<T: FastTrig> Planar2<T> {
         }
     }
 
+    /// The same arm over another number type: each parameter in every lane of `L`.
+    pub fn to_lanes<L: Real>(&self) -> Planar2<L> {
+        let c = |x: T| L::splat(x.lane(0));
+        Planar2 {
+            m1: c(self.m1),
+            m2: c(self.m2),
+            l1: c(self.l1),
+            l2: c(self.l2),
+            lc1: c(self.lc1),
+            lc2: c(self.lc2),
+            i1: c(self.i1),
+            i2: c(self.i2),
+            g: c(self.g),
+        }
+    }
+
     /// The configuration-dependent terms, computed once per evaluation.
     #[inline(always)]
     fn terms(&self, q: &Vector<T, 2>) -> Terms<T> {
-        let (s1, c1) = q[0].fast_sin_cos();
-        let (s2, c2) = q[1].fast_sin_cos();
+        let (s1, c1) = q[0].sin_cos();
+        let (s2, c2) = q[1].sin_cos();
         let c12 = c1 * c2 - s1 * s2;
         let two = T::one() + T::one();
         let m2lc2sq = self.m2 * self.lc2 * self.lc2;
@@ -86,7 +102,7 @@ struct Terms<T> {
     g2: T,
 }
 
-impl<T: RealField + Copy> Terms<T> {
+impl<T: Real> Terms<T> {
     /// C(q, q̇) q̇ = h [−q̇2 q̇1 − (q̇1 + q̇2) q̇2, q̇1²].
     #[inline(always)]
     fn coriolis_times(&self, qd: &Vector<T, 2>) -> Vector<T, 2> {
@@ -97,7 +113,7 @@ impl<T: RealField + Copy> Terms<T> {
     }
 }
 
-impl<T: FastTrig> Manipulator<T, 2> for Planar2<T> {
+impl<T: Real> Manipulator<T, 2> for Planar2<T> {
     fn mass_matrix(&self, q: &Vector<T, 2>) -> Matrix<T, 2> {
         let t = self.terms(q);
         Matrix::<T, 2>::new(t.h11, t.h12, t.h12, t.h22)
@@ -114,7 +130,7 @@ impl<T: FastTrig> Manipulator<T, 2> for Planar2<T> {
         Vector::<T, 2>::new(t.g1, t.g2)
     }
 
-    #[inline]
+    #[inline(always)]
     fn inverse_dynamics(
         &self,
         q: &Vector<T, 2>,
@@ -129,7 +145,7 @@ impl<T: FastTrig> Manipulator<T, 2> for Planar2<T> {
         )
     }
 
-    #[inline]
+    #[inline(always)]
     fn forward_dynamics(
         &self,
         q: &Vector<T, 2>,
@@ -148,9 +164,9 @@ impl<T: FastTrig> Manipulator<T, 2> for Planar2<T> {
     }
 }
 
-impl<T: FastTrig> CoriolisMatrix<T, 2> for Planar2<T> {
+impl<T: Real> CoriolisMatrix<T, 2> for Planar2<T> {
     fn coriolis(&self, q: &Vector<T, 2>, qd: &Vector<T, 2>) -> Matrix<T, 2> {
-        let h = self.m2 * self.l1 * self.lc2 * q[1].fast_sin_cos().0;
+        let h = self.m2 * self.l1 * self.lc2 * q[1].sin_cos().0;
         Matrix::<T, 2>::new(-h * qd[1], -h * (qd[0] + qd[1]), h * qd[0], T::zero())
     }
 }

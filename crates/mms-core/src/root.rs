@@ -7,77 +7,83 @@
 //! inverted, y ≤ ψ⁻¹(r/k) tightens that bracket. Safeguarded Newton (a bisection step
 //! whenever Newton leaves the bracket) within a fixed budget of iterations.
 
+use crate::lanes::{Mask, Real};
 use crate::shaping::Shaping;
-use nalgebra::RealField;
 
-/// Iteration budget of the bracketed Newton solve; it stops earlier once the step is below
-/// a few ulps.
+/// Iteration budget of the bracketed Newton solve; a lane stops earlier once its step is
+/// below a few ulps, and the solve once every lane has stopped.
 pub const ROOT_ITERATIONS: usize = 80;
 
-/// Solves x + k ψ(sig(x)^α2) = r for x. Returns `(x, y)` with y = sig(x)^α2, so that the
-/// caller can use ψ(y) without re-raising x to a power. k = 0 gives x = r.
-pub fn solve_velocity_root<T: RealField + Copy>(r: T, k: T, alpha2: T, psi: &Shaping<T>) -> (T, T) {
+/// sign(r) as `f64::signum` for r ≠ 0 (NaN stays NaN).
+#[inline(always)]
+fn signum<T: Real>(r: T) -> T {
+    let one = T::one();
+    T::select(r.lt(T::zero()), -one, T::select(r.gt(T::zero()), one, r))
+}
+
+/// Solves x + k ψ(sig(x)^α2) = r for x (lane by lane). Returns `(x, y)` with
+/// y = sig(x)^α2, so that the caller can use ψ(y) without re-raising x to a power. k = 0
+/// gives x = r.
+pub fn solve_velocity_root<T: Real>(r: T, k: f64, alpha2: f64, psi: &Shaping<f64>) -> (T, T) {
     let y = velocity_root_argument(r, k, alpha2, psi);
-    let x = if k == T::zero() {
+    let x = if k == 0.0 {
         r
     } else {
-        r.signum() * y.abs().powf(T::one() / alpha2)
+        T::select(
+            r.equal(T::zero()),
+            T::zero(),
+            signum(r) * y.abs().powf(T::splat(1.0 / alpha2)),
+        )
     };
     (x, y)
 }
 
-/// The y = sig(x)^α2 of [`solve_velocity_root`] alone: what the law feeds to ψ.
-#[inline]
-pub fn velocity_root_argument<T: RealField + Copy>(r: T, k: T, alpha2: T, psi: &Shaping<T>) -> T {
+/// The y = sig(x)^α2 of [`solve_velocity_root`] alone: what the law feeds to ψ. Every lane
+/// runs the scalar algorithm: a lane's bracket, iterate and stopping test are its own, and
+/// a lane that has stopped keeps its value while the others iterate.
+#[inline(always)]
+pub fn velocity_root_argument<T: Real>(r: T, k: f64, alpha2: f64, psi: &Shaping<f64>) -> T {
     let zero = T::zero();
-    if r == zero {
-        return zero;
-    }
+    let nonzero = !r.equal(zero);
     let w = r.abs();
-    if k == zero {
-        return r.signum() * w.powf(alpha2);
+    let a2 = T::splat(alpha2);
+    if k == 0.0 {
+        return T::select(nonzero, signum(r) * w.powf(a2), zero);
     }
-    let p = T::one() / alpha2;
+    let kk = T::splat(k);
+    let p = T::splat(1.0 / alpha2);
     let mut lo = zero;
-    let mut hi = w.powf(alpha2);
-    if let Some(bound) = psi.upper_inverse(w / k)
-        && bound < hi
-    {
-        hi = bound;
-    }
-    let eps = T::default_epsilon();
-    let quadratic_stop = eps.sqrt() * nalgebra::convert::<f64, T>(0.5);
-    let two = T::one() + T::one();
+    let mut hi = w.powf(a2);
+    let (bound, exists) = psi.upper_inverse(w / kk);
+    hi = T::select(exists & bound.lt(hi), bound, hi);
+    let eps = f64::EPSILON;
+    let quadratic_stop = T::splat(libm::sqrt(eps) * 0.5);
+    let two = T::splat(2.0);
+    let two_eps = T::splat(2.0 * eps);
     // Newton from the upper end: for convex g (linear ψ with α2 < 1) it descends
     // monotonically onto the root.
     let mut y = hi;
+    let mut active = nonzero;
     for _ in 0..ROOT_ITERATIONS {
+        if !active.any() {
+            break;
+        }
         let yp = y.powf(p);
-        let g = yp + k * psi.apply(y) - w;
-        if g == zero {
-            break;
-        }
-        if g > zero {
-            hi = y;
-        } else {
-            lo = y;
-        }
-        let dg = if y > zero { p * yp / y } else { zero } + k * psi.derivative(y);
+        let g = yp + kk * psi.apply(y) - w;
+        active = active & !g.equal(zero);
+        let above = g.gt(zero);
+        hi = T::select(active & above, y, hi);
+        lo = T::select(active & !above, y, lo);
+        let dg = T::select(y.gt(zero), p * yp / y, zero) + kk * psi.derivative(y);
         let newton = y - g / dg;
-        if newton > lo && newton < hi {
-            let step = (newton - y).abs();
-            y = newton;
-            // Quadratic convergence: after a Newton step of relative size δ the error is
-            // of order δ², below an ulp once δ ≤ 1e-8.
-            if step <= quadratic_stop * y {
-                break;
-            }
-        } else {
-            y = (lo + hi) / two;
-        }
-        if hi - lo <= two * eps * hi {
-            break;
-        }
+        let inside = newton.gt(lo) & newton.lt(hi);
+        let step = (newton - y).abs();
+        let next = T::select(inside, newton, (lo + hi) / two);
+        y = T::select(active, next, y);
+        // Quadratic convergence: after a Newton step of relative size δ the error is of
+        // order δ², below an ulp once δ ≤ 1e-8.
+        active = active & !(inside & step.le(quadratic_stop * newton));
+        active = active & !(hi - lo).le(two_eps * hi);
     }
-    r.signum() * y
+    T::select(nonzero, signum(r) * y, zero)
 }

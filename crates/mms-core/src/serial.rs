@@ -24,8 +24,8 @@
 //! link inertias are re-expressed accordingly; [`SerialArm::body_poses`] reports the link
 //! frames as they were given.
 
+use crate::lanes::Real;
 use crate::model::Manipulator;
-use crate::scalar::FastTrig;
 use crate::spatial::{
     Pose, RigidInertia, SpatialInertia, cross_force, force_to_parent, motion_to_child, solve_spd,
 };
@@ -43,7 +43,7 @@ pub struct Joint<T> {
     pub axis: Vector3<T>,
 }
 
-impl<T: FastTrig> Joint<T> {
+impl<T: Real> Joint<T> {
     /// A joint at `origin` rotating about `axis`.
     pub fn new(origin: Pose<T>, axis: Vector3<T>) -> Self {
         Joint { origin, axis }
@@ -133,11 +133,6 @@ impl fmt::Display for ArmError {
 
 impl core::error::Error for ArmError {}
 
-/// The scalar as an `f64` for an error message.
-fn as_f64<T: FastTrig>(x: T) -> f64 {
-    x.to_subset().unwrap_or(f64::NAN)
-}
-
 /// The constant per-joint data the algorithms read, in the z-aligned joint frames.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct JointModel<T> {
@@ -165,11 +160,11 @@ pub struct SerialArm<T, const M: usize> {
 type Transforms<T, const M: usize> = [(Matrix3<T>, Vector3<T>); M];
 
 /// A rotation Q with Q e_z = `axis` (unit); the identity for the z axis itself.
-fn aligning_rotation<T: FastTrig>(axis: &Vector3<T>) -> Matrix3<T> {
+fn aligning_rotation(axis: &Vector3<f64>) -> Matrix3<f64> {
     if *axis == Vector3::z() {
         return Matrix3::identity();
     }
-    let helper = if axis.x.abs() < nalgebra::convert(0.9) {
+    let helper = if axis.x.abs() < 0.9 {
         Vector3::x()
     } else {
         Vector3::y()
@@ -179,7 +174,7 @@ fn aligning_rotation<T: FastTrig>(axis: &Vector3<T>) -> Matrix3<T> {
     Matrix3::from_columns(&[u, w, *axis])
 }
 
-impl<T: FastTrig, const M: usize> SerialArm<T, M> {
+impl<const M: usize> SerialArm<f64, M> {
     /// An arm from its joints (joint k's origin in link k − 1's frame) and its links' inertias
     /// (link k's in its own frame), with `gravity` the gravitational acceleration in the base
     /// frame (URDF arms: (0, 0, −9.81) m/s²).
@@ -187,11 +182,11 @@ impl<T: FastTrig, const M: usize> SerialArm<T, M> {
     /// Errors: an axis of zero length, a mass that is not > 0, a rotational inertia that is
     /// not symmetric positive definite, any non-finite number.
     pub fn new(
-        joints: [Joint<T>; M],
-        links: [RigidInertia<T>; M],
-        gravity: Vector3<T>,
+        joints: [Joint<f64>; M],
+        links: [RigidInertia<f64>; M],
+        gravity: Vector3<f64>,
     ) -> Result<Self, ArmError> {
-        let finite3 = |v: &Vector3<T>| v.iter().all(|x| x.is_finite());
+        let finite3 = |v: &Vector3<f64>| v.iter().all(|x| x.is_finite());
         if !finite3(&gravity) {
             return Err(ArmError::NonFiniteGravity);
         }
@@ -213,7 +208,7 @@ impl<T: FastTrig, const M: usize> SerialArm<T, M> {
                 });
             }
             let norm = joint.axis.norm();
-            if norm <= nalgebra::convert(1e-12) {
+            if norm <= 1e-12 {
                 return Err(ArmError::ZeroAxis { joint: number });
             }
             joint.axis /= norm;
@@ -226,10 +221,10 @@ impl<T: FastTrig, const M: usize> SerialArm<T, M> {
                     field: "mass",
                 });
             }
-            if link.mass <= T::zero() {
+            if link.mass <= 0.0 {
                 return Err(ArmError::NonPositiveMass {
                     link: number,
-                    mass: as_f64(link.mass),
+                    mass: link.mass,
                 });
             }
             if !finite3(&link.com) {
@@ -248,7 +243,7 @@ impl<T: FastTrig, const M: usize> SerialArm<T, M> {
                 return Err(ArmError::InertiaNotPositiveDefinite { link: number });
             }
         }
-        let align: [Matrix3<T>; M] = core::array::from_fn(|k| aligning_rotation(&joints[k].axis));
+        let align: [Matrix3<f64>; M] = core::array::from_fn(|k| aligning_rotation(&joints[k].axis));
         let model = core::array::from_fn(|k| {
             let parent = if k == 0 {
                 Matrix3::identity()
@@ -283,28 +278,28 @@ impl<T: FastTrig, const M: usize> SerialArm<T, M> {
     }
 
     /// The joints as given (axes normalised).
-    pub fn joints(&self) -> &[Joint<T>; M] {
+    pub fn joints(&self) -> &[Joint<f64>; M] {
         &self.joints
     }
 
     /// The links' inertias as given, each in its own link frame.
-    pub fn links(&self) -> &[RigidInertia<T>; M] {
+    pub fn links(&self) -> &[RigidInertia<f64>; M] {
         &self.links
     }
 
     /// The gravitational acceleration in the base frame.
-    pub fn gravity_vector(&self) -> Vector3<T> {
+    pub fn gravity_vector(&self) -> Vector3<f64> {
         self.gravity
     }
 
     /// The same arm under another gravity vector.
-    pub fn with_gravity(&self, gravity: Vector3<T>) -> Result<Self, ArmError> {
+    pub fn with_gravity(&self, gravity: Vector3<f64>) -> Result<Self, ArmError> {
         Self::new(self.joints, self.links, gravity)
     }
 
     /// The same arm with link `link` (1-based) replaced, e.g. to carry a payload or to
     /// perturb its parameters.
-    pub fn with_link(&self, link: usize, inertia: RigidInertia<T>) -> Result<Self, ArmError> {
+    pub fn with_link(&self, link: usize, inertia: RigidInertia<f64>) -> Result<Self, ArmError> {
         if link == 0 || link > M {
             return Err(ArmError::NoSuchLink { link, links: M });
         }
@@ -313,11 +308,40 @@ impl<T: FastTrig, const M: usize> SerialArm<T, M> {
         Self::new(self.joints, links, self.gravity)
     }
 
+    /// The same arm over another number type: each parameter in every lane of `L` (or
+    /// converted to `f32`).
+    pub fn to_lanes<L: Real>(&self) -> SerialArm<L, M> {
+        let v = |x: &Vector3<f64>| x.map(L::splat);
+        let m = |x: &Matrix3<f64>| x.map(L::splat);
+        SerialArm {
+            joints: self.joints.map(|j| Joint {
+                origin: Pose::new(m(&j.origin.rotation), v(&j.origin.translation)),
+                axis: v(&j.axis),
+            }),
+            links: self
+                .links
+                .map(|l| RigidInertia::new(L::splat(l.mass), v(&l.com), m(&l.inertia))),
+            gravity: v(&self.gravity),
+            model: self.model.map(|j| JointModel {
+                e_tree: m(&j.e_tree),
+                r_tree: v(&j.r_tree),
+                align: m(&j.align),
+            }),
+            bodies: self.bodies.map(|b| SpatialInertia {
+                m: L::splat(b.m),
+                h: v(&b.h),
+                i: m(&b.i),
+            }),
+        }
+    }
+}
+
+impl<T: Real, const M: usize> SerialArm<T, M> {
     /// The transforms ⁱX_λ(i) = X_J(q_i) X_T,i: E_i = Rz(q_i)ᵀ E_T,i, r_i = r_T,i.
     #[inline(always)]
     fn transforms(&self, q: &Vector<T, M>) -> Transforms<T, M> {
         core::array::from_fn(|i| {
-            let (s, c) = q[i].fast_sin_cos();
+            let (s, c) = q[i].sin_cos();
             let e = &self.model[i].e_tree;
             let (r0, r1) = (e.row(0), e.row(1));
             let mut x = *e;
@@ -403,7 +427,7 @@ impl<T: FastTrig, const M: usize> SerialArm<T, M> {
         let mut aligned = Pose::identity();
         for i in 0..M {
             let joint = Pose::new(self.model[i].e_tree.transpose(), self.model[i].r_tree);
-            let (s, c) = q[i].fast_sin_cos();
+            let (s, c) = q[i].sin_cos();
             #[rustfmt::skip]
             let rz = Matrix3::new(
                 c, -s, T::zero(),
@@ -428,13 +452,15 @@ impl<T: FastTrig, const M: usize> SerialArm<T, M> {
     }
 }
 
-impl<T: FastTrig, const M: usize> Manipulator<T, M> for SerialArm<T, M> {
+impl<T: Real, const M: usize> Manipulator<T, M> for SerialArm<T, M> {
     /// H(q) by the CRBA.
+    #[inline(always)]
     fn mass_matrix(&self, q: &Vector<T, M>) -> Matrix<T, M> {
         self.crba(&self.transforms(q))
     }
 
     /// C(q, q̇) q̇ + g(q) by the RNEA at q̈ = 0.
+    #[inline(always)]
     fn bias(&self, q: &Vector<T, M>, qd: &Vector<T, M>) -> Vector<T, M> {
         self.rnea(&self.transforms(q), qd, &Vector::<T, M>::zeros())
     }
@@ -453,6 +479,7 @@ impl<T: FastTrig, const M: usize> Manipulator<T, M> for SerialArm<T, M> {
     }
 
     /// τ by one RNEA pass.
+    #[inline(always)]
     fn inverse_dynamics(
         &self,
         q: &Vector<T, M>,
@@ -463,6 +490,7 @@ impl<T: FastTrig, const M: usize> Manipulator<T, M> for SerialArm<T, M> {
     }
 
     /// q̈ by CRBA, RNEA at q̈ = 0 and an LDLᵀ solve, sharing the transforms.
+    #[inline(always)]
     fn forward_dynamics(
         &self,
         q: &Vector<T, M>,

@@ -1,6 +1,7 @@
 //! The shaping functions φ and ψ of eq. 1.6 (Remark 3): continuous, odd, componentwise,
 //! with slope `gain` at 0.
 
+use crate::lanes::{Mask, Real};
 use nalgebra::RealField;
 
 /// Which shaping function: `linear` c·z (the paper, c = 100), `tanh` c·tanh z, `sat`
@@ -60,59 +61,51 @@ impl<T: RealField + Copy> Shaping<T> {
     pub fn gain(&self) -> T {
         self.gain
     }
+}
 
-    /// The function's value at z.
+impl Shaping<f64> {
+    /// The function's value at z (lane by lane).
     #[inline(always)]
-    pub fn apply(&self, z: T) -> T {
-        let gain = self.gain;
+    pub fn apply<L: Real>(&self, z: L) -> L {
+        let gain = L::splat(self.gain);
         match self.kind {
             ShapingKind::Linear => gain * z,
             ShapingKind::Tanh => gain * z.tanh(),
-            ShapingKind::Sat => gain * z.clamp(-T::one(), T::one()),
+            ShapingKind::Sat => gain * clamp_unit(z),
         }
     }
 
     /// Its derivative at z (one-sided 0 outside the linear part of `Sat`).
     #[inline(always)]
-    pub fn derivative(&self, z: T) -> T {
-        let gain = self.gain;
+    pub fn derivative<L: Real>(&self, z: L) -> L {
+        let gain = L::splat(self.gain);
         match self.kind {
             ShapingKind::Linear => gain,
             ShapingKind::Tanh => {
                 let t = z.tanh();
-                gain * (T::one() - t * t)
+                gain * (L::one() - t * t)
             }
-            ShapingKind::Sat => {
-                if z.abs() <= T::one() {
-                    gain
-                } else {
-                    T::zero()
-                }
-            }
+            ShapingKind::Sat => L::select(z.abs().le(L::one()), gain, L::zero()),
         }
     }
 
-    /// For w ≥ 0, a y ≥ 0 with apply(y) ≥ w if one exists (the exact inverse where the
-    /// function is invertible), used to bracket roots.
+    /// For w ≥ 0, a y ≥ 0 with apply(y) ≥ w where one exists (the exact inverse where the
+    /// function is invertible), used to bracket roots: the value and the lanes where it
+    /// exists.
     #[inline(always)]
-    pub fn upper_inverse(&self, w: T) -> Option<T> {
-        let u = w / self.gain;
+    pub fn upper_inverse<L: Real>(&self, w: L) -> (L, L::Mask) {
+        let u = w / L::splat(self.gain);
         match self.kind {
-            ShapingKind::Linear => Some(u),
-            ShapingKind::Tanh => {
-                if u < T::one() {
-                    Some(u.atanh())
-                } else {
-                    None
-                }
-            }
-            ShapingKind::Sat => {
-                if u <= T::one() {
-                    Some(u)
-                } else {
-                    None
-                }
-            }
+            ShapingKind::Linear => (u, L::Mask::splat(true)),
+            ShapingKind::Tanh => (u.atanh(), u.lt(L::one())),
+            ShapingKind::Sat => (u, u.le(L::one())),
         }
     }
+}
+
+/// z clamped to [−1, 1] as `f64::clamp` does it (a NaN stays NaN).
+#[inline(always)]
+pub(crate) fn clamp_unit<L: Real>(z: L) -> L {
+    let one = L::one();
+    L::select(z.lt(-one), -one, L::select(z.gt(one), one, z))
 }

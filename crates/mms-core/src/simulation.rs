@@ -13,6 +13,7 @@ use crate::network::{Diverged, Network, Stepping};
 use crate::topology::TopologyBuf;
 use alloc::vec;
 use alloc::vec::Vec;
+use crate::lanes::Real;
 use nalgebra::RealField;
 
 /// Mutable (q, q̇, a), one entry per agent.
@@ -33,8 +34,8 @@ struct Problem<T: RealField + Copy, A, L, const M: usize> {
     stepping: Stepping<T>,
 }
 
-impl<T: RealField + Copy, A, L, const M: usize> Problem<T, A, L, M> {
-    fn view(&self) -> Network<'_, T, A, L, M> {
+impl<A, L, const M: usize> Problem<f64, A, L, M> {
+    fn view(&self) -> Network<'_, f64, A, L, M> {
         Network {
             models: &self.models,
             leader: &self.leader,
@@ -42,6 +43,7 @@ impl<T: RealField + Copy, A, L, const M: usize> Problem<T, A, L, M> {
             formations: self.formations.view(),
             law: self.law,
             stepping: self.stepping,
+            lanes: core::marker::PhantomData,
         }
     }
 }
@@ -49,7 +51,7 @@ impl<T: RealField + Copy, A, L, const M: usize> Problem<T, A, L, M> {
 /// A network problem and its state (q, q̇, a) at t_k, owning every buffer. Set-up allocates;
 /// stepping does not.
 #[derive(Clone, Debug)]
-pub struct Simulation<T: RealField + Copy, A, L, const M: usize> {
+pub struct Simulation<T: RealField + Real, A, L, const M: usize> {
     problem: Problem<T, A, L, M>,
     k: u64,
     q: Vec<Vector<T, M>>,
@@ -66,29 +68,28 @@ pub struct Simulation<T: RealField + Copy, A, L, const M: usize> {
 
 /// The imperfections of a run and their state.
 #[derive(Clone, Debug)]
-struct Imperfect<T: RealField + Copy, A, const M: usize> {
+struct Imperfect<T: RealField + Real, A, const M: usize> {
     config: Imperfections<T, A, M>,
     state: NetworkState<T, M>,
 }
 
-impl<T, A, L, const M: usize> Simulation<T, A, L, M>
+impl<A, L, const M: usize> Simulation<f64, A, L, M>
 where
-    T: RealField + Copy,
-    A: Manipulator<T, M>,
-    L: Leader<T, M>,
+    A: Manipulator<f64, M>,
+    L: Leader<f64, M>,
 {
     /// A simulation at t = 0 with all states zero. The schedules must have as many agents
     /// as `models`.
     pub fn new(
         models: Vec<A>,
         leader: L,
-        topology: TopologyBuf<T>,
-        formations: FormationBuf<T, M>,
-        law: ControlLaw<T>,
-        stepping: Stepping<T>,
+        topology: TopologyBuf<f64>,
+        formations: FormationBuf<f64, M>,
+        law: ControlLaw<f64>,
+        stepping: Stepping<f64>,
     ) -> Self {
         let n = models.len();
-        let zero = vec![Vector::<T, M>::zeros(); n];
+        let zero = vec![Vector::<f64, M>::zeros(); n];
         Simulation {
             problem: Problem {
                 models,
@@ -105,9 +106,9 @@ where
             tau: zero,
             commands: vec![
                 AgentCommand {
-                    torque: Vector::<T, M>::zeros(),
-                    next_estimate: Vector::<T, M>::zeros(),
-                    reference_acceleration: Vector::<T, M>::zeros(),
+                    torque: Vector::<f64, M>::zeros(),
+                    next_estimate: Vector::<f64, M>::zeros(),
+                    reference_acceleration: Vector::<f64, M>::zeros(),
                 };
                 n
             ],
@@ -119,7 +120,7 @@ where
     /// Makes the plant and the network imperfect (all buffers sized here); neutral
     /// imperfections ([`Imperfections::is_none`]) keep the ideal path. Call
     /// [`Simulation::reseed`] before each run to key its random streams.
-    pub fn set_imperfections(&mut self, config: Imperfections<T, A, M>) {
+    pub fn set_imperfections(&mut self, config: Imperfections<f64, A, M>) {
         if config.is_none() {
             self.imperfect = None;
             return;
@@ -131,7 +132,7 @@ where
     }
 
     /// The imperfections in force, if any.
-    pub fn imperfections(&self) -> Option<&Imperfections<T, A, M>> {
+    pub fn imperfections(&self) -> Option<&Imperfections<f64, A, M>> {
         self.imperfect.as_ref().map(|i| &i.config)
     }
 
@@ -165,12 +166,12 @@ where
     pub fn loss_rate(&self) -> Option<f64> {
         let imp = self.imperfect.as_ref()?;
         let l = &imp.state.links;
-        (imp.config.packet_loss > T::zero() && l.sent > 0).then(|| l.lost as f64 / l.sent as f64)
+        (imp.config.packet_loss > 0.0 && l.sent > 0).then(|| l.lost as f64 / l.sent as f64)
     }
 
     /// What every agent measured and sent at the current period (q̃, q̇̃ with noise; a; η),
     /// after [`Simulation::control`]; `None` in the ideal network, where it is the state.
-    pub fn measured(&self) -> Option<&[AgentMeasurement<T, M>]> {
+    pub fn measured(&self) -> Option<&[AgentMeasurement<f64, M>]> {
         let imp = self.imperfect.as_ref()?;
         let n = self.q.len();
         let at = slot(imp.config.delay, self.k, n);
@@ -200,7 +201,7 @@ where
     }
 
     /// The borrowed problem.
-    pub fn network(&self) -> Network<'_, T, A, L, M> {
+    pub fn network(&self) -> Network<'_, f64, A, L, M> {
         self.problem.view()
     }
 
@@ -213,15 +214,15 @@ where
         self.k
     }
     /// t_k.
-    pub fn time(&self) -> T {
+    pub fn time(&self) -> f64 {
         self.problem.stepping.time(self.k)
     }
     /// Time stepping.
-    pub fn stepping(&self) -> &Stepping<T> {
+    pub fn stepping(&self) -> &Stepping<f64> {
         &self.problem.stepping
     }
     /// The law's gains.
-    pub fn law(&self) -> &ControlLaw<T> {
+    pub fn law(&self) -> &ControlLaw<f64> {
         &self.problem.law
     }
     /// The leader.
@@ -233,24 +234,24 @@ where
         &self.problem.models
     }
     /// q_i at t_k.
-    pub fn q(&self) -> &[Vector<T, M>] {
+    pub fn q(&self) -> &[Vector<f64, M>] {
         &self.q
     }
     /// q̇_i at t_k.
-    pub fn qd(&self) -> &[Vector<T, M>] {
+    pub fn qd(&self) -> &[Vector<f64, M>] {
         &self.qd
     }
     /// a_i at t_k.
-    pub fn a(&self) -> &[Vector<T, M>] {
+    pub fn a(&self) -> &[Vector<f64, M>] {
         &self.a
     }
     /// The torques of the last period (after [`Simulation::control`]: of the coming one).
-    pub fn tau(&self) -> &[Vector<T, M>] {
+    pub fn tau(&self) -> &[Vector<f64, M>] {
         &self.tau
     }
     /// The torques to apply over the coming period: overwrite rows after
     /// [`Simulation::control`] to drive agents yourself.
-    pub fn tau_mut(&mut self) -> &mut [Vector<T, M>] {
+    pub fn tau_mut(&mut self) -> &mut [Vector<f64, M>] {
         &mut self.tau
     }
 
@@ -260,9 +261,9 @@ where
     pub fn set_state(
         &mut self,
         k: u64,
-        q: &[Vector<T, M>],
-        qd: &[Vector<T, M>],
-        a: &[Vector<T, M>],
+        q: &[Vector<f64, M>],
+        qd: &[Vector<f64, M>],
+        a: &[Vector<f64, M>],
     ) {
         self.fresh = false;
         self.k = k;
@@ -279,13 +280,13 @@ where
     }
 
     /// Mutable state (q, q̇, a) for filling in place.
-    pub fn state_mut(&mut self) -> StateMut<'_, T, M> {
+    pub fn state_mut(&mut self) -> StateMut<'_, f64, M> {
         self.fresh = false;
         (&mut self.q, &mut self.qd, &mut self.a)
     }
 
     /// The five errors of the current state.
-    pub fn errors(&self) -> Errors<T> {
+    pub fn errors(&self) -> Errors<f64> {
         self.problem
             .view()
             .errors(self.k, &self.q, &self.qd, &self.a)
@@ -317,7 +318,7 @@ where
     /// at t_{k+1}. Without a [`Simulation::control`] at this state (e.g. to hold the last
     /// torques another period), the law is evaluated for the estimators and the torques are
     /// left as they are. On `Err` the state has still advanced (to the non-finite values).
-    pub fn advance(&mut self) -> Result<Errors<T>, Diverged<T>> {
+    pub fn advance(&mut self) -> Result<Errors<f64>, Diverged<f64>> {
         if self.imperfect.is_some() {
             return self.advance_imperfect();
         }
@@ -341,7 +342,7 @@ where
     /// [`Simulation::advance`] of an imperfect run: the torques clipped (the clipped ones
     /// are what [`Simulation::tau`] then holds), the true arms integrated with the
     /// disturbance, the estimators by the law (which does not see the clip).
-    fn advance_imperfect(&mut self) -> Result<Errors<T>, Diverged<T>> {
+    fn advance_imperfect(&mut self) -> Result<Errors<f64>, Diverged<f64>> {
         if !self.fresh {
             self.imperfect_commands();
         }
@@ -400,7 +401,7 @@ where
     }
 
     /// One period under the built-in law.
-    pub fn step(&mut self) -> Result<Errors<T>, Diverged<T>> {
+    pub fn step(&mut self) -> Result<Errors<f64>, Diverged<f64>> {
         self.control();
         self.advance()
     }

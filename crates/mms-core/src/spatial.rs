@@ -13,8 +13,15 @@
 //! moment h = m c (c the centre of mass) and rotational inertia Ī about the frame's origin,
 //! so that I·(ω, v) = (Ī ω + h × v, m v − h × ω). Nothing here allocates.
 
-use crate::scalar::FastTrig;
-use nalgebra::{Matrix3, RealField, Vector3};
+use crate::lanes::Real;
+use nalgebra::{Matrix3, Vector3};
+
+/// The cross-product matrix v× (v× w = v × w).
+#[inline(always)]
+pub(crate) fn skew<T: Real>(v: &Vector3<T>) -> Matrix3<T> {
+    let z = T::zero();
+    Matrix3::new(z, -v.z, v.y, v.z, z, -v.x, -v.y, v.x, z)
+}
 
 /// The pose of a child frame in its parent: x_parent = `rotation` · x_child + `translation`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -25,7 +32,7 @@ pub struct Pose<T> {
     pub translation: Vector3<T>,
 }
 
-impl<T: FastTrig> Pose<T> {
+impl<T: Real> Pose<T> {
     /// The identity pose.
     pub fn identity() -> Self {
         Pose {
@@ -54,9 +61,9 @@ impl<T: FastTrig> Pose<T> {
     /// URDF's `origin`: translation `xyz` and fixed-axis roll, pitch, yaw `rpy`, so that
     /// R = Rz(yaw) · Ry(pitch) · Rx(roll).
     pub fn from_xyz_rpy(xyz: [T; 3], rpy: [T; 3]) -> Self {
-        let (sr, cr) = rpy[0].fast_sin_cos();
-        let (sp, cp) = rpy[1].fast_sin_cos();
-        let (sy, cy) = rpy[2].fast_sin_cos();
+        let (sr, cr) = rpy[0].sin_cos();
+        let (sp, cp) = rpy[1].sin_cos();
+        let (sy, cy) = rpy[2].sin_cos();
         #[rustfmt::skip]
         let rotation = Matrix3::new(
             cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr,
@@ -71,8 +78,8 @@ impl<T: FastTrig> Pose<T> {
 
     /// The rotation by `angle` about the unit vector `axis` (Rodrigues' formula).
     pub fn from_axis_angle(axis: &Vector3<T>, angle: T) -> Self {
-        let (s, c) = angle.fast_sin_cos();
-        let k = axis.cross_matrix();
+        let (s, c) = angle.sin_cos();
+        let k = skew(axis);
         Pose {
             rotation: Matrix3::identity() + k * s + k * k * (T::one() - c),
             translation: Vector3::zeros(),
@@ -120,7 +127,7 @@ pub struct RigidInertia<T> {
     pub inertia: Matrix3<T>,
 }
 
-impl<T: FastTrig> RigidInertia<T> {
+impl<T: Real> RigidInertia<T> {
     /// Nothing: zero mass and inertia.
     pub fn zero() -> Self {
         RigidInertia {
@@ -162,12 +169,24 @@ impl<T: FastTrig> RigidInertia<T> {
         }
     }
 
+    /// The spatial inertia (m, h = m c, Ī about the frame's origin).
+    pub(crate) fn spatial(&self) -> SpatialInertia<T> {
+        let cx = skew(&self.com);
+        SpatialInertia {
+            m: self.mass,
+            h: self.com * self.mass,
+            i: self.inertia - cx * cx * self.mass,
+        }
+    }
+}
+
+impl RigidInertia<f64> {
     /// The two bodies welded together (both in the same frame): masses add, the centre of
     /// mass is the mass-weighted mean, inertias add about it (parallel-axis theorem). Two
     /// massless bodies give a massless body with its centre of mass at the origin.
     pub fn merged(&self, other: &Self) -> Self {
         let mass = self.mass + other.mass;
-        if mass == T::zero() {
+        if mass == 0.0 {
             return RigidInertia {
                 mass,
                 com: Vector3::zeros(),
@@ -177,7 +196,7 @@ impl<T: FastTrig> RigidInertia<T> {
         let com = (self.com * self.mass + other.com * other.mass) / mass;
         let shift = |body: &Self| {
             let d = body.com - com;
-            let dx = d.cross_matrix();
+            let dx = skew(&d);
             body.inertia - dx * dx * body.mass
         };
         RigidInertia {
@@ -191,24 +210,14 @@ impl<T: FastTrig> RigidInertia<T> {
     /// positive definite (a Cholesky factorisation exists).
     pub fn inertia_is_positive_definite(&self) -> bool {
         let i = &self.inertia;
-        let largest = |m: &Matrix3<T>| m.iter().fold(T::zero(), |acc, x| acc.max(x.abs()));
-        let tol = largest(i) * T::default_epsilon() * nalgebra::convert::<f64, T>(1000.0);
+        let largest = |m: &Matrix3<f64>| m.iter().fold(0.0, |acc, x| acc.max(x.abs()));
+        let tol = largest(i) * f64::EPSILON * 1000.0;
         let symmetric = largest(&(i - i.transpose())) <= tol;
         symmetric && i.iter().all(|x| x.is_finite()) && i.cholesky().is_some()
     }
-
-    /// The spatial inertia (m, h = m c, Ī about the frame's origin).
-    pub(crate) fn spatial(&self) -> SpatialInertia<T> {
-        let cx = self.com.cross_matrix();
-        SpatialInertia {
-            m: self.mass,
-            h: self.com * self.mass,
-            i: self.inertia - cx * cx * self.mass,
-        }
-    }
 }
 
-impl<T: FastTrig> core::ops::Add for RigidInertia<T> {
+impl core::ops::Add for RigidInertia<f64> {
     type Output = Self;
     fn add(self, other: Self) -> Self {
         self.merged(&other)
@@ -223,7 +232,7 @@ pub(crate) struct SpatialInertia<T> {
     pub i: Matrix3<T>,
 }
 
-impl<T: RealField + Copy> SpatialInertia<T> {
+impl<T: Real> SpatialInertia<T> {
     /// I · (ω, v) = (Ī ω + h × v, m v − h × ω).
     #[inline(always)]
     pub fn mul_motion(&self, w: &Vector3<T>, v: &Vector3<T>) -> (Vector3<T>, Vector3<T>) {
@@ -237,8 +246,8 @@ impl<T: RealField + Copy> SpatialInertia<T> {
         let et = e.transpose();
         let h_rot = et * self.h;
         let h = h_rot + r * self.m;
-        let rx = r.cross_matrix();
-        let i = et * self.i * e - rx * h_rot.cross_matrix() - h.cross_matrix() * rx;
+        let rx = skew(r);
+        let i = et * self.i * e - rx * skew(&h_rot) - skew(&h) * rx;
         SpatialInertia { m: self.m, h, i }
     }
 
@@ -254,7 +263,7 @@ impl<T: RealField + Copy> SpatialInertia<T> {
 
 /// Featherstone's X·m for a motion vector (ω, v) with X = (E, r): (E ω, E (v − r × ω)).
 #[inline(always)]
-pub(crate) fn motion_to_child<T: RealField + Copy>(
+pub(crate) fn motion_to_child<T: Real>(
     e: &Matrix3<T>,
     r: &Vector3<T>,
     w: &Vector3<T>,
@@ -266,7 +275,7 @@ pub(crate) fn motion_to_child<T: RealField + Copy>(
 /// Featherstone's Xᵀ·f for a force vector (n, f) in the child frame, with X = (E, r) from
 /// parent to child: (Eᵀ n + r × Eᵀ f, Eᵀ f) in the parent frame.
 #[inline(always)]
-pub(crate) fn force_to_parent<T: RealField + Copy>(
+pub(crate) fn force_to_parent<T: Real>(
     e: &Matrix3<T>,
     r: &Vector3<T>,
     n: &Vector3<T>,
@@ -278,7 +287,7 @@ pub(crate) fn force_to_parent<T: RealField + Copy>(
 
 /// Featherstone's v ×* f: (ω × n + v × f, ω × f).
 #[inline(always)]
-pub(crate) fn cross_force<T: RealField + Copy>(
+pub(crate) fn cross_force<T: Real>(
     w: &Vector3<T>,
     v: &Vector3<T>,
     n: &Vector3<T>,
@@ -291,7 +300,7 @@ pub(crate) fn cross_force<T: RealField + Copy>(
 /// loop counts, no pivoting and no tests on the data (so that the same code runs lane-wise
 /// over several runs). Only the lower triangle of A is read.
 #[inline(always)]
-pub(crate) fn solve_spd<T: RealField + Copy, const M: usize>(
+pub(crate) fn solve_spd<T: Real, const M: usize>(
     a: &nalgebra::SMatrix<T, M, M>,
     b: &nalgebra::SVector<T, M>,
 ) -> nalgebra::SVector<T, M> {

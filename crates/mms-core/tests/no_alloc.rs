@@ -168,6 +168,7 @@ fn borrowed_network_steps_allocate_nothing_and_match_the_simulation() {
             },
             law: paper_law(disc),
             stepping: stepping(0.01, 50.0),
+            lanes: core::marker::PhantomData,
         };
         let mut sim = paper_sim(disc, 0.01);
         draw_initial(&mut sim, 2, 3);

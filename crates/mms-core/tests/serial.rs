@@ -436,23 +436,12 @@ fn rigid_inertias_merge_and_move_consistently() {
     assert!(identity.translation.norm() < 1e-15);
 }
 
-/// The model is generic over the scalar: in `f32` it follows the `f64` arm to f32 accuracy.
+/// The model is generic over the number type: in `f32` it follows the `f64` arm to f32
+/// accuracy.
 #[test]
 fn an_f32_arm_follows_the_f64_arm() {
     let arm64 = random_arm::<3>(11, earth());
-    let joints = arm64.joints().map(|j| {
-        Joint::new(
-            Pose::new(
-                j.origin.rotation.cast::<f32>(),
-                j.origin.translation.cast::<f32>(),
-            ),
-            j.axis.cast::<f32>(),
-        )
-    });
-    let links = arm64
-        .links()
-        .map(|l| RigidInertia::new(l.mass as f32, l.com.cast::<f32>(), l.inertia.cast::<f32>()));
-    let arm32 = SerialArm::<f32, 3>::new(joints, links, earth().cast::<f32>()).unwrap();
+    let arm32 = arm64.to_lanes::<f32>();
     let mut draw = Draw::new(3);
     let (q, qd, qdd) = (
         draw.vector::<3>(3.0),

@@ -1,0 +1,543 @@
+//! The numbers the kernels compute with: [`Real`], implemented by `f64` (and `f32`) and by
+//! the lane vectors [`F64x4`] and [`F64x8`], where lane r of every value is run r of a pack
+//! of independent runs.
+//!
+//! Every kernel of mms (the arm models, the law, the estimator, the root solve, the
+//! integrator, the metrics) is written once over `T: Real`. A lane vector does each
+//! operation lane by lane with the `f64` operation of the same name, comparisons give a
+//! per-lane [`Mask`] and value branches are [`Real::select`]s, so lane r of a pack computes
+//! exactly what the scalar code computes for run r alone: the lane width never changes a
+//! result. (No operation is fused: Rust never contracts a·b + c into an FMA, so neither
+//! does any instruction set.)
+
+use core::fmt::Debug;
+use core::ops::{
+    Add, AddAssign, BitAnd, BitOr, Div, DivAssign, Mul, MulAssign, Neg, Not, Sub, SubAssign,
+};
+
+/// Per-lane truth values of a comparison.
+pub trait Mask: Copy + Debug + BitAnd<Output = Self> + BitOr<Output = Self> + Not<Output = Self> {
+    /// All lanes `b`.
+    fn splat(b: bool) -> Self;
+    /// Lane `i`.
+    fn lane(self, i: usize) -> bool;
+    /// Some lane is true.
+    fn any(self) -> bool;
+    /// Every lane is true.
+    fn all(self) -> bool;
+}
+
+impl Mask for bool {
+    #[inline(always)]
+    fn splat(b: bool) -> bool {
+        b
+    }
+    #[inline(always)]
+    fn lane(self, _: usize) -> bool {
+        self
+    }
+    #[inline(always)]
+    fn any(self) -> bool {
+        self
+    }
+    #[inline(always)]
+    fn all(self) -> bool {
+        self
+    }
+}
+
+/// A real number, or a vector of [`Real::LANES`] of them computed lane by lane.
+pub trait Real:
+    nalgebra::Scalar
+    + Copy
+    + Send
+    + Sync
+    + num_traits::Zero
+    + num_traits::One
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+    + AddAssign
+    + SubAssign
+    + MulAssign
+    + DivAssign
+{
+    /// The truth values of a comparison.
+    type Mask: Mask;
+    /// How many runs a value carries.
+    const LANES: usize;
+
+    /// `x` in every lane.
+    fn splat(x: f64) -> Self;
+    /// Lane `i` as an `f64`.
+    fn lane(self, i: usize) -> f64;
+    /// Lane `i` set to `x`.
+    fn set_lane(&mut self, i: usize, x: f64);
+    /// |x|.
+    fn abs(self) -> Self;
+    /// √x.
+    fn sqrt(self) -> Self;
+    /// The larger, as `f64::max` (a NaN loses).
+    fn max(self, other: Self) -> Self;
+    /// The smaller, as `f64::min` (a NaN loses).
+    fn min(self, other: Self) -> Self;
+    /// self < other.
+    fn lt(self, other: Self) -> Self::Mask;
+    /// self ≤ other.
+    fn le(self, other: Self) -> Self::Mask;
+    /// self == other.
+    fn equal(self, other: Self) -> Self::Mask;
+    /// Neither infinite nor NaN.
+    fn is_finite(self) -> Self::Mask;
+    /// `yes` where `mask`, else `no`.
+    fn select(mask: Self::Mask, yes: Self, no: Self) -> Self;
+    /// (sin x, cos x).
+    fn sin_cos(self) -> (Self, Self);
+    /// x^y.
+    fn powf(self, y: Self) -> Self;
+    /// tanh x.
+    fn tanh(self) -> Self;
+    /// atanh x.
+    fn atanh(self) -> Self;
+
+    /// self > other.
+    #[inline(always)]
+    fn gt(self, other: Self) -> Self::Mask {
+        other.lt(self)
+    }
+    /// self ≥ other.
+    #[inline(always)]
+    fn ge(self, other: Self) -> Self::Mask {
+        other.le(self)
+    }
+    /// The value clamped to [lo, hi] as `max(lo).min(hi)` (never panics).
+    #[inline(always)]
+    fn clamp_to(self, lo: Self, hi: Self) -> Self {
+        self.max(lo).min(hi)
+    }
+}
+
+/// `f64` functions of the scalar path, each lane of a lane vector calls the same one: `std`'s
+/// where the crate has it (the platform's libm), the `libm` crate's without.
+mod f64_fns {
+    #[inline(always)]
+    pub fn sin_cos(x: f64) -> (f64, f64) {
+        libm::sincos(x)
+    }
+    #[cfg(feature = "std")]
+    #[inline(always)]
+    pub fn powf(x: f64, y: f64) -> f64 {
+        x.powf(y)
+    }
+    #[cfg(not(feature = "std"))]
+    #[inline(always)]
+    pub fn powf(x: f64, y: f64) -> f64 {
+        libm::pow(x, y)
+    }
+    #[cfg(feature = "std")]
+    #[inline(always)]
+    pub fn tanh(x: f64) -> f64 {
+        x.tanh()
+    }
+    #[cfg(not(feature = "std"))]
+    #[inline(always)]
+    pub fn tanh(x: f64) -> f64 {
+        libm::tanh(x)
+    }
+    #[cfg(feature = "std")]
+    #[inline(always)]
+    pub fn atanh(x: f64) -> f64 {
+        x.atanh()
+    }
+    #[cfg(not(feature = "std"))]
+    #[inline(always)]
+    pub fn atanh(x: f64) -> f64 {
+        libm::atanh(x)
+    }
+    #[cfg(feature = "std")]
+    #[inline(always)]
+    pub fn sqrt(x: f64) -> f64 {
+        x.sqrt()
+    }
+    #[cfg(not(feature = "std"))]
+    #[inline(always)]
+    pub fn sqrt(x: f64) -> f64 {
+        libm::sqrt(x)
+    }
+}
+
+impl Real for f64 {
+    type Mask = bool;
+    const LANES: usize = 1;
+
+    #[inline(always)]
+    fn splat(x: f64) -> f64 {
+        x
+    }
+    #[inline(always)]
+    fn lane(self, _: usize) -> f64 {
+        self
+    }
+    #[inline(always)]
+    fn set_lane(&mut self, _: usize, x: f64) {
+        *self = x;
+    }
+    #[inline(always)]
+    fn abs(self) -> f64 {
+        f64::abs(self)
+    }
+    #[inline(always)]
+    fn sqrt(self) -> f64 {
+        f64_fns::sqrt(self)
+    }
+    #[inline(always)]
+    fn max(self, other: f64) -> f64 {
+        f64::max(self, other)
+    }
+    #[inline(always)]
+    fn min(self, other: f64) -> f64 {
+        f64::min(self, other)
+    }
+    #[inline(always)]
+    fn lt(self, other: f64) -> bool {
+        self < other
+    }
+    #[inline(always)]
+    fn le(self, other: f64) -> bool {
+        self <= other
+    }
+    #[inline(always)]
+    fn equal(self, other: f64) -> bool {
+        self == other
+    }
+    #[inline(always)]
+    fn is_finite(self) -> bool {
+        f64::is_finite(self)
+    }
+    #[inline(always)]
+    fn select(mask: bool, yes: f64, no: f64) -> f64 {
+        if mask { yes } else { no }
+    }
+    #[inline(always)]
+    fn sin_cos(self) -> (f64, f64) {
+        f64_fns::sin_cos(self)
+    }
+    #[inline(always)]
+    fn powf(self, y: f64) -> f64 {
+        f64_fns::powf(self, y)
+    }
+    #[inline(always)]
+    fn tanh(self) -> f64 {
+        f64_fns::tanh(self)
+    }
+    #[inline(always)]
+    fn atanh(self) -> f64 {
+        f64_fns::atanh(self)
+    }
+}
+
+impl Real for f32 {
+    type Mask = bool;
+    const LANES: usize = 1;
+
+    #[inline(always)]
+    fn splat(x: f64) -> f32 {
+        x as f32
+    }
+    #[inline(always)]
+    fn lane(self, _: usize) -> f64 {
+        f64::from(self)
+    }
+    #[inline(always)]
+    fn set_lane(&mut self, _: usize, x: f64) {
+        *self = x as f32;
+    }
+    #[inline(always)]
+    fn abs(self) -> f32 {
+        f32::abs(self)
+    }
+    #[inline(always)]
+    fn sqrt(self) -> f32 {
+        libm::sqrtf(self)
+    }
+    #[inline(always)]
+    fn max(self, other: f32) -> f32 {
+        f32::max(self, other)
+    }
+    #[inline(always)]
+    fn min(self, other: f32) -> f32 {
+        f32::min(self, other)
+    }
+    #[inline(always)]
+    fn lt(self, other: f32) -> bool {
+        self < other
+    }
+    #[inline(always)]
+    fn le(self, other: f32) -> bool {
+        self <= other
+    }
+    #[inline(always)]
+    fn equal(self, other: f32) -> bool {
+        self == other
+    }
+    #[inline(always)]
+    fn is_finite(self) -> bool {
+        f32::is_finite(self)
+    }
+    #[inline(always)]
+    fn select(mask: bool, yes: f32, no: f32) -> f32 {
+        if mask { yes } else { no }
+    }
+    #[inline(always)]
+    fn sin_cos(self) -> (f32, f32) {
+        libm::sincosf(self)
+    }
+    #[inline(always)]
+    fn powf(self, y: f32) -> f32 {
+        libm::powf(self, y)
+    }
+    #[inline(always)]
+    fn tanh(self) -> f32 {
+        libm::tanhf(self)
+    }
+    #[inline(always)]
+    fn atanh(self) -> f32 {
+        libm::atanhf(self)
+    }
+}
+
+/// Defines a lane vector of `$n` `f64`s and its mask.
+macro_rules! lane_vector {
+    ($name:ident, $mask:ident, $n:literal, $align:literal) => {
+        /// A vector of
+        #[doc = stringify!($n)]
+        /// `f64` lanes, one run each, computed lane by lane (see the module docs).
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        #[repr(C, align($align))]
+        pub struct $name(pub [f64; $n]);
+
+        /// The per-lane truth values of a comparison of
+        #[doc = concat!("[`", stringify!($name), "`]s.")]
+        #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+        pub struct $mask(pub [bool; $n]);
+
+        impl $name {
+            /// Lane `i` = `f(i)`.
+            #[inline(always)]
+            pub fn from_fn(f: impl FnMut(usize) -> f64) -> Self {
+                $name(core::array::from_fn(f))
+            }
+            #[inline(always)]
+            fn map(self, f: impl Fn(f64) -> f64) -> Self {
+                $name(self.0.map(f))
+            }
+            #[inline(always)]
+            fn zip(self, o: Self, f: impl Fn(f64, f64) -> f64) -> Self {
+                $name(core::array::from_fn(|i| f(self.0[i], o.0[i])))
+            }
+            #[inline(always)]
+            fn test(self, o: Self, f: impl Fn(f64, f64) -> bool) -> $mask {
+                $mask(core::array::from_fn(|i| f(self.0[i], o.0[i])))
+            }
+        }
+
+        impl Mask for $mask {
+            #[inline(always)]
+            fn splat(b: bool) -> Self {
+                $mask([b; $n])
+            }
+            #[inline(always)]
+            fn lane(self, i: usize) -> bool {
+                self.0[i]
+            }
+            #[inline(always)]
+            fn any(self) -> bool {
+                self.0.iter().fold(false, |a, &b| a | b)
+            }
+            #[inline(always)]
+            fn all(self) -> bool {
+                self.0.iter().fold(true, |a, &b| a & b)
+            }
+        }
+
+        impl BitAnd for $mask {
+            type Output = Self;
+            #[inline(always)]
+            fn bitand(self, o: Self) -> Self {
+                $mask(core::array::from_fn(|i| self.0[i] & o.0[i]))
+            }
+        }
+        impl BitOr for $mask {
+            type Output = Self;
+            #[inline(always)]
+            fn bitor(self, o: Self) -> Self {
+                $mask(core::array::from_fn(|i| self.0[i] | o.0[i]))
+            }
+        }
+        impl Not for $mask {
+            type Output = Self;
+            #[inline(always)]
+            fn not(self) -> Self {
+                $mask(self.0.map(|b| !b))
+            }
+        }
+
+        impl num_traits::Zero for $name {
+            #[inline(always)]
+            fn zero() -> Self {
+                $name([0.0; $n])
+            }
+            #[inline(always)]
+            fn is_zero(&self) -> bool {
+                self.0.iter().all(|&x| x == 0.0)
+            }
+        }
+        impl num_traits::One for $name {
+            #[inline(always)]
+            fn one() -> Self {
+                $name([1.0; $n])
+            }
+        }
+        impl Add for $name {
+            type Output = Self;
+            #[inline(always)]
+            fn add(self, o: Self) -> Self {
+                self.zip(o, |a, b| a + b)
+            }
+        }
+        impl Sub for $name {
+            type Output = Self;
+            #[inline(always)]
+            fn sub(self, o: Self) -> Self {
+                self.zip(o, |a, b| a - b)
+            }
+        }
+        impl Mul for $name {
+            type Output = Self;
+            #[inline(always)]
+            fn mul(self, o: Self) -> Self {
+                self.zip(o, |a, b| a * b)
+            }
+        }
+        impl Div for $name {
+            type Output = Self;
+            #[inline(always)]
+            fn div(self, o: Self) -> Self {
+                self.zip(o, |a, b| a / b)
+            }
+        }
+        impl Neg for $name {
+            type Output = Self;
+            #[inline(always)]
+            fn neg(self) -> Self {
+                self.map(|a| -a)
+            }
+        }
+        impl AddAssign for $name {
+            #[inline(always)]
+            fn add_assign(&mut self, o: Self) {
+                *self = *self + o;
+            }
+        }
+        impl SubAssign for $name {
+            #[inline(always)]
+            fn sub_assign(&mut self, o: Self) {
+                *self = *self - o;
+            }
+        }
+        impl MulAssign for $name {
+            #[inline(always)]
+            fn mul_assign(&mut self, o: Self) {
+                *self = *self * o;
+            }
+        }
+        impl DivAssign for $name {
+            #[inline(always)]
+            fn div_assign(&mut self, o: Self) {
+                *self = *self / o;
+            }
+        }
+
+        impl Real for $name {
+            type Mask = $mask;
+            const LANES: usize = $n;
+
+            #[inline(always)]
+            fn splat(x: f64) -> Self {
+                $name([x; $n])
+            }
+            #[inline(always)]
+            fn lane(self, i: usize) -> f64 {
+                self.0[i]
+            }
+            #[inline(always)]
+            fn set_lane(&mut self, i: usize, x: f64) {
+                self.0[i] = x;
+            }
+            #[inline(always)]
+            fn abs(self) -> Self {
+                self.map(f64::abs)
+            }
+            #[inline(always)]
+            fn sqrt(self) -> Self {
+                self.map(f64_fns::sqrt)
+            }
+            #[inline(always)]
+            fn max(self, o: Self) -> Self {
+                self.zip(o, f64::max)
+            }
+            #[inline(always)]
+            fn min(self, o: Self) -> Self {
+                self.zip(o, f64::min)
+            }
+            #[inline(always)]
+            fn lt(self, o: Self) -> $mask {
+                self.test(o, |a, b| a < b)
+            }
+            #[inline(always)]
+            fn le(self, o: Self) -> $mask {
+                self.test(o, |a, b| a <= b)
+            }
+            #[inline(always)]
+            fn equal(self, o: Self) -> $mask {
+                self.test(o, |a, b| a == b)
+            }
+            #[inline(always)]
+            fn is_finite(self) -> $mask {
+                $mask(self.0.map(f64::is_finite))
+            }
+            #[inline(always)]
+            fn select(mask: $mask, yes: Self, no: Self) -> Self {
+                $name(core::array::from_fn(|i| if mask.0[i] { yes.0[i] } else { no.0[i] }))
+            }
+            #[inline(always)]
+            fn sin_cos(self) -> (Self, Self) {
+                let pairs = self.0.map(f64_fns::sin_cos);
+                ($name(pairs.map(|p| p.0)), $name(pairs.map(|p| p.1)))
+            }
+            #[inline(always)]
+            fn powf(self, y: Self) -> Self {
+                self.zip(y, f64_fns::powf)
+            }
+            #[inline(always)]
+            fn tanh(self) -> Self {
+                self.map(f64_fns::tanh)
+            }
+            #[inline(always)]
+            fn atanh(self) -> Self {
+                self.map(f64_fns::atanh)
+            }
+        }
+    };
+}
+
+lane_vector!(F64x4, Mask4, 4, 32);
+lane_vector!(F64x8, Mask8, 8, 64);
+
+/// Converts an `f64` constant into the kernel's number type (every lane).
+#[inline(always)]
+pub fn real<T: Real>(x: f64) -> T {
+    T::splat(x)
+}
