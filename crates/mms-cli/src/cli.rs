@@ -3,6 +3,7 @@
 
 use crate::plot::Plane;
 use clap::{Args, Parser, Subcommand};
+use mms_experiment::Lanes;
 use std::num::{NonZeroU64, NonZeroUsize};
 use std::path::PathBuf;
 
@@ -72,6 +73,13 @@ pub struct SweepArgs {
     /// Worker threads [default: the number of CPUs]. Results are identical for any value.
     #[arg(long, value_name = "T")]
     pub threads: Option<NonZeroUsize>,
+
+    /// Runs stepped together in SIMD lanes: 1, 4 or 8 [default: 8]. The kernels run in the
+    /// best instruction set of this CPU (AVX-512, AVX2 or the portable baseline, chosen at
+    /// run time); results are identical for any width and instruction set. Scenarios with
+    /// imperfections run one run at a time whatever the width.
+    #[arg(long, value_name = "W", value_parser = parse_lanes)]
+    pub lanes: Option<Lanes>,
 
     /// Write the whole summary as JSON (per interval and metric the settle statistics and
     /// the ultimate bound's, the estimator bound, diverged runs, one row per run, and
@@ -154,4 +162,12 @@ pub struct ValidateArgs {
     /// Print the derived facts as JSON on stdout instead of text.
     #[arg(long)]
     pub json: bool,
+}
+
+/// `--lanes`: 1, 4 or 8.
+fn parse_lanes(text: &str) -> Result<Lanes, String> {
+    text.parse::<usize>()
+        .ok()
+        .and_then(Lanes::from_count)
+        .ok_or_else(|| format!("expected 1, 4 or 8, got {text:?}"))
 }

@@ -32,6 +32,7 @@ pub fn run(args: &SweepArgs) -> Result<ExitCode> {
         runs: args.runs.map(|r| r.get()),
         seed: args.seed,
         threads: args.threads,
+        lanes: args.lanes,
     };
     let runs = options.runs.unwrap_or(scenario.sweep.runs);
     let bar = progress_bar(runs, args.quiet);

@@ -167,9 +167,11 @@ pub fn sweep_report(summary: &Summary, name: &str, dt: f64) -> String {
     let t = &summary.timing;
     let _ = writeln!(
         out,
-        "\ntiming: {:.3} s wall on {} threads, {:.1} runs/s, {:.1} ns per agent-step (wall; {:.1} ns of one thread)",
+        "\ntiming: {:.3} s wall on {} threads ({} lanes, {}), {:.1} runs/s, {:.1} ns per agent-step (wall; {:.1} ns of one thread)",
         t.wall_seconds,
         t.threads,
+        t.lanes,
+        t.isa,
         t.runs_per_second,
         t.ns_per_agent_step,
         t.ns_per_agent_step * t.threads as f64

@@ -138,12 +138,8 @@ where
             Discretization::Explicit => law.psi.apply(sig(s_v[k], alpha2)),
             Discretization::ImplicitLocal => {
                 let gain = h * degree;
-                let y = velocity_root_argument(
-                    s_v[k] - T::splat(gain) * f,
-                    gain,
-                    law.alpha2,
-                    &law.psi,
-                );
+                let y =
+                    velocity_root_argument(s_v[k] - T::splat(gain) * f, gain, law.alpha2, &law.psi);
                 law.psi.apply(y)
             }
         };

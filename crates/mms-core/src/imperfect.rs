@@ -16,9 +16,9 @@
 use crate::Vector;
 use crate::controller::AgentMeasurement;
 use crate::initial::{InitialStream, initial_rng};
+use crate::lanes::Real;
 use alloc::vec;
 use alloc::vec::Vec;
-use crate::lanes::Real;
 use nalgebra::RealField;
 use rand_chacha::ChaCha20Rng;
 use rand_core::RngCore;

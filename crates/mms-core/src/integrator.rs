@@ -1,8 +1,8 @@
 //! Fixed-step plant integration with the torque held over the sampling period (docs/model.md#sampled-data-stepping).
 
 use crate::Vector;
-use crate::model::Manipulator;
 use crate::lanes::Real;
+use crate::model::Manipulator;
 
 /// The plant integrator.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

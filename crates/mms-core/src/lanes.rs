@@ -16,7 +16,9 @@ use core::ops::{
 };
 
 /// Per-lane truth values of a comparison.
-pub trait Mask: Copy + Debug + BitAnd<Output = Self> + BitOr<Output = Self> + Not<Output = Self> {
+pub trait Mask:
+    Copy + Debug + BitAnd<Output = Self> + BitOr<Output = Self> + Not<Output = Self>
+{
     /// All lanes `b`.
     fn splat(b: bool) -> Self;
     /// Lane `i`.
@@ -510,7 +512,9 @@ macro_rules! lane_vector {
             }
             #[inline(always)]
             fn select(mask: $mask, yes: Self, no: Self) -> Self {
-                $name(core::array::from_fn(|i| if mask.0[i] { yes.0[i] } else { no.0[i] }))
+                $name(core::array::from_fn(|i| {
+                    if mask.0[i] { yes.0[i] } else { no.0[i] }
+                }))
             }
             #[inline(always)]
             fn sin_cos(self) -> (Self, Self) {

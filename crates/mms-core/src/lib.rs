@@ -22,6 +22,8 @@
 #[cfg(feature = "alloc")]
 extern crate alloc;
 
+#[cfg(feature = "alloc")]
+mod batch;
 mod bound;
 mod controller;
 mod formation;
@@ -49,6 +51,8 @@ mod spectrum;
 mod switching;
 mod topology;
 
+#[cfg(feature = "alloc")]
+pub use batch::Batch;
 pub use bound::{estimator_bound, estimator_lyapunov};
 pub use controller::{
     AgentCommand, AgentMeasurement, ControlLaw, Discretization, Neighbor, PinnedLeader,
@@ -63,6 +67,7 @@ pub use initial::{InitialStream, initial_rng, uniform_fill, uniform_fill_values}
 pub use integrator::{
     Integrator, integrate_held_torque, integrate_held_torque_from, integrate_torque_profile,
 };
+pub use lanes::{F64x4, F64x8, Mask, Mask4, Mask8, Real, real};
 pub use leader::{Leader, LeaderState, MAX_POLY_COEFFS, StandardLeader};
 pub use metrics::{Errors, Metric, record_errors};
 pub use model::{CoriolisMatrix, Manipulator};
@@ -70,7 +75,6 @@ pub use network::{Diverged, Network, Stepping};
 pub use planar::{PlanarArm, PlanarLink};
 pub use planar2::Planar2;
 pub use root::solve_velocity_root;
-pub use lanes::{F64x4, F64x8, Mask, Mask4, Mask8, Real, real};
 pub use scalar::{sgn, sig};
 pub use serial::{ArmError, Joint, SerialArm};
 pub use settle::SettleDetector;

@@ -2,8 +2,8 @@
 //! leader in force there.
 
 use crate::Vector;
-use crate::leader::LeaderState;
 use crate::lanes::Real;
+use crate::leader::LeaderState;
 
 /// The metrics, in the order of [`Errors::values`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]

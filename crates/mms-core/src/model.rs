@@ -5,9 +5,9 @@
 //! recursive algorithms never form the Coriolis matrix C itself; arms that have it in closed
 //! form implement [`CoriolisMatrix`] too (the passivity tests use it).
 
-use crate::{Matrix, Vector};
 use crate::lanes::Real;
 use crate::spatial::solve_spd;
+use crate::{Matrix, Vector};
 
 /// An `M`-joint Euler-Lagrange arm. Implementations must keep H symmetric positive definite
 /// and Ḣ − 2C skew-symmetric (the passivity property).

@@ -11,9 +11,9 @@ use crate::controller::{
 };
 use crate::formation::FormationSchedule;
 use crate::integrator::{Integrator, integrate_held_torque_from};
+use crate::lanes::{Mask, Real};
 use crate::leader::Leader;
 use crate::metrics::{Errors, record_errors};
-use crate::lanes::{Mask, Real};
 use crate::model::Manipulator;
 use crate::topology::TopologySchedule;
 use nalgebra::RealField;

@@ -1,8 +1,8 @@
 //! The paper's agent (docs/model.md#agents): a planar arm with two revolute joints moving in a vertical
 //! plane, angles measured from the horizontal.
 
-use crate::model::{CoriolisMatrix, Manipulator};
 use crate::lanes::Real;
+use crate::model::{CoriolisMatrix, Manipulator};
 use crate::scalar::real;
 use crate::{Matrix, Vector};
 

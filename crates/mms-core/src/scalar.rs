@@ -1,8 +1,8 @@
 //! Scalar helpers of docs/model.md#control-law: sgn with sgn(0) = 0 and sig(z)^κ = |z|^κ sign(z),
 //! as selects, so that they run lane by lane.
 
-pub use crate::lanes::real;
 use crate::lanes::Real;
+pub use crate::lanes::real;
 
 /// sgn(x): −1, 0 or 1, with sgn(0) = 0 (unlike `f64::signum`); NaN gives 0.
 #[inline(always)]

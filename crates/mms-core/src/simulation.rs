@@ -2,18 +2,18 @@
 //! (compute the law, optionally override torques, advance) for bindings and tools.
 
 use crate::Vector;
-use crate::controller::{AgentCommand, AgentMeasurement, ControlLaw};
+use crate::batch::Batch;
+use crate::controller::{AgentMeasurement, ControlLaw};
 use crate::formation::FormationBuf;
 use crate::imperfect::{Imperfections, NetworkState, slot};
 use crate::integrator::integrate_torque_profile;
+use crate::lanes::Real;
 use crate::leader::Leader;
 use crate::metrics::Errors;
 use crate::model::Manipulator;
 use crate::network::{Diverged, Network, Stepping};
 use crate::topology::TopologyBuf;
-use alloc::vec;
 use alloc::vec::Vec;
-use crate::lanes::Real;
 use nalgebra::RealField;
 
 /// Mutable (q, q̇, a), one entry per agent.
@@ -23,44 +23,12 @@ pub type StateMut<'a, T, const M: usize> = (
     &'a mut [Vector<T, M>],
 );
 
-/// The owned buffers of a [`Network`].
-#[derive(Clone, Debug)]
-struct Problem<T: RealField + Copy, A, L, const M: usize> {
-    models: Vec<A>,
-    leader: L,
-    topology: TopologyBuf<T>,
-    formations: FormationBuf<T, M>,
-    law: ControlLaw<T>,
-    stepping: Stepping<T>,
-}
-
-impl<A, L, const M: usize> Problem<f64, A, L, M> {
-    fn view(&self) -> Network<'_, f64, A, L, M> {
-        Network {
-            models: &self.models,
-            leader: &self.leader,
-            topology: self.topology.view(),
-            formations: self.formations.view(),
-            law: self.law,
-            stepping: self.stepping,
-            lanes: core::marker::PhantomData,
-        }
-    }
-}
-
-/// A network problem and its state (q, q̇, a) at t_k, owning every buffer. Set-up allocates;
+/// A network problem and its state (q, q̇, a) at t_k, owning every buffer: the one-run
+/// [`Batch`] with the imperfections of the plant and the network. Set-up allocates;
 /// stepping does not.
 #[derive(Clone, Debug)]
 pub struct Simulation<T: RealField + Real, A, L, const M: usize> {
-    problem: Problem<T, A, L, M>,
-    k: u64,
-    q: Vec<Vector<T, M>>,
-    qd: Vec<Vector<T, M>>,
-    a: Vec<Vector<T, M>>,
-    tau: Vec<Vector<T, M>>,
-    commands: Vec<AgentCommand<T, M>>,
-    /// `commands` were computed at the current state.
-    fresh: bool,
+    batch: Batch<T, A, L, M>,
     /// What is imperfect about the plant and the network, with its per-run state; `None`:
     /// the ideal path.
     imperfect: Option<Box<Imperfect<T, A, M>>>,
@@ -88,31 +56,8 @@ where
         law: ControlLaw<f64>,
         stepping: Stepping<f64>,
     ) -> Self {
-        let n = models.len();
-        let zero = vec![Vector::<f64, M>::zeros(); n];
         Simulation {
-            problem: Problem {
-                models,
-                leader,
-                topology,
-                formations,
-                law,
-                stepping,
-            },
-            k: 0,
-            q: zero.clone(),
-            qd: zero.clone(),
-            a: zero.clone(),
-            tau: zero,
-            commands: vec![
-                AgentCommand {
-                    torque: Vector::<f64, M>::zeros(),
-                    next_estimate: Vector::<f64, M>::zeros(),
-                    reference_acceleration: Vector::<f64, M>::zeros(),
-                };
-                n
-            ],
-            fresh: false,
+            batch: Batch::new(models, leader, topology, formations, law, stepping),
             imperfect: None,
         }
     }
@@ -125,10 +70,10 @@ where
             self.imperfect = None;
             return;
         }
-        let entries = self.problem.topology.view().neighbor.len();
+        let entries = self.batch.problem.topology.view().neighbor.len();
         let state = NetworkState::new(self.agents(), entries, config.delay);
         self.imperfect = Some(Box::new(Imperfect { config, state }));
-        self.fresh = false;
+        self.batch.fresh = false;
     }
 
     /// The imperfections in force, if any.
@@ -149,7 +94,7 @@ where
         if let Some(imp) = &mut self.imperfect {
             imp.state.reseed(seed, run);
         }
-        self.fresh = false;
+        self.batch.fresh = false;
     }
 
     /// The fraction of agent-periods whose torque the limit clipped (`None` without a
@@ -173,8 +118,8 @@ where
     /// after [`Simulation::control`]; `None` in the ideal network, where it is the state.
     pub fn measured(&self) -> Option<&[AgentMeasurement<f64, M>]> {
         let imp = self.imperfect.as_ref()?;
-        let n = self.q.len();
-        let at = slot(imp.config.delay, self.k, n);
+        let n = self.batch.q.len();
+        let at = slot(imp.config.delay, self.batch.k, n);
         Some(&imp.state.history[at..at + n])
     }
 
@@ -184,75 +129,80 @@ where
         let Some(imp) = &mut self.imperfect else {
             return;
         };
-        let net = self.problem.view();
-        let n = self.q.len();
-        let k = self.k;
+        let net = self.batch.problem.view::<f64>();
+        let n = self.batch.q.len();
+        let k = self.batch.k;
         let eta = net.formations.at(net.stepping.time(k), net.stepping.dt);
         let Imperfect { config, state } = imp.as_mut();
-        state.sample(config, k, (&self.q, &self.qd, &self.a), eta);
+        state.sample(
+            config,
+            k,
+            (&self.batch.q, &self.batch.qd, &self.batch.a),
+            eta,
+        );
         let mine = slot(config.delay, k, n);
         let (history, links) = (&state.history, &mut state.links);
         net.commands_from(
             k,
             |i| history[mine + i],
             |_, e, j| links.heard(config, history, k, e, j),
-            &mut self.commands,
+            &mut self.batch.commands,
         );
     }
 
     /// The borrowed problem.
     pub fn network(&self) -> Network<'_, f64, A, L, M> {
-        self.problem.view()
+        self.batch.problem.view()
     }
 
     /// Number of agents n.
     pub fn agents(&self) -> usize {
-        self.problem.models.len()
+        self.batch.problem.models.len()
     }
     /// The period index k of the current state.
     pub fn period(&self) -> u64 {
-        self.k
+        self.batch.k
     }
     /// t_k.
     pub fn time(&self) -> f64 {
-        self.problem.stepping.time(self.k)
+        self.batch.problem.stepping.time(self.batch.k)
     }
     /// Time stepping.
     pub fn stepping(&self) -> &Stepping<f64> {
-        &self.problem.stepping
+        &self.batch.problem.stepping
     }
     /// The law's gains.
     pub fn law(&self) -> &ControlLaw<f64> {
-        &self.problem.law
+        &self.batch.problem.law
     }
     /// The leader.
     pub fn leader(&self) -> &L {
-        &self.problem.leader
+        &self.batch.problem.leader
     }
     /// The arms.
     pub fn models(&self) -> &[A] {
-        &self.problem.models
+        &self.batch.problem.models
     }
     /// q_i at t_k.
     pub fn q(&self) -> &[Vector<f64, M>] {
-        &self.q
+        &self.batch.q
     }
     /// q̇_i at t_k.
     pub fn qd(&self) -> &[Vector<f64, M>] {
-        &self.qd
+        &self.batch.qd
     }
     /// a_i at t_k.
     pub fn a(&self) -> &[Vector<f64, M>] {
-        &self.a
+        &self.batch.a
     }
     /// The torques of the last period (after [`Simulation::control`]: of the coming one).
     pub fn tau(&self) -> &[Vector<f64, M>] {
-        &self.tau
+        &self.batch.tau
     }
     /// The torques to apply over the coming period: overwrite rows after
     /// [`Simulation::control`] to drive agents yourself.
     pub fn tau_mut(&mut self) -> &mut [Vector<f64, M>] {
-        &mut self.tau
+        &mut self.batch.tau
     }
 
     /// Sets the state and time index k (t = k·h). Slices must have n entries. With a delay,
@@ -265,31 +215,33 @@ where
         qd: &[Vector<f64, M>],
         a: &[Vector<f64, M>],
     ) {
-        self.fresh = false;
-        self.k = k;
-        self.q.copy_from_slice(q);
-        self.qd.copy_from_slice(qd);
-        self.a.copy_from_slice(a);
+        self.batch.fresh = false;
+        self.batch.k = k;
+        self.batch.q.copy_from_slice(q);
+        self.batch.qd.copy_from_slice(qd);
+        self.batch.a.copy_from_slice(a);
         if let Some(imp) = &mut self.imperfect {
             // A delayed neighbour is heard where the new state puts it, not at a slot of
             // the ring this run never wrote.
-            let net = self.problem.view();
+            let net = self.batch.problem.view::<f64>();
             let eta = net.formations.at(net.stepping.time(k), net.stepping.dt);
-            imp.state.restart((&self.q, &self.qd, &self.a), eta);
+            imp.state
+                .restart((&self.batch.q, &self.batch.qd, &self.batch.a), eta);
         }
     }
 
     /// Mutable state (q, q̇, a) for filling in place.
     pub fn state_mut(&mut self) -> StateMut<'_, f64, M> {
-        self.fresh = false;
-        (&mut self.q, &mut self.qd, &mut self.a)
+        self.batch.fresh = false;
+        (&mut self.batch.q, &mut self.batch.qd, &mut self.batch.a)
     }
 
     /// The five errors of the current state.
     pub fn errors(&self) -> Errors<f64> {
-        self.problem
+        self.batch
+            .problem
             .view()
-            .errors(self.k, &self.q, &self.qd, &self.a)
+            .errors(self.batch.k, &self.batch.q, &self.batch.qd, &self.batch.a)
     }
 
     /// Phase 1: every agent's law at t_k (torques into [`Simulation::tau`], estimator
@@ -297,20 +249,13 @@ where
     pub fn control(&mut self) {
         if self.imperfect.is_some() {
             self.imperfect_commands();
-            for (t, c) in self.tau.iter_mut().zip(&self.commands) {
+            for (t, c) in self.batch.tau.iter_mut().zip(&self.batch.commands) {
                 *t = c.torque;
             }
+            self.batch.fresh = true;
         } else {
-            self.problem.view().control(
-                self.k,
-                &self.q,
-                &self.qd,
-                &self.a,
-                &mut self.tau,
-                &mut self.commands,
-            );
+            self.batch.control();
         }
-        self.fresh = true;
     }
 
     /// Phase 2: integrate the plant over the period with the torques in
@@ -322,37 +267,30 @@ where
         if self.imperfect.is_some() {
             return self.advance_imperfect();
         }
-        let net = self.problem.view();
-        if !self.fresh {
-            net.commands(self.k, &self.q, &self.qd, &self.a, &mut self.commands);
+        let (errors, finite) = self.batch.advance();
+        match finite {
+            true => Ok(errors),
+            false => Err(Diverged {
+                time: self.time(),
+                agent: self.batch.first_diverged(0).unwrap_or(0),
+            }),
         }
-        let out = net.finish_step(
-            self.k,
-            &mut self.q,
-            &mut self.qd,
-            &mut self.a,
-            &self.tau,
-            &self.commands,
-        );
-        self.k += 1;
-        self.fresh = false;
-        out
     }
 
     /// [`Simulation::advance`] of an imperfect run: the torques clipped (the clipped ones
     /// are what [`Simulation::tau`] then holds), the true arms integrated with the
     /// disturbance, the estimators by the law (which does not see the clip).
     fn advance_imperfect(&mut self) -> Result<Errors<f64>, Diverged<f64>> {
-        if !self.fresh {
+        if !self.batch.fresh {
             self.imperfect_commands();
         }
         let Some(imp) = &mut self.imperfect else {
             unreachable!("advance_imperfect runs only with imperfections");
         };
-        let net = self.problem.view();
+        let net = self.batch.problem.view::<f64>();
         let Imperfect { config, state } = imp.as_mut();
         if let Some(limit) = &config.torque_limit {
-            for (t, l) in self.tau.iter_mut().zip(limit) {
+            for (t, l) in self.batch.tau.iter_mut().zip(limit) {
                 // max/min rather than clamp: a limit that is not a positive number (the
                 // scenario format forbids it) must not panic here.
                 let clipped = t.zip_map(l, |x, m| x.max(-m).min(m));
@@ -360,27 +298,27 @@ where
                 *t = clipped;
             }
         }
-        state.agent_periods += self.q.len() as u64;
+        state.agent_periods += self.batch.q.len() as u64;
         let s = net.stepping;
-        let t0 = s.time(self.k);
+        let t0 = s.time(self.batch.k);
         let nominal = config.plant_is_nominal();
-        for i in 0..self.q.len() {
+        for i in 0..self.batch.q.len() {
             let model = config
                 .plant
                 .as_ref()
                 .and_then(|p| p.get(i))
                 .unwrap_or(&net.models[i]);
-            let held = self.tau[i];
+            let held = self.batch.tau[i];
             // q̈_r is the plant's acceleration at t_k only when the law's own torque drives
             // the nominal arm from the true state.
-            let first = (nominal && held == self.commands[i].torque)
-                .then_some(self.commands[i].reference_acceleration);
+            let first = (nominal && held == self.batch.commands[i].torque)
+                .then_some(self.batch.commands[i].reference_acceleration);
             let disturbance = config.disturbance;
             integrate_torque_profile(
                 s.integrator,
                 model,
-                &mut self.q[i],
-                &mut self.qd[i],
+                &mut self.batch.q[i],
+                &mut self.batch.qd[i],
                 |since| match &disturbance {
                     Some(d) => held + d.at(i, t0 + since),
                     None => held,
@@ -390,14 +328,14 @@ where
                 s.substeps,
             );
         }
-        for (ai, c) in self.a.iter_mut().zip(&self.commands) {
+        for (ai, c) in self.batch.a.iter_mut().zip(&self.batch.commands) {
             *ai = c.next_estimate;
         }
-        let k = self.k + 1;
-        self.k = k;
-        self.fresh = false;
-        net.check_finite(k, &self.q, &self.qd, &self.a)?;
-        Ok(net.errors(k, &self.q, &self.qd, &self.a))
+        let k = self.batch.k + 1;
+        self.batch.k = k;
+        self.batch.fresh = false;
+        net.check_finite(k, &self.batch.q, &self.batch.qd, &self.batch.a)?;
+        Ok(net.errors(k, &self.batch.q, &self.batch.qd, &self.batch.a))
     }
 
     /// One period under the built-in law.

@@ -3,13 +3,16 @@
 //! closed-form `Planar2` directly; any other team runs each agent's `TeamArm` (a new kind of
 //! arm is one new variant there).
 
-use crate::run::{RunOutcome, drive};
+use crate::isa::with_best_isa;
+use crate::pack::{Lanes, run_pack};
+use crate::run::{RunOutcome, RunSettle, drive};
 use crate::setup::Setup;
 use crate::simulation::AnySimulation;
+use core::ops::Range;
 use core::sync::atomic::AtomicBool;
 use mms_core::{
-    Disturbance, Imperfections, InitialStream, Manipulator, Planar2, Simulation, StandardLeader,
-    initial_rng, with_joints,
+    Batch, Disturbance, F64x4, F64x8, Imperfections, InitialStream, Manipulator, Planar2, Real,
+    Simulation, StandardLeader, initial_rng, with_joints,
 };
 use mms_scenario::{ArmSpec, InitialState, Scenario, TeamArm, vectors};
 use std::fmt::Debug;
@@ -32,6 +35,18 @@ pub trait Runner: Send + Sync + Debug {
         run: u64,
         cancel: &AtomicBool,
     ) -> Option<RunOutcome>;
+    /// Runs `runs` of a sweep with seed `seed`, `lanes` at a time in SIMD lanes where the
+    /// scenario allows (an ideal plant and network; otherwise one by one), in order; `None`
+    /// once `cancel` is set.
+    fn run_pack(
+        &self,
+        scenario: &Scenario,
+        setup: &Setup,
+        seed: u64,
+        runs: Range<u64>,
+        lanes: Lanes,
+        cancel: &AtomicBool,
+    ) -> Option<Vec<RunOutcome>>;
 }
 
 /// The arms of a team, one per agent, of one concrete type.
@@ -43,8 +58,12 @@ enum ArmSet {
     Any,
 }
 
-/// An arm the plant may integrate in place of the nominal one.
+/// An arm the plant may integrate in place of the nominal one, and that runs in lanes.
 trait PlantArm<const M: usize>: Manipulator<f64, M> + Clone + Send + Sync + Debug + 'static {
+    /// The arm over a lane type.
+    type Lanes<L: Real>: Manipulator<L, M> + Clone + Send + Sync + Debug + 'static;
+    /// The same arm, its parameters in every lane.
+    fn to_lanes<L: Real>(&self) -> Self::Lanes<L>;
     /// The arm of agent i as the spec gives it.
     fn from_spec(spec: &ArmSpec) -> Option<Self>;
     /// The arm with each mass, centre-of-mass coordinate and inertia times its own 1 + δ.
@@ -52,6 +71,10 @@ trait PlantArm<const M: usize>: Manipulator<f64, M> + Clone + Send + Sync + Debu
 }
 
 impl<const M: usize> PlantArm<M> for TeamArm<M> {
+    type Lanes<L: Real> = TeamArm<M, L>;
+    fn to_lanes<L: Real>(&self) -> TeamArm<M, L> {
+        TeamArm::to_lanes(self)
+    }
     fn from_spec(spec: &ArmSpec) -> Option<Self> {
         spec.build::<M>().ok()
     }
@@ -61,6 +84,10 @@ impl<const M: usize> PlantArm<M> for TeamArm<M> {
 }
 
 impl PlantArm<2> for Planar2<f64> {
+    type Lanes<L: Real> = Planar2<L>;
+    fn to_lanes<L: Real>(&self) -> Planar2<L> {
+        Planar2::to_lanes(self)
+    }
     fn from_spec(spec: &ArmSpec) -> Option<Self> {
         match spec {
             ArmSpec::Planar2(p) => Some(p.model()),
@@ -78,10 +105,37 @@ impl PlantArm<2> for Planar2<f64> {
 /// A scenario's simulation template (set-up done, state zero, imperfections sized) for arm
 /// type `A` and `M` joints; cloned per run.
 #[derive(Clone, Debug)]
-struct Typed<A, const M: usize> {
+struct Typed<A: PlantArm<M>, const M: usize> {
     template: Simulation<f64, A, StandardLeader<f64, M>, M>,
     /// Model mismatch r > 0 and the arms it perturbs (the true arms given, or the nominal).
     mismatch: Option<(f64, Vec<A>)>,
+    /// The lane templates of an ideal plant and network (`None`: runs go one by one).
+    packs: Option<Box<Packs<A, M>>>,
+}
+
+/// A batch of 4 and one of 8 runs at t = 0: the templates the lane packs are cloned from.
+#[derive(Clone, Debug)]
+struct Packs<A: PlantArm<M>, const M: usize> {
+    four: LaneBatch<A::Lanes<F64x4>, F64x4, M>,
+    eight: LaneBatch<A::Lanes<F64x8>, F64x8, M>,
+}
+
+/// A batch of the scenario's leader over lane type `T`.
+type LaneBatch<A, T, const M: usize> = Batch<T, A, StandardLeader<f64, M>, M>;
+
+/// The batch of `T::LANES` runs of a scenario with arms `arms`.
+fn lane_batch<A: PlantArm<M>, T: Real, const M: usize>(
+    scenario: &Scenario,
+    arms: &[A],
+) -> LaneBatch<A::Lanes<T>, T, M> {
+    Batch::new(
+        arms.iter().map(A::to_lanes::<T>).collect(),
+        scenario.leader_model::<M>(),
+        scenario.topology(),
+        scenario.formation_schedule::<M>(),
+        scenario.control_law(),
+        scenario.stepping(),
+    )
 }
 
 impl<A: PlantArm<M>, const M: usize> Typed<A, M> {
@@ -95,7 +149,14 @@ impl<A: PlantArm<M>, const M: usize> Typed<A, M> {
             scenario.stepping(),
         );
         let mut mismatch = None;
-        if let Some(spec) = scenario.imperfections.as_ref().filter(|i| !i.is_neutral()) {
+        let imperfect = scenario.imperfections.as_ref().filter(|i| !i.is_neutral());
+        let packs = imperfect.is_none().then(|| {
+            Box::new(Packs {
+                four: lane_batch::<A, F64x4, M>(scenario, &arms),
+                eight: lane_batch::<A, F64x8, M>(scenario, &arms),
+            })
+        });
+        if let Some(spec) = imperfect {
             let n = scenario.agents();
             let given: Option<Vec<A>> = (0..n)
                 .map(|i| spec.plant_arm(i).and_then(A::from_spec))
@@ -132,7 +193,11 @@ impl<A: PlantArm<M>, const M: usize> Typed<A, M> {
                 packet_loss: spec.packet_loss,
             });
         }
-        Typed { template, mismatch }
+        Typed {
+            template,
+            mismatch,
+            packs,
+        }
     }
 
     fn started(
@@ -190,6 +255,60 @@ impl<A: PlantArm<M>, const M: usize> Runner for Typed<A, M> {
             clip_fraction: sim.clip_fraction(),
         })
     }
+
+    fn run_pack(
+        &self,
+        scenario: &Scenario,
+        setup: &Setup,
+        seed: u64,
+        runs: Range<u64>,
+        lanes: Lanes,
+        cancel: &AtomicBool,
+    ) -> Option<Vec<RunOutcome>> {
+        let packs = match (&self.packs, lanes) {
+            (Some(packs), Lanes::Four | Lanes::Eight) => packs,
+            _ => {
+                return runs
+                    .map(|run| self.run_one(scenario, setup, seed, run, cancel))
+                    .collect();
+            }
+        };
+        let initial: Vec<InitialState> = runs
+            .clone()
+            .map(|run| scenario.initial_state(seed, run))
+            .collect();
+        let settled = if lanes == Lanes::Four {
+            in_packs(&packs.four, setup, &initial, cancel)?
+        } else {
+            in_packs(&packs.eight, setup, &initial, cancel)?
+        };
+        Some(
+            runs.zip(initial.iter().zip(settled))
+                .map(|(run, (init, out))| RunOutcome {
+                    run,
+                    settle: out.settle,
+                    ultimate: out.ultimate,
+                    bound: self.bound(setup, &init.a),
+                    diverged: out.diverged,
+                    clip_fraction: None,
+                })
+                .collect(),
+        )
+    }
+}
+
+/// The runs of `initial` in packs of `T::LANES`, each pack in the best instruction set.
+fn in_packs<T: Real, A: Manipulator<T, M> + Clone, const M: usize>(
+    template: &LaneBatch<A, T, M>,
+    setup: &Setup,
+    initial: &[InitialState],
+    cancel: &AtomicBool,
+) -> Option<Vec<RunSettle>> {
+    let mut out = Vec::with_capacity(initial.len());
+    for pack in initial.chunks(T::LANES) {
+        out.extend(with_best_isa(|| run_pack(template, setup, pack, cancel))?);
+    }
+    Some(out)
 }
 
 /// Every agent's arm, of one concrete type where the team allows.

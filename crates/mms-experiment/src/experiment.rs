@@ -117,6 +117,20 @@ impl Experiment {
             .run_one(&self.scenario, &self.setup, seed, run, cancel)
     }
 
+    /// Runs `runs` of a sweep with seed `seed` (settle times, ultimate bounds, T_f), `lanes`
+    /// at a time in SIMD lanes where the scenario allows; the outcomes are in run order and
+    /// the same for every width. `None` once `cancel` is set.
+    pub fn run_pack(
+        &self,
+        seed: u64,
+        runs: core::ops::Range<u64>,
+        lanes: crate::Lanes,
+        cancel: &AtomicBool,
+    ) -> Option<Vec<RunOutcome>> {
+        self.runner
+            .run_pack(&self.scenario, &self.setup, seed, runs, lanes, cancel)
+    }
+
     /// One run from `initial` (random imperfections of run `run` of seed `seed`) to the end
     /// of the horizon, recorded every `every` periods (and at the last instant).
     pub fn simulate(&self, initial: &InitialState, seed: u64, run: u64, every: u64) -> RecordedRun {

@@ -35,6 +35,8 @@
 
 mod dispatch;
 mod experiment;
+mod isa;
+mod pack;
 mod record;
 mod run;
 mod setup;
@@ -46,6 +48,8 @@ mod ultimate;
 
 pub use dispatch::Runner;
 pub use experiment::{Experiment, FinalState, RecordedRun};
+pub use isa::Isa;
+pub use pack::Lanes;
 pub use record::{Recorder, Trajectory};
 pub use run::{RunOutcome, RunSettle, drive, step_until};
 pub use setup::{Setup, setups_built};

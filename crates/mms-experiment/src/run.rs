@@ -57,6 +57,82 @@ impl RunOutcome {
 /// How many periods a run steps between looks at its cancel flag.
 const CANCEL_CHECK_PERIODS: u64 = 1024;
 
+/// The streaming bookkeeping of one run: a settle detector and an ultimate-bound detector
+/// fed every recorded instant (memory O(intervals), nothing of the trajectory kept), and
+/// where the run diverged. Shared by [`drive`] (one run) and the lane packs (one per lane).
+#[derive(Clone, Debug)]
+pub(crate) struct RunMonitor<'s> {
+    setup: &'s Setup,
+    settle: Vec<[Option<f64>; 5]>,
+    ultimate: Vec<[Option<UltimateBound>; 5]>,
+    detector: SettleDetector<f64>,
+    bounds: UltimateDetector,
+    diverged: Option<Diverged<f64>>,
+}
+
+impl<'s> RunMonitor<'s> {
+    pub(crate) fn new(setup: &'s Setup) -> Self {
+        let intervals = setup.dwell_intervals.len();
+        RunMonitor {
+            setup,
+            settle: vec![[None; 5]; intervals],
+            ultimate: vec![[None; 5]; intervals],
+            detector: SettleDetector::new(setup.tolerances),
+            bounds: UltimateDetector::new(setup.window, setup.dt),
+            diverged: None,
+        }
+    }
+
+    /// The errors at t, an instant of dwell interval `interval`.
+    #[inline]
+    pub(crate) fn observe(&mut self, interval: usize, t: f64, errors: &Errors<f64>) {
+        // An instant past the last dwell interval (a horizon ending exactly at a switch
+        // records its final instant against the next formation) belongs to no interval of
+        // the summary.
+        if let Some(iv) = self.setup.dwell_intervals.get(interval) {
+            let values = errors.values();
+            self.detector
+                .observe(interval, iv.start, t, &values, &mut self.settle);
+            self.bounds
+                .observe(interval, iv.end, t, &values, &mut self.ultimate);
+        }
+    }
+
+    /// The run left the finite numbers: nothing more is observed.
+    pub(crate) fn diverge(&mut self, at: Diverged<f64>) {
+        self.diverged = Some(at);
+    }
+
+    /// Whether the run has diverged.
+    pub(crate) fn diverged(&self) -> bool {
+        self.diverged.is_some()
+    }
+
+    /// The run's settle times, ultimate bounds and divergence.
+    pub(crate) fn finish(mut self) -> RunSettle {
+        if self.diverged.is_some() {
+            // A diverged run settles nowhere and has no ultimate bound: its last interval
+            // is not finished.
+            self.settle.iter_mut().for_each(|s| *s = [None; 5]);
+            self.ultimate.iter_mut().for_each(|u| *u = [None; 5]);
+        } else {
+            self.detector.finish(&mut self.settle);
+            self.bounds.finish(&mut self.ultimate);
+        }
+        RunSettle {
+            settle: self.settle,
+            ultimate: self.ultimate,
+            diverged: self.diverged,
+        }
+    }
+}
+
+/// Whether a run at period `k` should look at its cancel flag and stop.
+#[inline]
+pub(crate) fn cancelled(k: u64, cancel: &AtomicBool) -> bool {
+    k.is_multiple_of(CANCEL_CHECK_PERIODS) && cancel.load(Ordering::Relaxed)
+}
+
 /// Steps `sim` (holding its state at k = 0) to the end of the horizon, feeding every
 /// recorded instant to a settle detector and an ultimate-bound detector (memory
 /// O(intervals), nothing of the trajectory kept); `observe` sees each instant (the simulation
@@ -68,49 +144,23 @@ pub fn drive<S: AnySimulation + ?Sized>(
     mut observe: impl FnMut(&S, &Errors<f64>),
     cancel: &AtomicBool,
 ) -> Option<RunSettle> {
-    let intervals = &setup.dwell_intervals;
-    let mut settle = vec![[None; 5]; intervals.len()];
-    let mut ultimate = vec![[None; 5]; intervals.len()];
-    let mut detector = SettleDetector::new(setup.tolerances);
-    let mut bounds = UltimateDetector::new(setup.window, setup.dt);
-    let mut diverged = None;
+    let mut monitor = RunMonitor::new(setup);
     while sim.period() < setup.periods {
-        if sim.period().is_multiple_of(CANCEL_CHECK_PERIODS) && cancel.load(Ordering::Relaxed) {
+        if cancelled(sim.period(), cancel) {
             return None;
         }
         match sim.step() {
             Ok(errors) => {
-                // An instant past the last dwell interval (a horizon ending exactly at a
-                // switch records its final instant against the next formation) belongs to
-                // no interval of the summary.
-                let s = sim.dwell_interval();
-                if let Some(iv) = intervals.get(s) {
-                    let (t, values) = (sim.time(), errors.values());
-                    detector.observe(s, iv.start, t, &values, &mut settle);
-                    bounds.observe(s, iv.end, t, &values, &mut ultimate);
-                }
+                monitor.observe(sim.dwell_interval(), sim.time(), &errors);
                 observe(sim, &errors);
             }
             Err(d) => {
-                diverged = Some(d);
+                monitor.diverge(d);
                 break;
             }
         }
     }
-    if diverged.is_some() {
-        // A diverged run settles nowhere and has no ultimate bound: its last interval is
-        // not finished.
-        settle.iter_mut().for_each(|s| *s = [None; 5]);
-        ultimate.iter_mut().for_each(|u| *u = [None; 5]);
-    } else {
-        detector.finish(&mut settle);
-        bounds.finish(&mut ultimate);
-    }
-    Some(RunSettle {
-        settle,
-        ultimate,
-        diverged,
-    })
+    Some(monitor.finish())
 }
 
 /// Steps `sim` under the built-in law up to period `stop` (no settle detection), `observe`

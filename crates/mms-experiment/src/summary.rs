@@ -175,6 +175,10 @@ pub struct Timing {
     pub ns_per_agent_step: f64,
     /// Threads used.
     pub threads: usize,
+    /// Runs stepped together in SIMD lanes (1, 4 or 8).
+    pub lanes: usize,
+    /// The instruction set the lane kernels ran in (`avx512`, `avx2`, `portable`).
+    pub isa: &'static str,
 }
 
 /// A sweep's result.

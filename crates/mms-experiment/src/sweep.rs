@@ -2,6 +2,7 @@
 //! run borrowing the experiment's one set-up.
 
 use crate::experiment::Experiment;
+use crate::pack::Lanes;
 use crate::run::RunOutcome;
 use crate::summary::{Summary, Timing};
 use rayon::prelude::*;
@@ -18,6 +19,9 @@ pub struct SweepOptions {
     pub seed: Option<u64>,
     /// Worker threads (default: the machine's available parallelism).
     pub threads: Option<NonZeroUsize>,
+    /// Runs stepped together in SIMD lanes (default: [`Lanes::default_for_this_machine`]).
+    /// The summary is the same for every width.
+    pub lanes: Option<Lanes>,
 }
 
 /// Why a sweep produced no summary.
@@ -68,31 +72,44 @@ impl Experiment {
                 threads,
                 message: e.to_string(),
             })?;
+        let lanes = options
+            .lanes
+            .unwrap_or_else(Lanes::default_for_this_machine);
+        let width = lanes.count() as u64;
         let start = Instant::now();
-        let outcomes: Vec<Option<RunOutcome>> = pool.install(|| {
-            (0..runs)
+        // Pack p holds runs p·w .. (p + 1)·w; packs are spread over the pool and come back
+        // in order, so the summary does not depend on the width or the thread count.
+        let packs: Vec<Option<Vec<RunOutcome>>> = pool.install(|| {
+            (0..runs.div_ceil(width))
                 .into_par_iter()
-                .map(|k| {
+                .map(|p| {
                     if cancel.load(Ordering::Relaxed) {
                         return None;
                     }
-                    let out = self.run_one_cancellable(seed, k, cancel)?;
-                    progress();
+                    let first = p * width;
+                    let out =
+                        self.run_pack(seed, first..(first + width).min(runs), lanes, cancel)?;
+                    out.iter().for_each(|_| progress());
                     Some(out)
                 })
                 .collect()
         });
         let wall = start.elapsed().as_secs_f64();
-        let outcomes: Vec<RunOutcome> = outcomes
+        let outcomes: Vec<RunOutcome> = packs
             .into_iter()
-            .collect::<Option<_>>()
-            .ok_or(SweepError::Cancelled)?;
+            .collect::<Option<Vec<_>>>()
+            .ok_or(SweepError::Cancelled)?
+            .into_iter()
+            .flatten()
+            .collect();
         let agent_steps = runs as f64 * setup.periods as f64 * setup.agents as f64;
         let timing = Timing {
             wall_seconds: wall,
             runs_per_second: runs as f64 / wall.max(1e-12),
             ns_per_agent_step: wall * 1e9 / agent_steps.max(1.0),
             threads,
+            lanes: lanes.count(),
+            isa: crate::Isa::detect().name(),
         };
         Ok(Summary::new(setup, seed, &outcomes, timing))
     }

@@ -24,6 +24,7 @@ fn all_settle(scenario: Scenario) {
                 runs: Some(20),
                 seed: Some(1),
                 threads: NonZeroUsize::new(2),
+                lanes: None,
             },
             &|| {},
             &AtomicBool::new(false),

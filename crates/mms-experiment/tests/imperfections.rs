@@ -24,6 +24,7 @@ fn summary(scenario: Scenario, runs: u64) -> serde_json::Value {
                 runs: Some(runs),
                 seed: Some(1),
                 threads: NonZeroUsize::new(2),
+                lanes: None,
             },
             &|| {},
             &AtomicBool::new(false),

@@ -25,6 +25,7 @@ fn run_sweep(sc: &Scenario, runs: u64, threads: usize) -> mms_experiment::Summar
         runs: Some(runs),
         seed: Some(7),
         threads: NonZeroUsize::new(threads),
+        lanes: None,
     };
     Experiment::new(sc.clone())
         .sweep(opts, &|| {}, &AtomicBool::new(false))
@@ -310,6 +311,7 @@ fn cancelled_sweep_reports_cancellation() {
         runs: Some(4),
         seed: None,
         threads: NonZeroUsize::new(1),
+        lanes: None,
     };
     let err = Experiment::new(sc)
         .sweep(opts, &|| {}, &AtomicBool::new(true))
@@ -379,6 +381,7 @@ fn setup_is_built_once_per_sweep() {
         runs: Some(16),
         seed: Some(1),
         threads: NonZeroUsize::new(2),
+        lanes: None,
     };
     experiment
         .sweep(opts, &|| {}, &AtomicBool::new(false))

@@ -8,7 +8,7 @@ use core::num::NonZeroUsize;
 use core::sync::atomic::{AtomicBool, Ordering};
 use core::time::Duration;
 use mms_core::Metric;
-use mms_experiment::{Experiment, PerMetric, PerRun, Summary, SweepError, SweepOptions};
+use mms_experiment::{Experiment, Lanes, PerMetric, PerRun, Summary, SweepError, SweepOptions};
 use numpy::PyArray1;
 use numpy::prelude::*;
 use pyo3::exceptions::PyRuntimeError;
@@ -151,17 +151,27 @@ fn ultimate_arrays<'py>(py: Python<'py>, summary: &Summary) -> PyResult<Bound<'p
 
 /// Runs the Monte-Carlo sweep of `scenario` (docs/model.md#monte-carlo-runs), exactly as
 /// `mms-cli sweep`: `runs`
-/// and `seed` default to the scenario's `sweep` block, `threads` to the machine's cores.
-/// Releases the GIL; Ctrl-C cancels it with `KeyboardInterrupt`.
+/// and `seed` default to the scenario's `sweep` block, `threads` to the machine's cores,
+/// `lanes` (runs stepped together in SIMD lanes: 1, 4 or 8) to 8; the result is the same
+/// for any `threads` and `lanes`. Releases the GIL; Ctrl-C cancels it with
+/// `KeyboardInterrupt`.
 #[pyfunction]
-#[pyo3(signature = (scenario, runs = None, seed = None, threads = None))]
+#[pyo3(signature = (scenario, runs = None, seed = None, threads = None, lanes = None))]
 pub(crate) fn sweep(
     py: Python<'_>,
     scenario: &Bound<'_, PyScenario>,
     runs: Option<u64>,
     seed: Option<u64>,
     threads: Option<usize>,
+    lanes: Option<usize>,
 ) -> PyResult<SweepResult> {
+    let lanes = match lanes {
+        None => None,
+        Some(w) => Some(
+            Lanes::from_count(w)
+                .ok_or_else(|| Error::Argument(format!("lanes: expected 1, 4 or 8, got {w}")))?,
+        ),
+    };
     let threads = match threads {
         None => None,
         Some(t) => Some(
@@ -173,6 +183,7 @@ pub(crate) fn sweep(
         runs,
         seed,
         threads,
+        lanes,
     };
     let experiment = scenario.get().experiment();
     let summary = run_interruptible(py, &experiment, options)?.map_err(Error::from)?;

@@ -4,7 +4,7 @@
 //! [`TeamArm`] for a known M, [`AnyArm`] for an M known at run time (Python's `mms.Arm`).
 
 use mms_core::{
-    Manipulator, Matrix, Planar2, PlanarArm, PlanarLink, RigidInertia, SerialArm, Vector,
+    Manipulator, Matrix, Planar2, PlanarArm, PlanarLink, Real, RigidInertia, SerialArm, Vector,
 };
 use mms_urdf::UrdfChain;
 use nalgebra::{Matrix3, Vector3};
@@ -169,70 +169,89 @@ impl ArmSpec {
     }
 }
 
-/// One agent's arm with M joints, whatever its kind: what a mixed team holds.
+/// One agent's arm with M joints, whatever its kind: what a mixed team holds. Its numbers
+/// are `f64`, or a lane type (`mms_core::F64x4`, `F64x8`) for several runs at once
+/// ([`TeamArm::to_lanes`]).
 #[derive(Clone, Debug, PartialEq)]
-pub enum TeamArm<const M: usize> {
+pub enum TeamArm<const M: usize, T = f64> {
     /// The paper's closed-form 2-link arm (only for M = 2).
-    Planar2(Planar2<f64>),
+    Planar2(Planar2<T>),
     /// An n-link planar arm.
-    Planar(PlanarArm<f64, M>),
+    Planar(PlanarArm<T, M>),
     /// A serial chain (boxed: it is large).
-    Serial(Box<SerialArm<f64, M>>),
+    Serial(Box<SerialArm<T, M>>),
+}
+
+impl<const M: usize> TeamArm<M> {
+    /// The same arm with its parameters in every lane of `L`.
+    pub fn to_lanes<L: Real>(&self) -> TeamArm<M, L> {
+        match self {
+            TeamArm::Planar2(a) => TeamArm::Planar2(a.to_lanes()),
+            TeamArm::Planar(a) => TeamArm::Planar(a.to_lanes()),
+            TeamArm::Serial(a) => TeamArm::Serial(Box::new(a.to_lanes())),
+        }
+    }
 }
 
 /// Vector<M> → Vector<2> and back for the `Planar2` variant (M = 2 there).
-fn to2<const M: usize>(v: &Vector<f64, M>) -> Vector<f64, 2> {
-    Vector::<f64, 2>::from_fn(|k, _| v[k])
+#[inline(always)]
+fn to2<T: Real, const M: usize>(v: &Vector<T, M>) -> Vector<T, 2> {
+    Vector::<T, 2>::from_fn(|k, _| v[k])
 }
-fn from2<const M: usize>(v: Vector<f64, 2>) -> Vector<f64, M> {
-    Vector::<f64, M>::from_fn(|k, _| v[k])
+#[inline(always)]
+fn from2<T: Real, const M: usize>(v: Vector<T, 2>) -> Vector<T, M> {
+    Vector::<T, M>::from_fn(|k, _| v[k])
 }
-fn from2m<const M: usize>(h: Matrix<f64, 2>) -> Matrix<f64, M> {
-    Matrix::<f64, M>::from_fn(|i, j| h[(i, j)])
+#[inline(always)]
+fn from2m<T: Real, const M: usize>(h: Matrix<T, 2>) -> Matrix<T, M> {
+    Matrix::<T, M>::from_fn(|i, j| h[(i, j)])
 }
 
-impl<const M: usize> Manipulator<f64, M> for TeamArm<M> {
-    fn mass_matrix(&self, q: &Vector<f64, M>) -> Matrix<f64, M> {
+impl<T: Real, const M: usize> Manipulator<T, M> for TeamArm<M, T> {
+    #[inline(always)]
+    fn mass_matrix(&self, q: &Vector<T, M>) -> Matrix<T, M> {
         match self {
             TeamArm::Planar2(a) => from2m(a.mass_matrix(&to2(q))),
             TeamArm::Planar(a) => a.mass_matrix(q),
             TeamArm::Serial(a) => a.mass_matrix(q),
         }
     }
-    fn bias(&self, q: &Vector<f64, M>, qd: &Vector<f64, M>) -> Vector<f64, M> {
+    #[inline(always)]
+    fn bias(&self, q: &Vector<T, M>, qd: &Vector<T, M>) -> Vector<T, M> {
         match self {
             TeamArm::Planar2(a) => from2(a.bias(&to2(q), &to2(qd))),
             TeamArm::Planar(a) => a.bias(q, qd),
             TeamArm::Serial(a) => a.bias(q, qd),
         }
     }
-    fn gravity(&self, q: &Vector<f64, M>) -> Vector<f64, M> {
+    #[inline(always)]
+    fn gravity(&self, q: &Vector<T, M>) -> Vector<T, M> {
         match self {
             TeamArm::Planar2(a) => from2(a.gravity(&to2(q))),
             TeamArm::Planar(a) => a.gravity(q),
             TeamArm::Serial(a) => a.gravity(q),
         }
     }
-    #[inline]
+    #[inline(always)]
     fn inverse_dynamics(
         &self,
-        q: &Vector<f64, M>,
-        qd: &Vector<f64, M>,
-        qdd: &Vector<f64, M>,
-    ) -> Vector<f64, M> {
+        q: &Vector<T, M>,
+        qd: &Vector<T, M>,
+        qdd: &Vector<T, M>,
+    ) -> Vector<T, M> {
         match self {
             TeamArm::Planar2(a) => from2(a.inverse_dynamics(&to2(q), &to2(qd), &to2(qdd))),
             TeamArm::Planar(a) => a.inverse_dynamics(q, qd, qdd),
             TeamArm::Serial(a) => a.inverse_dynamics(q, qd, qdd),
         }
     }
-    #[inline]
+    #[inline(always)]
     fn forward_dynamics(
         &self,
-        q: &Vector<f64, M>,
-        qd: &Vector<f64, M>,
-        tau: &Vector<f64, M>,
-    ) -> Vector<f64, M> {
+        q: &Vector<T, M>,
+        qd: &Vector<T, M>,
+        tau: &Vector<T, M>,
+    ) -> Vector<T, M> {
         match self {
             TeamArm::Planar2(a) => from2(a.forward_dynamics(&to2(q), &to2(qd), &to2(tau))),
             TeamArm::Planar(a) => a.forward_dynamics(q, qd, tau),

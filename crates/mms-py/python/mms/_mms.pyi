@@ -285,4 +285,5 @@ def sweep(
     runs: int | None = None,
     seed: int | None = None,
     threads: int | None = None,
+    lanes: int | None = None,
 ) -> SweepResult: ...

@@ -1,0 +1,111 @@
+//! Runs in SIMD lanes: a pack of 4 or 8 consecutive runs of a sweep stepped together in one
+//! [`Batch`], lane r carrying run k + r, each lane with its own settle detection and
+//! ultimate bounds. A lane computes exactly what its run computes alone, so a sweep's
+//! summary is the same for every lane width and thread count.
+
+use crate::run::{RunMonitor, RunSettle, cancelled};
+use crate::setup::Setup;
+use core::sync::atomic::AtomicBool;
+use mms_core::{Batch, Diverged, Leader, Manipulator, Mask, Real, Vector};
+use mms_scenario::{InitialState, vectors};
+
+/// How many runs a sweep steps together.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Lanes {
+    /// One run at a time (the scalar kernels).
+    One,
+    /// Four runs per pack.
+    Four,
+    /// Eight runs per pack.
+    Eight,
+}
+
+impl Lanes {
+    /// The lane count: 1, 4 or 8.
+    pub fn count(self) -> usize {
+        match self {
+            Lanes::One => 1,
+            Lanes::Four => 4,
+            Lanes::Eight => 8,
+        }
+    }
+
+    /// The width of a count, `None` unless it is 1, 4 or 8.
+    pub fn from_count(count: usize) -> Option<Lanes> {
+        match count {
+            1 => Some(Lanes::One),
+            4 => Some(Lanes::Four),
+            8 => Some(Lanes::Eight),
+            _ => None,
+        }
+    }
+
+    /// The default: 8 lanes (four AVX2 or two AVX-512 registers' worth, which keeps
+    /// enough independent work in flight on either).
+    pub fn default_for_this_machine() -> Lanes {
+        Lanes::Eight
+    }
+}
+
+/// Steps the runs whose initial states are `initial` (at most `T::LANES` of them) together
+/// from a copy of `template` to the end of the horizon. A lane that leaves the finite
+/// numbers is recorded as diverged and parked at a finite state, so that it costs no more
+/// than the others and disturbs none. `None` once `cancel` is set.
+#[inline(always)]
+pub(crate) fn run_pack<T, A, L, const M: usize>(
+    template: &Batch<T, A, L, M>,
+    setup: &Setup,
+    initial: &[InitialState],
+    cancel: &AtomicBool,
+) -> Option<Vec<RunSettle>>
+where
+    T: Real,
+    A: Manipulator<T, M> + Clone,
+    L: Leader<f64, M> + Clone,
+{
+    let mut batch = template.clone();
+    let last = initial.len().checked_sub(1)?;
+    for lane in 0..T::LANES {
+        // Lanes past the last run repeat it; their results are dropped.
+        let init = &initial[lane.min(last)];
+        batch.set_lane(
+            lane,
+            &vectors::<M>(&init.q),
+            &vectors::<M>(&init.qd),
+            &vectors::<M>(&init.a),
+        );
+    }
+    let parked = vec![Vector::<f64, M>::zeros(); batch.agents()];
+    let mut monitors: Vec<RunMonitor<'_>> =
+        initial.iter().map(|_| RunMonitor::new(setup)).collect();
+    while batch.period() < setup.periods {
+        if cancelled(batch.period(), cancel) {
+            return None;
+        }
+        let (errors, finite) = batch.step();
+        let t = batch.time();
+        let interval = batch.network().dwell_interval(batch.period());
+        for (lane, monitor) in monitors.iter_mut().enumerate() {
+            if monitor.diverged() {
+                continue;
+            }
+            if finite.lane(lane) {
+                monitor.observe(interval, t, &errors.lane(lane));
+            } else {
+                let agent = batch.first_diverged(lane).unwrap_or(0);
+                monitor.diverge(Diverged { time: t, agent });
+            }
+        }
+        if !finite.all() {
+            if monitors.iter().all(RunMonitor::diverged) {
+                break;
+            }
+            for lane in 0..T::LANES {
+                if !finite.lane(lane) {
+                    batch.set_lane(lane, &parked, &parked, &parked);
+                }
+            }
+        }
+    }
+    Some(monitors.into_iter().map(RunMonitor::finish).collect())
+}
