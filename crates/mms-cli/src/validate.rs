@@ -69,18 +69,43 @@ fn describe(f: &Facts, description: &str) -> String {
             "every agent reaches the leader (A1 holds)".to_owned()
         } else {
             format!(
-                "unreachable from the leader: {:?} (A1 FAILS)",
-                g.unreachable
+                "unreachable from the leader: {} (A1 FAILS)",
+                mms_scenario::agent_list(&g.unreachable)
             )
         };
         let _ = writeln!(out, "  {s}: [{}, {end}): {reach}", instant(g.start));
         let _ = writeln!(
             out,
-            "     eig(L + diag P) = {} (λmin {:.4}, λmax {:.4})",
-            list(&g.eigenvalues),
-            g.lambda_min,
-            g.lambda_max
+            "     {} edges, degree {}..{}, {} pinned",
+            g.edges, g.degree_min, g.degree_max, g.pinned
         );
+        if g.eigenvalues.is_empty() {
+            let how_min = if g.lambda_min_is_exact {
+                "Lanczos on the inverse"
+            } else {
+                "approximate: Lanczos, the factor did not fit"
+            };
+            let how_max = if g.lambda_max_is_bound {
+                "Gershgorin bound"
+            } else {
+                "Lanczos"
+            };
+            let _ = writeln!(
+                out,
+                "     L + diag P: λmin {:.6} ({how_min}), λmax {} {:.4} ({how_max})",
+                g.lambda_min,
+                if g.lambda_max_is_bound { "≤" } else { "=" },
+                g.lambda_max
+            );
+        } else {
+            let _ = writeln!(
+                out,
+                "     eig(L + diag P) = {} (λmin {:.4}, λmax {:.4})",
+                list(&g.eigenvalues),
+                g.lambda_min,
+                g.lambda_max
+            );
+        }
     }
     let _ = writeln!(out, "dwell intervals (formations):");
     for (s, iv) in f.dwell_intervals.iter().enumerate() {

@@ -28,6 +28,14 @@ pub struct GraphFacts {
     pub start: f64,
     /// When it ends (s), `None` for the last.
     pub end: Option<f64>,
+    /// Number of undirected edges i–j (zero weights included).
+    pub edges: usize,
+    /// The fewest neighbours an agent has.
+    pub degree_min: usize,
+    /// The most neighbours an agent has.
+    pub degree_max: usize,
+    /// Number of pinned agents (p_i > 0).
+    pub pinned: usize,
     /// Agents with no path from the leader (A1 holds when empty), ascending.
     pub unreachable: Vec<usize>,
     /// eig(L + diag P), ascending (empty beyond `mms_core::DENSE_MAX_AGENTS` agents, where
@@ -38,6 +46,12 @@ pub struct GraphFacts {
     /// λmax(L + diag P), or its Gershgorin upper bound beyond
     /// `mms_core::DENSE_MAX_AGENTS` agents.
     pub lambda_max: f64,
+    /// `lambda_max` is the Gershgorin upper bound, not the eigenvalue (beyond
+    /// `mms_core::DENSE_MAX_AGENTS` agents).
+    pub lambda_max_is_bound: bool,
+    /// `lambda_min` is a converged eigenvalue (dense, or Lanczos on the inverse), not an
+    /// approximation from above.
+    pub lambda_min_is_exact: bool,
 }
 
 /// What the estimator bound T_f needs of a scenario, computed once: the extremes of
@@ -191,12 +205,24 @@ impl Scenario {
             } else {
                 Vec::new()
             };
+            let neighbours = (0..topology.agents()).map(|i| topology.neighbors(i).count());
+            let (degree_min, degree_max) = neighbours
+                .fold(None, |range: Option<(usize, usize)>, d| {
+                    Some(range.map_or((d, d), |(lo, hi)| (lo.min(d), hi.max(d))))
+                })
+                .unwrap_or((0, 0));
             out.push(GraphFacts {
                 start,
                 end: piece.until,
+                edges: piece.edges.len(),
+                degree_min,
+                degree_max,
+                pinned: piece.pinning.iter().filter(|p| **p > 0.0).count(),
                 unreachable: unreachable_agents(&topology),
                 lambda_min: extremes.min,
                 lambda_max: extremes.max,
+                lambda_max_is_bound: extremes.max_is_bound,
+                lambda_min_is_exact: extremes.min_is_exact,
                 eigenvalues,
             });
             start = piece.until.unwrap_or(start);
@@ -211,7 +237,11 @@ impl Scenario {
         if a.len() != self.agents() * self.joints() {
             return None;
         }
-        let setup = self.bound_setup();
+        self.bound_for_flat(&self.bound_setup(), a)
+    }
+
+    /// T_f for `a` (row-major n × m) with `setup`, in graph 0.
+    fn bound_for_flat(&self, setup: &BoundSetup, a: &[f64]) -> Option<f64> {
         let buf = self.topology();
         let topology = buf.view().piece(0);
         with_joints!(
@@ -227,20 +257,23 @@ impl Scenario {
     /// each joint's 2^n vertices are enumerated when n ≤ 20; beyond, V0 is bounded by
     /// ½ λmax Σ_i ‖ā_i‖² at the farthest corner.
     pub fn worst_estimator_bound(&self) -> (Option<f64>, bool) {
-        let setup = self.bound_setup();
-        let buf = self.topology();
-        let topology = buf.view().piece(0);
+        self.worst_estimator_bound_in(&self.bound_setup())
+    }
+
+    /// [`Scenario::worst_estimator_bound`] with graph 0's extremes already computed.
+    fn worst_estimator_bound_in(&self, setup: &BoundSetup) -> (Option<f64>, bool) {
         let (low, high) = match &self.initial.a {
             InitialValueSpec::Explicit(_) => {
                 let a = self.initial_state(self.sweep.seed, 0).a;
-                return (self.estimator_bound(&a), true);
+                return (self.bound_for_flat(setup, &a), true);
             }
             InitialValueSpec::Uniform { low, high } => (*low, *high),
         };
         let a0 = &setup.a0;
         let n = self.agents();
         if n <= EXACT_MAX_AGENTS {
-            let matrix = pinned_laplacian_matrix(&topology);
+            let buf = self.topology();
+            let matrix = pinned_laplacian_matrix(&buf.view().piece(0));
             let v0: f64 = a0
                 .iter()
                 .map(|a0k| 0.5 * max_vertex_quadratic(&matrix, low - a0k, high - a0k))
@@ -260,7 +293,21 @@ impl Scenario {
 
     /// Everything derived, for display.
     pub fn facts(&self) -> Facts {
-        let (worst_estimator_bound, worst_estimator_bound_exact) = self.worst_estimator_bound();
+        let graph_intervals = self.graph_facts();
+        // Graph 0's extremes once: beyond 400 agents they are the set-up's costly part.
+        let setup = match graph_intervals.first() {
+            Some(g) => BoundSetup {
+                lambda_min: g.lambda_min,
+                lambda_max: g.lambda_max,
+                reachable: g.unreachable.is_empty(),
+                jerk_sup: self.jerk_sup(),
+                beta: self.controller.beta,
+                a0: self.leader_acceleration_at_zero(),
+            },
+            None => self.bound_setup(),
+        };
+        let (worst_estimator_bound, worst_estimator_bound_exact) =
+            self.worst_estimator_bound_in(&setup);
         Facts {
             name: self.name.clone(),
             n: self.agents(),
@@ -272,7 +319,7 @@ impl Scenario {
             dt: self.simulation.dt,
             duration: self.simulation.duration,
             periods: self.periods(),
-            graph_intervals: self.graph_facts(),
+            graph_intervals,
             dwell_intervals: self.dwell_intervals(),
             worst_estimator_bound,
             worst_estimator_bound_exact,

@@ -36,6 +36,8 @@ mod arm;
 mod build;
 mod error;
 mod facts;
+mod generated;
+pub mod generators;
 mod imperfections;
 mod initial;
 mod names;
@@ -52,6 +54,7 @@ pub use arm::{
 pub use build::vector;
 pub use error::ScenarioError;
 pub use facts::{BoundSetup, DwellInterval, Facts, GraphFacts};
+pub use generated::MAX_GENERATED_EDGES;
 pub use imperfections::{
     DisturbanceKind, DisturbanceSpec, ImperfectionsSpec, MismatchSpec, NoiseSpec, PlantSpec,
     TorqueLimitSpec,
@@ -63,7 +66,7 @@ pub use spec::{
     InitialSpec, InitialValueSpec, LeaderSpec, Planar2Spec, Scenario, SettleSpec, SimulationSpec,
     SweepSpec, Team,
 };
-pub use warnings::{Assumption, Warning};
+pub use warnings::{Assumption, Warning, agent_list};
 
 use serde_json::Value;
 use std::path::Path;

@@ -334,6 +334,22 @@ impl<'a> Node<'a> {
         }
     }
 
+    /// An integer ≥ 1, any other value reported as "expected a positive integer, got 0".
+    pub fn positive_integer(&self) -> Res<u64> {
+        let found = match self.value {
+            Value::Number(n) => match self.integer() {
+                Ok(k) if k >= 1 => return Ok(k),
+                _ => n.to_string(),
+            },
+            other => kind(other).to_owned(),
+        };
+        Err(ScenarioError::Type {
+            path: self.path.clone(),
+            expected: "a positive integer".to_owned(),
+            found,
+        })
+    }
+
     /// A string.
     pub fn string(&self) -> Res<&'a str> {
         match self.value {

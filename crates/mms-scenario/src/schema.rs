@@ -54,10 +54,39 @@ const ARM_ANY: &[&str] = &[
     "type", "m1", "m2", "l1", "l2", "lc1", "lc2", "i1", "i2", "g", "links", "path", "gravity",
     "payload",
 ];
-/// `graph` as one object.
-pub(crate) const GRAPH: &[&str] = &["edges", "pinning"];
+/// The graph generators, each a key that may stand instead of `edges`.
+pub(crate) const GRAPH_GENERATORS: &[&str] = &[
+    "ring", "path", "star", "complete", "grid", "random", "nearest",
+];
+/// `graph` as one object: `edges` or one generator, and `pinning`.
+pub(crate) const GRAPH: &[&str] = &[
+    "edges", "ring", "path", "star", "complete", "grid", "random", "nearest", "pinning",
+];
 /// `graph[s]` of a switching graph.
-pub(crate) const GRAPH_PIECE: &[&str] = &["until", "edges", "pinning"];
+pub(crate) const GRAPH_PIECE: &[&str] = &[
+    "until", "edges", "ring", "path", "star", "complete", "grid", "random", "nearest", "pinning",
+];
+/// `graph.ring`, `graph.path`, `graph.star`, `graph.complete`.
+pub(crate) const PLAIN_GRAPH: &[&str] = &["weight"];
+/// `graph.grid`.
+pub(crate) const GRID_GRAPH: &[&str] = &["rows", "cols", "weight"];
+/// `graph.random`.
+pub(crate) const RANDOM_GRAPH: &[&str] = &["p", "seed", "weight"];
+/// `graph.nearest`.
+pub(crate) const NEAREST_GRAPH: &[&str] = &["k", "seed", "weight"];
+/// The keys of graph generator `name` (one of [`GRAPH_GENERATORS`]).
+pub(crate) fn graph_generator(name: &str) -> &'static [&'static str] {
+    match name {
+        "grid" => GRID_GRAPH,
+        "random" => RANDOM_GRAPH,
+        "nearest" => NEAREST_GRAPH,
+        _ => PLAIN_GRAPH,
+    }
+}
+/// `graph.pinning` as a rule rather than a list.
+pub(crate) const PINNING_RULE: &[&str] = &["first", "every", "fraction", "seed", "gain"];
+/// The rules of [`PINNING_RULE`], exactly one of which is given.
+pub(crate) const PINNING_RULES: &[&str] = &["first", "every", "fraction"];
 /// `leader.type`.
 pub(crate) const LEADER_TYPES: &[&str] = &["circle", "constant", "polynomial", "sinusoid"];
 /// `leader` of type `circle`.
@@ -81,8 +110,24 @@ const LEADER_ANY: &[&str] = &[
     "phase",
     "offset",
 ];
-/// `formations[s]`.
-pub(crate) const FORMATION: &[&str] = &["until", "offsets"];
+/// The formation generators, each a key that may stand instead of `offsets`.
+pub(crate) const FORMATION_GENERATORS: &[&str] = &["polygon", "line", "grid"];
+/// `formations[s]`: `offsets` or one generator.
+pub(crate) const FORMATION: &[&str] = &["until", "offsets", "polygon", "line", "grid"];
+/// `formations[s].polygon`.
+pub(crate) const POLYGON: &[&str] = &["radius", "phase", "joints"];
+/// `formations[s].line`.
+pub(crate) const LINE: &[&str] = &["spacing", "joint"];
+/// `formations[s].grid`.
+pub(crate) const GRID_FORMATION: &[&str] = &["rows", "cols", "spacing", "joints"];
+/// The keys of formation generator `name` (one of [`FORMATION_GENERATORS`]).
+pub(crate) fn formation_generator(name: &str) -> &'static [&'static str] {
+    match name {
+        "polygon" => POLYGON,
+        "line" => LINE,
+        _ => GRID_FORMATION,
+    }
+}
 /// `controller`.
 pub(crate) const CONTROLLER: &[&str] = &["alpha1", "alpha2", "beta", "phi", "psi"];
 /// `controller.phi`, `controller.psi`.
@@ -146,6 +191,12 @@ pub(crate) fn object_keys(
         ["agents", "model" | "arm", "payload"] | ["agents", "arms", "#", "payload"] => PAYLOAD,
         ["graph"] => GRAPH,
         ["graph", "#"] => GRAPH_PIECE,
+        ["graph", "pinning"] | ["graph", "#", "pinning"] => PINNING_RULE,
+        ["graph", generator] | ["graph", "#", generator]
+            if GRAPH_GENERATORS.contains(generator) =>
+        {
+            graph_generator(generator)
+        }
         ["leader"] => match type_of() {
             Some("circle") => CIRCLE,
             Some("constant") => CONSTANT,
@@ -154,6 +205,9 @@ pub(crate) fn object_keys(
             _ => LEADER_ANY,
         },
         ["formations", "#"] => FORMATION,
+        ["formations", "#", generator] if FORMATION_GENERATORS.contains(generator) => {
+            formation_generator(generator)
+        }
         ["controller"] => CONTROLLER,
         ["controller", "phi" | "psi"] => SHAPING,
         ["simulation"] => SIMULATION,

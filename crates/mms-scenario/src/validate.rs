@@ -4,6 +4,7 @@
 
 use crate::arm::{AnyArm, LoadedUrdf, PayloadSpec, PlanarLinkSpec, SUPPORTED_JOINTS};
 use crate::error::ScenarioError;
+use crate::generated;
 use crate::imperfections::{DisturbanceSpec, MismatchSpec, NoiseSpec, PlantSpec, TorqueLimitSpec};
 use crate::reader::{Node, Obj, num};
 use crate::schema;
@@ -292,8 +293,24 @@ fn schedule(
     Ok(out)
 }
 
+/// One graph: `edges` or a generator (docs/scenario.md#generators), and `pinning` (a list
+/// or a rule).
 fn graph_piece(obj: &Obj<'_>, until: Option<f64>, n: usize) -> Result<GraphPieceSpec> {
-    let edges_node = obj.req("edges")?;
+    let edges = match generated::choose(obj, "edges", schema::GRAPH_GENERATORS)? {
+        ("edges", list) => explicit_edges(&list, n)?,
+        (name, generator) => generated::graph(name, &generator, n)?,
+    };
+    let pinning = generated::pinning(&obj.req("pinning")?, n)?;
+    Ok(GraphPieceSpec {
+        until,
+        edges,
+        pinning,
+    })
+}
+
+/// A written edge list: `[i, j]` or `[i, j, w]`, agents in range, no self-loops, each pair
+/// at most once.
+fn explicit_edges(edges_node: &Node<'_>, n: usize) -> Result<Vec<EdgeSpec>> {
     let mut edges: Vec<EdgeSpec> = Vec::new();
     let mut seen = std::collections::HashMap::new();
     for (e, item) in edges_node.array()?.iter().enumerate() {
@@ -331,17 +348,7 @@ fn graph_piece(obj: &Obj<'_>, until: Option<f64>, n: usize) -> Result<GraphPiece
         }
         edges.push(EdgeSpec { i, j, weight });
     }
-    let pinning_node = obj.req("pinning")?;
-    let pinning = pinning_node
-        .array_of_len(n, &format!("{n} entries (agents.count)"))?
-        .iter()
-        .map(Node::non_negative)
-        .collect::<Result<Vec<f64>>>()?;
-    Ok(GraphPieceSpec {
-        until,
-        edges,
-        pinning,
-    })
+    Ok(edges)
 }
 
 fn leader(node: &Node<'_>, m: usize) -> Result<LeaderSpec> {
@@ -363,16 +370,7 @@ fn leader(node: &Node<'_>, m: usize) -> Result<LeaderSpec> {
             }
             let joints = match obj.opt("joints") {
                 None => [0, 1],
-                Some(j) => {
-                    let parts = j.array_of_len(2, "2 joint indices [i, j]")?;
-                    let (a, b) = (parts[0].integer()?, parts[1].integer()?);
-                    if a >= m as u64 || b >= m as u64 || a == b {
-                        return Err(j.range_error(format!(
-                            "expected two different joints in 0..{m}, got [{a}, {b}]"
-                        )));
-                    }
-                    [a as usize, b as usize]
-                }
+                Some(j) => generated::joint_pair(&j, m)?,
             };
             LeaderSpec::Circle {
                 radius: obj.req("radius")?.non_negative()?,
@@ -429,8 +427,11 @@ fn formations(node: &Node<'_>, n: usize, m: usize) -> Result<Vec<FormationSpec>>
     let mut out = Vec::with_capacity(items.len());
     for (item, until) in items.iter().zip(untils) {
         let obj = item.map()?;
-        let offsets_node = obj.req("offsets")?;
-        let offsets = offsets_node.matrix(n, m, &format!("{n} offsets (agents.count)"))?;
+        let (key, offsets_node) = generated::choose(&obj, "offsets", schema::FORMATION_GENERATORS)?;
+        let offsets = match key {
+            "offsets" => offsets_node.matrix(n, m, &format!("{n} offsets (agents.count)"))?,
+            name => generated::formation(name, &offsets_node, n, m)?,
+        };
         let mut sum = vec![0.0f64; m];
         let mut scale = 1.0f64;
         for row in &offsets {

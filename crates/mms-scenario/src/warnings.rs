@@ -75,12 +75,11 @@ impl Scenario {
         for s in 0..self.graph.len() {
             let lost = unreachable_agents(&view.piece(s));
             if !lost.is_empty() {
-                let list: Vec<String> = lost.iter().map(usize::to_string).collect();
                 out.push(Warning {
                     assumption: Assumption::A1,
                     message: format!(
-                        "agents [{}] cannot be reached from the leader in graph interval {s}",
-                        list.join(", ")
+                        "agents {} cannot be reached from the leader in graph interval {s}",
+                        agent_list(&lost)
                     ),
                 });
             }
@@ -196,4 +195,16 @@ fn imperfection_warnings(imp: &crate::ImperfectionsSpec) -> Vec<Warning> {
 /// α2 = 2α1/(α1 + 1) of Theorem 1.
 pub(crate) fn theorem_alpha2(alpha1: f64) -> f64 {
     2.0 * alpha1 / (alpha1 + 1.0)
+}
+
+/// Agents in a message: `[1, 4]`, or for a long list its first 20 and the count
+/// (`[3, 4, …] (120 in all)`), so a large team's message stays readable.
+pub fn agent_list(agents: &[usize]) -> String {
+    const SHOWN: usize = 20;
+    let head: Vec<String> = agents.iter().take(SHOWN).map(usize::to_string).collect();
+    if agents.len() <= SHOWN {
+        format!("[{}]", head.join(", "))
+    } else {
+        format!("[{}, …] ({} in all)", head.join(", "), agents.len())
+    }
 }

@@ -40,7 +40,7 @@ fn every_example_loads_round_trips_and_builds() {
             .unwrap_or_else(|e| panic!("{}: round trip: {e}", path.display()));
         assert_eq!(again, s, "{}", path.display());
         let facts = serde_json::to_value(s.facts()).expect("facts serialise");
-        assert_eq!(facts["n"], 6, "{}", path.display());
+        assert_eq!(facts["n"], s.agents(), "{}", path.display());
     }
 }
 
@@ -108,4 +108,22 @@ fn the_paper_implicit_example_differs_from_the_paper_only_in_name_and_discretiza
     paper.description = implicit.description.clone();
     paper.simulation.discretization = mms_core::Discretization::ImplicitLocal;
     assert_eq!(paper, implicit);
+}
+
+#[test]
+fn the_large_ring_examples_are_generated_as_described() {
+    for (file, n, pinned) in [
+        ("ring-1000.json", 1000, 20),
+        ("ring-10000.json", 10_000, 100),
+    ] {
+        let s = Scenario::from_path(&scenarios_dir().join(file)).expect("loads");
+        let g = &s.facts().graph_intervals[0];
+        assert_eq!(
+            (g.edges, g.degree_min, g.degree_max, g.pinned),
+            (n, 2, 2, pinned),
+            "{file}"
+        );
+        assert!(g.unreachable.is_empty() && g.lambda_min > 0.0, "{file}");
+        assert_eq!(s.formations[0].offsets.len(), n);
+    }
 }
