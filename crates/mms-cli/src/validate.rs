@@ -80,7 +80,9 @@ fn describe(f: &Facts, description: &str) -> String {
             g.edges, g.degree_min, g.degree_max, g.pinned
         );
         if g.eigenvalues.is_empty() {
-            let how_min = if g.lambda_min_is_exact {
+            let how_min = if !g.unreachable.is_empty() {
+                "A1 fails: exactly 0"
+            } else if g.lambda_min_is_exact {
                 "Lanczos on the inverse"
             } else {
                 "approximate: Lanczos, the factor did not fit"

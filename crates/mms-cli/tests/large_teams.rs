@@ -50,6 +50,24 @@ fn validate_prints_what_the_generators_made() {
 }
 
 #[test]
+fn validate_says_when_a_large_team_breaks_a1() {
+    let out = mms()
+        .arg("validate")
+        .arg(scenario("ring-1000.json"))
+        .args(["--set", "graph.pinning={\"first\": 0}"])
+        .assert()
+        .success();
+    let text = String::from_utf8(out.get_output().stdout.clone()).unwrap();
+    for needle in [
+        "unreachable from the leader: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, …] (1000 in all) (A1 FAILS)",
+        "1000 edges, degree 2..2, 0 pinned",
+        "λmin 0.000000 (A1 fails: exactly 0)",
+    ] {
+        assert!(text.contains(needle), "validate lacks {needle}:\n{text}");
+    }
+}
+
+#[test]
 fn a_bad_generator_field_exits_2_naming_it() {
     let out = mms()
         .arg("validate")
