@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """Sweep cost per agent-step on rings of n agents, whole process, one thread.
 
-Writes a ring scenario per n (agent 0 pinned, a closed polygon formation, the paper's law
-with implicit-local at 10 ms, a 2 s horizon) into a temporary folder, runs
+Writes a ring scenario per n (generators: a ring, agent 0 pinned, a polygon formation of
+radius 1; the paper's law with implicit-local at 10 ms, a 2 s horizon) into a temporary
+folder, runs
 `mms-cli sweep --threads 1` on it with each binary given, and prints ns per agent-step
 (process wall time / (runs x periods x n)) side by side, so that two builds compare in one
 run on the same machine.
@@ -22,13 +23,7 @@ from pathlib import Path
 
 
 def ring_scenario(n: int, duration: float) -> dict:
-    offsets = []
-    for i in range(n):
-        angle = 2.0 * math.pi * i / n
-        offsets.append([math.cos(angle), math.sin(angle)])
-    mean = [sum(o[k] for o in offsets) / n for k in range(2)]
-    offsets = [[o[0] - mean[0], o[1] - mean[1]] for o in offsets]
-    edges = [[i, (i + 1) % n, 1.0] for i in range(n)] if n > 2 else [[0, 1, 1.0]]
+    # The ring, its pinning and the polygon are generators, expanded by the loader.
     return {
         "name": f"ring-{n}",
         "agents": {
@@ -36,9 +31,9 @@ def ring_scenario(n: int, duration: float) -> dict:
             "model": {"type": "planar2", "m1": 1.0, "m2": 1.0, "l1": 1.0, "l2": 1.0,
                       "lc1": 0.5, "lc2": 0.5, "i1": 1 / 12, "i2": 1 / 12, "g": 9.81},
         },
-        "graph": {"edges": edges, "pinning": [1.0] + [0.0] * (n - 1)},
+        "graph": {"ring": {}, "pinning": {"first": 1}},
         "leader": {"type": "circle", "radius": 30.0, "omega": 0.05 * math.pi},
-        "formations": [{"offsets": offsets}],
+        "formations": [{"polygon": {"radius": 1.0}}],
         "controller": {"alpha1": 0.2, "beta": 4.0,
                        "phi": {"type": "linear", "gain": 100.0},
                        "psi": {"type": "linear", "gain": 100.0}},
