@@ -516,3 +516,32 @@ fn a_large_unpinned_team_gets_a_short_a1_warning() {
     );
     assert_eq!(s.facts().graph_intervals[0].unreachable.len(), 1000);
 }
+
+#[test]
+fn a_generated_team_is_the_team_written_out() {
+    let n = 50;
+    let generated = Scenario::from_value(team(
+        n,
+        json!({"ring": {"weight": 0.5}, "pinning": {"every": 10, "gain": 2.0}}),
+        json!([{"polygon": {"radius": 2.0, "phase": 0.1}}]),
+    ))
+    .unwrap_or_else(|e| panic!("{e}"));
+    let edges: Vec<Value> = (0..n).map(|i| json!([i, (i + 1) % n, 0.5])).collect();
+    let pinning: Vec<f64> = (0..n)
+        .map(|i| if i % 10 == 0 { 2.0 } else { 0.0 })
+        .collect();
+    let offsets = generators::polygon(n, 2, 2.0, 0.1, [0, 1]);
+    let written = Scenario::from_value(team(
+        n,
+        json!({"edges": edges, "pinning": pinning}),
+        json!([{"offsets": offsets}]),
+    ))
+    .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(generated, written);
+    // The polygon before centring is the one of the definition.
+    for (i, row) in offsets.iter().enumerate() {
+        let angle = std::f64::consts::TAU * i as f64 / n as f64 + 0.1;
+        assert!((row[0] - 2.0 * angle.cos()).abs() < 1e-12);
+        assert!((row[1] - 2.0 * angle.sin()).abs() < 1e-12);
+    }
+}
