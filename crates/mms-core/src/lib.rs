@@ -29,6 +29,7 @@ mod formation;
 mod imperfect;
 mod initial;
 mod integrator;
+mod kinematics;
 mod lanes;
 mod leader;
 mod metrics;
@@ -63,6 +64,7 @@ pub use initial::{InitialStream, initial_rng, uniform_fill, uniform_fill_values}
 pub use integrator::{
     Integrator, integrate_held_torque, integrate_held_torque_from, integrate_torque_profile,
 };
+pub use kinematics::ArmPoints;
 pub use leader::{Leader, LeaderState, MAX_POLY_COEFFS, StandardLeader};
 pub use metrics::{Errors, Metric, record_errors};
 pub use model::{CoriolisMatrix, Manipulator};

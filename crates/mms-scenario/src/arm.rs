@@ -361,3 +361,42 @@ impl AnyArm {
             .to_vec())
     }
 }
+
+impl<const M: usize> TeamArm<M> {
+    /// Where the joints and the tip are at q, in the arm's base frame (m): in the x–y plane
+    /// for the planar kinds, in 3-D for a serial chain (mms_core's `forward_kinematics`).
+    pub fn forward_kinematics(&self, q: &Vector<f64, M>) -> mms_core::ArmPoints<M> {
+        match self {
+            TeamArm::Planar2(a) => {
+                let p = a.forward_kinematics(&to2(q));
+                mms_core::ArmPoints {
+                    joints: core::array::from_fn(|k| p.joints[k]),
+                    tip: p.tip,
+                }
+            }
+            TeamArm::Planar(a) => a.forward_kinematics(q),
+            TeamArm::Serial(a) => a.forward_kinematics(q),
+        }
+    }
+
+    /// Whether the arm moves in its x–y plane (the planar kinds) rather than in space.
+    pub fn is_planar(&self) -> bool {
+        !matches!(self, TeamArm::Serial(_))
+    }
+}
+
+impl AnyArm {
+    /// The m joints, then the tip, at q (length m), each [x, y, z] in the base frame (m).
+    pub fn forward_kinematics(&self, q: &[f64]) -> Vec<[f64; 3]> {
+        on_arm!(self, a, M => a
+            .forward_kinematics(&vec_of::<M>(q))
+            .points()
+            .map(|p| [p.x, p.y, p.z])
+            .collect())
+    }
+
+    /// Whether the arm moves in its x–y plane (the planar kinds) rather than in space.
+    pub fn is_planar(&self) -> bool {
+        on_arm!(self, a, _M => a.is_planar())
+    }
+}
