@@ -2,7 +2,7 @@
 //! are checked against the scenario in the subcommands.
 
 use crate::plot::Plane;
-use clap::{Args, Parser, Subcommand};
+use clap::{ArgGroup, Args, Parser, Subcommand};
 use std::num::{NonZeroU64, NonZeroUsize};
 use std::path::PathBuf;
 
@@ -32,8 +32,8 @@ pub enum Command {
     /// depend on --threads. The table goes to stdout, a progress bar to stderr when it is a
     /// terminal, the scenario's warnings to stderr.
     Sweep(SweepArgs),
-    /// One run: a short summary on stdout, optionally the trajectory, the final state and
-    /// the paper's figures.
+    /// One run: a short summary on stdout, optionally the trajectory, the final state,
+    /// the paper's figures and an animation of the arms (--animate).
     Simulate(SimulateArgs),
     /// Check a scenario and print what it implies (sizes, α2, graph spectra, A1/A2, dwell
     /// intervals, the estimator bound T_f) and its warnings. Exit 0 if it is valid (even with
@@ -92,6 +92,7 @@ pub struct SweepArgs {
 
 /// `mms-cli simulate`.
 #[derive(Debug, Args)]
+#[command(group(ArgGroup::new("drawings").args(["plot", "animate"]).multiple(true)))]
 pub struct SimulateArgs {
     #[command(flatten)]
     pub scenario: ScenarioArgs,
@@ -137,12 +138,64 @@ pub struct SimulateArgs {
     #[arg(long, value_name = "DIR")]
     pub plot: Option<PathBuf>,
 
-    /// The plane of fig5-paths (with --plot): joints I and J, 0-based and distinct, on the
-    /// x and y axes (labelled q_i,I+1 and q_i,J+1) [default: 0,1, the paper's plane]. Both
-    /// must be below the scenario's joint count m. Arms with one joint have no plane:
-    /// fig5-paths then shows q_i,1 against time.
-    #[arg(long, value_name = "I,J", requires = "plot", value_parser = Plane::parse)]
+    /// The plane of fig5-paths (with --plot) and of the animation's joint-space panel (with
+    /// --animate): joints I and J, 0-based and distinct, on the x and y axes (labelled
+    /// q_i,I+1 and q_i,J+1) [default: 0,1, the paper's plane]. Both must be below the
+    /// scenario's joint count m. Arms with one joint have no plane: fig5-paths and the
+    /// panel then show q_i,1 against time.
+    #[arg(long, value_name = "I,J", requires = "drawings", value_parser = Plane::parse)]
     pub plane: Option<Plane>,
+
+    /// Animate the run into FILE.gif, or FILE.mp4 (encoded by ffmpeg, which must be on
+    /// PATH). Each frame shows every agent's arm drawn as its links at q_i(t), each at its
+    /// own base, side by side (planar arms in their vertical plane, URDF arms in an oblique
+    /// side view, x right, z up, y receding), with a grey ghost of the arm at its target
+    /// x0 + η_i; beside them the joint-space view of --plane (each agent's q_i as a dot
+    /// with a trail, its target as a ring, the leader x0 as a cross on its path); the time,
+    /// the formation and the graph in force, and a red frame with a label for half a second
+    /// after the formation or the graph switches. The frames sample the run evenly from
+    /// t = 0 to its end. Any other extension, an .mp4 without ffmpeg or a directory that
+    /// cannot be written exit 2 before the run; the file is written whole or not at all.
+    #[arg(long, value_name = "FILE.gif|FILE.mp4")]
+    pub animate: Option<PathBuf>,
+
+    /// Frames per second of --animate, 1 to 50 (a GIF stores 100/fps centiseconds per
+    /// frame, rounded).
+    #[arg(long, value_name = "N", default_value = "20", requires = "animate",
+          value_parser = clap::value_parser!(u32).range(1..=50))]
+    pub fps: u32,
+
+    /// Length of the --animate animation in seconds (more than 0, at most 600) [default:
+    /// the run's duration clamped to 3..10 s; the paper's 50 s run: 10 s, 200 frames].
+    #[arg(long, value_name = "SECONDS", requires = "animate", value_parser = parse_duration)]
+    pub duration: Option<f64>,
+
+    /// Size of the --animate frames in pixels, WIDTHxHEIGHT, each 240 to 4096.
+    #[arg(long, value_name = "WxH", default_value = "960x480", requires = "animate",
+          value_parser = parse_size)]
+    pub size: (u32, u32),
+}
+
+/// `--duration`: seconds, more than 0 and at most 600.
+fn parse_duration(text: &str) -> Result<f64, String> {
+    match text.trim().parse::<f64>() {
+        Ok(d) if d > 0.0 && d <= 600.0 => Ok(d),
+        _ => Err("expected a number of seconds, more than 0 and at most 600".to_owned()),
+    }
+}
+
+/// `--size`: WIDTHxHEIGHT, each 240 to 4096 pixels.
+fn parse_size(text: &str) -> Result<(u32, u32), String> {
+    let usage = "expected WIDTHxHEIGHT, each 240 to 4096 pixels, e.g. 960x480";
+    let (w, h) = text.split_once(['x', 'X']).ok_or(usage)?;
+    let side = |s: &str| {
+        s.trim()
+            .parse::<u32>()
+            .ok()
+            .filter(|v| (240..=4096).contains(v))
+            .ok_or(usage)
+    };
+    Ok((side(w)?, side(h)?))
 }
 
 /// `mms-cli validate`.

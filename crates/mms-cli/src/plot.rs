@@ -15,12 +15,12 @@ use crate::exit_codes::BadInput;
 use crate::output::write_atomic;
 use anyhow::{Context, Result, anyhow};
 use mms_core::Metric;
+use mms_draw::{FAMILY, color, extremes, padded, register_font};
 use mms_experiment::{AnySimulation, Experiment, LeaderValues, Trajectory};
 use mms_scenario::Scenario;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
-use std::sync::Once;
 
 /// The figures' file stems (each written as .svg and .png).
 pub const FIGURES: [&str; 4] = [
@@ -29,45 +29,6 @@ pub const FIGURES: [&str; 4] = [
     "fig5-paths",
     "errors",
 ];
-
-static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
-const FAMILY: &str = "sans-serif";
-
-/// Agent colours (Tableau 10), cycled.
-const COLORS: [RGBColor; 10] = [
-    RGBColor(31, 119, 180),
-    RGBColor(255, 127, 14),
-    RGBColor(44, 160, 44),
-    RGBColor(214, 39, 40),
-    RGBColor(148, 103, 189),
-    RGBColor(140, 86, 75),
-    RGBColor(227, 119, 194),
-    RGBColor(127, 127, 127),
-    RGBColor(188, 189, 34),
-    RGBColor(23, 190, 207),
-];
-
-fn color(i: usize) -> RGBColor {
-    COLORS[i % COLORS.len()]
-}
-
-fn register_font() -> Result<()> {
-    static ONCE: Once = Once::new();
-    let mut result = Ok(());
-    ONCE.call_once(|| {
-        for style in [
-            FontStyle::Normal,
-            FontStyle::Bold,
-            FontStyle::Italic,
-            FontStyle::Oblique,
-        ] {
-            if plotters::style::register_font(FAMILY, style, FONT).is_err() {
-                result = Err(anyhow!("the embedded font cannot be loaded"));
-            }
-        }
-    });
-    result
-}
 
 /// Two joints (0-based, distinct) whose plane `fig5-paths` draws: `--plane I,J`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -391,23 +352,6 @@ fn render(dir: &Path, name: &str, size: (u32, u32), figure: Figure, data: &PlotD
         let _ = std::fs::remove_file(&tmp);
     }
     done
-}
-
-/// [lo, hi] padded by 5 %, never empty.
-fn padded(lo: f64, hi: f64) -> (f64, f64) {
-    if !(lo.is_finite() && hi.is_finite()) {
-        return (-1.0, 1.0);
-    }
-    let span = (hi - lo).max(1e-9 * hi.abs().max(1.0));
-    (lo - 0.05 * span, hi + 0.05 * span)
-}
-
-fn extremes(values: impl Iterator<Item = f64>) -> (f64, f64) {
-    values
-        .filter(|x| x.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| {
-            (lo.min(x), hi.max(x))
-        })
 }
 
 /// Fig. 3: q̄_i,j and q̄̇_i,j against time for every joint j. For the paper's two joints the

@@ -42,18 +42,29 @@ pub fn run(args: &SimulateArgs) -> Result<ExitCode> {
         check_output_dir("--plot", d)?;
     }
     let paths = plot::Paths::of(args.plane, scenario.joints())?;
+    let animation = animation_options(args);
+    if let Some(p) = &args.animate {
+        mms_draw::check_output(p, &animation, scenario.joints()).map_err(animation_error)?;
+    }
     load::warn(scenario);
 
     let periods = scenario.periods();
     let every = args.every.get();
     let plot_stride = periods.div_ceil(MAX_PLOT_POINTS).max(1);
-    // One recording serves both: its grid is every period either needs.
-    let grid = match (args.out.is_some(), args.plot.is_some()) {
-        (true, true) => gcd(every, plot_stride),
-        (true, false) => every,
-        (false, true) => plot_stride,
-        (false, false) => periods.saturating_add(1),
-    };
+    // The animation's frames are evenly spaced: a recording every `stride` periods has a
+    // sample within half a stride of each.
+    let frames = u64::try_from(animation.frames(scenario.simulation.duration)).unwrap_or(1);
+    let animate_stride = (periods / frames.saturating_sub(1).max(1)).max(1);
+    // One recording serves all: its grid is every period any of them needs.
+    let grid = [
+        args.out.as_ref().map(|_| every),
+        args.plot.as_ref().map(|_| plot_stride),
+        args.animate.as_ref().map(|_| animate_stride),
+    ]
+    .into_iter()
+    .flatten()
+    .reduce(gcd)
+    .unwrap_or(periods.saturating_add(1));
     let start = Instant::now();
     // The random imperfections (noise, losses, mismatch) of run K of seed S, also for an
     // `--initial` state.
@@ -79,6 +90,13 @@ pub fn run(args: &SimulateArgs) -> Result<ExitCode> {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
         plot::figures(dir, &experiment, traj, &on(plot_stride), paths)?;
     }
+    let animated = match &args.animate {
+        Some(p) => Some((
+            p.as_path(),
+            mms_draw::animate(p, &experiment, traj, &animation).map_err(animation_error)?,
+        )),
+        None => None,
+    };
 
     let text = report(
         &experiment,
@@ -87,6 +105,7 @@ pub fn run(args: &SimulateArgs) -> Result<ExitCode> {
         &run,
         wall,
         args.plot.as_deref().map(|dir| (dir, paths)),
+        animated,
     );
     let mut stdout = std::io::stdout().lock();
     stdout.write_all(text.as_bytes())?;
@@ -245,6 +264,7 @@ fn report(
     result: &RecordedRun,
     wall: f64,
     plot: Option<(&Path, plot::Paths)>,
+    animated: Option<(&Path, mms_draw::AnimationSummary)>,
 ) -> String {
     let scenario = experiment.scenario();
     let traj = &result.trajectory;
@@ -341,5 +361,38 @@ fn report(
             None => out.push('\n'),
         }
     }
+    if let Some((path, a)) = animated {
+        let _ = writeln!(
+            out,
+            "animation {}: {} frames of {}x{} at {} fps ({:.1} s, {:.1}x the run's speed), {:.1} MB",
+            path.display(),
+            a.frames,
+            a.size.0,
+            a.size.1,
+            a.fps,
+            a.frames as f64 / f64::from(a.fps),
+            a.speed,
+            a.bytes as f64 / 1e6
+        );
+    }
     out
+}
+
+/// The animation's options from the flags.
+fn animation_options(args: &SimulateArgs) -> mms_draw::AnimationOptions {
+    mms_draw::AnimationOptions {
+        fps: args.fps,
+        duration: args.duration,
+        size: args.size,
+        plane: args.plane.map(|p| (p.0, p.1)),
+    }
+}
+
+/// A request that cannot be met is bad input (exit 2); a failure while writing is not.
+fn animation_error(error: mms_draw::AnimationError) -> anyhow::Error {
+    if error.is_bad_input() {
+        BadInput(format!("--animate {error}")).into()
+    } else {
+        anyhow::Error::new(error).context("--animate")
+    }
 }

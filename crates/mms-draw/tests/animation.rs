@@ -1,0 +1,176 @@
+//! The animation written, decoded back and looked at: frame count and size, the arms' pixels
+//! where the forward kinematics puts the links, the switch flash, and nothing half-written
+//! on bad input.
+
+use mms_draw::{Animation, AnimationError, AnimationOptions, Format, animate, check_output, color};
+use mms_experiment::{Experiment, Trajectory};
+use std::path::Path;
+
+/// The paper's scenario for 20 s (one formation switch, at 15 s), recorded every 10 periods.
+fn paper_run() -> (Experiment, Trajectory) {
+    let scenario = mms_scenario::Scenario::from_json_with_overrides(
+        mms_scenario::PAPER_JSON,
+        &["simulation.duration=20".to_owned()],
+    )
+    .unwrap();
+    let experiment = Experiment::new(scenario);
+    let initial = experiment.scenario().initial_state(1, 0);
+    let run = experiment.simulate(&initial, 1, 0, 10);
+    (experiment, run.trajectory)
+}
+
+/// The frames of a GIF, each composed onto the previous one, as RGB.
+fn decode(path: &Path) -> (u32, u32, Vec<Vec<u8>>) {
+    let mut options = gif::DecodeOptions::new();
+    options.set_color_output(gif::ColorOutput::RGBA);
+    let mut decoder = options
+        .read_info(std::fs::File::open(path).unwrap())
+        .unwrap();
+    let (w, h) = (usize::from(decoder.width()), usize::from(decoder.height()));
+    let mut canvas = vec![255u8; w * h * 3];
+    let mut frames = Vec::new();
+    while let Some(frame) = decoder.read_next_frame().unwrap() {
+        let (left, top) = (usize::from(frame.left), usize::from(frame.top));
+        let fw = usize::from(frame.width);
+        for (k, px) in frame.buffer.chunks_exact(4).enumerate() {
+            if px[3] == 0 {
+                continue;
+            }
+            let (x, y) = (left + k % fw, top + k / fw);
+            canvas[(y * w + x) * 3..(y * w + x) * 3 + 3].copy_from_slice(&px[..3]);
+        }
+        frames.push(canvas.clone());
+    }
+    (w as u32, h as u32, frames)
+}
+
+fn pixel(frame: &[u8], w: u32, (x, y): (i32, i32)) -> [u8; 3] {
+    let k = (y as usize * w as usize + x as usize) * 3;
+    [frame[k], frame[k + 1], frame[k + 2]]
+}
+
+/// Whether a pixel within 2 px of (x, y) has the colour `c`.
+fn near(frame: &[u8], (w, h): (u32, u32), (x, y): (i32, i32), c: [u8; 3]) -> bool {
+    (-2..=2).any(|dy| {
+        (-2..=2).any(|dx| {
+            let (px, py) = (x + dx, y + dy);
+            px >= 0
+                && py >= 0
+                && (px as u32) < w
+                && (py as u32) < h
+                && pixel(frame, w, (px, py)) == c
+        })
+    })
+}
+
+fn save_png(path: &Path, (w, h): (u32, u32), rgb: &[u8]) {
+    let file = std::io::BufWriter::new(std::fs::File::create(path).unwrap());
+    let mut encoder = png::Encoder::new(file, w, h);
+    encoder.set_color(png::ColorType::Rgb);
+    encoder.set_depth(png::BitDepth::Eight);
+    encoder
+        .write_header()
+        .unwrap()
+        .write_image_data(rgb)
+        .unwrap();
+}
+
+#[test]
+fn a_gif_of_the_paper_decodes_with_its_frames_and_shows_the_arms() {
+    let (experiment, traj) = paper_run();
+    let options = AnimationOptions {
+        fps: 10,
+        duration: Some(4.0),
+        ..AnimationOptions::default()
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("paper.gif");
+    let summary = animate(&path, &experiment, &traj, &options).unwrap();
+    assert_eq!(summary.frames, 40);
+    assert_eq!(summary.size, (960, 480));
+    assert_eq!(summary.bytes, std::fs::metadata(&path).unwrap().len());
+    assert!(summary.bytes < 2_000_000, "{} bytes", summary.bytes);
+    assert!((summary.speed - 5.0).abs() < 1e-9, "{}", summary.speed);
+
+    let (w, h, frames) = decode(&path);
+    assert_eq!((w, h), (960, 480));
+    assert_eq!(frames.len(), 40);
+
+    // Every link of every agent is drawn in the agent's colour: the midpoint of each
+    // segment between the pixels of consecutive joints (and the tip) has it within 2 px.
+    let animation = Animation::new(&experiment, &traj, &options).unwrap();
+    for f in [0, 13, 39] {
+        for i in 0..6 {
+            let c = color(i);
+            let arm = animation.arm_pixels(f, i);
+            for pair in arm.windows(2) {
+                let mid = ((pair[0].0 + pair[1].0) / 2, (pair[0].1 + pair[1].1) / 2);
+                assert!(
+                    near(&frames[f], (w, h), mid, [c.0, c.1, c.2]),
+                    "frame {f}, agent {i}: no link colour near {mid:?} ({arm:?})"
+                );
+            }
+        }
+    }
+    // Frame 0 at t = 0, the last at the end of the run; the formation switch at t = 15 s
+    // flashes (a red frame border) in the frames just after it and only there.
+    assert_eq!(animation.time(0), 0.0);
+    assert!((animation.time(39) - 20.0).abs() < 1e-9);
+    let red = [230, 0, 0];
+    let flashing: Vec<usize> = (0..40)
+        .filter(|&f| pixel(&frames[f], w, (1, 240)) == red)
+        .collect();
+    let expected: Vec<usize> = (0..40).filter(|&f| animation.flashes(f)).collect();
+    assert_eq!(flashing, expected);
+    assert_eq!(expected.len(), 5, "{expected:?}");
+    let first = expected[0];
+    assert!(animation.time(first) >= 15.0 && animation.time(first - 1) < 15.0);
+
+    // For a person to look at: MMS_FRAME_PNG=dir writes frames 0 and the first flash.
+    if let Some(out) = std::env::var_os("MMS_FRAME_PNG") {
+        let out = Path::new(&out);
+        save_png(&out.join("frame-0.png"), (w, h), &frames[0]);
+        save_png(&out.join("frame-switch.png"), (w, h), &frames[first]);
+        save_png(&out.join("frame-last.png"), (w, h), &frames[39]);
+    }
+}
+
+#[test]
+fn bad_requests_are_refused_before_any_work_and_leave_nothing() {
+    let (experiment, traj) = paper_run();
+    let dir = tempfile::tempdir().unwrap();
+    let options = AnimationOptions::default();
+    let refused = |path: &Path, options: &AnimationOptions| -> AnimationError {
+        let e = animate(path, &experiment, &traj, options).unwrap_err();
+        assert!(e.is_bad_input(), "{e}");
+        e
+    };
+    let e = refused(&dir.path().join("a.avi"), &options);
+    assert!(e.to_string().contains("expected a .gif or .mp4"), "{e}");
+    let e = refused(&dir.path().join("no/such/a.gif"), &options);
+    assert!(e.to_string().contains("does not exist"), "{e}");
+    let e = refused(dir.path(), &options);
+    assert!(e.to_string().contains("expected a .gif"), "{e}");
+    let e = refused(
+        &dir.path().join("a.gif"),
+        &AnimationOptions {
+            fps: 0,
+            ..AnimationOptions::default()
+        },
+    );
+    assert!(e.to_string().contains("fps 0"), "{e}");
+    let e = refused(
+        &dir.path().join("a.gif"),
+        &AnimationOptions {
+            plane: Some((0, 2)),
+            ..AnimationOptions::default()
+        },
+    );
+    assert!(e.to_string().contains("plane 0,2"), "{e}");
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+    assert_eq!(
+        check_output(&dir.path().join("x.GIF"), &options, 2).unwrap(),
+        Format::Gif
+    );
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+}
