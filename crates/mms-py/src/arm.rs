@@ -370,6 +370,25 @@ impl PyArm {
         Ok(PyArray1::from_vec(py, self.arm.gravity(&q)))
     }
 
+    /// The positions of the m joints, then of the tip, at q: an (m + 1, 3) array of
+    /// [x, y, z] in the base frame (m). Planar arms lie in z = 0 (gravity along −y); a URDF
+    /// arm's joints are its link frames' origins and its tip the end of a uniform last link
+    /// (its frame's origin plus twice the way to its centre of mass).
+    fn forward_kinematics<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let q = self.vector(q, "q")?;
+        let points: Vec<Vec<f64>> = self
+            .arm
+            .forward_kinematics(&q)
+            .into_iter()
+            .map(|p| p.to_vec())
+            .collect();
+        Ok(PyArray2::from_vec2(py, &points)?)
+    }
+
     /// The torques tau = H(q) qdd + C(q, qd) qd + g(q), shape (m,).
     fn inverse_dynamics<'py>(
         &self,

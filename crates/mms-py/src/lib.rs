@@ -15,7 +15,9 @@
 //! `mms.ScenarioError` (a `ValueError`, with the field path), `mms.SimulationError` (a
 //! `RuntimeError`, with the time and agent of a diverged run), `ValueError` for wrongly
 //! shaped or typed arrays and bad arm parameters, `FileNotFoundError` / `OSError` for
-//! scenario or URDF files that cannot be read, `IndexError` for an agent index out of range.
+//! scenario or URDF files that cannot be read, `IndexError` for an agent index out of range;
+//! an animation (`Trajectory.animate`) that cannot be made raises `ValueError`, one that fails
+//! while writing `OSError`.
 #![warn(missing_docs)]
 
 mod arm;
@@ -65,6 +67,10 @@ pub(crate) enum Error {
     Urdf(PathBuf, mms_urdf::UrdfError),
     /// An index out of range: `IndexError` with this message.
     Index(String),
+    /// An animation that cannot be made (`ValueError`: a file name, an option, no ffmpeg
+    /// for an .mp4, a directory that cannot be written) or written (`OSError`; ffmpeg
+    /// failing: `RuntimeError`).
+    Animation(mms_draw::AnimationError),
 }
 
 impl From<LibScenarioError> for Error {
@@ -144,6 +150,11 @@ impl From<Error> for PyErr {
             }
             Error::Urdf(path, e) => PyValueError::new_err(format!("{}: {e}", path.display())),
             Error::Index(message) => PyIndexError::new_err(message),
+            Error::Animation(e) if e.is_bad_input() => PyValueError::new_err(e.to_string()),
+            Error::Animation(e @ mms_draw::AnimationError::Io { .. }) => {
+                PyOSError::new_err(e.to_string())
+            }
+            Error::Animation(e) => PyRuntimeError::new_err(e.to_string()),
         }
     }
 }

@@ -13,6 +13,7 @@ use numpy::prelude::*;
 use numpy::{PyArray1, PyArray2, PyArray3};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
+use std::path::PathBuf;
 use std::sync::Arc;
 
 /// Agent-periods stepped with the GIL released between two checks for Ctrl-C (about a
@@ -117,9 +118,9 @@ fn ultimate_dict<'py>(
 fn trajectory_to_py(
     py: Python<'_>,
     traj: mms_experiment::Trajectory,
-    setup: &mms_experiment::Setup,
+    experiment: &Arc<Experiment>,
 ) -> PyResult<Trajectory> {
-    let ultimate = ultimate_dict(py, &traj, setup)?.unbind();
+    let ultimate = ultimate_dict(py, &traj, experiment.setup())?.unbind();
     let shape = [traj.len(), traj.agents, traj.joints];
     let cube = |v: Vec<f64>| -> PyResult<Py<PyArray3<f64>>> {
         Ok(PyArray1::from_vec(py, v).reshape(shape)?.unbind())
@@ -137,6 +138,7 @@ fn trajectory_to_py(
         tau: cube(traj.tau)?,
         errors: errors.unbind(),
         ultimate,
+        experiment: Arc::clone(experiment),
     })
 }
 
@@ -479,7 +481,7 @@ impl PySimulation {
         let mut rec = Recorder::start(&*sim, every, reserve);
         step_to(py, sim, end, |s, e| rec.observe(s, e))?;
         let traj = rec.finish(sim, false);
-        trajectory_to_py(py, traj, slf.experiment.setup())
+        trajectory_to_py(py, traj, &slf.experiment)
     }
 
     /// Replaces q, q̇, a (those given, (n, m) each) and the period index k.
@@ -560,10 +562,57 @@ pub(crate) struct Trajectory {
     /// values for this run); NaN where an interval has no recorded instant.
     #[pyo3(get)]
     ultimate: Py<PyDict>,
+    /// The scenario's experiment: the arms, the leader and the formation `animate` draws.
+    experiment: Arc<Experiment>,
 }
 
 #[pymethods]
 impl Trajectory {
+    /// Animates the run into `path` (`.gif`, or `.mp4` through ffmpeg on PATH), as
+    /// `mms-cli simulate --animate`: the same frames from the same code (mms-draw), drawn
+    /// from `t` and `q` (the recorded samples nearest each frame's instant), GIL released.
+    /// Written whole or not at all. Returns what was written: frames, width, height, fps,
+    /// bytes, speed (seconds of the run per second of the animation).
+    #[pyo3(signature = (path, *, fps = 20, duration = None, size = (960, 480), plane = None))]
+    fn animate<'py>(
+        &self,
+        py: Python<'py>,
+        path: PathBuf,
+        fps: u32,
+        duration: Option<f64>,
+        size: (u32, u32),
+        plane: Option<(usize, usize)>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let q = self.q.bind(py).readonly();
+        let shape = q.shape().to_vec();
+        let traj = mms_experiment::Trajectory {
+            agents: shape[1],
+            joints: shape[2],
+            k: self.k.bind(py).readonly().as_array().to_vec(),
+            t: self.t.bind(py).readonly().as_array().to_vec(),
+            q: q.as_array().iter().copied().collect(),
+            ..mms_experiment::Trajectory::default()
+        };
+        let options = mms_draw::AnimationOptions {
+            fps,
+            duration,
+            size,
+            plane,
+        };
+        let experiment = &self.experiment;
+        let summary = py
+            .detach(|| mms_draw::animate(&path, experiment, &traj, &options))
+            .map_err(Error::Animation)?;
+        let d = PyDict::new(py);
+        d.set_item("frames", summary.frames)?;
+        d.set_item("width", summary.size.0)?;
+        d.set_item("height", summary.size.1)?;
+        d.set_item("fps", summary.fps)?;
+        d.set_item("bytes", summary.bytes)?;
+        d.set_item("speed", summary.speed)?;
+        Ok(d)
+    }
+
     fn __len__(&self, py: Python<'_>) -> usize {
         self.t.bind(py).len()
     }

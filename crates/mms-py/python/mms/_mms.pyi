@@ -165,6 +165,9 @@ class Arm:
         """C(q, qd) qd + g(q)."""
     def gravity(self, q: _ArrayLike1) -> _F64Array:
         """g(q) = bias(q, 0)."""
+    def forward_kinematics(self, q: _ArrayLike1) -> _F64Array:
+        """The m joints, then the tip, at q: (m + 1, 3) positions [x, y, z] in the base frame
+        (planar arms in z = 0; a URDF arm's tip is the end of a uniform last link)."""
     def inverse_dynamics(self, q: _ArrayLike1, qd: _ArrayLike1, qdd: _ArrayLike1) -> _F64Array:
         """tau = H(q) qdd + C(q, qd) qd + g(q)."""
     def forward_dynamics(self, q: _ArrayLike1, qd: _ArrayLike1, tau: _ArrayLike1) -> _F64Array:
@@ -195,6 +198,22 @@ class Trajectory:
         """``{"max": {metric: (intervals,)}, "rms": {...}}``: the max and RMS of each error over
         the last ``settle.window`` seconds of each dwell interval, over the recorded samples
         (every period: the sweep's values for the run); NaN where none."""
+    def animate(
+        self,
+        path: str | PathLike[str],
+        *,
+        fps: int = 20,
+        duration: float | None = None,
+        size: tuple[int, int] = ...,
+        plane: tuple[int, int] | None = None,
+    ) -> dict[str, float]:
+        """Animates the run into ``path`` (``.gif``, or ``.mp4`` through ffmpeg on PATH), as
+        ``mms-cli simulate --animate``: every agent's arm at its base, the joint-space view of
+        ``plane``, the time, switches flashed. ``size`` defaults to (960, 480), ``duration``
+        (s) to the run's length clamped to [3, 10]. Written whole or not at all;
+        ``ValueError`` for a bad file name, option, missing ffmpeg or unwritable directory.
+        Returns frames, width, height, fps, bytes and speed (run seconds per animation
+        second)."""
     def __len__(self) -> int: ...
 
 @final
