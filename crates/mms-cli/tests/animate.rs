@@ -1,4 +1,5 @@
-//! `mms-cli simulate --animate`: the file decodes with the asked-for frames and size; bad
+//! `mms-cli simulate --animate`: the file decodes with the asked-for frames and size; an MP4
+//! goes through ffmpeg (a stand-in script here) whole or not at all; bad
 //! requests (an unknown extension, an .mp4 without ffmpeg, a path that cannot be written,
 //! options out of range) exit 2 before the run and write nothing.
 
@@ -134,4 +135,68 @@ fn a_directory_without_write_permission_is_refused() {
         text.contains("/proc/mms-run.gif: cannot write in /proc"),
         "{text}"
     );
+}
+
+/// A stand-in for ffmpeg on PATH: a shell script that copies its input (the raw frames) to
+/// its last argument, or fails with a message.
+#[cfg(unix)]
+fn fake_ffmpeg(dir: &Path, body: &str) -> PathBuf {
+    use std::os::unix::fs::PermissionsExt;
+    let bin = dir.join("bin");
+    std::fs::create_dir_all(&bin).unwrap();
+    let path = bin.join("ffmpeg");
+    std::fs::write(&path, format!("#!/bin/sh\n{body}\n")).unwrap();
+    std::fs::set_permissions(&path, std::fs::Permissions::from_mode(0o755)).unwrap();
+    bin
+}
+
+#[cfg(unix)]
+#[test]
+fn an_mp4_is_piped_to_ffmpeg_and_renamed_or_nothing_is_left() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    std::fs::create_dir(&out).unwrap();
+    let path = out.join("run.mp4");
+    // Raw RGB in: 10 frames of 320 × 240 × 3 bytes, all of them.
+    let bin = fake_ffmpeg(
+        dir.path(),
+        r#"for last; do :; done; exec /bin/cat > "$last""#,
+    );
+    simulate(&["--fps", "5", "--duration", "2", "--size", "320x240"])
+        .arg("--animate")
+        .arg(&path)
+        .env("PATH", &bin)
+        .assert()
+        .success();
+    assert_eq!(std::fs::metadata(&path).unwrap().len(), 10 * 320 * 240 * 3);
+    assert_eq!(files_in(&out), ["run.mp4"]);
+
+    // ffmpeg failing: its message, exit 1 (the request was fine), the old file untouched and
+    // no temporary file left.
+    let bin = fake_ffmpeg(
+        dir.path(),
+        "/bin/cat > /dev/null; echo 'no encoder' >&2; exit 3",
+    );
+    let assert = simulate(&["--fps", "5", "--duration", "2", "--size", "320x240"])
+        .arg("--animate")
+        .arg(&path)
+        .env("PATH", &bin)
+        .assert()
+        .code(1);
+    let text = String::from_utf8(assert.get_output().stderr.clone()).unwrap();
+    assert!(
+        text.contains("ffmpeg failed") && text.contains("no encoder"),
+        "{text}"
+    );
+    assert_eq!(std::fs::metadata(&path).unwrap().len(), 10 * 320 * 240 * 3);
+    assert_eq!(files_in(&out), ["run.mp4"]);
+
+    // An odd size cannot be an MP4.
+    let text = refused(
+        simulate(&["--size", "321x240"])
+            .arg("--animate")
+            .arg(&path)
+            .env("PATH", &bin),
+    );
+    assert!(text.contains("must be even"), "{text}");
 }
