@@ -14,7 +14,10 @@
 //!   initial state drawn from (S, k) alone, runs are spread over a rayon pool, and the
 //!   [`Summary`] (settle statistics and ultimate bounds per dwell interval and metric, the
 //!   estimator bound, the diverged runs, one row per run) does not depend on the thread
-//!   count. Memory grows only by one summary row per run.
+//!   count. Memory grows only by one summary row per run;
+//! - [`Grid`] is a grid study: the cartesian product of scenario values by dotted path,
+//!   every cell a full sweep over the same seeds ([`GridPlan::sweep`]), its JSON read back
+//!   by [`GridView`] for tables, CSV rows, heat maps and arrays.
 //!
 //! The math is described in the repository's `docs/model.md`.
 //!
@@ -35,6 +38,7 @@
 
 mod dispatch;
 mod experiment;
+mod grid;
 mod record;
 mod run;
 mod setup;
@@ -46,6 +50,10 @@ mod ultimate;
 
 pub use dispatch::Runner;
 pub use experiment::{Experiment, FinalState, RecordedRun};
+pub use grid::{
+    Axis, Cell, CellSummary, CellSummaryView, CellView, Grid, GridError, GridPlan, GridRow,
+    GridSummary, GridView, StatKind, Statistic, show_value,
+};
 pub use record::{Recorder, Trajectory};
 pub use run::{RunOutcome, RunSettle, drive, step_until};
 pub use setup::{Setup, setups_built};

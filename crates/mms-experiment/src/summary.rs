@@ -10,10 +10,10 @@ use crate::setup::Setup;
 use crate::stats::settle_stats;
 use crate::ultimate::UltimateBound;
 use mms_core::Metric;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// One value per metric, in the order of [`Metric::ALL`].
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PerMetric<T> {
     /// e_F.
     pub formation: T,
@@ -51,7 +51,7 @@ impl<T> PerMetric<T> {
 }
 
 /// Settle statistics of one metric in one dwell interval.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct MetricSummary {
     /// The tolerance.
     pub tol: f64,
@@ -71,7 +71,7 @@ pub struct MetricSummary {
 
 /// Median, 95th percentile (nearest rank) and largest value of one quantity across the runs
 /// that have it (all `null` if none has).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Spread {
     /// Median (mean of the two middle values for an even count).
     pub median: Option<f64>,
@@ -94,7 +94,7 @@ impl Spread {
 
 /// The ultimate bound of one metric in one dwell interval across the runs (diverged runs
 /// have none).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct UltimateSummary {
     /// The window (s): the last `window` seconds of the interval (all of it if shorter).
     pub window: f64,
@@ -107,7 +107,7 @@ pub struct UltimateSummary {
 }
 
 /// One run's ultimate bounds: per metric, one value per dwell interval (`null` where none).
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PerRunUltimate {
     /// Max of each error over the window.
     pub max: PerMetric<Vec<Option<f64>>>,
@@ -116,7 +116,7 @@ pub struct PerRunUltimate {
 }
 
 /// One dwell interval [start, end).
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct IntervalSummary {
     /// t_s.
     pub start: f64,
@@ -138,7 +138,7 @@ pub struct EstimatorBoundSummary {
 }
 
 /// A run that left the finite numbers.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct DivergedRun {
     /// Run index.
     pub run: u64,
@@ -149,7 +149,7 @@ pub struct DivergedRun {
 }
 
 /// One run's row.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PerRun {
     /// Run index k.
     pub run: u64,
@@ -298,6 +298,17 @@ impl Summary {
             per_run,
             timing,
         }
+    }
+
+    /// The summary as JSON (the CLI's `--out`), the notes' remedies written as `set`
+    /// says (the front end's wording).
+    pub fn to_json(&self, set: SetSyntax<'_>) -> serde_json::Value {
+        let mut v = serde_json::to_value(self).unwrap_or(serde_json::Value::Null);
+        if let Some(obj) = v.as_object_mut() {
+            let notes: Vec<String> = self.notes.iter().map(|n| n.describe(set)).collect();
+            obj.insert("notes".to_owned(), notes.into());
+        }
+        v
     }
 
     /// The summary as JSON without `timing`: identical for identical sweeps.

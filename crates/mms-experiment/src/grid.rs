@@ -1,0 +1,804 @@
+//! Grid studies: the cartesian product of parameter values, each cell a full sweep over the
+//! same seeds.
+//!
+//! An [`Axis`] is a dotted scenario path (as in `--set`) with a list of values, written
+//! `path=v1,v2,v3` or `path=start:stop:count` (evenly spaced, both ends included). A [`Grid`]
+//! of axes has one [`Cell`] per combination of values, in row-major order (the last axis
+//! varies fastest); a cell is a list of `path=VALUE` overrides applied after the front end's
+//! own, so its scenario goes through the loader's override and validation path like any
+//! `--set`. [`GridPlan::sweep`] runs every cell's sweep with the same seed and run count, so
+//! run k of every cell starts from the same random draw (common random numbers: the cells
+//! compare run for run), and a cell's [`Summary`] is exactly the plain sweep's with the
+//! same overrides.
+//!
+//! The grid's JSON ([`GridSummary::to_json`]) holds every cell's full summary with its
+//! values; [`GridView`] reads it back for the front ends' tables, CSV rows, heat maps and
+//! arrays, picking one [`Statistic`] (`formation.median`, `tracking.settled`, …) per cell.
+
+use crate::experiment::Experiment;
+use crate::summary::{DivergedRun, IntervalSummary, MetricSummary, SetSyntax, Summary};
+use crate::sweep::{SweepError, SweepOptions};
+use mms_core::Metric;
+use mms_scenario::{Scenario, ScenarioError};
+use serde::{Deserialize, Serialize};
+use serde_json::Value;
+use std::sync::atomic::AtomicBool;
+use std::time::Instant;
+
+/// A grid that cannot be built or read.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum GridError {
+    /// An axis spec (`path=v1,v2` or `path=start:stop:count`) that does not parse.
+    #[error("grid {spec}: {message}")]
+    Spec {
+        /// The spec as given.
+        spec: String,
+        /// What is wrong and what was expected.
+        message: String,
+    },
+    /// No axis at all.
+    #[error("grid: no axes (expected at least one path=v1,v2,...)")]
+    NoAxes,
+    /// The same path on two axes.
+    #[error("grid {path}: the path is on two axes")]
+    DuplicateAxis {
+        /// The repeated path.
+        path: String,
+    },
+    /// A cell whose scenario the loader rejects (unknown path, wrong type, out of range).
+    #[error("grid cell {cell}: {source}")]
+    Cell {
+        /// The cell's values, `path=value, path=value`.
+        cell: String,
+        /// The loader's error, naming the field.
+        source: ScenarioError,
+    },
+    /// A statistic name that is not `<metric>.<statistic>`.
+    #[error("statistic {text}: {message}")]
+    Statistic {
+        /// The name as given.
+        text: String,
+        /// What was expected.
+        message: String,
+    },
+    /// A dwell interval the cells do not have.
+    #[error("interval {interval}: out of range, the cells have {intervals} dwell intervals")]
+    Interval {
+        /// The interval asked for.
+        interval: usize,
+        /// How many there are.
+        intervals: usize,
+    },
+    /// Grid JSON that is not what [`GridSummary::to_json`] writes.
+    #[error("grid summary: {0}")]
+    Json(String),
+}
+
+impl GridError {
+    /// The loader's error of a [`GridError::Cell`].
+    pub fn scenario_error(&self) -> Option<&ScenarioError> {
+        match self {
+            GridError::Cell { source, .. } => Some(source),
+            _ => None,
+        }
+    }
+}
+
+/// One axis: a dotted scenario path and its values (JSON, as `--set` reads them).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Axis {
+    /// The dotted path (`controller.beta`, `formations[0].until`).
+    pub path: String,
+    /// The values, in order.
+    pub values: Vec<Value>,
+}
+
+/// A number as JSON: integral values as integers (so integer fields accept them).
+fn number(x: f64) -> Value {
+    if x == x.trunc() && x.abs() < 9_007_199_254_740_992.0 {
+        Value::from(x as i64)
+    } else {
+        Value::from(x)
+    }
+}
+
+/// A value as labels and tables show it: strings bare, everything else as JSON.
+pub fn show_value(value: &Value) -> String {
+    match value {
+        Value::String(s) => s.clone(),
+        other => other.to_string(),
+    }
+}
+
+impl Axis {
+    /// An axis of given values (Python's `{"controller.beta": [2, 4, 8]}`).
+    pub fn new(path: &str, values: Vec<Value>) -> Result<Axis, GridError> {
+        let path = path.trim();
+        if path.is_empty() {
+            return Err(GridError::Spec {
+                spec: format!("{path}=…"),
+                message: "empty path, expected a dotted scenario path like controller.beta"
+                    .to_owned(),
+            });
+        }
+        if values.is_empty() {
+            return Err(GridError::Spec {
+                spec: path.to_owned(),
+                message: "empty value list, expected at least one value".to_owned(),
+            });
+        }
+        Ok(Axis {
+            path: path.to_owned(),
+            values,
+        })
+    }
+
+    /// Parses `path=v1,v2,v3` (each value JSON, else a string, as `--set` reads it) or
+    /// `path=start:stop:count` (`count` ≥ 1 evenly spaced numbers from `start` to `stop`,
+    /// both included; `count` = 1 gives `start`).
+    pub fn parse(spec: &str) -> Result<Axis, GridError> {
+        let fail = |message: String| GridError::Spec {
+            spec: spec.to_owned(),
+            message,
+        };
+        let (path, list) = spec
+            .split_once('=')
+            .ok_or_else(|| fail("expected path=v1,v2,... or path=start:stop:count".to_owned()))?;
+        let list = list.trim();
+        if list.is_empty() {
+            return Err(fail(
+                "empty value list, expected path=v1,v2,... or path=start:stop:count".to_owned(),
+            ));
+        }
+        let values = if list.contains(':') && !list.contains(',') {
+            range(list).map_err(fail)?
+        } else {
+            list.split(',')
+                .enumerate()
+                .map(|(i, item)| {
+                    let item = item.trim();
+                    if item.is_empty() {
+                        return Err(fail(format!("value {} is empty", i + 1)));
+                    }
+                    Ok(serde_json::from_str::<Value>(item)
+                        .unwrap_or_else(|_| Value::String(item.to_owned())))
+                })
+                .collect::<Result<Vec<_>, _>>()?
+        };
+        Axis::new(path, values).map_err(|e| match e {
+            GridError::Spec { message, .. } => fail(message),
+            other => other,
+        })
+    }
+}
+
+/// `start:stop:count` as numbers.
+fn range(text: &str) -> Result<Vec<Value>, String> {
+    let usage = "expected start:stop:count (two numbers and a count >= 1, e.g. 0.001:0.01:4)";
+    let parts: Vec<&str> = text.split(':').map(str::trim).collect();
+    let [start, stop, count] = parts[..] else {
+        return Err(format!("{usage}, got {} parts", parts.len()));
+    };
+    let num = |what: &str, s: &str| -> Result<f64, String> {
+        s.parse::<f64>()
+            .ok()
+            .filter(|x| x.is_finite())
+            .ok_or_else(|| format!("{what} \"{s}\" is not a finite number ({usage})"))
+    };
+    let (start, stop) = (num("start", start)?, num("stop", stop)?);
+    let count = count
+        .parse::<usize>()
+        .ok()
+        .filter(|&c| c >= 1)
+        .ok_or_else(|| format!("count \"{count}\" is not an integer >= 1 ({usage})"))?;
+    if count > 10_000 {
+        return Err(format!(
+            "count {count}: at most 10000 values per axis ({usage})"
+        ));
+    }
+    Ok((0..count)
+        .map(|i| {
+            if i + 1 == count && count > 1 {
+                number(stop)
+            } else if i == 0 {
+                number(start)
+            } else {
+                number(start + (stop - start) * i as f64 / (count - 1) as f64)
+            }
+        })
+        .collect())
+}
+
+/// One combination of values: its index on every axis and its overrides.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Cell {
+    /// Index on each axis.
+    pub index: Vec<usize>,
+    /// The value on each axis.
+    pub values: Vec<Value>,
+    /// `path=VALUE` per axis, applied after the front end's own overrides.
+    pub overrides: Vec<String>,
+    /// `path=value, path=value`: how errors and tables name the cell.
+    pub label: String,
+}
+
+/// Axes and their cartesian product.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Grid {
+    axes: Vec<Axis>,
+}
+
+impl Grid {
+    /// A grid of at least one axis, no path twice.
+    pub fn new(axes: Vec<Axis>) -> Result<Grid, GridError> {
+        if axes.is_empty() {
+            return Err(GridError::NoAxes);
+        }
+        for (i, a) in axes.iter().enumerate() {
+            if axes[..i].iter().any(|b| b.path == a.path) {
+                return Err(GridError::DuplicateAxis {
+                    path: a.path.clone(),
+                });
+            }
+        }
+        Ok(Grid { axes })
+    }
+
+    /// Parses each spec ([`Axis::parse`]) into a grid.
+    pub fn parse<S: AsRef<str>>(specs: &[S]) -> Result<Grid, GridError> {
+        Grid::new(
+            specs
+                .iter()
+                .map(|s| Axis::parse(s.as_ref()))
+                .collect::<Result<_, _>>()?,
+        )
+    }
+
+    /// The axes.
+    pub fn axes(&self) -> &[Axis] {
+        &self.axes
+    }
+
+    /// The number of values on each axis.
+    pub fn shape(&self) -> Vec<usize> {
+        self.axes.iter().map(|a| a.values.len()).collect()
+    }
+
+    /// Every cell, row-major (the last axis fastest).
+    pub fn cells(&self) -> Vec<Cell> {
+        let shape = self.shape();
+        let total: usize = shape.iter().product();
+        (0..total)
+            .map(|flat| {
+                let mut rest = flat;
+                let mut index = vec![0; shape.len()];
+                for (d, &len) in shape.iter().enumerate().rev() {
+                    index[d] = rest % len;
+                    rest /= len;
+                }
+                let values: Vec<Value> = index
+                    .iter()
+                    .zip(&self.axes)
+                    .map(|(&i, a)| a.values[i].clone())
+                    .collect();
+                let overrides = self
+                    .axes
+                    .iter()
+                    .zip(&values)
+                    .map(|(a, v)| format!("{}={v}", a.path))
+                    .collect();
+                let label = self
+                    .axes
+                    .iter()
+                    .zip(&values)
+                    .map(|(a, v)| format!("{}={}", a.path, show_value(v)))
+                    .collect::<Vec<_>>()
+                    .join(", ");
+                Cell {
+                    index,
+                    values,
+                    overrides,
+                    label,
+                }
+            })
+            .collect()
+    }
+
+    /// Every cell's scenario, built by `load` from the cell's overrides (the front end's
+    /// loader: its file and its own overrides first, then the cell's). Every cell is
+    /// validated before any runs, so a bad value fails at once, naming its cell.
+    pub fn plan(
+        &self,
+        load: impl Fn(&[String]) -> Result<Scenario, ScenarioError>,
+    ) -> Result<GridPlan, GridError> {
+        let cells = self
+            .cells()
+            .into_iter()
+            .map(|cell| match load(&cell.overrides) {
+                Ok(scenario) => Ok((cell, scenario)),
+                Err(source) => Err(GridError::Cell {
+                    cell: cell.label,
+                    source,
+                }),
+            })
+            .collect::<Result<_, _>>()?;
+        Ok(GridPlan {
+            axes: self.axes.clone(),
+            cells,
+        })
+    }
+}
+
+/// A grid whose cells are validated scenarios, ready to sweep.
+#[derive(Clone, Debug)]
+pub struct GridPlan {
+    axes: Vec<Axis>,
+    cells: Vec<(Cell, Scenario)>,
+}
+
+impl GridPlan {
+    /// The cells and their scenarios, row-major.
+    pub fn cells(&self) -> &[(Cell, Scenario)] {
+        &self.cells
+    }
+
+    /// Runs of all cells together with `options` (for a progress bar).
+    pub fn total_runs(&self, options: SweepOptions) -> u64 {
+        self.cells
+            .iter()
+            .map(|(_, s)| options.runs.unwrap_or(s.sweep.runs))
+            .sum()
+    }
+
+    /// Sweeps every cell in turn (each on all `options.threads`), with the same seed and
+    /// runs: [`Experiment::sweep`] of the cell's scenario. `progress` is called once per
+    /// finished run of any cell; `cancel` stops the grid.
+    pub fn sweep(
+        &self,
+        options: SweepOptions,
+        progress: &(dyn Fn() + Sync),
+        cancel: &AtomicBool,
+    ) -> Result<GridSummary, SweepError> {
+        let start = Instant::now();
+        let cells = self
+            .cells
+            .iter()
+            .map(|(cell, scenario)| {
+                let summary = Experiment::new(scenario.clone()).sweep(options, progress, cancel)?;
+                Ok(CellSummary {
+                    cell: cell.clone(),
+                    summary,
+                })
+            })
+            .collect::<Result<Vec<_>, SweepError>>()?;
+        Ok(GridSummary {
+            axes: self.axes.clone(),
+            cells,
+            wall_seconds: start.elapsed().as_secs_f64(),
+        })
+    }
+}
+
+/// One cell's sweep.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CellSummary {
+    /// The cell.
+    pub cell: Cell,
+    /// Its sweep, exactly the plain sweep's with the same overrides.
+    pub summary: Summary,
+}
+
+/// Every cell's sweep.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GridSummary {
+    /// The axes.
+    pub axes: Vec<Axis>,
+    /// Per cell, row-major.
+    pub cells: Vec<CellSummary>,
+    /// Wall time of the whole grid (s).
+    pub wall_seconds: f64,
+}
+
+impl GridSummary {
+    /// The grid as stable JSON (the CLI's `--out`): `axes` (path, values), `shape`, `runs`
+    /// and `seed` (of the first cell; every cell has its own in its summary), and per
+    /// cell (row-major) its `index`, `values` (path → value), `set` (its overrides) and
+    /// `summary`, the plain sweep's JSON with notes worded by `set`; `timing` of the whole
+    /// grid. Everything but the `timing` objects is identical between identical grids.
+    pub fn to_json(&self, set: SetSyntax<'_>) -> Value {
+        let first = self.cells.first().map(|c| &c.summary);
+        let runs: u64 = self.cells.iter().map(|c| c.summary.runs).sum();
+        let threads = first.map_or(1, |s| s.timing.threads);
+        let cells: Vec<Value> = self
+            .cells
+            .iter()
+            .map(|c| {
+                let values: serde_json::Map<String, Value> = self
+                    .axes
+                    .iter()
+                    .zip(&c.cell.values)
+                    .map(|(a, v)| (a.path.clone(), v.clone()))
+                    .collect();
+                serde_json::json!({
+                    "index": c.cell.index,
+                    "values": values,
+                    "set": c.cell.overrides,
+                    "summary": c.summary.to_json(set),
+                })
+            })
+            .collect();
+        serde_json::json!({
+            "scenario": first.map(|s| s.scenario.clone()),
+            "axes": self.axes,
+            "shape": self.axes.iter().map(|a| a.values.len()).collect::<Vec<_>>(),
+            "runs": first.map(|s| s.runs),
+            "seed": first.map(|s| s.seed),
+            "cells": cells,
+            "timing": {
+                "wall_seconds": self.wall_seconds,
+                "runs_per_second": runs as f64 / self.wall_seconds.max(1e-12),
+                "threads": threads,
+            },
+        })
+    }
+}
+
+/// A per-cell number: one statistic of one metric in a dwell interval.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Statistic {
+    /// The metric.
+    pub metric: Metric,
+    /// Which of its statistics.
+    pub kind: StatKind,
+}
+
+/// The statistics of a metric in a dwell interval that a grid can show per cell.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum StatKind {
+    /// The tolerance.
+    Tol,
+    /// Runs that settled.
+    Settled,
+    /// Smallest settle time.
+    Min,
+    /// Median settle time.
+    Median,
+    /// 95th percentile of the settle times.
+    P95,
+    /// Largest settle time.
+    Max,
+    /// Median over the runs of the ultimate bound (the error's max over the window).
+    UbMedian,
+    /// 95th percentile over the runs of the ultimate bound.
+    UbP95,
+    /// Median over the runs of the error's RMS over the window.
+    RmsMedian,
+    /// 95th percentile over the runs of the RMS.
+    RmsP95,
+}
+
+impl StatKind {
+    /// All, in the order of the CSV's columns.
+    pub const ALL: [StatKind; 10] = [
+        StatKind::Tol,
+        StatKind::Settled,
+        StatKind::Min,
+        StatKind::Median,
+        StatKind::P95,
+        StatKind::Max,
+        StatKind::UbMedian,
+        StatKind::UbP95,
+        StatKind::RmsMedian,
+        StatKind::RmsP95,
+    ];
+
+    /// The name in statistic names and CSV columns.
+    pub fn name(self) -> &'static str {
+        match self {
+            StatKind::Tol => "tol",
+            StatKind::Settled => "settled",
+            StatKind::Min => "min",
+            StatKind::Median => "median",
+            StatKind::P95 => "p95",
+            StatKind::Max => "max",
+            StatKind::UbMedian => "ub_median",
+            StatKind::UbP95 => "ub_p95",
+            StatKind::RmsMedian => "rms_median",
+            StatKind::RmsP95 => "rms_p95",
+        }
+    }
+
+    /// Its value in `m` (`None`: no run settled, or no run has a bound).
+    pub fn of(self, m: &MetricSummary) -> Option<f64> {
+        match self {
+            StatKind::Tol => Some(m.tol),
+            StatKind::Settled => Some(m.settled as f64),
+            StatKind::Min => m.min,
+            StatKind::Median => m.median,
+            StatKind::P95 => m.p95,
+            StatKind::Max => m.max,
+            StatKind::UbMedian => m.ultimate.max.median,
+            StatKind::UbP95 => m.ultimate.max.p95,
+            StatKind::RmsMedian => m.ultimate.rms.median,
+            StatKind::RmsP95 => m.ultimate.rms.p95,
+        }
+    }
+
+    /// Whether it is a settle time (s), as opposed to a count, a tolerance or an error.
+    pub fn is_time(self) -> bool {
+        matches!(
+            self,
+            StatKind::Min | StatKind::Median | StatKind::P95 | StatKind::Max
+        )
+    }
+}
+
+impl Statistic {
+    /// Parses `<metric>.<statistic>`: `formation.median`, `tracking.p95`,
+    /// `estimator.settled`, `formation.ub_median`.
+    pub fn parse(text: &str) -> Result<Statistic, GridError> {
+        let metrics: Vec<&str> = Metric::ALL.iter().map(|m| m.name()).collect();
+        let kinds: Vec<&str> = StatKind::ALL.iter().map(|k| k.name()).collect();
+        let fail = |message: String| GridError::Statistic {
+            text: text.to_owned(),
+            message,
+        };
+        let (metric, kind) = text.trim().split_once('.').ok_or_else(|| {
+            fail(format!(
+                "expected <metric>.<statistic>, e.g. formation.median; metrics: {}; statistics: {}",
+                metrics.join(", "),
+                kinds.join(", ")
+            ))
+        })?;
+        let metric = Metric::ALL
+            .into_iter()
+            .find(|m| m.name() == metric)
+            .ok_or_else(|| {
+                fail(format!(
+                    "unknown metric \"{metric}\", expected one of {}",
+                    metrics.join(", ")
+                ))
+            })?;
+        let kind = StatKind::ALL
+            .into_iter()
+            .find(|k| k.name() == kind)
+            .ok_or_else(|| {
+                fail(format!(
+                    "unknown statistic \"{kind}\", expected one of {}",
+                    kinds.join(", ")
+                ))
+            })?;
+        Ok(Statistic { metric, kind })
+    }
+}
+
+impl core::fmt::Display for Statistic {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        write!(f, "{}.{}", self.metric.name(), self.kind.name())
+    }
+}
+
+/// The part of a cell's summary a grid view reads.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+pub struct CellSummaryView {
+    /// Runs.
+    pub runs: u64,
+    /// Per dwell interval.
+    pub intervals: Vec<IntervalSummary>,
+    /// Runs that diverged.
+    pub diverged: Vec<DivergedRun>,
+}
+
+/// One cell of a grid's JSON.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+pub struct CellView {
+    /// Index on each axis.
+    pub index: Vec<usize>,
+    /// Its overrides.
+    pub set: Vec<String>,
+    /// Its sweep's statistics.
+    pub summary: CellSummaryView,
+}
+
+/// A grid's JSON ([`GridSummary::to_json`]) read back: what the front ends show.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+pub struct GridView {
+    /// The axes.
+    pub axes: Vec<Axis>,
+    /// The cells, row-major.
+    pub cells: Vec<CellView>,
+}
+
+/// One row of a grid's table: a cell, a dwell interval, a metric and its statistics.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GridRow<'a> {
+    /// The cell's values, one per axis.
+    pub values: Vec<&'a Value>,
+    /// The dwell interval's index.
+    pub interval: usize,
+    /// Its start.
+    pub start: f64,
+    /// Its end.
+    pub end: f64,
+    /// Runs of the cell.
+    pub runs: u64,
+    /// The metric.
+    pub metric: Metric,
+    /// The values of [`StatKind::ALL`].
+    pub stats: [Option<f64>; 10],
+}
+
+impl GridView {
+    /// Reads a grid's JSON.
+    pub fn from_json(json: &Value) -> Result<GridView, GridError> {
+        GridView::deserialize(json).map_err(|e| GridError::Json(e.to_string()))
+    }
+
+    /// The number of values on each axis.
+    pub fn shape(&self) -> Vec<usize> {
+        self.axes.iter().map(|a| a.values.len()).collect()
+    }
+
+    /// The dwell intervals of the first cell (every cell of a grid over gains and steps
+    /// has the same; a grid over switching times may not).
+    pub fn intervals(&self) -> usize {
+        self.cells.first().map_or(0, |c| c.summary.intervals.len())
+    }
+
+    /// `stat` in dwell interval `interval` of every cell, row-major (`None`: no run
+    /// settled, or no bound). A cell without that interval is an error.
+    pub fn statistic(
+        &self,
+        stat: Statistic,
+        interval: usize,
+    ) -> Result<Vec<Option<f64>>, GridError> {
+        self.cells
+            .iter()
+            .map(|c| {
+                let iv = c
+                    .summary
+                    .intervals
+                    .get(interval)
+                    .ok_or(GridError::Interval {
+                        interval,
+                        intervals: c.summary.intervals.len(),
+                    })?;
+                Ok(stat.kind.of(iv.metrics.get(stat.metric)))
+            })
+            .collect()
+    }
+
+    /// One row per cell × dwell interval × metric (cells row-major).
+    pub fn rows(&self) -> Vec<GridRow<'_>> {
+        let mut rows = Vec::new();
+        for c in &self.cells {
+            let values: Vec<&Value> = c
+                .index
+                .iter()
+                .zip(&self.axes)
+                .filter_map(|(&i, a)| a.values.get(i))
+                .collect();
+            for (s, iv) in c.summary.intervals.iter().enumerate() {
+                for m in Metric::ALL {
+                    let ms = iv.metrics.get(m);
+                    rows.push(GridRow {
+                        values: values.clone(),
+                        interval: s,
+                        start: iv.start,
+                        end: iv.end,
+                        runs: c.summary.runs,
+                        metric: m,
+                        stats: StatKind::ALL.map(|k| k.of(ms)),
+                    });
+                }
+            }
+        }
+        rows
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn values(spec: &str) -> Vec<Value> {
+        Axis::parse(spec).unwrap().values
+    }
+
+    #[test]
+    fn lists_and_ranges() {
+        assert_eq!(
+            values("controller.beta=2,4,8"),
+            [Value::from(2), Value::from(4), Value::from(8)]
+        );
+        assert_eq!(
+            values("simulation.discretization= explicit , implicit-local"),
+            [Value::from("explicit"), Value::from("implicit-local")]
+        );
+        assert_eq!(
+            values("controller.beta=2:8:4"),
+            [2, 4, 6, 8].map(Value::from)
+        );
+        assert_eq!(values("simulation.dt=0.01:0.01:1"), [Value::from(0.01)]);
+        assert_eq!(values("x.y=0.5:0.1:1"), [Value::from(0.5)]);
+        let dt = values("simulation.dt=0.001:0.004:4");
+        assert_eq!(dt.first(), Some(&Value::from(0.001)));
+        assert_eq!(dt.last(), Some(&Value::from(0.004)));
+        assert_eq!(dt.len(), 4);
+        // Descending ranges are fine.
+        assert_eq!(values("a.b=3:1:3"), [3, 2, 1].map(Value::from));
+    }
+
+    #[test]
+    fn bad_specs_name_the_spec() {
+        for (spec, want) in [
+            (
+                "controller.beta",
+                "grid controller.beta: expected path=v1,v2,...",
+            ),
+            (
+                "controller.beta=",
+                "grid controller.beta=: empty value list",
+            ),
+            (
+                "controller.beta=2,,8",
+                "grid controller.beta=2,,8: value 2 is empty",
+            ),
+            ("=2,4", "grid =2,4: empty path"),
+            (
+                "controller.beta=1:x:3",
+                "grid controller.beta=1:x:3: stop \"x\" is not a finite number",
+            ),
+            (
+                "controller.beta=1:3",
+                "grid controller.beta=1:3: expected start:stop:count",
+            ),
+            (
+                "controller.beta=1:3:0",
+                "grid controller.beta=1:3:0: count \"0\" is not an integer >= 1",
+            ),
+            (
+                "controller.beta=1:3:2.5",
+                "count \"2.5\" is not an integer >= 1",
+            ),
+            ("controller.beta=1:3:4:5", "got 4 parts"),
+            (
+                "controller.beta=nan:3:2",
+                "start \"nan\" is not a finite number",
+            ),
+        ] {
+            let e = Axis::parse(spec).unwrap_err().to_string();
+            assert!(e.contains(want), "{spec}: {e}");
+        }
+        let e = Grid::parse(&["a.b=1,2", "a.b=3"]).unwrap_err().to_string();
+        assert_eq!(e, "grid a.b: the path is on two axes");
+        assert!(Grid::parse::<&str>(&[]).is_err());
+    }
+
+    #[test]
+    fn cells_are_row_major() {
+        let grid = Grid::parse(&["a.b=1,2", "c.d=x,y,z"]).unwrap();
+        assert_eq!(grid.shape(), [2, 3]);
+        let cells = grid.cells();
+        assert_eq!(cells.len(), 6);
+        assert_eq!(cells[1].index, [0, 1]);
+        assert_eq!(cells[1].overrides, ["a.b=1", "c.d=\"y\""]);
+        assert_eq!(cells[5].label, "a.b=2, c.d=z");
+    }
+
+    #[test]
+    fn statistics_parse() {
+        let s = Statistic::parse("formation.median").unwrap();
+        assert_eq!((s.metric, s.kind), (Metric::Formation, StatKind::Median));
+        assert_eq!(s.to_string(), "formation.median");
+        assert_eq!(
+            Statistic::parse("tracking.ub_p95").unwrap().kind,
+            StatKind::UbP95
+        );
+        for bad in ["formation", "form.median", "formation.mean"] {
+            assert!(Statistic::parse(bad).is_err(), "{bad}");
+        }
+    }
+}

@@ -1,0 +1,109 @@
+//! Grid studies: every cell is the plain sweep with the same overrides, byte for byte but
+//! the timing; bad cells are errors naming the cell and the field.
+
+use mms_experiment::{Experiment, Grid, GridView, Statistic, SweepOptions};
+use mms_scenario::{PAPER_JSON, Scenario, ScenarioError};
+use std::num::NonZeroUsize;
+use std::sync::atomic::AtomicBool;
+
+const BASE: [&str; 1] = ["simulation.duration=1.5"];
+
+fn load(cell: &[String]) -> Result<Scenario, ScenarioError> {
+    let overrides: Vec<String> = BASE
+        .iter()
+        .map(|s| (*s).to_owned())
+        .chain(cell.iter().cloned())
+        .collect();
+    Scenario::from_json_with_overrides(PAPER_JSON, &overrides)
+}
+
+fn options() -> SweepOptions {
+    SweepOptions {
+        runs: Some(5),
+        seed: Some(11),
+        threads: NonZeroUsize::new(2),
+    }
+}
+
+fn without_timing(mut v: serde_json::Value) -> String {
+    v.as_object_mut().unwrap().remove("timing");
+    serde_json::to_string(&v).unwrap()
+}
+
+#[test]
+fn every_cell_is_the_plain_sweep_with_its_overrides() {
+    let grid = Grid::parse(&["controller.beta=2,8", "simulation.dt=0.01,0.005"]).unwrap();
+    let plan = grid.plan(load).unwrap();
+    let never = AtomicBool::new(false);
+    let summary = plan.sweep(options(), &|| {}, &never).unwrap();
+    assert_eq!(summary.cells.len(), 4);
+    let set = |k: &str, v: &str| format!("--set {k}={v}");
+    let json = summary.to_json(&set);
+    for (k, cell) in summary.cells.iter().enumerate() {
+        let overrides = [
+            vec!["simulation.duration=1.5".to_owned()],
+            cell.cell.overrides.clone(),
+        ]
+        .concat();
+        let plain =
+            Experiment::new(Scenario::from_json_with_overrides(PAPER_JSON, &overrides).unwrap())
+                .sweep(options(), &|| {}, &never)
+                .unwrap();
+        assert_eq!(
+            without_timing(json["cells"][k]["summary"].clone()),
+            without_timing(plain.to_json(&set)),
+            "cell {}",
+            cell.cell.label
+        );
+    }
+    assert_eq!(json["cells"][1]["values"]["controller.beta"], 2);
+    assert_eq!(json["cells"][1]["values"]["simulation.dt"], 0.005);
+    assert_eq!(json["shape"], serde_json::json!([2, 2]));
+
+    // The view reads the JSON back: one value per cell, rows per cell × interval × metric.
+    let view = GridView::from_json(&json).unwrap();
+    let settled = view
+        .statistic(Statistic::parse("formation.settled").unwrap(), 0)
+        .unwrap();
+    assert_eq!(settled.len(), 4);
+    assert!(
+        settled
+            .iter()
+            .all(|s| s.is_some_and(|s| (0.0..=5.0).contains(&s)))
+    );
+    assert_eq!(view.rows().len(), 4 * 5);
+    assert!(
+        view.statistic(Statistic::parse("formation.median").unwrap(), 3)
+            .is_err()
+    );
+}
+
+#[test]
+fn bad_cells_name_the_cell_and_the_field() {
+    let plan = |specs: &[&str]| {
+        Grid::parse(specs)
+            .and_then(|g| g.plan(load))
+            .map(|_| ())
+            .unwrap_err()
+            .to_string()
+    };
+    assert_eq!(
+        plan(&["controller.beta=2,-1"]),
+        "grid cell controller.beta=-1: controller.beta: must be > 0, got -1"
+    );
+    let e = plan(&["controller.betta=2"]);
+    assert!(
+        e.starts_with(
+            "grid cell controller.betta=2: override controller.betta: unknown field \"betta\""
+        ),
+        "{e}"
+    );
+    let e = plan(&["controller.beta=abc", "simulation.dt=0.01"]);
+    assert!(
+        e.starts_with(
+            "grid cell controller.beta=abc, simulation.dt=0.01: controller.beta: expected a number"
+        ),
+        "{e}"
+    );
+    assert!(plan(&["controller.beta="]).contains("empty value list"));
+}
