@@ -88,6 +88,43 @@ pub struct SweepArgs {
     /// No table on stdout and no progress bar (files and warnings are still written).
     #[arg(long, short)]
     pub quiet: bool,
+
+    /// A grid axis: sweep every combination of values (the cartesian product of all
+    /// --grid axes), each cell a full sweep over the same seeds and runs, so the cells
+    /// compare run for run. PATH is a dotted scenario path as in --set; the values are a
+    /// comma-separated list (each JSON, a bare word a string: `controller.beta=2,4,8`,
+    /// `simulation.discretization=explicit,implicit-local`) or START:STOP:COUNT, COUNT ≥ 1
+    /// evenly spaced numbers with both ends included (`simulation.dt=0.002:0.01:5`).
+    /// Repeatable; applied after --set. Every cell is validated before any runs: a bad
+    /// value exits 2 naming the cell and the field. With --grid, stdout has one line per
+    /// cell (settled runs and median settle time of each metric in one dwell interval, the
+    /// ultimate bound's median of formation and tracking, diverged runs), --out the grid
+    /// (axes, and per cell its values, its overrides and the plain sweep's whole summary),
+    /// --csv one row per cell, dwell interval and metric (the axis values, then tol,
+    /// settled, min, median, p95, max, ub_median, ub_p95, rms_median, rms_p95).
+    #[arg(long = "grid", value_name = "PATH=V1,V2,...|PATH=START:STOP:COUNT")]
+    pub grid: Vec<String>,
+
+    /// With --grid: draw a heat map of one statistic per cell, METRIC.STAT (metrics
+    /// formation, centroid, velocity, estimator, tracking; statistics tol, settled, min,
+    /// median, p95, max, ub_median, ub_p95, rms_median, rms_p95; e.g. formation.median,
+    /// tracking.p95, formation.settled), the first axis down and the second across (one
+    /// axis: a single row; at most two axes), a colour bar and the value in every cell;
+    /// cells without a value (no run settled) are grey and marked "none".
+    #[arg(long, value_name = "METRIC.STAT", requires_all = ["grid", "heatmap_out"])]
+    pub heatmap: Option<String>,
+
+    /// The heat map's file: SVG or PNG by its extension.
+    #[arg(
+        long = "heatmap-out",
+        value_name = "FILE.svg|FILE.png",
+        requires = "heatmap"
+    )]
+    pub heatmap_out: Option<PathBuf>,
+
+    /// With --grid: the dwell interval (0-based) of the table and the heat map.
+    #[arg(long = "heatmap-interval", value_name = "N", default_value = "0")]
+    pub heatmap_interval: usize,
 }
 
 /// `mms-cli simulate`.

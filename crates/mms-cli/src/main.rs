@@ -4,6 +4,8 @@
 
 mod cli;
 mod exit_codes;
+mod grid_cmd;
+mod heatmap;
 mod load;
 mod output;
 mod plot;

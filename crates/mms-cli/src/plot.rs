@@ -31,7 +31,8 @@ pub const FIGURES: [&str; 4] = [
 ];
 
 static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
-const FAMILY: &str = "sans-serif";
+/// The font family of every figure (the embedded DejaVu Sans).
+pub(crate) const FAMILY: &str = "sans-serif";
 
 /// Agent colours (Tableau 10), cycled.
 const COLORS: [RGBColor; 10] = [
@@ -51,7 +52,8 @@ fn color(i: usize) -> RGBColor {
     COLORS[i % COLORS.len()]
 }
 
-fn register_font() -> Result<()> {
+/// Registers the embedded font under [`FAMILY`] (once).
+pub(crate) fn register_font() -> Result<()> {
     static ONCE: Once = Once::new();
     let mut result = Ok(());
     ONCE.call_once(|| {
@@ -347,7 +349,8 @@ enum Figure {
     Errors,
 }
 
-type DrawResult<DB> = Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
+pub(crate) type DrawResult<DB> =
+    Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
 
 fn draw<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
@@ -363,29 +366,53 @@ fn draw<DB: DrawingBackend>(
     }
 }
 
+/// A figure that can draw itself on any backend.
+pub(crate) trait Draw {
+    /// Draws on `root`.
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult<DB>;
+}
+
+struct Drawn<'a>(Figure, &'a PlotData);
+
+impl Draw for Drawn<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult<DB> {
+        draw(root, self.0, self.1)
+    }
+}
+
 /// `dir/name.svg` and `dir/name.png`, each written whole or not at all.
 fn render(dir: &Path, name: &str, size: (u32, u32), figure: Figure, data: &PlotData) -> Result<()> {
+    let drawn = Drawn(figure, data);
+    write_svg(&dir.join(format!("{name}.svg")), size, &drawn)?;
+    write_png(&dir.join(format!("{name}.png")), size, &drawn)
+}
+
+/// `figure` as an SVG file, written whole or not at all.
+pub(crate) fn write_svg(path: &Path, size: (u32, u32), figure: &impl Draw) -> Result<()> {
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
-        draw(&root, figure, data).map_err(|e| anyhow!("{e}"))?;
+        figure.draw(&root).map_err(|e| anyhow!("{e}"))?;
         root.present().map_err(|e| anyhow!("{e}"))?;
     }
-    write_atomic(&dir.join(format!("{name}.svg")), |w| {
-        Ok(w.write_all(svg.as_bytes())?)
-    })?;
+    write_atomic(path, |w| Ok(w.write_all(svg.as_bytes())?))
+}
 
+/// `figure` as a PNG file, written whole or not at all.
+pub(crate) fn write_png(path: &Path, size: (u32, u32), figure: &impl Draw) -> Result<()> {
     // The bitmap backend picks its encoder by extension: draw into a hidden .png, rename.
-    let tmp = dir.join(format!(".{name}.{}.tmp.png", std::process::id()));
+    let name = path
+        .file_name()
+        .map_or_else(Default::default, |n| n.to_string_lossy());
+    let tmp = path.with_file_name(format!(".{name}.{}.tmp.png", std::process::id()));
     let drawn = (|| -> Result<()> {
         let root = BitMapBackend::new(&tmp, size).into_drawing_area();
-        draw(&root, figure, data).map_err(|e| anyhow!("{e}"))?;
+        figure.draw(&root).map_err(|e| anyhow!("{e}"))?;
         root.present().map_err(|e| anyhow!("{e}"))?;
         Ok(())
     })();
-    let target = dir.join(format!("{name}.png"));
     let done = drawn.and_then(|()| {
-        std::fs::rename(&tmp, &target).with_context(|| format!("writing {}", target.display()))
+        std::fs::rename(&tmp, path).with_context(|| format!("writing {}", path.display()))
     });
     if done.is_err() {
         let _ = std::fs::remove_file(&tmp);

@@ -17,6 +17,9 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Runs the subcommand.
 pub fn run(args: &SweepArgs) -> Result<ExitCode> {
+    if !args.grid.is_empty() {
+        return crate::grid_cmd::run(args);
+    }
     let scenario = load::scenario(&args.scenario)?;
     if let Some(out) = &args.out {
         check_output_file("--out", out)?;
@@ -36,25 +39,15 @@ pub fn run(args: &SweepArgs) -> Result<ExitCode> {
     let runs = options.runs.unwrap_or(scenario.sweep.runs);
     let bar = progress_bar(runs, args.quiet);
     let tick = || bar.inc(1);
-    // Ctrl-C stops the runs in flight within 1024 periods; nothing is written then.
-    static CANCEL: AtomicBool = AtomicBool::new(false);
-    // A handler can only be installed once per process; failing to is not worth failing for.
-    let _ = ctrlc::set_handler(|| CANCEL.store(true, Ordering::Relaxed));
-    let summary = match experiment.sweep(options, &tick, &CANCEL) {
-        Err(SweepError::Cancelled) => {
-            bar.finish_and_clear();
-            eprintln!("mms-cli: interrupted; nothing written");
-            return Ok(ExitCode::Interrupted);
-        }
+    let summary = match experiment.sweep(options, &tick, cancel_on_ctrl_c()) {
+        Err(SweepError::Cancelled) => return Ok(interrupted(&bar)),
         other => other?,
     };
     bar.finish_and_clear();
 
     // Files first, so that a failure to write them is not hidden behind a long table.
     if let Some(out) = &args.out {
-        let mut json = serde_json::to_value(&summary)?;
-        json["notes"] = table::notes(&summary).into();
-        write_json(out, &json)?;
+        write_json(out, &summary.to_json(&table::set_flag))?;
     }
     if let Some(csv) = &args.csv {
         write_csv(csv, &summary)?;
@@ -69,8 +62,24 @@ pub fn run(args: &SweepArgs) -> Result<ExitCode> {
     Ok(ExitCode::Success)
 }
 
+/// The flag Ctrl-C sets: it stops the runs in flight within 1024 periods, and nothing is
+/// written then.
+pub fn cancel_on_ctrl_c() -> &'static AtomicBool {
+    static CANCEL: AtomicBool = AtomicBool::new(false);
+    // A handler can only be installed once per process; failing to is not worth failing for.
+    let _ = ctrlc::set_handler(|| CANCEL.store(true, Ordering::Relaxed));
+    &CANCEL
+}
+
+/// What a cancelled sweep ends with.
+pub fn interrupted(bar: &ProgressBar) -> ExitCode {
+    bar.finish_and_clear();
+    eprintln!("mms-cli: interrupted; nothing written");
+    ExitCode::Interrupted
+}
+
 /// A bar on stderr if it is a terminal (and not `--quiet`), hidden otherwise.
-fn progress_bar(runs: u64, quiet: bool) -> ProgressBar {
+pub fn progress_bar(runs: u64, quiet: bool) -> ProgressBar {
     if quiet || !std::io::stderr().is_terminal() {
         return ProgressBar::hidden();
     }

@@ -1,7 +1,7 @@
 //! Human-readable text: the sweep's table, the single run's summary. Presentation only.
 
 use mms_core::Metric;
-use mms_experiment::Summary;
+use mms_experiment::{GridView, Summary, show_value};
 use std::fmt::Write;
 
 /// Diverged runs listed one by one up to this many; the rest are counted (all are in
@@ -173,6 +173,128 @@ pub fn sweep_report(summary: &Summary, name: &str, dt: f64) -> String {
         t.runs_per_second,
         t.ns_per_agent_step,
         t.ns_per_agent_step * t.threads as f64
+    );
+    out
+}
+
+/// The grid's report: one line per cell (row-major) with its value on each axis, then per
+/// metric the settled runs and the median settle time in dwell interval `interval`, the
+/// ultimate bound's median of formation and tracking there, and the diverged runs.
+pub fn grid_report(
+    view: &GridView,
+    json: &serde_json::Value,
+    name: &str,
+    dt: f64,
+    interval: usize,
+) -> String {
+    let d = time_decimals(dt);
+    let mut out = String::new();
+    let shape: Vec<String> = view.shape().iter().map(ToString::to_string).collect();
+    let first = view.cells.first().map(|c| &c.summary);
+    let _ = writeln!(
+        out,
+        "grid of {name}: {} cells ({}), {} runs each, seed {}; the same initial states in every cell",
+        view.cells.len(),
+        shape.join(" × "),
+        first.map_or(0, |s| s.runs),
+        json["seed"],
+    );
+    if let Some(iv) = first.and_then(|s| s.intervals.get(interval)) {
+        let _ = writeln!(
+            out,
+            "dwell interval {interval}: [{}, {}) s; per metric: settled runs and median settle time (s),\n  UB: the ultimate bound's median (--out and --csv have every statistic)",
+            instant(iv.start),
+            instant(iv.end)
+        );
+    }
+    let labels: Vec<Vec<String>> = view
+        .cells
+        .iter()
+        .map(|c| {
+            c.index
+                .iter()
+                .zip(&view.axes)
+                .map(|(&i, a)| a.values.get(i).map(show_value).unwrap_or_default())
+                .collect()
+        })
+        .collect();
+    let widths: Vec<usize> = view
+        .axes
+        .iter()
+        .enumerate()
+        .map(|(k, a)| {
+            labels
+                .iter()
+                .map(|l| l[k].chars().count())
+                .chain([a.path.chars().count()])
+                .max()
+                .unwrap_or(0)
+        })
+        .collect();
+    let mut head = String::from(" ");
+    for (a, w) in view.axes.iter().zip(&widths) {
+        let _ = write!(head, " {:<w$}", a.path);
+    }
+    for m in Metric::ALL {
+        let _ = write!(head, " {:>15}", m.name());
+    }
+    let _ = writeln!(
+        head,
+        " {:>10} {:>10} {:>8}",
+        "UB form.", "UB track.", "diverged"
+    );
+    out.push_str(&head);
+    for (c, label) in view.cells.iter().zip(&labels) {
+        let mut line = String::from(" ");
+        for (l, w) in label.iter().zip(&widths) {
+            let _ = write!(line, " {l:<w$}");
+        }
+        let Some(iv) = c.summary.intervals.get(interval) else {
+            let _ = writeln!(line, " (no dwell interval {interval})");
+            out.push_str(&line);
+            continue;
+        };
+        for m in Metric::ALL {
+            let ms = iv.metrics.get(m);
+            let _ = write!(
+                line,
+                " {:>15}",
+                format!("{} {}", ms.settled, time(ms.median, d))
+            );
+        }
+        let _ = writeln!(
+            line,
+            " {:>10} {:>10} {:>8}",
+            error(iv.metrics.formation.ultimate.max.median),
+            error(iv.metrics.tracking.ultimate.max.median),
+            format!("{}/{}", c.summary.diverged.len(), c.summary.runs),
+        );
+        out.push_str(&line);
+    }
+    let notes = view
+        .cells
+        .iter()
+        .zip(json["cells"].as_array().into_iter().flatten())
+        .filter(|(_, j)| {
+            j["summary"]["notes"]
+                .as_array()
+                .is_some_and(|n| !n.is_empty())
+        })
+        .count();
+    if notes > 0 {
+        let _ = writeln!(
+            out,
+            "\nnotes: {notes} of {} cells have notes (unsettled metrics, diverged runs): see each cell's summary in --out",
+            view.cells.len()
+        );
+    }
+    let t = &json["timing"];
+    let _ = writeln!(
+        out,
+        "\ntiming: {:.3} s wall on {} threads, {:.1} runs/s",
+        t["wall_seconds"].as_f64().unwrap_or(f64::NAN),
+        t["threads"],
+        t["runs_per_second"].as_f64().unwrap_or(f64::NAN),
     );
     out
 }

@@ -64,6 +64,10 @@ fn help_documents_every_flag() {
                 "--csv",
                 "--set",
                 "--quiet",
+                "--grid",
+                "--heatmap",
+                "--heatmap-out",
+                "--heatmap-interval",
             ][..],
         ),
         (
@@ -595,8 +599,12 @@ fn plots_are_written() {
     }
     let png = std::fs::read(figs.join("errors.png")).unwrap();
     assert_eq!(&png[..4], b"\x89PNG");
-    // No temporary files left behind.
-    let names: Vec<String> = std::fs::read_dir(&figs)
+    no_temporary_files(&figs);
+}
+
+/// No temporary (hidden) files left behind in `dir`.
+fn no_temporary_files(dir: &Path) {
+    let names: Vec<String> = std::fs::read_dir(dir)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .collect();
@@ -832,4 +840,192 @@ fn torque_limited_sweeps_report_the_clip_fraction() {
         let f: f64 = line.rsplit(',').next().unwrap().parse().unwrap();
         assert!((0.0..=1.0).contains(&f), "{line}");
     }
+}
+
+/// `timing` removed from a sweep summary's JSON.
+fn without_timing(mut v: Value) -> String {
+    v.as_object_mut().unwrap().remove("timing");
+    serde_json::to_string(&v).unwrap()
+}
+
+#[test]
+fn grid_cells_are_the_plain_sweeps_and_files_are_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("grid.json");
+    let csv = dir.path().join("grid.csv");
+    let png = dir.path().join("heat.png");
+    let svg = dir.path().join("heat.svg");
+    let grid = [
+        "--grid",
+        "controller.beta=2,8",
+        "--grid",
+        "simulation.dt=0.01:0.005:2",
+    ];
+    let stdout = mms()
+        .arg("sweep")
+        .arg(paper())
+        .args(["--runs", "4", "--seed", "3", "--out"])
+        .arg(&out)
+        .arg("--csv")
+        .arg(&csv)
+        .args(["--heatmap", "formation.median", "--heatmap-out"])
+        .arg(&png)
+        .args(SHORT)
+        .args(grid)
+        .stdout_ok();
+    let stdout = String::from_utf8(stdout).unwrap();
+    assert!(
+        stdout.contains("grid of paper: 4 cells (2 × 2), 4 runs each, seed 3"),
+        "{stdout}"
+    );
+    assert_eq!(
+        stdout.lines().filter(|l| l.starts_with("  8 ")).count(),
+        2,
+        "{stdout}"
+    );
+
+    let json = read_json(&out);
+    assert_eq!(json["shape"], serde_json::json!([2, 2]));
+    let cells = json["cells"].as_array().unwrap();
+    assert_eq!(cells.len(), 4);
+    for (k, (beta, dt)) in [("2", "0.01"), ("2", "0.005"), ("8", "0.01"), ("8", "0.005")]
+        .into_iter()
+        .enumerate()
+    {
+        assert_eq!(cells[k]["values"]["controller.beta"].to_string(), beta);
+        assert_eq!(cells[k]["values"]["simulation.dt"].to_string(), dt);
+        let plain = small_sweep(
+            dir.path(),
+            &format!("plain-{k}.json"),
+            &[
+                "--seed",
+                "3",
+                "--set",
+                &format!("controller.beta={beta}"),
+                "--set",
+                &format!("simulation.dt={dt}"),
+            ],
+        );
+        assert_eq!(
+            without_timing(cells[k]["summary"].clone()),
+            without_timing(plain),
+            "cell {k}"
+        );
+    }
+
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "controller.beta,simulation.dt,interval,start,end,metric,runs,tol,settled,min,median,p95,max,ub_median,ub_p95,rms_median,rms_p95"
+    );
+    // 4 cells × 1 dwell interval (2 s) × 5 metrics.
+    assert_eq!(lines.count(), 4 * 5);
+
+    // The PNG decodes to the size it says; the SVG is an SVG.
+    let decoder = png::Decoder::new(std::fs::File::open(&png).unwrap());
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let frame = reader.next_frame(&mut buf).unwrap();
+    assert!(frame.width >= 500 && frame.height >= 250, "{frame:?}");
+    assert!(buf.iter().any(|&b| b != 255), "a blank image");
+    mms()
+        .arg("sweep")
+        .arg(paper())
+        .args([
+            "--runs",
+            "2",
+            "--quiet",
+            "--heatmap",
+            "velocity.median",
+            "--heatmap-out",
+        ])
+        .arg(&svg)
+        .args(SHORT)
+        .args(["--grid", "controller.beta=2,4,8"])
+        .assert()
+        .success();
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(
+        text.starts_with("<svg") && text.trim_end().ends_with("</svg>"),
+        "{text}"
+    );
+    // With the explicit scheme the velocity error never settles: every cell is "none".
+    assert_eq!(text.matches("\nnone\n").count(), 3, "{text}");
+    no_temporary_files(dir.path());
+}
+
+#[test]
+fn bad_grids_exit_2_name_the_cell_and_write_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("grid.json");
+    let heat = dir.path().join("heat.svg");
+    for (grid, extra, want) in [
+        (
+            vec!["controller.beta=2,-1"],
+            vec![],
+            "grid cell controller.beta=-1: controller.beta: must be > 0, got -1",
+        ),
+        (
+            vec!["controller.beta=2", "controller.betta=1,2"],
+            vec![],
+            "grid cell controller.beta=2, controller.betta=1: override controller.betta: unknown field \"betta\"",
+        ),
+        (
+            vec!["controller.beta="],
+            vec![],
+            "grid controller.beta=: empty value list",
+        ),
+        (
+            vec!["controller.beta=1:x:3"],
+            vec![],
+            "grid controller.beta=1:x:3: stop \"x\" is not a finite number",
+        ),
+        (
+            vec!["controller.beta=1:3:0"],
+            vec![],
+            "count \"0\" is not an integer >= 1",
+        ),
+        (
+            vec!["controller.beta=two"],
+            vec![],
+            "grid cell controller.beta=two: controller.beta: expected a number",
+        ),
+        (
+            vec!["controller.beta=2,4"],
+            vec!["--heatmap", "formation.mean", "--heatmap-out"],
+            "statistic formation.mean: unknown statistic \"mean\"",
+        ),
+        (
+            vec!["controller.beta=2,4"],
+            vec!["--heatmap-interval", "1"],
+            "--heatmap-interval 1: out of range",
+        ),
+    ] {
+        let mut cmd = mms();
+        cmd.arg("sweep")
+            .arg(paper())
+            .args(["--runs", "2", "--out"])
+            .arg(&out)
+            .args(SHORT);
+        for g in &grid {
+            cmd.args(["--grid", g]);
+        }
+        cmd.args(&extra);
+        if extra.last() == Some(&"--heatmap-out") {
+            cmd.arg(&heat);
+        }
+        let assert = cmd.assert().code(2);
+        let stderr = String::from_utf8(assert.get_output().stderr.clone()).unwrap();
+        assert!(stderr.contains(want), "{grid:?}: {stderr}");
+        assert_eq!(stderr.trim().lines().count(), 1, "one message: {stderr}");
+        assert!(!out.exists() && !heat.exists(), "{grid:?}: written");
+    }
+    // --heatmap needs a grid and a file.
+    mms()
+        .arg("sweep")
+        .arg(paper())
+        .args(["--heatmap", "formation.median"])
+        .assert()
+        .code(2);
 }
