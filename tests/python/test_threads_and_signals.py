@@ -1,4 +1,4 @@
-"""The GIL is released during run() and sweep(); Ctrl-C interrupts both."""
+"""The GIL is released during run(), sweep() and grid(); Ctrl-C interrupts them."""
 
 from __future__ import annotations
 
@@ -46,19 +46,23 @@ def test_ctrl_c_interrupts_a_long_run(paper, how):
     assert sim.k == k + 1
 
 
-def test_ctrl_c_interrupts_a_sweep(paper):
+@pytest.mark.parametrize("how", ["sweep", "grid"])
+def test_ctrl_c_interrupts_a_sweep(paper, how):
     # Many runs of ~0.1 s each: mms-sweep cancels between runs, so the runs in flight end
     # first.
     sc = paper.with_overrides(["simulation.duration=2000"])
     timer = interrupt_after(0.3)
     start = time.monotonic()
     with pytest.raises(KeyboardInterrupt):
-        mms.sweep(sc, runs=100_000, threads=2)
+        if how == "sweep":
+            mms.sweep(sc, runs=100_000, threads=2)
+        else:
+            mms.grid(sc, {"controller.beta": [2, 4]}, runs=100_000, threads=2)
     timer.join()
     assert time.monotonic() - start < 5.0
 
 
-def test_gil_is_released_during_run_and_sweep(paper):
+def test_gil_is_released_during_run_sweep_and_grid(paper):
     sc = paper.with_overrides(["simulation.duration=2000"])
     ticks = 0
     done = threading.Event()
@@ -66,6 +70,7 @@ def test_gil_is_released_during_run_and_sweep(paper):
     def work():
         mms.Simulation(sc).run(every=1000)
         mms.sweep(paper.with_overrides(["simulation.duration=20"]), runs=8, threads=1)
+        mms.grid(paper.with_overrides(["simulation.duration=20"]), {"controller.beta": [2, 4]}, runs=4, threads=1)
         done.set()
 
     worker = threading.Thread(target=work)

@@ -3,7 +3,8 @@
 //! The Python binding of mms (`import mms`): `Scenario` loads and
 //! validates scenarios, `Simulation` steps one run with the state
 //! as NumPy arrays (optionally driving agents with the caller's torques and estimates),
-//! `sweep` runs the same Monte-Carlo sweep as `mms-cli sweep`, `Arm` evaluates one arm's
+//! `sweep` runs the same Monte-Carlo sweep as `mms-cli sweep`, `grid` the same grid study
+//! as `mms-cli sweep --grid`, `Arm` evaluates one arm's
 //! dynamics (a scenario's, the paper's 2-link arm, an n-link planar arm or a URDF chain).
 //!
 //! The crate only converts and calls the library: NumPy arrays are borrowed and read in
@@ -20,12 +21,13 @@
 
 mod arm;
 mod convert;
+mod grid;
 mod scenario;
 mod simulation;
 mod sweep;
 
 use mms_core::Diverged;
-use mms_experiment::SweepError;
+use mms_experiment::{GridError, SweepError};
 use mms_scenario::ScenarioError as LibScenarioError;
 use pyo3::exceptions::{
     PyFileNotFoundError, PyIndexError, PyOSError, PyRuntimeError, PyValueError,
@@ -57,6 +59,8 @@ pub(crate) enum Error {
     Diverged(Diverged<f64>),
     /// A sweep produced no summary.
     Sweep(SweepError),
+    /// A grid that cannot be built (a bad axis, or a cell the loader rejects).
+    Grid(GridError),
     /// A wrong argument (array shape, dtype, non-finite value, out-of-range count):
     /// `ValueError` with this message.
     Argument(String),
@@ -96,6 +100,16 @@ fn with_attributes(err: PyErr, attributes: &[(&str, Py<PyAny>)]) -> PyErr {
     err
 }
 
+/// `mms.ScenarioError(message)` with its `path` attribute.
+fn scenario_error(message: String, path: Option<&str>) -> PyErr {
+    let path = Python::attach(|py| path.into_pyobject(py).map(|p| p.unbind()));
+    let err = ScenarioError::new_err(message);
+    match path {
+        Ok(path) => with_attributes(err, &[("path", path)]),
+        Err(_) => err,
+    }
+}
+
 impl From<Error> for PyErr {
     fn from(e: Error) -> PyErr {
         match e {
@@ -107,14 +121,12 @@ impl From<Error> for PyErr {
                     PyOSError::new_err(message)
                 }
             }
-            Error::Scenario(e) => {
-                let path = Python::attach(|py| e.path().into_pyobject(py).map(|p| p.unbind()));
-                let err = ScenarioError::new_err(e.to_string());
-                match path {
-                    Ok(path) => with_attributes(err, &[("path", path)]),
-                    Err(_) => err,
-                }
-            }
+            Error::Scenario(e) => scenario_error(e.to_string(), e.path()),
+            // A cell the loader rejects: the loader's error, the message naming the cell.
+            Error::Grid(e) => match e.scenario_error() {
+                Some(source) => scenario_error(e.to_string(), source.path()),
+                None => PyValueError::new_err(e.to_string()),
+            },
             Error::Diverged(d) => {
                 let err = SimulationError::new_err(format!(
                     "the run diverged at t = {}: agent {} has a non-finite state (q, qd or a)",
@@ -160,6 +172,8 @@ fn _mms(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<simulation::Trajectory>()?;
     m.add_class::<sweep::SweepResult>()?;
     m.add_function(wrap_pyfunction!(sweep::sweep, m)?)?;
+    m.add_class::<grid::GridResult>()?;
+    m.add_function(wrap_pyfunction!(grid::grid, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("METRICS", convert::metric_names().to_vec())?;
     Ok(())

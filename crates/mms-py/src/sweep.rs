@@ -2,18 +2,19 @@
 //! GIL released while the caller's thread waits for it, checking for Ctrl-C.
 
 use crate::Error;
-use crate::convert::{metric_names, value_to_py};
+use crate::convert::{metric_names, py_to_value, value_to_py};
 use crate::scenario::PyScenario;
 use core::num::NonZeroUsize;
 use core::sync::atomic::{AtomicBool, Ordering};
 use core::time::Duration;
 use mms_core::Metric;
-use mms_experiment::{Experiment, PerMetric, PerRun, Summary, SweepError, SweepOptions};
+use mms_experiment::{PerMetric, PerRun, SweepError, SweepOptions};
 use numpy::PyArray1;
 use numpy::prelude::*;
 use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use serde_json::Value;
 use std::sync::Mutex;
 use std::sync::mpsc::{self, RecvTimeoutError};
 
@@ -55,15 +56,68 @@ impl SweepResult {
             get("seed")
         )
     }
+
+    /// A result from its summary's JSON text (what pickling stores).
+    #[staticmethod]
+    fn _from_json(py: Python<'_>, text: &str) -> PyResult<SweepResult> {
+        let value: Value = serde_json::from_str(text)
+            .map_err(|e| Error::Argument(format!("sweep summary: {e}")))?;
+        SweepResult::from_json(py, &value)
+    }
+
+    /// Pickling: the summary's JSON.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, (String,))> {
+        let value = py_to_value(self.summary.bind(py).as_any(), "summary")?;
+        let cls = py.get_type::<SweepResult>().getattr("_from_json")?;
+        Ok((cls, (value.to_string(),)))
+    }
 }
 
-/// Runs the experiment's sweep on a scoped thread; this thread waits with the GIL released and
-/// checks for signals every [`SIGNAL_POLL`], cancelling the sweep on `KeyboardInterrupt`.
-fn run_interruptible(
+impl SweepResult {
+    /// The result of a summary's JSON (as `mms_experiment::Summary::to_json` writes it).
+    pub(crate) fn from_json(py: Python<'_>, value: &Value) -> PyResult<SweepResult> {
+        let per_run: Vec<PerRun> = serde_json::from_value(value["per_run"].clone())
+            .map_err(|e| Error::Argument(format!("sweep summary: per_run: {e}")))?;
+        let intervals = value["intervals"].as_array().map_or(0, Vec::len);
+        let ultimate = PyDict::new(py);
+        ultimate.set_item(
+            "max",
+            per_run_arrays(py, &per_run, intervals, |r| &r.ultimate.max)?,
+        )?;
+        ultimate.set_item(
+            "rms",
+            per_run_arrays(py, &per_run, intervals, |r| &r.ultimate.rms)?,
+        )?;
+        Ok(SweepResult {
+            summary: value_to_py(py, value)?.cast_into::<PyDict>()?.unbind(),
+            settle: per_run_arrays(py, &per_run, intervals, |r| &r.settle)?.unbind(),
+            ultimate: ultimate.unbind(),
+        })
+    }
+}
+
+/// How Python says "set this scenario value", in the notes' remedies.
+pub(crate) fn python_set(key: &str, value: &str) -> String {
+    format!("scenario.with_overrides([\"{key}={value}\"])")
+}
+
+/// `threads` as the sweep takes it: `None` for the default, 0 is an error.
+pub(crate) fn thread_count(threads: Option<usize>) -> PyResult<Option<NonZeroUsize>> {
+    match threads {
+        None => Ok(None),
+        Some(t) => Ok(Some(NonZeroUsize::new(t).ok_or_else(|| {
+            Error::Argument("threads: must be >= 1, got 0".into())
+        })?)),
+    }
+}
+
+/// Runs `work` (a sweep, or a grid of them) on a scoped thread; this thread waits with the
+/// GIL released and checks for signals every [`SIGNAL_POLL`], setting `work`'s cancel flag
+/// on `KeyboardInterrupt`.
+pub(crate) fn run_interruptible<T: Send>(
     py: Python<'_>,
-    experiment: &Experiment,
-    options: SweepOptions,
-) -> PyResult<Result<Summary, SweepError>> {
+    work: impl FnOnce(&AtomicBool) -> Result<T, SweepError> + Send,
+) -> PyResult<Result<T, SweepError>> {
     let cancel = AtomicBool::new(false);
     std::thread::scope(|scope| {
         let (tx, rx) = mpsc::channel();
@@ -72,7 +126,7 @@ fn run_interruptible(
         let worker = std::thread::Builder::new()
             .name("mms-sweep".into())
             .spawn_scoped(scope, move || {
-                let out = experiment.sweep(options, &|| {}, cancel);
+                let out = work(cancel);
                 // The receiver outlives the scope; a failed send cannot happen.
                 let _ = tx.send(out);
             })
@@ -118,34 +172,19 @@ fn run_interruptible(
 /// intervals) arrays, NaN where a run has none.
 fn per_run_arrays<'py>(
     py: Python<'py>,
-    summary: &Summary,
+    per_run: &[PerRun],
+    intervals: usize,
     pick: impl Fn(&PerRun) -> &PerMetric<Vec<Option<f64>>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let runs = summary.per_run.len();
-    let intervals = summary.intervals.len();
     let d = PyDict::new(py);
     for (m, name) in Metric::ALL.into_iter().zip(metric_names()) {
-        let flat = summary.per_run.iter().flat_map(|r| {
+        let flat = per_run.iter().flat_map(|r| {
             let row = pick(r).get(m);
             (0..intervals).map(move |s| row.get(s).copied().flatten().unwrap_or(f64::NAN))
         });
-        let arr = PyArray1::from_iter(py, flat).reshape([runs, intervals])?;
+        let arr = PyArray1::from_iter(py, flat).reshape([per_run.len(), intervals])?;
         d.set_item(name, arr)?;
     }
-    Ok(d)
-}
-
-/// Settle times per metric as (runs, intervals) arrays, NaN where not settled.
-fn settle_arrays<'py>(py: Python<'py>, summary: &Summary) -> PyResult<Bound<'py, PyDict>> {
-    per_run_arrays(py, summary, |r| &r.settle)
-}
-
-/// `{"max": …, "rms": …}`, each metric → (runs, intervals) array of the ultimate bound, NaN
-/// where none.
-fn ultimate_arrays<'py>(py: Python<'py>, summary: &Summary) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("max", per_run_arrays(py, summary, |r| &r.ultimate.max)?)?;
-    d.set_item("rms", per_run_arrays(py, summary, |r| &r.ultimate.rms)?)?;
     Ok(d)
 }
 
@@ -162,33 +201,13 @@ pub(crate) fn sweep(
     seed: Option<u64>,
     threads: Option<usize>,
 ) -> PyResult<SweepResult> {
-    let threads = match threads {
-        None => None,
-        Some(t) => Some(
-            NonZeroUsize::new(t)
-                .ok_or_else(|| Error::Argument("threads: must be >= 1, got 0".into()))?,
-        ),
-    };
     let options = SweepOptions {
         runs,
         seed,
-        threads,
+        threads: thread_count(threads)?,
     };
     let experiment = scenario.get().experiment();
-    let summary = run_interruptible(py, &experiment, options)?.map_err(Error::from)?;
-    let mut value =
-        serde_json::to_value(&summary).map_err(|e| Error::Argument(format!("summary: {e}")))?;
-    // Remedies in Python's words.
-    let notes: Vec<String> = summary
-        .notes
-        .iter()
-        .map(|n| n.describe(&|key, v| format!("scenario.with_overrides([\"{key}={v}\"])")))
-        .collect();
-    value["notes"] = notes.into();
-    let summary_dict = value_to_py(py, &value)?.cast_into::<PyDict>()?;
-    Ok(SweepResult {
-        summary: summary_dict.unbind(),
-        settle: settle_arrays(py, &summary)?.unbind(),
-        ultimate: ultimate_arrays(py, &summary)?.unbind(),
-    })
+    let summary = run_interruptible(py, |cancel| experiment.sweep(options, &|| {}, cancel))?
+        .map_err(Error::from)?;
+    SweepResult::from_json(py, &summary.to_json(&python_set))
 }

@@ -17,6 +17,9 @@ finite-time formation-tracking control (Ge et al., Neurocomputing 202, 2016).
   :class:`Trajectory`. Everything is computed by the same library as ``mms-cli``, so the
   numbers are the CLI's bit for bit.
 - :func:`sweep` runs the CLI's Monte-Carlo sweep and returns its summary and settle times.
+- :func:`grid` runs a grid study (``mms-cli sweep --grid``): one full sweep per combination
+  of parameter values, every cell over the same seeds, as a :class:`GridResult` with one
+  statistic per cell as an array shaped like the grid (``settle("formation")``).
 - :class:`Arm` evaluates one arm's dynamics (``mass_matrix``, ``bias``, ``gravity``,
   ``inverse_dynamics``, ``forward_dynamics``) with the simulator's own code: a scenario's
   (``Scenario.arm(i)``), the paper's 2-link arm (``Arm.planar2``), an n-link planar arm
@@ -31,6 +34,7 @@ for bad arm parameters or URDF files, ``FileNotFoundError`` for a missing file.
 from mms._mms import (
     METRICS,
     Arm,
+    GridResult,
     Scenario,
     ScenarioError,
     Simulation,
@@ -38,12 +42,14 @@ from mms._mms import (
     SweepResult,
     Trajectory,
     __version__,
+    grid,
     sweep,
 )
 
 __all__ = [
     "METRICS",
     "Arm",
+    "GridResult",
     "Scenario",
     "ScenarioError",
     "Simulation",
@@ -51,5 +57,6 @@ __all__ = [
     "SweepResult",
     "Trajectory",
     "__version__",
+    "grid",
     "sweep",
 ]

@@ -17,6 +17,8 @@ __all__ = [
     "Trajectory",
     "SweepResult",
     "sweep",
+    "GridResult",
+    "grid",
     "__version__",
     "METRICS",
 ]
@@ -286,3 +288,44 @@ def sweep(
     seed: int | None = None,
     threads: int | None = None,
 ) -> SweepResult: ...
+
+@final
+class GridResult:
+    """A grid study's result: one sweep per cell, every cell over the same seeds."""
+    @property
+    def summary(self) -> dict[str, Any]:
+        """The CLI's ``sweep --grid --out`` JSON as a dict: ``axes``, ``shape``, and per
+        cell (row-major) its ``index``, ``values``, ``set`` and ``summary`` (the plain
+        sweep's)."""
+    @property
+    def cells(self) -> list[SweepResult]:
+        """One result per cell, row-major (the last axis varies fastest)."""
+    @property
+    def axes(self) -> list[tuple[str, list[Any]]]:
+        """``(path, values)`` per axis."""
+    @property
+    def shape(self) -> list[int]:
+        """The number of values on each axis."""
+    def statistic(self, stat: str, interval: int = 0) -> _F64Array:
+        """``"<metric>.<statistic>"`` (``formation.median``, ``tracking.p95``,
+        ``estimator.settled``, ``formation.ub_median``; statistics tol, settled, min,
+        median, p95, max, ub_median, ub_p95, rms_median, rms_p95) in dwell interval
+        ``interval`` per cell, shaped like the grid; NaN where there is none."""
+    def settle(self, metric: str, stat: str = "median", interval: int = 0) -> _F64Array:
+        """``statistic(f"{metric}.{stat}", interval)``."""
+    def to_pandas(self) -> Any:
+        """One row per cell, dwell interval and metric as a ``pandas.DataFrame`` (the CLI's
+        ``--csv``); ImportError if pandas is not installed."""
+    def __len__(self) -> int: ...
+
+def grid(
+    scenario: Scenario,
+    axes: Mapping[str, Sequence[Any] | str],
+    runs: int | None = None,
+    seed: int | None = None,
+    threads: int | None = None,
+) -> GridResult:
+    """One full sweep per combination of the axes' values (dotted paths as in
+    ``Scenario.with_overrides``; values a sequence, or a ``"start:stop:count"`` /
+    ``"v1,v2"`` string as ``mms-cli sweep --grid`` reads it), every cell over the same
+    seeds; GIL released, Ctrl-C raises ``KeyboardInterrupt``."""
