@@ -92,13 +92,16 @@ impl Heatmap<'_> {
     }
 }
 
-/// A value in a cell or on the colour bar: integers as integers, otherwise 3 significant
-/// digits.
+/// A value in a cell or on the colour bar: integers as integers, otherwise 2 decimals from
+/// 1 to 100 (settle times to the period), 3 significant digits below, none above.
 fn number(x: f64) -> String {
-    if x == x.trunc() && x.abs() < 1e6 {
+    let a = x.abs();
+    if (x == x.trunc() && a < 1e6) || (100.0..1e6).contains(&a) {
         format!("{x:.0}")
-    } else if (1e-2..1e4).contains(&x.abs()) {
-        let digits = (2 - x.abs().log10().floor() as i32).clamp(0, 4) as usize;
+    } else if (1.0..100.0).contains(&a) {
+        format!("{x:.2}")
+    } else if (1e-2..1.0).contains(&a) {
+        let digits = (2 - a.log10().floor() as i32).clamp(0, 4) as usize;
         format!("{x:.digits$}")
     } else {
         format!("{x:.2e}")
@@ -288,6 +291,8 @@ mod tests {
         assert_eq!(number(0.0123), "0.0123");
         assert_eq!(number(1.5e-4), "1.50e-4");
         assert_eq!(number(123.45), "123");
+        assert_eq!(number(14.96), "14.96");
+        assert_eq!(number(0.5), "0.500");
         assert_eq!(viridis(0.0), RGBColor(68, 1, 84));
         assert_eq!(viridis(1.0), RGBColor(253, 231, 37));
         assert_eq!(viridis(f64::NAN), RGBColor(68, 1, 84));
