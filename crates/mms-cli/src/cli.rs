@@ -100,8 +100,9 @@ pub struct SweepArgs {
     /// cell (settled runs and median settle time of each metric in one dwell interval, the
     /// ultimate bound's median of formation and tracking, diverged runs), --out the grid
     /// (axes, and per cell its values, its overrides and the plain sweep's whole summary),
-    /// --csv one row per cell, dwell interval and metric (the axis values, then tol,
-    /// settled, min, median, p95, max, ub_median, ub_p95, rms_median, rms_p95).
+    /// --csv one row per cell, dwell interval and metric (a column per axis, then interval,
+    /// start, end, metric, runs, tol, settled, min, median, p95, max, ub_median, ub_p95,
+    /// rms_median, rms_p95; empty: none).
     #[arg(long = "grid", value_name = "PATH=V1,V2,...|PATH=START:STOP:COUNT")]
     pub grid: Vec<String>,
 
