@@ -42,6 +42,7 @@ fn a_ring_of_ten_thousand_validates_and_sweeps_a_short_horizon() {
         runs: None,
         seed: None,
         threads: NonZeroUsize::new(2),
+        lanes: None,
     };
     let summary = Experiment::new(scenario)
         .sweep(opts, &|| {}, &AtomicBool::new(false))
