@@ -14,7 +14,11 @@
 //!   initial state drawn from (S, k) alone, runs are spread over a rayon pool, and the
 //!   [`Summary`] (settle statistics and ultimate bounds per dwell interval and metric, the
 //!   estimator bound, the diverged runs, one row per run) does not depend on the thread
-//!   count. Memory grows only by one summary row per run.
+//!   count. Memory grows only by one summary row per run;
+//! - [`Experiment::sweep_chunk`] runs the runs `[start, stop)` of a seed, a [`SweepChunk`]
+//!   that travels as bytes, and [`Experiment::summarize`] merges chunks of any sizes in any
+//!   order into the summary `sweep` gives (all but `timing`, bit for bit): a sweep spread
+//!   over processes or machines (Python's `mms.dask`).
 //!
 //! The math is described in the repository's `docs/model.md`.
 //!
@@ -33,6 +37,7 @@
 //! ```
 #![warn(missing_docs)]
 
+mod chunk;
 mod dispatch;
 mod experiment;
 mod record;
@@ -44,6 +49,7 @@ mod summary;
 mod sweep;
 mod ultimate;
 
+pub use chunk::{ChunkError, SweepChunk};
 pub use dispatch::Runner;
 pub use experiment::{Experiment, FinalState, RecordedRun};
 pub use record::{Recorder, Trajectory};

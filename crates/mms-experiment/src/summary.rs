@@ -8,6 +8,7 @@
 use crate::run::RunOutcome;
 use crate::setup::Setup;
 use crate::stats::settle_stats;
+use crate::sweep::SweepError;
 use crate::ultimate::UltimateBound;
 use mms_core::Metric;
 use serde::Serialize;
@@ -202,7 +203,47 @@ pub struct Summary {
     pub timing: Timing,
 }
 
+impl Timing {
+    /// The figures of `runs` runs of the experiment with `setup` in `wall_seconds` on
+    /// `threads` threads.
+    pub fn new(setup: &Setup, runs: u64, wall_seconds: f64, threads: usize) -> Timing {
+        let agent_steps = runs as f64 * setup.periods as f64 * setup.agents as f64;
+        Timing {
+            wall_seconds,
+            runs_per_second: runs as f64 / wall_seconds.max(1e-12),
+            ns_per_agent_step: wall_seconds * 1e9 / agent_steps.max(1.0),
+            threads,
+        }
+    }
+}
+
 impl Summary {
+    /// Summarises the outcomes of runs 0..N of a sweep, given in any order (each run
+    /// once), of the experiment with `setup`.
+    pub fn from_outcomes(
+        setup: &Setup,
+        seed: u64,
+        mut outcomes: Vec<RunOutcome>,
+        timing: Timing,
+    ) -> Result<Summary, SweepError> {
+        if outcomes.is_empty() {
+            return Err(SweepError::NoRuns);
+        }
+        outcomes.sort_by_key(|o| o.run);
+        let runs = outcomes.len() as u64;
+        for (k, o) in (0..).zip(&outcomes) {
+            if o.run != k {
+                // Sorted: either k is absent, or the previous run is here twice.
+                return Err(if k > 0 && o.run == k - 1 {
+                    SweepError::DuplicateRun { run: o.run }
+                } else {
+                    SweepError::MissingRun { run: k, runs }
+                });
+            }
+        }
+        Ok(Summary::new(setup, seed, &outcomes, timing))
+    }
+
     /// Summarises the outcomes (in run order) of a sweep of the experiment with `setup`.
     pub fn new(setup: &Setup, seed: u64, outcomes: &[RunOutcome], timing: Timing) -> Summary {
         let intervals = &setup.dwell_intervals;

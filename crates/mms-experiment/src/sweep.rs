@@ -1,12 +1,12 @@
 //! The parallel Monte-Carlo sweep: runs spread over a rayon pool of the sweep's own, every
-//! run borrowing the experiment's one set-up.
+//! run borrowing the experiment's one set-up; one chunk of every run (`chunk.rs`),
+//! summarised.
 
+use crate::chunk::resolve_threads;
 use crate::experiment::Experiment;
-use crate::run::RunOutcome;
 use crate::summary::{Summary, Timing};
-use rayon::prelude::*;
 use std::num::NonZeroUsize;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
 /// Overrides of the scenario's `sweep` block and the thread count.
@@ -35,15 +35,42 @@ pub enum SweepError {
         /// The pool's error.
         message: String,
     },
-    /// `runs` was 0.
+    /// `runs` was 0 (or no chunk was given to summarise).
     #[error("runs: must be >= 1, got 0")]
     NoRuns,
+    /// The outcomes to summarise lack run `run` of 0..N.
+    #[error(
+        "run {run} is missing from the outcomes to summarise (they must be runs 0..{runs}, each once)"
+    )]
+    MissingRun {
+        /// The first run index missing.
+        run: u64,
+        /// How many outcomes there are.
+        runs: u64,
+    },
+    /// The outcomes to summarise hold run `run` twice.
+    #[error("run {run} is twice in the outcomes to summarise")]
+    DuplicateRun {
+        /// The run index.
+        run: u64,
+    },
+    /// A chunk computed with another seed or for a scenario of another shape.
+    #[error("a chunk of another sweep: {what} {found} instead of {want}")]
+    ForeignChunk {
+        /// What differs (`seed`, `periods`, `agents`, `dwell intervals`).
+        what: &'static str,
+        /// The chunk's.
+        found: u64,
+        /// This sweep's.
+        want: u64,
+    },
 }
 
 impl Experiment {
-    /// Runs the sweep on its own rayon pool (never the global one, so it is safe after a
-    /// fork). `progress` is called once per finished run; setting `cancel` stops the sweep
-    /// (runs in flight stop within 1024 periods).
+    /// Runs the sweep: one [`Experiment::sweep_chunk`] of every run, summarised by
+    /// [`Experiment::summarize`] (the path a sweep cut into chunks takes too). `progress` is
+    /// called once per finished run; setting `cancel` stops the sweep (runs in flight stop
+    /// within 1024 periods).
     pub fn sweep(
         &self,
         options: SweepOptions,
@@ -56,44 +83,11 @@ impl Experiment {
         if runs == 0 {
             return Err(SweepError::NoRuns);
         }
-        let threads = options
-            .threads
-            .or_else(|| std::thread::available_parallelism().ok())
-            .map_or(1, NonZeroUsize::get);
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .thread_name(|i| format!("mms-sweep-{i}"))
-            .build()
-            .map_err(|e| SweepError::ThreadPool {
-                threads,
-                message: e.to_string(),
-            })?;
+        let threads = resolve_threads(options.threads);
         let start = Instant::now();
-        let outcomes: Vec<Option<RunOutcome>> = pool.install(|| {
-            (0..runs)
-                .into_par_iter()
-                .map(|k| {
-                    if cancel.load(Ordering::Relaxed) {
-                        return None;
-                    }
-                    let out = self.run_one_cancellable(seed, k, cancel)?;
-                    progress();
-                    Some(out)
-                })
-                .collect()
-        });
-        let wall = start.elapsed().as_secs_f64();
-        let outcomes: Vec<RunOutcome> = outcomes
-            .into_iter()
-            .collect::<Option<_>>()
-            .ok_or(SweepError::Cancelled)?;
-        let agent_steps = runs as f64 * setup.periods as f64 * setup.agents as f64;
-        let timing = Timing {
-            wall_seconds: wall,
-            runs_per_second: runs as f64 / wall.max(1e-12),
-            ns_per_agent_step: wall * 1e9 / agent_steps.max(1.0),
-            threads,
-        };
-        Ok(Summary::new(setup, seed, &outcomes, timing))
+        let chunk =
+            self.sweep_chunk(seed, 0..runs, NonZeroUsize::new(threads), progress, cancel)?;
+        let timing = Timing::new(setup, runs, start.elapsed().as_secs_f64(), threads);
+        self.summarize([chunk], timing)
     }
 }
