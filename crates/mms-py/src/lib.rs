@@ -3,7 +3,8 @@
 //! The Python binding of mms (`import mms`): `Scenario` loads and
 //! validates scenarios, `Simulation` steps one run with the state
 //! as NumPy arrays (optionally driving agents with the caller's torques and estimates),
-//! `sweep` runs the same Monte-Carlo sweep as `mms-cli sweep`, `Arm` evaluates one arm's
+//! `sweep` runs the same Monte-Carlo sweep as `mms-cli sweep` (`sweep_chunk` and
+//! `merge_chunks` the same in pieces, for a cluster), `Arm` evaluates one arm's
 //! dynamics (a scenario's, the paper's 2-link arm, an n-link planar arm or a URDF chain).
 //!
 //! The crate only converts and calls the library: NumPy arrays are borrowed and read in
@@ -132,6 +133,12 @@ impl From<Error> for PyErr {
                 }
             }
             Error::Sweep(SweepError::NoRuns) => PyValueError::new_err("runs: must be >= 1, got 0"),
+            // Chunks that do not make up one sweep are a wrong argument.
+            Error::Sweep(
+                e @ (SweepError::MissingRun { .. }
+                | SweepError::DuplicateRun { .. }
+                | SweepError::ForeignChunk { .. }),
+            ) => PyValueError::new_err(e.to_string()),
             Error::Sweep(e) => PyRuntimeError::new_err(e.to_string()),
             Error::Argument(message) => PyValueError::new_err(message),
             Error::Urdf(_, mms_urdf::UrdfError::Io { path, source }) => {
@@ -160,6 +167,8 @@ fn _mms(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<simulation::Trajectory>()?;
     m.add_class::<sweep::SweepResult>()?;
     m.add_function(wrap_pyfunction!(sweep::sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::sweep_chunk, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::merge_chunks, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("METRICS", convert::metric_names().to_vec())?;
     Ok(())

@@ -6,7 +6,8 @@ use crate::Error;
 use crate::arm::PyArm;
 use crate::convert::{borrow_rows, flat, flat_to_array, metric_names, py_to_value, value_to_py};
 use mms_experiment::Experiment;
-use mms_scenario::Scenario;
+use mms_scenario::{ArmSpec, Scenario};
+use pyo3::exceptions::PyOSError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::path::PathBuf;
@@ -278,10 +279,90 @@ impl PyScenario {
         slf
     }
 
-    /// Pickling: the scenario's canonical JSON.
-    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, (String,))> {
-        let cls = py.get_type::<PyScenario>().getattr("from_json")?;
-        Ok((cls, (self.inner.to_value().to_string(),)))
+    /// Pickling: the scenario's canonical JSON and, for `urdf` arms, the text of each URDF
+    /// file (as it reads now), so that the pickle loads where the file is not: another
+    /// machine of a cluster.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, PickledScenario)> {
+        let restore = py.get_type::<PyScenario>().getattr("_restore")?;
+        let mut urdfs: Vec<(String, String)> = Vec::new();
+        for k in 0..self.inner.agents() {
+            if let ArmSpec::Urdf { path, .. } = self.inner.agents.arm(k) {
+                let key = path.display().to_string();
+                // A file gone since loading is not embedded: unpickling then names it.
+                if !urdfs.iter().any(|(p, _)| *p == key)
+                    && let Ok(text) = std::fs::read_to_string(path)
+                {
+                    urdfs.push((key, text));
+                }
+            }
+        }
+        Ok((restore, (self.inner.to_value().to_string(), urdfs)))
+    }
+
+    /// A scenario from its pickled state: each embedded URDF text is read from its own path
+    /// where that file holds the same text, otherwise from a copy written once under the
+    /// temporary directory (`mms-urdf/`, named by the text's hash).
+    #[staticmethod]
+    fn _restore(py: Python<'_>, text: &str, urdfs: Vec<(String, String)>) -> PyResult<Self> {
+        if urdfs.is_empty() {
+            return Self::wrap(Scenario::from_json(text));
+        }
+        let mut value: serde_json::Value = serde_json::from_str(text)
+            .map_err(|e| Error::Argument(format!("a pickled scenario: {e}")))?;
+        let mut moved = Vec::new();
+        for (path, urdf) in &urdfs {
+            if std::fs::read_to_string(path).ok().as_deref() != Some(urdf.as_str()) {
+                let copy = py.detach(|| urdf_copy(urdf))?;
+                moved.push((path.as_str(), copy.display().to_string()));
+            }
+        }
+        repath_urdfs(&mut value, &moved);
+        Self::wrap(py.detach(|| Scenario::from_value(value)))
+    }
+}
+
+/// A pickled scenario: its canonical JSON and (path, text) of each URDF file it reads.
+type PickledScenario = (String, Vec<(String, String)>);
+
+/// Writes `text` once to `<temp>/mms-urdf/<hash>.urdf` (atomically: a temporary file renamed,
+/// so concurrent workers never read half a file) and gives its path.
+fn urdf_copy(text: &str) -> PyResult<PathBuf> {
+    // FNV-1a: a name stable across processes and builds.
+    let hash = text.bytes().fold(0xcbf2_9ce4_8422_2325_u64, |h, b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
+    });
+    let dir = std::env::temp_dir().join("mms-urdf");
+    let path = dir.join(format!("{hash:016x}-{}.urdf", text.len()));
+    if std::fs::read_to_string(&path).ok().as_deref() == Some(text) {
+        return Ok(path);
+    }
+    let io = |e: std::io::Error| PyOSError::new_err(format!("{}: {e}", path.display()));
+    std::fs::create_dir_all(&dir).map_err(io)?;
+    let partial = dir.join(format!(
+        "{hash:016x}.{}.{:?}.partial",
+        std::process::id(),
+        std::thread::current().id()
+    ));
+    std::fs::write(&partial, text).map_err(io)?;
+    std::fs::rename(&partial, &path).map_err(io)?;
+    Ok(path)
+}
+
+/// Replaces, in every `urdf` arm of a canonical scenario, a `path` that `moved` maps.
+fn repath_urdfs(value: &mut serde_json::Value, moved: &[(&str, String)]) {
+    use serde_json::Value;
+    match value {
+        Value::Object(map) => {
+            if map.get("type").and_then(Value::as_str) == Some("urdf")
+                && let Some(Value::String(path)) = map.get_mut("path")
+                && let Some((_, to)) = moved.iter().find(|(from, _)| from == path)
+            {
+                *path = to.clone();
+            }
+            map.values_mut().for_each(|v| repath_urdfs(v, moved));
+        }
+        Value::Array(items) => items.iter_mut().for_each(|v| repath_urdfs(v, moved)),
+        _ => {}
     }
 }
 

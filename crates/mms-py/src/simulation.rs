@@ -562,8 +562,61 @@ pub(crate) struct Trajectory {
     ultimate: Py<PyDict>,
 }
 
+/// A trajectory's arrays, in the order of `Trajectory._restore`'s arguments.
+type TrajectoryState = (
+    Py<PyArray1<u64>>,
+    Py<PyArray1<f64>>,
+    Py<PyArray3<f64>>,
+    Py<PyArray3<f64>>,
+    Py<PyArray3<f64>>,
+    Py<PyArray3<f64>>,
+    Py<PyDict>,
+    Py<PyDict>,
+);
+
 #[pymethods]
 impl Trajectory {
+    /// Pickling: the arrays, as they are.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, TrajectoryState)> {
+        let restore = py.get_type::<Trajectory>().getattr("_restore")?;
+        let state = (
+            self.k.clone_ref(py),
+            self.t.clone_ref(py),
+            self.q.clone_ref(py),
+            self.qd.clone_ref(py),
+            self.a.clone_ref(py),
+            self.tau.clone_ref(py),
+            self.errors.clone_ref(py),
+            self.ultimate.clone_ref(py),
+        );
+        Ok((restore, state))
+    }
+
+    /// A trajectory from its pickled state.
+    #[staticmethod]
+    #[allow(clippy::too_many_arguments)]
+    fn _restore(
+        k: Py<PyArray1<u64>>,
+        t: Py<PyArray1<f64>>,
+        q: Py<PyArray3<f64>>,
+        qd: Py<PyArray3<f64>>,
+        a: Py<PyArray3<f64>>,
+        tau: Py<PyArray3<f64>>,
+        errors: Py<PyDict>,
+        ultimate: Py<PyDict>,
+    ) -> Trajectory {
+        Trajectory {
+            k,
+            t,
+            q,
+            qd,
+            a,
+            tau,
+            errors,
+            ultimate,
+        }
+    }
+
     fn __len__(&self, py: Python<'_>) -> usize {
         self.t.bind(py).len()
     }

@@ -16,7 +16,9 @@ finite-time formation-tracking control (Ge et al., Neurocomputing 202, 2016).
   built-in law or ``step(torque=..., estimate=...)`` with your own, ``run()`` to a
   :class:`Trajectory`. Everything is computed by the same library as ``mms-cli``, so the
   numbers are the CLI's bit for bit.
-- :func:`sweep` runs the CLI's Monte-Carlo sweep and returns its summary and settle times.
+- :func:`sweep` runs the CLI's Monte-Carlo sweep and returns its summary and settle times;
+  :func:`sweep_chunk` runs a range of its runs and :func:`merge_chunks` merges such chunks
+  into the same result.
 - :class:`Arm` evaluates one arm's dynamics (``mass_matrix``, ``bias``, ``gravity``,
   ``inverse_dynamics``, ``forward_dynamics``) with the simulator's own code: a scenario's
   (``Scenario.arm(i)``), the paper's 2-link arm (``Arm.planar2``), an n-link planar arm
@@ -38,7 +40,9 @@ from mms._mms import (
     SweepResult,
     Trajectory,
     __version__,
+    merge_chunks,
     sweep,
+    sweep_chunk,
 )
 
 __all__ = [
@@ -51,5 +55,7 @@ __all__ = [
     "SweepResult",
     "Trajectory",
     "__version__",
+    "merge_chunks",
     "sweep",
+    "sweep_chunk",
 ]

@@ -17,6 +17,8 @@ __all__ = [
     "Trajectory",
     "SweepResult",
     "sweep",
+    "sweep_chunk",
+    "merge_chunks",
     "__version__",
     "METRICS",
 ]
@@ -127,6 +129,9 @@ class Scenario:
     def estimator_bound(self, a: _ArrayLike2) -> float | None: ...
     def arm(self, i: int) -> Arm:
         """Agent ``i``'s arm (IndexError out of range)."""
+    def __reduce__(self) -> tuple[Any, ...]:
+        """The canonical JSON and the text of every URDF file, so the pickle loads where
+        the files are not."""
 
 @final
 class Arm:
@@ -196,6 +201,7 @@ class Trajectory:
         the last ``settle.window`` seconds of each dwell interval, over the recorded samples
         (every period: the sweep's values for the run); NaN where none."""
     def __len__(self) -> int: ...
+    def __reduce__(self) -> tuple[Any, ...]: ...
 
 @final
 class Simulation:
@@ -279,6 +285,7 @@ class SweepResult:
         """``{"max": {metric: a}, "rms": {metric: a}}``: each run's ultimate bound (max and
         RMS of the error over the last ``settle.window`` seconds of each dwell interval) as
         (runs, intervals) arrays, NaN where none (a diverged run)."""
+    def __reduce__(self) -> tuple[Any, ...]: ...
 
 def sweep(
     scenario: Scenario,
@@ -286,3 +293,20 @@ def sweep(
     seed: int | None = None,
     threads: int | None = None,
 ) -> SweepResult: ...
+def sweep_chunk(
+    scenario: Scenario,
+    start: int,
+    stop: int,
+    seed: int | None = None,
+    threads: int | None = 1,
+) -> bytes:
+    """Runs ``start <= k < stop`` of the sweep (GIL released; ``threads=None``: every
+    core); their outcomes as bytes for :func:`merge_chunks`."""
+def merge_chunks(
+    scenario: Scenario,
+    chunks: Sequence[bytes],
+    wall_seconds: float,
+    threads: int = 1,
+) -> SweepResult:
+    """The result of the sweep whose runs 0..N (one seed, each once) the chunks hold, in any
+    sizes and order: :func:`sweep`'s, all but ``summary["timing"]``."""
