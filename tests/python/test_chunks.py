@@ -1,13 +1,15 @@
 """A sweep in pieces: `mms.sweep_chunk` runs a range of runs and returns their outcomes as
 bytes, `mms.merge_chunks` merges chunks of any sizes in any order into the `SweepResult` of
 `mms.sweep` (the summary byte for byte but for its timing); `Scenario`, `SweepResult` and
-`Trajectory` pickle, a URDF scenario with its files' text."""
+`Trajectory` pickle, a URDF scenario with its files' text; `mms` imports without Dask."""
 
 from __future__ import annotations
 
 import json
 import pickle
 import shutil
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -98,3 +100,19 @@ def test_urdf_scenario_pickles_without_its_files(repo, tmp_path):
     back = pickle.loads(data)
     assert back.arm(0).kind == "urdf"
     assert_same(mms.sweep(back, runs=2, threads=1), want)
+
+
+def test_mms_imports_without_dask():
+    """Dask is optional: `import mms` never needs it, `import mms.dask` names the extra."""
+    code = (
+        "import sys\n"
+        "sys.modules['dask'] = sys.modules['distributed'] = None\n"
+        "import mms\n"
+        "mms.sweep(mms.Scenario.paper().with_overrides(['simulation.duration=0.1']), runs=1)\n"
+        "try:\n"
+        "    import mms.dask\n"
+        "except ImportError as e:\n"
+        "    print(e)\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert "pip install 'mms[dask]'" in out.stdout

@@ -18,7 +18,8 @@ finite-time formation-tracking control (Ge et al., Neurocomputing 202, 2016).
   numbers are the CLI's bit for bit.
 - :func:`sweep` runs the CLI's Monte-Carlo sweep and returns its summary and settle times;
   :func:`sweep_chunk` runs a range of its runs and :func:`merge_chunks` merges such chunks
-  into the same result.
+  into the same result, and ``mms.dask`` (``pip install mms[dask]``) spreads a sweep or a
+  grid of sweeps over a Dask cluster that way.
 - :class:`Arm` evaluates one arm's dynamics (``mass_matrix``, ``bias``, ``gravity``,
   ``inverse_dynamics``, ``forward_dynamics``) with the simulator's own code: a scenario's
   (``Scenario.arm(i)``), the paper's 2-link arm (``Arm.planar2``), an n-link planar arm
