@@ -18,6 +18,10 @@
 //! - [`Grid`] is a grid study: the cartesian product of scenario values by dotted path,
 //!   every cell a full sweep over the same seeds ([`GridPlan::sweep`]), its JSON read back
 //!   by [`GridView`] for tables, CSV rows, heat maps and arrays.
+//! - [`Experiment::sweep_chunk`] runs the runs `[start, stop)` of a seed, a [`SweepChunk`]
+//!   that travels as bytes, and [`Experiment::summarize`] merges chunks of any sizes in any
+//!   order into the summary `sweep` gives (all but `timing`, bit for bit): a sweep spread
+//!   over processes or machines (Python's `mms.dask`).
 //!
 //! The math is described in the repository's `docs/model.md`.
 //!
@@ -36,6 +40,7 @@
 //! ```
 #![warn(missing_docs)]
 
+mod chunk;
 mod dispatch;
 mod experiment;
 mod grid;
@@ -50,6 +55,7 @@ mod summary;
 mod sweep;
 mod ultimate;
 
+pub use chunk::{ChunkError, SweepChunk};
 pub use dispatch::Runner;
 pub use experiment::{Experiment, FinalState, RecordedRun};
 pub use grid::{

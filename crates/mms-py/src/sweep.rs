@@ -1,5 +1,6 @@
 //! `mms.sweep`: the Monte-Carlo sweep of the experiment layer, run on its own thread with the
-//! GIL released while the caller's thread waits for it, checking for Ctrl-C.
+//! GIL released while the caller's thread waits for it, checking for Ctrl-C; and the same
+//! sweep in pieces (`sweep_chunk`, `merge_chunks`: how `mms.dask` spreads it over a cluster).
 
 use crate::Error;
 use crate::convert::{metric_names, py_to_value, value_to_py};
@@ -8,12 +9,12 @@ use core::num::NonZeroUsize;
 use core::sync::atomic::{AtomicBool, Ordering};
 use core::time::Duration;
 use mms_core::Metric;
-use mms_experiment::{Lanes, PerMetric, PerRun, SweepError, SweepOptions};
+use mms_experiment::{Lanes, PerMetric, PerRun, SweepChunk, SweepError, SweepOptions, Timing};
 use numpy::PyArray1;
 use numpy::prelude::*;
 use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyBytes, PyDict};
 use serde_json::Value;
 use std::sync::Mutex;
 use std::sync::mpsc::{self, RecvTimeoutError};
@@ -220,5 +221,69 @@ pub(crate) fn sweep(
     let experiment = scenario.get().experiment();
     let summary = run_interruptible(py, |cancel| experiment.sweep(options, &|| {}, cancel))?
         .map_err(Error::from)?;
+    SweepResult::from_json(py, &summary.to_json(&python_set))
+}
+
+/// Runs the runs `start <= k < stop` of seed `seed` (default `sweep.seed`) of the sweep of
+/// `scenario` on `threads` threads (default 1: a task of a cluster), with the GIL released;
+/// their outcomes as bytes (small, exact, picklable) for `merge_chunks`.
+#[pyfunction]
+#[pyo3(
+    signature = (scenario, start, stop, seed = None, threads = Some(1)),
+    text_signature = "(scenario, start, stop, seed=None, threads=1)"
+)]
+pub(crate) fn sweep_chunk<'py>(
+    py: Python<'py>,
+    scenario: &Bound<'py, PyScenario>,
+    start: u64,
+    stop: u64,
+    seed: Option<u64>,
+    threads: Option<usize>,
+) -> PyResult<Bound<'py, PyBytes>> {
+    if stop < start {
+        return Err(
+            Error::Argument(format!("stop: must be >= start ({start}), got {stop}")).into(),
+        );
+    }
+    let threads = thread_count(threads)?;
+    let experiment = scenario.get().experiment();
+    let seed = seed.unwrap_or(experiment.setup().default_seed);
+    let chunk = run_interruptible(py, |cancel| {
+        experiment.sweep_chunk(seed, start..stop, threads, None, &|| {}, cancel)
+    })?
+    .map_err(Error::from)?;
+    Ok(PyBytes::new(py, &chunk.to_bytes()))
+}
+
+/// The `SweepResult` of a sweep of `scenario` from the bytes of `sweep_chunk` calls that
+/// together ran runs 0..N of one seed, each once, in any sizes and order: the result
+/// `sweep` gives (all but `summary["timing"]`, which reports `wall_seconds` on `threads`).
+#[pyfunction]
+#[pyo3(signature = (scenario, chunks, wall_seconds, threads = 1))]
+pub(crate) fn merge_chunks(
+    py: Python<'_>,
+    scenario: &Bound<'_, PyScenario>,
+    chunks: Vec<Bound<'_, PyBytes>>,
+    wall_seconds: f64,
+    threads: usize,
+) -> PyResult<SweepResult> {
+    let experiment = scenario.get().experiment();
+    let chunks = chunks
+        .iter()
+        .enumerate()
+        .map(|(i, b)| {
+            SweepChunk::from_bytes(b.as_bytes())
+                .map_err(|e| Error::Argument(format!("chunks[{i}]: {e}")))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let runs = chunks.iter().map(|c| c.outcomes().len() as u64).sum();
+    let timing = Timing::new(
+        experiment.setup(),
+        runs,
+        wall_seconds,
+        threads,
+        Lanes::default_for_this_machine(),
+    );
+    let summary = experiment.summarize(chunks, timing).map_err(Error::from)?;
     SweepResult::from_json(py, &summary.to_json(&python_set))
 }

@@ -20,6 +20,10 @@ finite-time formation-tracking control (Ge et al., Neurocomputing 202, 2016).
 - :func:`grid` runs a grid study (``mms-cli sweep --grid``): one full sweep per combination
   of parameter values, every cell over the same seeds, as a :class:`GridResult` with one
   statistic per cell as an array shaped like the grid (``settle("formation")``).
+- :func:`sweep` runs the CLI's Monte-Carlo sweep and returns its summary and settle times;
+  :func:`sweep_chunk` runs a range of its runs and :func:`merge_chunks` merges such chunks
+  into the same result, and ``mms.dask`` (``pip install mms[dask]``) spreads a sweep or a
+  grid of sweeps over a Dask cluster that way.
 - :class:`Arm` evaluates one arm's dynamics (``mass_matrix``, ``bias``, ``gravity``,
   ``inverse_dynamics``, ``forward_dynamics``) with the simulator's own code: a scenario's
   (``Scenario.arm(i)``), the paper's 2-link arm (``Arm.planar2``), an n-link planar arm
@@ -43,7 +47,9 @@ from mms._mms import (
     Trajectory,
     __version__,
     grid,
+    merge_chunks,
     sweep,
+    sweep_chunk,
 )
 
 __all__ = [
@@ -58,5 +64,7 @@ __all__ = [
     "Trajectory",
     "__version__",
     "grid",
+    "merge_chunks",
     "sweep",
+    "sweep_chunk",
 ]

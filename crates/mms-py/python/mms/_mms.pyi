@@ -19,6 +19,8 @@ __all__ = [
     "sweep",
     "GridResult",
     "grid",
+    "sweep_chunk",
+    "merge_chunks",
     "__version__",
     "METRICS",
 ]
@@ -129,6 +131,9 @@ class Scenario:
     def estimator_bound(self, a: _ArrayLike2) -> float | None: ...
     def arm(self, i: int) -> Arm:
         """Agent ``i``'s arm (IndexError out of range)."""
+    def __reduce__(self) -> tuple[Any, ...]:
+        """The canonical JSON and the text of every URDF file, so the pickle loads where
+        the files are not."""
 
 @final
 class Arm:
@@ -217,6 +222,7 @@ class Trajectory:
         Returns frames, width, height, fps, bytes and speed (run seconds per animation
         second)."""
     def __len__(self) -> int: ...
+    def __reduce__(self) -> tuple[Any, ...]: ...
 
 @final
 class Simulation:
@@ -300,6 +306,7 @@ class SweepResult:
         """``{"max": {metric: a}, "rms": {metric: a}}``: each run's ultimate bound (max and
         RMS of the error over the last ``settle.window`` seconds of each dwell interval) as
         (runs, intervals) arrays, NaN where none (a diverged run)."""
+    def __reduce__(self) -> tuple[Any, ...]: ...
 
 def sweep(
     scenario: Scenario,
@@ -349,3 +356,20 @@ def grid(
     ``Scenario.with_overrides``; values a sequence, or a ``"start:stop:count"`` /
     ``"v1,v2"`` string as ``mms-cli sweep --grid`` reads it), every cell over the same
     seeds; GIL released, Ctrl-C raises ``KeyboardInterrupt``."""
+def sweep_chunk(
+    scenario: Scenario,
+    start: int,
+    stop: int,
+    seed: int | None = None,
+    threads: int | None = 1,
+) -> bytes:
+    """Runs ``start <= k < stop`` of the sweep (GIL released; ``threads=None``: every
+    core); their outcomes as bytes for :func:`merge_chunks`."""
+def merge_chunks(
+    scenario: Scenario,
+    chunks: Sequence[bytes],
+    wall_seconds: float,
+    threads: int = 1,
+) -> SweepResult:
+    """The result of the sweep whose runs 0..N (one seed, each once) the chunks hold, in any
+    sizes and order: :func:`sweep`'s, all but ``summary["timing"]``."""
