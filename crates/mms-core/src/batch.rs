@@ -189,13 +189,7 @@ where
     }
 
     /// Mutable state (q, q̇, a) for filling in place.
-    pub fn state_mut(
-        &mut self,
-    ) -> (
-        &mut [Vector<T, M>],
-        &mut [Vector<T, M>],
-        &mut [Vector<T, M>],
-    ) {
+    pub fn state_mut(&mut self) -> crate::simulation::StateMut<'_, T, M> {
         self.fresh = false;
         (&mut self.q, &mut self.qd, &mut self.a)
     }
