@@ -22,6 +22,17 @@ use crate::topology::TopologyBuf;
 use alloc::vec;
 use alloc::vec::Vec;
 
+/// (q, q̇, a) of every agent.
+pub type States<'a, T, const M: usize> =
+    (&'a [Vector<T, M>], &'a [Vector<T, M>], &'a [Vector<T, M>]);
+
+/// (q, q̇) to integrate and the torques τ held, of every agent.
+pub type PlantStates<'a, T, const M: usize> = (
+    &'a mut [Vector<T, M>],
+    &'a mut [Vector<T, M>],
+    &'a [Vector<T, M>],
+);
+
 /// The owned buffers of a [`Network`]: everything but the state, in `f64`.
 #[derive(Clone, Debug)]
 pub(crate) struct Problem<A, L, const M: usize> {
@@ -248,5 +259,35 @@ where
     pub fn step(&mut self) -> (Errors<T>, T::Mask) {
         self.control();
         self.advance()
+    }
+
+    /// [`Batch::step`] with the agents' work split by the caller, e.g. over threads:
+    /// `commands(net, k, q, q̇, a, commands)` must fill every agent's command (with
+    /// [`Network::commands_of`] over disjoint ranges) and `plant(net, q, q̇, τ, commands)`
+    /// integrate every arm (with [`Network::advance_plant_of`]). Agents do not depend on
+    /// each other within a phase, so any split gives the results of [`Batch::step`].
+    pub fn step_split(
+        &mut self,
+        commands: impl FnOnce(Network<'_, T, A, L, M>, u64, States<'_, T, M>, &mut [AgentCommand<T, M>]),
+        plant: impl FnOnce(Network<'_, T, A, L, M>, PlantStates<'_, T, M>, &[AgentCommand<T, M>]),
+    ) -> (Errors<T>, T::Mask) {
+        let net = self.problem.view();
+        commands(
+            net,
+            self.k,
+            (&self.q, &self.qd, &self.a),
+            &mut self.commands,
+        );
+        for (t, c) in self.tau.iter_mut().zip(&self.commands) {
+            *t = c.torque;
+        }
+        plant(net, (&mut self.q, &mut self.qd, &self.tau), &self.commands);
+        for (ai, c) in self.a.iter_mut().zip(&self.commands) {
+            *ai = c.next_estimate;
+        }
+        self.k += 1;
+        self.fresh = false;
+        let finite = net.finite(&self.q, &self.qd, &self.a);
+        (net.errors(self.k, &self.q, &self.qd, &self.a), finite)
     }
 }

@@ -53,7 +53,7 @@ mod switching;
 mod topology;
 
 #[cfg(feature = "alloc")]
-pub use batch::Batch;
+pub use batch::{Batch, PlantStates, States};
 pub use bound::{estimator_bound, estimator_lyapunov};
 pub use controller::{
     AgentCommand, AgentMeasurement, ControlLaw, Discretization, Neighbor, PinnedLeader,

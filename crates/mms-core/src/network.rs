@@ -167,6 +167,21 @@ where
         &self,
         k: u64,
         own: impl Fn(usize) -> AgentMeasurement<T, M>,
+        heard: impl FnMut(usize, usize, usize) -> AgentMeasurement<T, M>,
+        commands: &mut [AgentCommand<T, M>],
+    ) {
+        self.commands_of(k, 0, own, heard, commands);
+    }
+
+    /// [`Network::commands_from`] for the agents `first .. first + commands.len()` only
+    /// (`commands[j]` is agent first + j's): disjoint ranges can be computed on different
+    /// threads, with the same results.
+    #[inline(always)]
+    pub fn commands_of(
+        &self,
+        k: u64,
+        first: usize,
+        own: impl Fn(usize) -> AgentMeasurement<T, M>,
         mut heard: impl FnMut(usize, usize, usize) -> AgentMeasurement<T, M>,
         commands: &mut [AgentCommand<T, M>],
     ) {
@@ -179,7 +194,9 @@ where
             splat(&x0.velocity),
             splat(&x0.acceleration),
         );
-        for (i, command) in commands.iter_mut().enumerate().take(self.agents()) {
+        let last = self.agents().saturating_sub(first);
+        for (j, command) in commands.iter_mut().enumerate().take(last) {
+            let i = first + j;
             let mine = own(i);
             let neighbors = graph.entries(i).map(|(e, j, w)| Neighbor {
                 weight: w,
@@ -210,25 +227,42 @@ where
         tau: &[Vector<T, M>],
         commands: &[AgentCommand<T, M>],
     ) {
+        self.advance_plant_of(0, q, qd, tau, commands);
+    }
+
+    /// [`Network::advance_plant`] for the agents `first .. first + q.len()` only (the
+    /// slices hold theirs): disjoint ranges can be integrated on different threads, with
+    /// the same results.
+    #[inline(always)]
+    pub fn advance_plant_of(
+        &self,
+        first: usize,
+        q: &mut [Vector<T, M>],
+        qd: &mut [Vector<T, M>],
+        tau: &[Vector<T, M>],
+        commands: &[AgentCommand<T, M>],
+    ) {
         let s = &self.stepping;
-        for i in 0..self.agents() {
-            let same = lanes_equal(&tau[i], &commands[i].torque);
-            let qdd_r = commands[i].reference_acceleration;
-            let first = if same.all() {
+        let count = q.len().min(self.agents().saturating_sub(first));
+        for j in 0..count {
+            let model = &self.models[first + j];
+            let same = lanes_equal(&tau[j], &commands[j].torque);
+            let qdd_r = commands[j].reference_acceleration;
+            let start = if same.all() {
                 Some(qdd_r)
             } else if !same.any() {
                 None
             } else {
-                let own = self.models[i].forward_dynamics(&q[i], &qd[i], &tau[i]);
+                let own = model.forward_dynamics(&q[j], &qd[j], &tau[j]);
                 Some(qdd_r.zip_map(&own, |r, o| T::select(same, r, o)))
             };
             integrate_held_torque_from(
                 s.integrator,
-                &self.models[i],
-                &mut q[i],
-                &mut qd[i],
-                &tau[i],
-                first,
+                model,
+                &mut q[j],
+                &mut qd[j],
+                &tau[j],
+                start,
                 s.dt,
                 s.substeps,
             );

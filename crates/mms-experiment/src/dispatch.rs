@@ -4,7 +4,7 @@
 //! arm is one new variant there).
 
 use crate::isa::with_best_isa;
-use crate::pack::{Lanes, run_pack};
+use crate::pack::{Lanes, SPLIT_AGENTS, run_pack, split_step};
 use crate::run::{RunOutcome, RunSettle, drive};
 use crate::setup::Setup;
 use crate::simulation::AnySimulation;
@@ -116,6 +116,7 @@ struct Typed<A: PlantArm<M>, const M: usize> {
 /// A batch of 4 and one of 8 runs at t = 0: the templates the lane packs are cloned from.
 #[derive(Clone, Debug)]
 struct Packs<A: PlantArm<M>, const M: usize> {
+    one: LaneBatch<A::Lanes<f64>, f64, M>,
     four: LaneBatch<A::Lanes<F64x4>, F64x4, M>,
     eight: LaneBatch<A::Lanes<F64x8>, F64x8, M>,
 }
@@ -152,6 +153,7 @@ impl<A: PlantArm<M>, const M: usize> Typed<A, M> {
         let imperfect = scenario.imperfections.as_ref().filter(|i| !i.is_neutral());
         let packs = imperfect.is_none().then(|| {
             Box::new(Packs {
+                one: lane_batch::<A, f64, M>(scenario, &arms),
                 four: lane_batch::<A, F64x4, M>(scenario, &arms),
                 eight: lane_batch::<A, F64x8, M>(scenario, &arms),
             })
@@ -222,6 +224,26 @@ impl<A: PlantArm<M>, const M: usize> Typed<A, M> {
     }
 }
 
+impl<A: PlantArm<M>, const M: usize> Typed<A, M> {
+    /// The outcome of run `run` of an ideal pack from `initial`.
+    fn outcome(
+        &self,
+        setup: &Setup,
+        run: u64,
+        initial: &InitialState,
+        out: RunSettle,
+    ) -> RunOutcome {
+        RunOutcome {
+            run,
+            settle: out.settle,
+            ultimate: out.ultimate,
+            bound: self.bound(setup, &initial.a),
+            diverged: out.diverged,
+            clip_fraction: None,
+        }
+    }
+}
+
 impl<A: PlantArm<M>, const M: usize> Runner for Typed<A, M> {
     fn start(&self, initial: &InitialState, seed: u64, run: u64) -> Box<dyn AnySimulation> {
         Box::new(self.started(initial, seed, run))
@@ -265,7 +287,25 @@ impl<A: PlantArm<M>, const M: usize> Runner for Typed<A, M> {
         lanes: Lanes,
         cancel: &AtomicBool,
     ) -> Option<Vec<RunOutcome>> {
+        let threads = rayon::current_num_threads();
+        let split = setup.agents >= SPLIT_AGENTS && (runs.end - runs.start) < threads as u64;
         let packs = match (&self.packs, lanes) {
+            (Some(packs), _) if split => {
+                // A large team and fewer runs than threads: each run on all of them.
+                return runs
+                    .map(|run| {
+                        let initial = scenario.initial_state(seed, run);
+                        let out = run_pack(
+                            &packs.one,
+                            setup,
+                            core::slice::from_ref(&initial),
+                            cancel,
+                            split_step,
+                        )?;
+                        Some(self.outcome(setup, run, &initial, out.into_iter().next()?))
+                    })
+                    .collect();
+            }
             (Some(packs), Lanes::Four | Lanes::Eight) => packs,
             _ => {
                 return runs
@@ -284,14 +324,7 @@ impl<A: PlantArm<M>, const M: usize> Runner for Typed<A, M> {
         };
         Some(
             runs.zip(initial.iter().zip(settled))
-                .map(|(run, (init, out))| RunOutcome {
-                    run,
-                    settle: out.settle,
-                    ultimate: out.ultimate,
-                    bound: self.bound(setup, &init.a),
-                    diverged: out.diverged,
-                    clip_fraction: None,
-                })
+                .map(|(run, (init, out))| self.outcome(setup, run, init, out))
                 .collect(),
         )
     }
@@ -306,7 +339,9 @@ fn in_packs<T: Real, A: Manipulator<T, M> + Clone, const M: usize>(
 ) -> Option<Vec<RunSettle>> {
     let mut out = Vec::with_capacity(initial.len());
     for pack in initial.chunks(T::LANES) {
-        out.extend(with_best_isa(|| run_pack(template, setup, pack, cancel))?);
+        out.extend(with_best_isa(|| {
+            run_pack(template, setup, pack, cancel, Batch::step)
+        })?);
     }
     Some(out)
 }

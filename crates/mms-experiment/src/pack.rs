@@ -6,8 +6,9 @@
 use crate::run::{RunMonitor, RunSettle, cancelled};
 use crate::setup::Setup;
 use core::sync::atomic::AtomicBool;
-use mms_core::{Batch, Diverged, Leader, Manipulator, Mask, Real, Vector};
+use mms_core::{Batch, Diverged, Errors, Leader, Manipulator, Mask, Real, Vector};
 use mms_scenario::{InitialState, vectors};
+use rayon::prelude::*;
 
 /// How many runs a sweep steps together.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -57,6 +58,7 @@ pub(crate) fn run_pack<T, A, L, const M: usize>(
     setup: &Setup,
     initial: &[InitialState],
     cancel: &AtomicBool,
+    step: impl Fn(&mut Batch<T, A, L, M>) -> (Errors<T>, T::Mask),
 ) -> Option<Vec<RunSettle>>
 where
     T: Real,
@@ -82,7 +84,7 @@ where
         if cancelled(batch.period(), cancel) {
             return None;
         }
-        let (errors, finite) = batch.step();
+        let (errors, finite) = step(&mut batch);
         let t = batch.time();
         let interval = batch.network().dwell_interval(batch.period());
         for (lane, monitor) in monitors.iter_mut().enumerate() {
@@ -108,4 +110,69 @@ where
         }
     }
     Some(monitors.into_iter().map(RunMonitor::finish).collect())
+}
+
+/// Teams at least this large run one run across all the pool's threads when a pack has
+/// fewer runs than threads (the agents split per period).
+pub(crate) const SPLIT_AGENTS: usize = 512;
+
+/// One period of a one-run batch with its agents split over the current rayon pool: the
+/// laws of disjoint ranges of agents, then their plants, each range on any thread. Agents
+/// do not depend on each other within a phase, so the results are those of one thread.
+#[inline(always)]
+pub(crate) fn split_step<A, L, const M: usize>(
+    batch: &mut Batch<f64, A, L, M>,
+) -> (Errors<f64>, bool)
+where
+    A: Manipulator<f64, M> + Sync,
+    L: Leader<f64, M> + Sync,
+{
+    let part = batch
+        .agents()
+        .div_ceil(4 * rayon::current_num_threads())
+        .max(64);
+    batch.step_split(
+        |net, k, (q, qd, a), commands| {
+            commands
+                .par_chunks_mut(part)
+                .enumerate()
+                .for_each(|(c, cmds)| {
+                    net.commands_of(
+                        k,
+                        c * part,
+                        |i| state(net, k, q, qd, a, i),
+                        |_, _, j| state(net, k, q, qd, a, j),
+                        cmds,
+                    );
+                });
+        },
+        |net, (q, qd, tau), commands| {
+            q.par_chunks_mut(part)
+                .zip(qd.par_chunks_mut(part))
+                .enumerate()
+                .for_each(|(c, (qc, qdc))| {
+                    let first = c * part;
+                    net.advance_plant_of(first, qc, qdc, &tau[first..], &commands[first..]);
+                });
+        },
+    )
+}
+
+/// What agent i measures and sends at period k in the ideal network.
+#[inline(always)]
+fn state<A, L, const M: usize>(
+    net: mms_core::Network<'_, f64, A, L, M>,
+    k: u64,
+    q: &[Vector<f64, M>],
+    qd: &[Vector<f64, M>],
+    a: &[Vector<f64, M>],
+    i: usize,
+) -> mms_core::AgentMeasurement<f64, M> {
+    let eta = net.formations.at(net.stepping.time(k), net.stepping.dt);
+    mms_core::AgentMeasurement {
+        q: q[i],
+        qd: qd[i],
+        a: a[i],
+        eta: eta[i],
+    }
 }

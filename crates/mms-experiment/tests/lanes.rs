@@ -95,3 +95,12 @@ fn a_diverging_lane_does_not_disturb_its_neighbours() {
         "the case must mix diverged and healthy runs, {diverged} of 16 diverged"
     );
 }
+
+#[test]
+fn a_large_team_run_split_over_threads_is_the_same() {
+    // One run of a 1000-agent ring on 2 threads: its agents split over both per period.
+    let e = Experiment::new(scenario("ring-1000.json", &["simulation.duration=0.3"]));
+    same_for_every_width(&e, 1);
+    // And two runs: a pack of two on two threads splits too.
+    same_for_every_width(&e, 2);
+}
