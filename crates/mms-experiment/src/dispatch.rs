@@ -287,6 +287,12 @@ impl<A: PlantArm<M>, const M: usize> Runner for Typed<A, M> {
         lanes: Lanes,
         cancel: &AtomicBool,
     ) -> Option<Vec<RunOutcome>> {
+        // A pack no wider than its runs: lanes past the last run would be work thrown away.
+        let lanes = match (runs.end - runs.start, lanes) {
+            (0..=1, _) => Lanes::One,
+            (2..=4, Lanes::Eight) => Lanes::Four,
+            _ => lanes,
+        };
         let threads = rayon::current_num_threads();
         let split = setup.agents >= SPLIT_AGENTS && (runs.end - runs.start) < threads as u64;
         let packs = match (&self.packs, lanes) {
