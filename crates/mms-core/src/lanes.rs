@@ -95,9 +95,16 @@ pub trait Real:
     fn is_finite(self) -> Self::Mask;
     /// `yes` where `mask`, else `no`.
     fn select(mask: Self::Mask, yes: Self, no: Self) -> Self;
-    /// (sin x, cos x).
+    /// (sin x, cos x), bit for bit `libm::sincos` in every lane.
     fn sin_cos(self) -> (Self, Self);
-    /// x^y.
+    /// (sin, cos) of each of `xs`, exactly a [`Real::sin_cos`] each (the lane vectors
+    /// compute them together, with more independent work in flight).
+    #[inline(always)]
+    fn sin_cos_each<const K: usize>(xs: [Self; K]) -> [(Self, Self); K] {
+        xs.map(Self::sin_cos)
+    }
+    /// x^y: every lane the scalar `powf` (the platform's C library with `std`, `libm::pow`
+    /// without).
     fn powf(self, y: Self) -> Self;
     /// tanh x.
     fn tanh(self) -> Self;
@@ -122,12 +129,9 @@ pub trait Real:
 }
 
 /// `f64` functions of the scalar path, each lane of a lane vector calls the same one: `std`'s
-/// where the crate has it (the platform's libm), the `libm` crate's without.
+/// where the crate has it (the platform's libm), the `libm` crate's without. (Sine-cosine is
+/// [`vmath`](crate::vmath)'s, vectorised for the lane vectors.)
 mod f64_fns {
-    #[inline(always)]
-    pub fn sin_cos(x: f64) -> (f64, f64) {
-        libm::sincos(x)
-    }
     #[cfg(feature = "std")]
     #[inline(always)]
     pub fn powf(x: f64, y: f64) -> f64 {
@@ -224,7 +228,7 @@ impl Real for f64 {
     }
     #[inline(always)]
     fn sin_cos(self) -> (f64, f64) {
-        f64_fns::sin_cos(self)
+        crate::vmath::sin_cos(self)
     }
     #[inline(always)]
     fn powf(self, y: f64) -> f64 {
@@ -518,8 +522,13 @@ macro_rules! lane_vector {
             }
             #[inline(always)]
             fn sin_cos(self) -> (Self, Self) {
-                let pairs = self.0.map(f64_fns::sin_cos);
-                ($name(pairs.map(|p| p.0)), $name(pairs.map(|p| p.1)))
+                let (sin, cos) = crate::vmath::sin_cos_lanes(&self.0);
+                ($name(sin), $name(cos))
+            }
+            #[inline(always)]
+            fn sin_cos_each<const K: usize>(xs: [Self; K]) -> [(Self, Self); K] {
+                crate::vmath::sin_cos_lanes_in(crate::Isa::detect(), &xs.map(|x| x.0))
+                    .map(|(sin, cos)| ($name(sin), $name(cos)))
             }
             #[inline(always)]
             fn powf(self, y: Self) -> Self {

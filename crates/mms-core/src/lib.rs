@@ -31,6 +31,7 @@ mod formation;
 mod imperfect;
 mod initial;
 mod integrator;
+mod isa;
 mod kinematics;
 mod lanes;
 mod leader;
@@ -51,6 +52,7 @@ mod spatial;
 mod spectrum;
 mod switching;
 mod topology;
+pub mod vmath;
 
 #[cfg(feature = "alloc")]
 pub use batch::{Batch, PlantStates, States};
@@ -68,6 +70,7 @@ pub use initial::{InitialStream, initial_rng, uniform_fill, uniform_fill_values}
 pub use integrator::{
     Integrator, integrate_held_torque, integrate_held_torque_from, integrate_torque_profile,
 };
+pub use isa::Isa;
 pub use kinematics::ArmPoints;
 pub use lanes::{F64x4, F64x8, Mask, Mask4, Mask8, Real, real};
 pub use leader::{Leader, LeaderState, MAX_POLY_COEFFS, StandardLeader};

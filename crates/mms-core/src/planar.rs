@@ -170,8 +170,8 @@ impl<T: Real, const M: usize> PlanarArm<T, M> {
     fn kinematics(&self, q: &Vector<T, M>) -> Kinematics<T, M> {
         let mut u = [Vector2::zeros(); M];
         let (mut s, mut c) = (T::zero(), T::one());
-        for k in 0..M {
-            let (sk, ck) = q[k].sin_cos();
+        let angles = T::sin_cos_each::<M>(core::array::from_fn(|k| q[k]));
+        for (k, &(sk, ck)) in angles.iter().enumerate() {
             (s, c) = (s * ck + c * sk, c * ck - s * sk);
             u[k] = Vector2::new(c, s);
         }

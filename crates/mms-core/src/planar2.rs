@@ -67,8 +67,7 @@ impl<T: Real> Planar2<T> {
     /// The configuration-dependent terms, computed once per evaluation.
     #[inline(always)]
     fn terms(&self, q: &Vector<T, 2>) -> Terms<T> {
-        let (s1, c1) = q[0].sin_cos();
-        let (s2, c2) = q[1].sin_cos();
+        let [(s1, c1), (s2, c2)] = T::sin_cos_each([q[0], q[1]]);
         let c12 = c1 * c2 - s1 * s2;
         let two = T::one() + T::one();
         let m2lc2sq = self.m2 * self.lc2 * self.lc2;

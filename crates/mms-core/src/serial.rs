@@ -340,8 +340,9 @@ impl<T: Real, const M: usize> SerialArm<T, M> {
     /// The transforms ⁱX_λ(i) = X_J(q_i) X_T,i: E_i = Rz(q_i)ᵀ E_T,i, r_i = r_T,i.
     #[inline(always)]
     fn transforms(&self, q: &Vector<T, M>) -> Transforms<T, M> {
+        let angles = T::sin_cos_each::<M>(core::array::from_fn(|i| q[i]));
         core::array::from_fn(|i| {
-            let (s, c) = q[i].sin_cos();
+            let (s, c) = angles[i];
             let e = &self.model[i].e_tree;
             let (r0, r1) = (e.row(0), e.row(1));
             let mut x = *e;

@@ -3,7 +3,6 @@
 //! closed-form `Planar2` directly; any other team runs each agent's `TeamArm` (a new kind of
 //! arm is one new variant there).
 
-use crate::isa::with_best_isa;
 use crate::pack::{Lanes, SPLIT_AGENTS, run_pack, split_step};
 use crate::run::{RunOutcome, RunSettle, drive};
 use crate::setup::Setup;
@@ -336,7 +335,7 @@ impl<A: PlantArm<M>, const M: usize> Runner for Typed<A, M> {
     }
 }
 
-/// The runs of `initial` in packs of `T::LANES`, each pack in the best instruction set.
+/// The runs of `initial` in packs of `T::LANES`.
 fn in_packs<T: Real, A: Manipulator<T, M> + Clone, const M: usize>(
     template: &LaneBatch<A, T, M>,
     setup: &Setup,
@@ -345,9 +344,7 @@ fn in_packs<T: Real, A: Manipulator<T, M> + Clone, const M: usize>(
 ) -> Option<Vec<RunSettle>> {
     let mut out = Vec::with_capacity(initial.len());
     for pack in initial.chunks(T::LANES) {
-        out.extend(with_best_isa(|| {
-            run_pack(template, setup, pack, cancel, Batch::step)
-        })?);
+        out.extend(run_pack(template, setup, pack, cancel, Batch::step)?);
     }
     Some(out)
 }

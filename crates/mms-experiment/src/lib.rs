@@ -44,7 +44,6 @@ mod chunk;
 mod dispatch;
 mod experiment;
 mod grid;
-mod isa;
 mod pack;
 mod record;
 mod run;
@@ -62,7 +61,7 @@ pub use grid::{
     Axis, Cell, CellSummary, CellSummaryView, CellView, Grid, GridError, GridPlan, GridRow,
     GridSummary, GridView, StatKind, Statistic, show_value,
 };
-pub use isa::Isa;
+pub use mms_core::Isa;
 pub use pack::Lanes;
 pub use record::{Recorder, Trajectory};
 pub use run::{RunOutcome, RunSettle, drive, step_until};

@@ -1,0 +1,349 @@
+//! Sine-cosine, the most frequent transcendental function of an agent-step (every joint
+//! angle of every model evaluation), vectorised for the lane vectors and the same bits for
+//! every lane width.
+//!
+//! The scalar path calls the `libm` crate (a port of musl's fdlibm): [`sin_cos`] is
+//! `libm::sincos`, whatever the platform's C library, with or without `std`. The lane vectors
+//! call [`sin_cos_lanes`]: a lane-wise port of the same algorithm, written anew over a number
+//! type with bit access rather than copied — `sincos` (s_sin.c) with the medium range of
+//! `__rem_pio2` and the kernels `__sin` and `__cos`. The facts carry over: the coefficients
+//! and the three-part split of π/2, given here as the bit patterns of fdlibm's hex words, the
+//! case thresholds, and the order of every operation. Every branch of the original is
+//! evaluated in every lane and each lane's own case is chosen by a select; the integer steps
+//! run on the lanes' bit patterns. No operation is fused and none is reordered, so each lane
+//! is bit for bit what `libm::sincos` returns for it (tests/vmath.rs). Beyond the range the
+//! port covers (|x| ≥ 2^20·π/2 ≈ 1.6e6, infinities, NaN), a lane falls back to the `libm`
+//! call itself: a scalar call, made only when some lane needs it.
+//!
+//! The port is branch-free, so the loop over a vector's lanes vectorises: on x86-64 it is
+//! compiled for AVX-512 and for AVX2 besides the baseline, and the best the CPU has
+//! ([`Isa::detect`](crate::Isa::detect)) is called. The instruction set changes the speed,
+//! never a bit.
+
+use crate::isa::Isa;
+use crate::lanes::{Mask, Real};
+use core::fmt::Debug;
+use core::ops::{BitAnd, BitOr, Not};
+
+/// Integer lanes holding the bit patterns of a number's lanes, for the bit-level steps of
+/// the ports (high words, exponent fields, the quadrant).
+/// Two's-complement, every operation wrapping (never panicking), comparisons signed.
+trait LaneInt:
+    Copy + Debug + BitAnd<Output = Self> + BitOr<Output = Self> + Not<Output = Self>
+{
+    /// The truth values of a comparison.
+    type Mask: Mask;
+    /// `x` in every lane.
+    fn splat(x: i64) -> Self;
+    /// self − other, wrapping.
+    fn wrapping_sub(self, other: Self) -> Self;
+    /// self >> n, logical (zero-filling), for a constant n below the lane width.
+    fn shift_right_logical(self, n: u32) -> Self;
+    /// self == other.
+    fn equal(self, other: Self) -> Self::Mask;
+    /// self < other, signed.
+    fn lt(self, other: Self) -> Self::Mask;
+    /// `yes` where `mask`, else `no`.
+    fn select(mask: Self::Mask, yes: Self, no: Self) -> Self;
+}
+
+impl LaneInt for i64 {
+    type Mask = bool;
+    #[inline(always)]
+    fn splat(x: i64) -> i64 {
+        x
+    }
+    #[inline(always)]
+    fn wrapping_sub(self, other: i64) -> i64 {
+        i64::wrapping_sub(self, other)
+    }
+    #[inline(always)]
+    fn shift_right_logical(self, n: u32) -> i64 {
+        u64::wrapping_shr(self as u64, n) as i64
+    }
+    #[inline(always)]
+    fn equal(self, other: i64) -> bool {
+        self == other
+    }
+    #[inline(always)]
+    fn lt(self, other: i64) -> bool {
+        self < other
+    }
+    #[inline(always)]
+    fn select(mask: bool, yes: i64, no: i64) -> i64 {
+        if mask { yes } else { no }
+    }
+}
+
+/// A [`Real`] whose lanes' bit patterns the ports read and write.
+trait Bitwise: Real {
+    /// The bit patterns of the lanes.
+    type Bits: LaneInt<Mask = Self::Mask>;
+    /// The IEEE 754 bit pattern of every lane, as `f64::to_bits` (reinterpreted as signed).
+    fn to_bits(self) -> Self::Bits;
+}
+
+impl Bitwise for f64 {
+    type Bits = i64;
+    #[inline(always)]
+    fn to_bits(self) -> i64 {
+        f64::to_bits(self) as i64
+    }
+}
+
+/// The lane integers of `T`.
+type Bits<T> = <T as Bitwise>::Bits;
+
+/// `x` as a lane integer in every lane.
+#[inline(always)]
+fn int<T: Bitwise>(x: i64) -> Bits<T> {
+    <Bits<T> as LaneInt>::splat(x)
+}
+
+/// The high 32-bit word of each lane's bit pattern, zero-extended (sign bit included).
+#[inline(always)]
+fn high_word<T: Bitwise>(x: T) -> Bits<T> {
+    x.to_bits().shift_right_logical(32)
+}
+
+/// 1.5·2^52: adding it to a number below 2^51 in magnitude rounds it to an integer held in
+/// the low bits of the sum's bit pattern.
+const TO_INT: f64 = 1.5 / f64::EPSILON;
+
+/// Mask of lanes where `a <= b` for integers.
+#[inline(always)]
+fn int_le<T: Bitwise>(a: Bits<T>, b: i64) -> T::Mask {
+    a.lt(int::<T>(b + 1))
+}
+
+// ----------------------------------------------------------------------------------------
+// sin_cos: port of sincos (s_sin.c), __rem_pio2 (medium range), __sin, __cos.
+
+/// 2/π (0x3FE45F30, 0x6DC9C883).
+const INV_PIO2: f64 = f64::from_bits(0x3fe45f30_6dc9c883); // 6.36619772367581382433e-1
+/// First 33 bits of π/2 (0x3FF921FB, 0x54400000).
+const PIO2_1: f64 = f64::from_bits(0x3ff921fb_54400000); // 1.57079632673412561417e0
+/// π/2 − PIO2_1 (0x3DD0B461, 0x1A626331).
+const PIO2_1T: f64 = f64::from_bits(0x3dd0b461_1a626331); // 6.07710050650619224932e-11
+
+/// __sin coefficients S1..S6.
+const S1: f64 = f64::from_bits(0xbfc55555_55555549); // -1.66666666666666324348e-1
+const S2: f64 = f64::from_bits(0x3f811111_1110f8a6); // 8.33333333332248946124e-3
+const S3: f64 = f64::from_bits(0xbf2a01a0_19c161d5); // -1.98412698298579493134e-4
+const S4: f64 = f64::from_bits(0x3ec71de3_57b1fe7d); // 2.75573137070700676789e-6
+const S5: f64 = f64::from_bits(0xbe5ae5e6_8a2b9ceb); // -2.50507602534068634195e-8
+const S6: f64 = f64::from_bits(0x3de5d93a_5acfd57c); // 1.58969099521155010221e-10
+/// __cos coefficients C1..C6.
+const C1: f64 = f64::from_bits(0x3fa55555_5555554c); // 4.16666666666666019037e-2
+const C2: f64 = f64::from_bits(0xbf56c16c_16c15177); // -1.38888888888741095749e-3
+const C3: f64 = f64::from_bits(0x3efa01a0_19cb1590); // 2.48015872894767294178e-5
+const C4: f64 = f64::from_bits(0xbe927e4f_809c52ad); // -2.75573143513906633035e-7
+const C5: f64 = f64::from_bits(0x3e21ee9e_bdb4b1c4); // 2.08757232129817482790e-9
+const C6: f64 = f64::from_bits(0xbda8fae9_be8838d4); // -1.13596475577881948265e-11
+
+/// High word of 2^20·π/2: from it on rem_pio2 needs the large (Payne-Hanek) reduction,
+/// which this port leaves to `libm`.
+const MEDIUM_LIMIT: i64 = 0x4139_21fb;
+
+/// (sin x, cos x) per lane, bit for bit `libm::sincos`, and the lanes the port does not
+/// cover, whose values are to be replaced: |x| ≥ 2^20·π/2 ≈ 1.6e6, infinite or NaN, and x so
+/// close to a multiple of π/2 that `__rem_pio2` needs more than one round (x·2/π within
+/// about 2^-16 of an integer, relatively).
+#[inline(always)]
+fn sin_cos_in_range<T: Bitwise>(x: T) -> (T, T, T::Mask) {
+    let c = T::splat;
+    let bits = x.to_bits();
+    let ix = high_word(x) & int::<T>(0x7fff_ffff);
+    let negative = bits.lt(int::<T>(0));
+
+    // |x| ~<= π/4: no reduction; below 2^-27·√2, (x, 1).
+    let small = int_le::<T>(ix, 0x3fe9_21fb);
+    let tiny = ix.lt(int::<T>(0x3e46_a09e));
+    let beyond_medium = !ix.lt(int::<T>(MEDIUM_LIMIT));
+
+    // __rem_pio2, the medium case: n = rint(x·2/π), then x − n·π/2 in up to three rounds.
+    let tmp = x * c(INV_PIO2) + c(TO_INT);
+    let f_n = tmp - c(TO_INT);
+    // tmp's pattern is that of 1.5·2^52 + n, so its low bits are n's (two's complement).
+    let n_medium = tmp.to_bits();
+    let r1 = x - f_n * c(PIO2_1);
+    let w1 = f_n * c(PIO2_1T); // 1st round, good to 85 bits
+    let y1 = r1 - w1;
+    let ex = ix.shift_right_logical(20);
+    let exponent = |y: T| y.to_bits().shift_right_logical(52) & int::<T>(0x7ff);
+    // A lane whose first round cancels too much (|x| close to a multiple of π/2) needs
+    // rem_pio2's 2nd and 3rd rounds: it is left to `libm` (rare, and the same bits).
+    let second = int::<T>(16).lt(ex.wrapping_sub(exponent(y1)));
+    let (r, w, y0_medium) = (r1, w1, y1);
+    let y1_medium = (r - y0_medium) - w;
+
+    // __rem_pio2 below 9π/4: x ∓ k·π/2 for k = 1..4 in one round, except near π/2, π,
+    // 3π/2 and 2π (cancellation), which take the medium case.
+    let up_to_5pio4 = int_le::<T>(ix, 0x400f_6a7a);
+    let up_to_3pio4 = int_le::<T>(ix, 0x4002_d97c);
+    let up_to_9pio4 = int_le::<T>(ix, 0x401c_463b);
+    let up_to_7pio4 = int_le::<T>(ix, 0x4015_fdbc);
+    let near_multiple = (up_to_5pio4 & (ix & int::<T>(0xfffff)).equal(int::<T>(0x921fb)))
+        | (!up_to_5pio4 & up_to_7pio4 & ix.equal(int::<T>(0x4012_d97c)))
+        | (!up_to_7pio4 & up_to_9pio4 & ix.equal(int::<T>(0x4019_21fb)));
+    let by_multiple = up_to_9pio4 & !near_multiple;
+    let k_int = LaneInt::select(
+        up_to_5pio4,
+        LaneInt::select(up_to_3pio4, int::<T>(1), int::<T>(2)),
+        LaneInt::select(up_to_7pio4, int::<T>(3), int::<T>(4)),
+    );
+    let k = T::select(
+        up_to_5pio4,
+        T::select(up_to_3pio4, c(1.0), c(2.0)),
+        T::select(up_to_7pio4, c(3.0), c(4.0)),
+    );
+    // x + k·PIO2_1 is bit for bit x − (−k·PIO2_1): one expression serves both signs.
+    let a = k * c(PIO2_1);
+    let b = k * c(PIO2_1T);
+    let a = T::select(negative, -a, a);
+    let b = T::select(negative, -b, b);
+    let z = x - a;
+    let y0_multiple = z - b;
+    let y1_multiple = (z - y0_multiple) - b;
+    let n_multiple = LaneInt::select(negative, int::<T>(0).wrapping_sub(k_int), k_int);
+
+    let y0 = T::select(small, x, T::select(by_multiple, y0_multiple, y0_medium));
+    let y1 = T::select(
+        small,
+        T::zero(),
+        T::select(by_multiple, y1_multiple, y1_medium),
+    );
+    let n = LaneInt::select(
+        small,
+        int::<T>(0),
+        LaneInt::select(by_multiple, n_multiple, n_medium),
+    );
+
+    // __sin(y0, y1, iy) and __cos(y0, y1); iy = 0 (y1 ignored) for the unreduced lanes.
+    let z = y0 * y0;
+    let w = z * z;
+    let r = c(S2) + z * (c(S3) + z * c(S4)) + z * w * (c(S5) + z * c(S6));
+    let v = z * y0;
+    let sin_unreduced = y0 + v * (c(S1) + z * r);
+    let sin_reduced = y0 - ((z * (c(0.5) * y1 - v * r) - y1) - v * c(S1));
+    let s = T::select(small, sin_unreduced, sin_reduced);
+    let r = z * (c(C1) + z * (c(C2) + z * c(C3))) + w * w * (c(C4) + z * (c(C5) + z * c(C6)));
+    let hz = c(0.5) * z;
+    let w = c(1.0) - hz;
+    let co = w + (((c(1.0) - w) - hz) + (z * r - y0 * y1));
+
+    // Quadrant n mod 4: (s, c), (c, −s), (−s, −c), (−c, s).
+    let odd = (n & int::<T>(1)).equal(int::<T>(1));
+    let q = n & int::<T>(3);
+    let negate_sin = (q & int::<T>(2)).equal(int::<T>(2));
+    let negate_cos = q.equal(int::<T>(1)) | q.equal(int::<T>(2));
+    let sin = T::select(odd, co, s);
+    let cos = T::select(odd, s, co);
+    let sin = T::select(negate_sin, -sin, sin);
+    let cos = T::select(negate_cos, -cos, cos);
+    let sin = T::select(tiny, x, sin);
+    let cos = T::select(tiny, c(1.0), cos);
+
+    let beyond = beyond_medium | (second & !small & !by_multiple);
+    (sin, cos, beyond)
+}
+
+// ----------------------------------------------------------------------------------------
+// Entry points.
+
+/// (sin x, cos x): `libm::sincos`.
+#[inline(always)]
+pub fn sin_cos(x: f64) -> (f64, f64) {
+    libm::sincos(x)
+}
+
+/// (sin x, cos x) of every lane, bit for bit [`sin_cos`] lane by lane, in the best
+/// instruction set of this CPU.
+#[inline]
+pub fn sin_cos_lanes<const N: usize>(x: &[f64; N]) -> ([f64; N], [f64; N]) {
+    let [out] = sin_cos_lanes_in(Isa::detect(), &[*x]);
+    out
+}
+
+/// [`sin_cos_lanes`] of each of `K` vectors in instruction set `isa` (the portable one where
+/// this CPU lacks it): every instruction set gives the same bits, which checks can see here.
+#[inline]
+pub fn sin_cos_lanes_in<const N: usize, const K: usize>(
+    isa: Isa,
+    x: &[[f64; N]; K],
+) -> [([f64; N], [f64; N]); K] {
+    let mut out = [([0.0; N], [0.0; N], [false; N]); K];
+    multiversion::sin_cos(isa, x, &mut out);
+    core::array::from_fn(|k| {
+        let (mut sin, mut cos, beyond) = out[k];
+        if beyond.contains(&true) {
+            for i in 0..N {
+                if beyond[i] {
+                    (sin[i], cos[i]) = sin_cos(x[k][i]);
+                }
+            }
+        }
+        (sin, cos)
+    })
+}
+
+/// The outputs of the sine-cosine port over N lanes: sin, cos, and the lanes outside it.
+type SinCosOut<const N: usize> = ([f64; N], [f64; N], [bool; N]);
+
+/// The ported sine-cosine over the lanes of K vectors: a branch-free body the compiler
+/// vectorises.
+#[inline(always)]
+fn sin_cos_loop<const N: usize, const K: usize>(x: &[[f64; N]; K], out: &mut [SinCosOut<N>; K]) {
+    for i in 0..N {
+        for k in 0..K {
+            (out[k].0[i], out[k].1[i], out[k].2[i]) = sin_cos_in_range(x[k][i]);
+        }
+    }
+}
+
+/// The lane loops compiled once per instruction set (the loop inlined into each), and the
+/// call of the one asked for.
+#[allow(unsafe_code)]
+mod multiversion {
+    use super::{Isa, SinCosOut, sin_cos_loop};
+
+    /// [`sin_cos_loop`] in `isa` if this CPU has it, else portable.
+    #[inline]
+    pub(super) fn sin_cos<const N: usize, const K: usize>(
+        isa: Isa,
+        x: &[[f64; N]; K],
+        out: &mut [SinCosOut<N>; K],
+    ) {
+        // `detect` gives only supported sets; another must be checked.
+        let supported = isa == Isa::detect() || isa.is_supported();
+        match isa {
+            // SAFETY: this CPU has every feature `x86::sin_cos_avx512` is compiled with.
+            #[cfg(target_arch = "x86_64")]
+            Isa::Avx512 if supported => unsafe { x86::sin_cos_avx512(x, out) },
+            // SAFETY: as above, for `x86::sin_cos_avx2`.
+            #[cfg(target_arch = "x86_64")]
+            Isa::Avx2 if supported => unsafe { x86::sin_cos_avx2(x, out) },
+            _ => sin_cos_loop(x, out),
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    mod x86 {
+        use super::super::{SinCosOut, sin_cos_loop};
+
+        #[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2,fma")]
+        pub(super) fn sin_cos_avx512<const N: usize, const K: usize>(
+            x: &[[f64; N]; K],
+            out: &mut [SinCosOut<N>; K],
+        ) {
+            sin_cos_loop(x, out)
+        }
+        #[target_feature(enable = "avx2,fma")]
+        pub(super) fn sin_cos_avx2<const N: usize, const K: usize>(
+            x: &[[f64; N]; K],
+            out: &mut [SinCosOut<N>; K],
+        ) {
+            sin_cos_loop(x, out)
+        }
+    }
+}
