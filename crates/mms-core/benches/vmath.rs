@@ -1,13 +1,13 @@
-//! ns per value of sine-cosine, the most frequent transcendental function of an agent-step:
-//! the scalar path (`libm::sincos`, and the C library's `sin_cos` for comparison) against the
-//! vectorised port over 1, 4 and 8 lanes, alone and two vectors at a time (as the arms call
-//! it), in the instruction set this CPU has, side by side in one run. Inputs are joint
-//! angles in [−4, 4]. The power `powf`, the other one, is the C library's in every lane (see
-//! docs/model.md, "Runs in lanes"); its scalar cost is printed for comparison.
+//! ns per value of the two transcendental functions of an agent-step, side by side in one
+//! run: sine-cosine — `libm::sincos` (the scalar path) and the C library's `sin_cos` against
+//! the vectorised port over 1, 4 and 8 lanes and two vectors of 8 at a time (as the arms call
+//! it) — and the power — the C library's `powf` against the port over 1, 4 and 8 lanes — in
+//! every instruction set this CPU has. Inputs are those of a run: joint angles in [−4, 4],
+//! bases |z| in [0, 3] with the laws' exponents.
 //!
 //! Run: `cargo bench -p mms-core --bench vmath` (prints a table; no criterion groups).
 
-use mms_core::vmath::sin_cos_lanes_in;
+use mms_core::vmath::{pow_lanes_in, sin_cos_lanes_in};
 use mms_core::{Isa, Real};
 use std::hint::black_box;
 use std::time::Instant;
@@ -47,11 +47,23 @@ fn inputs(lo: f64, hi: f64, seed: u64) -> Vec<f64> {
 fn port<const N: usize, const K: usize>(isa: Isa, xs: &[f64]) -> f64 {
     xs.chunks_exact(N * K)
         .map(|c| {
-            let x: [[f64; N]; K] = core::array::from_fn(|k| {
-                c[k * N..(k + 1) * N].try_into().expect("N values")
-            });
+            let x: [[f64; N]; K] =
+                core::array::from_fn(|k| c[k * N..(k + 1) * N].try_into().expect("N values"));
             let out = sin_cos_lanes_in::<N, K>(isa, black_box(&x));
             out[0].0[0] + out[K - 1].1[N - 1]
+        })
+        .sum()
+}
+
+/// The power port over `N` lanes at a time, in `isa`.
+fn power<const N: usize>(isa: Isa, xs: &[f64], ys: &[f64]) -> f64 {
+    xs.chunks_exact(N)
+        .zip(ys.chunks_exact(N))
+        .map(|(x, y)| {
+            let x: &[f64; N] = x.try_into().expect("N values");
+            let y: &[f64; N] = y.try_into().expect("N values");
+            let p = pow_lanes_in::<N>(isa, black_box(x), y);
+            p[0] + p[N - 1]
         })
         .sum()
 }
@@ -60,7 +72,10 @@ fn main() {
     let angles = inputs(-4.0, 4.0, 1);
     let bases = inputs(0.0, 3.0, 2);
     let best = Isa::detect();
-    println!("sin_cos, ns per value (best instruction set here: {}):", best.name());
+    println!(
+        "sin_cos, ns per value (best instruction set here: {}):",
+        best.name()
+    );
     let row = |name: &str, ns: f64| println!("  {name:<40} {ns:6.2}");
     row(
         "scalar libm::sincos (the scalar path)",
@@ -72,13 +87,58 @@ fn main() {
     );
     for isa in Isa::ALL.into_iter().filter(|i| i.is_supported()) {
         let name = isa.name();
-        row(&format!("port, 1 lane, {name}"), ns_per_value(|| port::<1, 1>(isa, &angles)));
-        row(&format!("port, 4 lanes, {name}"), ns_per_value(|| port::<4, 1>(isa, &angles)));
-        row(&format!("port, 8 lanes, {name}"), ns_per_value(|| port::<8, 1>(isa, &angles)));
-        row(&format!("port, 2 x 8 lanes, {name}"), ns_per_value(|| port::<8, 2>(isa, &angles)));
+        row(
+            &format!("port, 1 lane, {name}"),
+            ns_per_value(|| port::<1, 1>(isa, &angles)),
+        );
+        row(
+            &format!("port, 4 lanes, {name}"),
+            ns_per_value(|| port::<4, 1>(isa, &angles)),
+        );
+        row(
+            &format!("port, 8 lanes, {name}"),
+            ns_per_value(|| port::<8, 1>(isa, &angles)),
+        );
+        row(
+            &format!("port, 2 x 8 lanes, {name}"),
+            ns_per_value(|| port::<8, 2>(isa, &angles)),
+        );
     }
+    let exponents: Vec<f64> = (0..VALUES).map(|i| [0.6, 0.75, 1.0 / 0.6][i % 3]).collect();
+    println!("pow, ns per value:");
     row(
-        "(powf, scalar, C library)",
-        ns_per_value(|| bases.iter().map(|&x| Real::powf(black_box(x), 0.75)).sum()),
+        "scalar C library powf",
+        ns_per_value(|| {
+            bases
+                .iter()
+                .zip(&exponents)
+                .map(|(&x, &y)| black_box(x).powf(y))
+                .sum()
+        }),
     );
+    row(
+        "scalar vmath::pow (the scalar path)",
+        ns_per_value(|| {
+            bases
+                .iter()
+                .zip(&exponents)
+                .map(|(&x, &y)| Real::powf(black_box(x), y))
+                .sum()
+        }),
+    );
+    for isa in Isa::ALL.into_iter().filter(|i| i.is_supported()) {
+        let name = isa.name();
+        row(
+            &format!("port, 1 lane, {name}"),
+            ns_per_value(|| power::<1>(isa, &bases, &exponents)),
+        );
+        row(
+            &format!("port, 4 lanes, {name}"),
+            ns_per_value(|| power::<4>(isa, &bases, &exponents)),
+        );
+        row(
+            &format!("port, 8 lanes, {name}"),
+            ns_per_value(|| power::<8>(isa, &bases, &exponents)),
+        );
+    }
 }

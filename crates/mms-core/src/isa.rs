@@ -18,7 +18,6 @@ impl Isa {
     /// Every instruction set, best first.
     pub const ALL: [Isa; 3] = [Isa::Avx512, Isa::Avx2, Isa::Portable];
 
-
     /// The best instruction set this CPU has (detected once, then remembered).
     #[inline]
     pub fn detect() -> Isa {

@@ -103,8 +103,7 @@ pub trait Real:
     fn sin_cos_each<const K: usize>(xs: [Self; K]) -> [(Self, Self); K] {
         xs.map(Self::sin_cos)
     }
-    /// x^y: every lane the scalar `powf` (the platform's C library with `std`, `libm::pow`
-    /// without).
+    /// x^y: [`vmath::pow`](crate::vmath::pow) in every lane.
     fn powf(self, y: Self) -> Self;
     /// tanh x.
     fn tanh(self) -> Self;
@@ -129,19 +128,9 @@ pub trait Real:
 }
 
 /// `f64` functions of the scalar path, each lane of a lane vector calls the same one: `std`'s
-/// where the crate has it (the platform's libm), the `libm` crate's without. (Sine-cosine is
-/// [`vmath`](crate::vmath)'s, vectorised for the lane vectors.)
+/// where the crate has it (the platform's libm), the `libm` crate's without. (Sine-cosine and
+/// power are [`vmath`](crate::vmath)'s, vectorised for the lane vectors.)
 mod f64_fns {
-    #[cfg(feature = "std")]
-    #[inline(always)]
-    pub fn powf(x: f64, y: f64) -> f64 {
-        x.powf(y)
-    }
-    #[cfg(not(feature = "std"))]
-    #[inline(always)]
-    pub fn powf(x: f64, y: f64) -> f64 {
-        libm::pow(x, y)
-    }
     #[cfg(feature = "std")]
     #[inline(always)]
     pub fn tanh(x: f64) -> f64 {
@@ -232,7 +221,7 @@ impl Real for f64 {
     }
     #[inline(always)]
     fn powf(self, y: f64) -> f64 {
-        f64_fns::powf(self, y)
+        crate::vmath::pow(self, y)
     }
     #[inline(always)]
     fn tanh(self) -> f64 {
@@ -532,7 +521,7 @@ macro_rules! lane_vector {
             }
             #[inline(always)]
             fn powf(self, y: Self) -> Self {
-                self.zip(y, f64_fns::powf)
+                $name(crate::vmath::pow_lanes(&self.0, &y.0))
             }
             #[inline(always)]
             fn tanh(self) -> Self {

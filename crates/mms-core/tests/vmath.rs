@@ -35,13 +35,26 @@ fn check_sin_cos(x: f64) -> Result<(), TestCaseError> {
     let (rs, rc) = Real::sin_cos(x);
     prop_assert_eq!((rs.to_bits(), rc.to_bits()), (s.to_bits(), c.to_bits()));
     let (vs, vc) = Real::sin_cos(F64x4([x; 4]));
-    prop_assert_eq!((vs.0[3].to_bits(), vc.0[3].to_bits()), (s.to_bits(), c.to_bits()));
+    prop_assert_eq!(
+        (vs.0[3].to_bits(), vc.0[3].to_bits()),
+        (s.to_bits(), c.to_bits())
+    );
     // Every instruction set this CPU has (the portable one always).
     for isa in Isa::ALL.into_iter().filter(|i| i.is_supported()) {
         let [(is, ic), (js, jc)] = sin_cos_lanes_in(isa, &[[x; 8], [-x; 8]]);
-        prop_assert_eq!((is[5].to_bits(), ic[5].to_bits()), (s.to_bits(), c.to_bits()), "{:?}", isa);
+        prop_assert_eq!(
+            (is[5].to_bits(), ic[5].to_bits()),
+            (s.to_bits(), c.to_bits()),
+            "{:?}",
+            isa
+        );
         let (ns, nc) = libm::sincos(-x);
-        prop_assert_eq!((js[1].to_bits(), jc[1].to_bits()), (ns.to_bits(), nc.to_bits()), "{:?}", isa);
+        prop_assert_eq!(
+            (js[1].to_bits(), jc[1].to_bits()),
+            (ns.to_bits(), nc.to_bits()),
+            "{:?}",
+            isa
+        );
     }
     Ok(())
 }

@@ -1,26 +1,7 @@
-//! Sine-cosine, the most frequent transcendental function of an agent-step (every joint
-//! angle of every model evaluation), vectorised for the lane vectors and the same bits for
-//! every lane width.
-//!
-//! The scalar path calls the `libm` crate (a port of musl's fdlibm): [`sin_cos`] is
-//! `libm::sincos`, whatever the platform's C library, with or without `std`. The lane vectors
-//! call [`sin_cos_lanes`]: a lane-wise port of the same algorithm, written anew over a number
-//! type with bit access rather than copied — `sincos` (s_sin.c) with the medium range of
-//! `__rem_pio2` and the kernels `__sin` and `__cos`. The facts carry over: the coefficients
-//! and the three-part split of π/2, given here as the bit patterns of fdlibm's hex words, the
-//! case thresholds, and the order of every operation. Every branch of the original is
-//! evaluated in every lane and each lane's own case is chosen by a select; the integer steps
-//! run on the lanes' bit patterns. No operation is fused and none is reordered, so each lane
-//! is bit for bit what `libm::sincos` returns for it (tests/vmath.rs). Beyond the range the
-//! port covers (|x| ≥ 2^20·π/2 ≈ 1.6e6, infinities, NaN), a lane falls back to the `libm`
-//! call itself: a scalar call, made only when some lane needs it.
-//!
-//! The port is branch-free, so the loop over a vector's lanes vectorises: on x86-64 it is
-//! compiled for AVX-512 and for AVX2 besides the baseline, and the best the CPU has
-//! ([`Isa::detect`](crate::Isa::detect)) is called. The instruction set changes the speed,
-//! never a bit.
+//! The sine-cosine port: fdlibm's `sincos` (s_sin.c) with the medium range of `__rem_pio2`
+//! and the kernels `__sin` and `__cos`, over a number type with bit access, branch-free, bit
+//! for bit `libm::sincos` on the lanes it covers (see the module docs of `vmath`).
 
-use crate::isa::Isa;
 use crate::lanes::{Mask, Real};
 use core::fmt::Debug;
 use core::ops::{BitAnd, BitOr, Not};
@@ -28,7 +9,7 @@ use core::ops::{BitAnd, BitOr, Not};
 /// Integer lanes holding the bit patterns of a number's lanes, for the bit-level steps of
 /// the ports (high words, exponent fields, the quadrant).
 /// Two's-complement, every operation wrapping (never panicking), comparisons signed.
-trait LaneInt:
+pub(super) trait LaneInt:
     Copy + Debug + BitAnd<Output = Self> + BitOr<Output = Self> + Not<Output = Self>
 {
     /// The truth values of a comparison.
@@ -76,7 +57,7 @@ impl LaneInt for i64 {
 }
 
 /// A [`Real`] whose lanes' bit patterns the ports read and write.
-trait Bitwise: Real {
+pub(super) trait Bitwise: Real {
     /// The bit patterns of the lanes.
     type Bits: LaneInt<Mask = Self::Mask>;
     /// The IEEE 754 bit pattern of every lane, as `f64::to_bits` (reinterpreted as signed).
@@ -150,7 +131,7 @@ const MEDIUM_LIMIT: i64 = 0x4139_21fb;
 /// close to a multiple of π/2 that `__rem_pio2` needs more than one round (x·2/π within
 /// about 2^-16 of an integer, relatively).
 #[inline(always)]
-fn sin_cos_in_range<T: Bitwise>(x: T) -> (T, T, T::Mask) {
+pub(super) fn sin_cos_in_range<T: Bitwise>(x: T) -> (T, T, T::Mask) {
     let c = T::splat;
     let bits = x.to_bits();
     let ix = high_word(x) & int::<T>(0x7fff_ffff);
@@ -246,104 +227,4 @@ fn sin_cos_in_range<T: Bitwise>(x: T) -> (T, T, T::Mask) {
 
     let beyond = beyond_medium | (second & !small & !by_multiple);
     (sin, cos, beyond)
-}
-
-// ----------------------------------------------------------------------------------------
-// Entry points.
-
-/// (sin x, cos x): `libm::sincos`.
-#[inline(always)]
-pub fn sin_cos(x: f64) -> (f64, f64) {
-    libm::sincos(x)
-}
-
-/// (sin x, cos x) of every lane, bit for bit [`sin_cos`] lane by lane, in the best
-/// instruction set of this CPU.
-#[inline]
-pub fn sin_cos_lanes<const N: usize>(x: &[f64; N]) -> ([f64; N], [f64; N]) {
-    let [out] = sin_cos_lanes_in(Isa::detect(), &[*x]);
-    out
-}
-
-/// [`sin_cos_lanes`] of each of `K` vectors in instruction set `isa` (the portable one where
-/// this CPU lacks it): every instruction set gives the same bits, which checks can see here.
-#[inline]
-pub fn sin_cos_lanes_in<const N: usize, const K: usize>(
-    isa: Isa,
-    x: &[[f64; N]; K],
-) -> [([f64; N], [f64; N]); K] {
-    let mut out = [([0.0; N], [0.0; N], [false; N]); K];
-    multiversion::sin_cos(isa, x, &mut out);
-    core::array::from_fn(|k| {
-        let (mut sin, mut cos, beyond) = out[k];
-        if beyond.contains(&true) {
-            for i in 0..N {
-                if beyond[i] {
-                    (sin[i], cos[i]) = sin_cos(x[k][i]);
-                }
-            }
-        }
-        (sin, cos)
-    })
-}
-
-/// The outputs of the sine-cosine port over N lanes: sin, cos, and the lanes outside it.
-type SinCosOut<const N: usize> = ([f64; N], [f64; N], [bool; N]);
-
-/// The ported sine-cosine over the lanes of K vectors: a branch-free body the compiler
-/// vectorises.
-#[inline(always)]
-fn sin_cos_loop<const N: usize, const K: usize>(x: &[[f64; N]; K], out: &mut [SinCosOut<N>; K]) {
-    for i in 0..N {
-        for k in 0..K {
-            (out[k].0[i], out[k].1[i], out[k].2[i]) = sin_cos_in_range(x[k][i]);
-        }
-    }
-}
-
-/// The lane loops compiled once per instruction set (the loop inlined into each), and the
-/// call of the one asked for.
-#[allow(unsafe_code)]
-mod multiversion {
-    use super::{Isa, SinCosOut, sin_cos_loop};
-
-    /// [`sin_cos_loop`] in `isa` if this CPU has it, else portable.
-    #[inline]
-    pub(super) fn sin_cos<const N: usize, const K: usize>(
-        isa: Isa,
-        x: &[[f64; N]; K],
-        out: &mut [SinCosOut<N>; K],
-    ) {
-        // `detect` gives only supported sets; another must be checked.
-        let supported = isa == Isa::detect() || isa.is_supported();
-        match isa {
-            // SAFETY: this CPU has every feature `x86::sin_cos_avx512` is compiled with.
-            #[cfg(target_arch = "x86_64")]
-            Isa::Avx512 if supported => unsafe { x86::sin_cos_avx512(x, out) },
-            // SAFETY: as above, for `x86::sin_cos_avx2`.
-            #[cfg(target_arch = "x86_64")]
-            Isa::Avx2 if supported => unsafe { x86::sin_cos_avx2(x, out) },
-            _ => sin_cos_loop(x, out),
-        }
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    mod x86 {
-        use super::super::{SinCosOut, sin_cos_loop};
-
-        #[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2,fma")]
-        pub(super) fn sin_cos_avx512<const N: usize, const K: usize>(
-            x: &[[f64; N]; K],
-            out: &mut [SinCosOut<N>; K],
-        ) {
-            sin_cos_loop(x, out)
-        }
-        #[target_feature(enable = "avx2,fma")]
-        pub(super) fn sin_cos_avx2<const N: usize, const K: usize>(
-            x: &[[f64; N]; K],
-            out: &mut [SinCosOut<N>; K],
-        ) {
-            sin_cos_loop(x, out)
-        }
-    }
 }

@@ -1,0 +1,212 @@
+//! Sine-cosine, the most frequent transcendental function of an agent-step (every joint
+//! angle of every model evaluation), vectorised for the lane vectors and the same bits for
+//! every lane width.
+//!
+//! The scalar path calls the `libm` crate (a port of musl's fdlibm): [`sin_cos`] is
+//! `libm::sincos`, whatever the platform's C library, with or without `std`. The lane vectors
+//! call [`sin_cos_lanes`]: a lane-wise port of the same algorithm, written anew over a number
+//! type with bit access rather than copied — `sincos` (s_sin.c) with the medium range of
+//! `__rem_pio2` and the kernels `__sin` and `__cos`. The facts carry over: the coefficients
+//! and the three-part split of π/2, given here as the bit patterns of fdlibm's hex words, the
+//! case thresholds, and the order of every operation. Every branch of the original is
+//! evaluated in every lane and each lane's own case is chosen by a select; the integer steps
+//! run on the lanes' bit patterns. No operation is fused and none is reordered, so each lane
+//! is bit for bit what `libm::sincos` returns for it (tests/vmath.rs). Beyond the range the
+//! port covers (|x| ≥ 2^20·π/2 ≈ 1.6e6, infinities, NaN), a lane falls back to the `libm`
+//! call itself: a scalar call, made only when some lane needs it.
+//!
+//! The port is branch-free, so the loop over a vector's lanes vectorises: on x86-64 it is
+//! compiled for AVX-512 and for AVX2 besides the baseline, and the best the CPU has
+//! ([`Isa::detect`](crate::Isa::detect)) is called. The instruction set changes the speed,
+//! never a bit.
+
+mod pow;
+mod pow_data;
+mod sin_cos;
+
+use crate::isa::Isa;
+use pow::pow_in_range;
+use sin_cos::sin_cos_in_range;
+
+// ----------------------------------------------------------------------------------------
+// Entry points.
+
+/// (sin x, cos x): `libm::sincos`.
+#[inline(always)]
+pub fn sin_cos(x: f64) -> (f64, f64) {
+    libm::sincos(x)
+}
+
+/// (sin x, cos x) of every lane, bit for bit [`sin_cos`] lane by lane, in the best
+/// instruction set of this CPU.
+#[inline]
+pub fn sin_cos_lanes<const N: usize>(x: &[f64; N]) -> ([f64; N], [f64; N]) {
+    let [out] = sin_cos_lanes_in(Isa::detect(), &[*x]);
+    out
+}
+
+/// [`sin_cos_lanes`] of each of `K` vectors in instruction set `isa` (the portable one where
+/// this CPU lacks it): every instruction set gives the same bits, which checks can see here.
+#[inline]
+pub fn sin_cos_lanes_in<const N: usize, const K: usize>(
+    isa: Isa,
+    x: &[[f64; N]; K],
+) -> [([f64; N], [f64; N]); K] {
+    let mut out = [([0.0; N], [0.0; N], [false; N]); K];
+    multiversion::sin_cos(isa, x, &mut out);
+    core::array::from_fn(|k| {
+        let (mut sin, mut cos, beyond) = out[k];
+        if beyond.contains(&true) {
+            for i in 0..N {
+                if beyond[i] {
+                    (sin[i], cos[i]) = sin_cos(x[k][i]);
+                }
+            }
+        }
+        (sin, cos)
+    })
+}
+
+/// x^y: the port of the C library's power (see `pow.rs`) — on an x86-64 CPU with FMA and
+/// GNU libc ≥ 2.28 bit for bit `f64::powf`, and the same bits on every other machine. Inputs
+/// the port does not cover (x ≤ 0, subnormal or not finite; |y| < 2^-65 or ≥ 2^63; results
+/// within 2^-54 of 1 or beyond 2^±738) are the platform's `powf` (the `libm` crate's
+/// without `std`).
+#[inline]
+pub fn pow(x: f64, y: f64) -> f64 {
+    pow_lanes(&[x], &[y])[0]
+}
+
+/// [`pow`] of every lane, in the best instruction set of this CPU.
+#[inline]
+pub fn pow_lanes<const N: usize>(x: &[f64; N], y: &[f64; N]) -> [f64; N] {
+    pow_lanes_in(Isa::detect(), x, y)
+}
+
+/// [`pow_lanes`] in instruction set `isa` (the portable one where this CPU lacks it).
+#[inline]
+pub fn pow_lanes_in<const N: usize>(isa: Isa, x: &[f64; N], y: &[f64; N]) -> [f64; N] {
+    let mut out = ([0.0; N], [false; N]);
+    multiversion::pow(isa, x, y, &mut out);
+    let (mut value, outside) = out;
+    if outside.contains(&true) {
+        for i in 0..N {
+            if outside[i] {
+                value[i] = platform_pow(x[i], y[i]);
+            }
+        }
+    }
+    value
+}
+
+/// The platform's power, for the inputs the port leaves to it.
+#[cold]
+fn platform_pow(x: f64, y: f64) -> f64 {
+    #[cfg(feature = "std")]
+    {
+        x.powf(y)
+    }
+    #[cfg(not(feature = "std"))]
+    {
+        libm::pow(x, y)
+    }
+}
+
+/// The outputs of the power port over N lanes: x^y and the lanes outside it.
+type PowOut<const N: usize> = ([f64; N], [bool; N]);
+
+/// The ported power over the lanes of `x` and `y`: a branch-free body (table lookups
+/// become gathers) the compiler vectorises.
+#[inline(always)]
+fn pow_loop<const N: usize>(x: &[f64; N], y: &[f64; N], out: &mut PowOut<N>) {
+    for i in 0..N {
+        (out.0[i], out.1[i]) = pow_in_range(x[i], y[i]);
+    }
+}
+
+/// The outputs of the sine-cosine port over N lanes: sin, cos, and the lanes outside it.
+type SinCosOut<const N: usize> = ([f64; N], [f64; N], [bool; N]);
+
+/// The ported sine-cosine over the lanes of K vectors: a branch-free body the compiler
+/// vectorises across the lanes, the K vectors' computations interleaved (the short
+/// inner loop is unrolled).
+#[inline(always)]
+#[allow(clippy::needless_range_loop)]
+fn sin_cos_loop<const N: usize, const K: usize>(x: &[[f64; N]; K], out: &mut [SinCosOut<N>; K]) {
+    for i in 0..N {
+        for k in 0..K {
+            (out[k].0[i], out[k].1[i], out[k].2[i]) = sin_cos_in_range(x[k][i]);
+        }
+    }
+}
+
+/// The lane loops compiled once per instruction set (the loop inlined into each), and the
+/// call of the one asked for.
+#[allow(unsafe_code)]
+mod multiversion {
+    use super::{Isa, PowOut, SinCosOut, pow_loop, sin_cos_loop};
+
+    /// [`sin_cos_loop`] in `isa` if this CPU has it, else portable.
+    #[inline]
+    pub(super) fn sin_cos<const N: usize, const K: usize>(
+        isa: Isa,
+        x: &[[f64; N]; K],
+        out: &mut [SinCosOut<N>; K],
+    ) {
+        // `detect` gives only supported sets; another must be checked.
+        let supported = isa == Isa::detect() || isa.is_supported();
+        match isa {
+            // SAFETY: this CPU has every feature `x86::sin_cos_avx512` is compiled with.
+            #[cfg(target_arch = "x86_64")]
+            Isa::Avx512 if supported => unsafe { x86::sin_cos_avx512(x, out) },
+            // SAFETY: as above, for `x86::sin_cos_avx2`.
+            #[cfg(target_arch = "x86_64")]
+            Isa::Avx2 if supported => unsafe { x86::sin_cos_avx2(x, out) },
+            _ => sin_cos_loop(x, out),
+        }
+    }
+
+    /// [`pow_loop`] in `isa` if this CPU has it, else portable.
+    #[inline]
+    pub(super) fn pow<const N: usize>(isa: Isa, x: &[f64; N], y: &[f64; N], out: &mut PowOut<N>) {
+        let supported = isa == Isa::detect() || isa.is_supported();
+        match isa {
+            // SAFETY: this CPU has every feature `x86::pow_avx512` is compiled with.
+            #[cfg(target_arch = "x86_64")]
+            Isa::Avx512 if supported => unsafe { x86::pow_avx512(x, y, out) },
+            // SAFETY: as above, for `x86::pow_avx2`.
+            #[cfg(target_arch = "x86_64")]
+            Isa::Avx2 if supported => unsafe { x86::pow_avx2(x, y, out) },
+            _ => pow_loop(x, y, out),
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    mod x86 {
+        use super::super::{PowOut, SinCosOut, pow_loop, sin_cos_loop};
+
+        #[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2,fma")]
+        pub(super) fn pow_avx512<const N: usize>(x: &[f64; N], y: &[f64; N], out: &mut PowOut<N>) {
+            pow_loop(x, y, out)
+        }
+        #[target_feature(enable = "avx2,fma")]
+        pub(super) fn pow_avx2<const N: usize>(x: &[f64; N], y: &[f64; N], out: &mut PowOut<N>) {
+            pow_loop(x, y, out)
+        }
+
+        #[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2,fma")]
+        pub(super) fn sin_cos_avx512<const N: usize, const K: usize>(
+            x: &[[f64; N]; K],
+            out: &mut [SinCosOut<N>; K],
+        ) {
+            sin_cos_loop(x, out)
+        }
+        #[target_feature(enable = "avx2,fma")]
+        pub(super) fn sin_cos_avx2<const N: usize, const K: usize>(
+            x: &[[f64; N]; K],
+            out: &mut [SinCosOut<N>; K],
+        ) {
+            sin_cos_loop(x, out)
+        }
+    }
+}
