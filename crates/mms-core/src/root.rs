@@ -14,11 +14,13 @@ use crate::shaping::Shaping;
 /// below a few ulps, and the solve once every lane has stopped.
 pub const ROOT_ITERATIONS: usize = 80;
 
-/// sign(r) as `f64::signum` for r ≠ 0 (NaN stays NaN).
+/// sign(r)·m for m ≥ 0 (or NaN), by selects: −m for r < 0, m for r > 0, r itself for r = ±0
+/// or NaN. The same numbers as `signum(r) * m` wherever r is not NaN, but a NaN r comes back
+/// with its own bits: a product of two NaNs keeps whichever the compiler put first, and
+/// that differs between the scalar and the vectorised code.
 #[inline(always)]
-fn signum<T: Real>(r: T) -> T {
-    let one = T::one();
-    T::select(r.lt(T::zero()), -one, T::select(r.gt(T::zero()), one, r))
+fn with_sign_of<T: Real>(r: T, m: T) -> T {
+    T::select(r.lt(T::zero()), -m, T::select(r.gt(T::zero()), m, r))
 }
 
 /// Solves x + k ψ(sig(x)^α2) = r for x (lane by lane). Returns `(x, y)` with
@@ -32,7 +34,7 @@ pub fn solve_velocity_root<T: Real>(r: T, k: f64, alpha2: f64, psi: &Shaping<f64
         T::select(
             r.equal(T::zero()),
             T::zero(),
-            signum(r) * y.abs().powf(T::splat(1.0 / alpha2)),
+            with_sign_of(r, y.abs().powf(T::splat(1.0 / alpha2))),
         )
     };
     (x, y)
@@ -48,7 +50,7 @@ pub fn velocity_root_argument<T: Real>(r: T, k: f64, alpha2: f64, psi: &Shaping<
     let w = r.abs();
     let a2 = T::splat(alpha2);
     if k == 0.0 {
-        return T::select(nonzero, signum(r) * w.powf(a2), zero);
+        return T::select(nonzero, with_sign_of(r, w.powf(a2)), zero);
     }
     let kk = T::splat(k);
     let p = T::splat(1.0 / alpha2);
@@ -85,5 +87,5 @@ pub fn velocity_root_argument<T: Real>(r: T, k: f64, alpha2: f64, psi: &Shaping<
         active = active & !(inside & step.le(quadratic_stop * newton));
         active = active & !(hi - lo).le(two_eps * hi);
     }
-    T::select(nonzero, signum(r) * y, zero)
+    T::select(nonzero, with_sign_of(r, y), zero)
 }
