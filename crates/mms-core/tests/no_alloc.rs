@@ -91,6 +91,37 @@ fn simulation_steps_allocate_nothing() {
     }
 }
 
+/// Eight runs of the paper's team in the lanes of a `Batch<F64x8, …>`: after the first step
+/// (the only one that may set anything up), stepping allocates nothing, in one step or in
+/// its two phases.
+#[test]
+fn batch_steps_in_lanes_allocate_nothing() {
+    for disc in [Discretization::Explicit, Discretization::ImplicitLocal] {
+        let runs: Vec<PaperSim> = (0..8)
+            .map(|r| {
+                let mut sim = paper_sim(disc, 0.01);
+                draw_initial(&mut sim, 2, r);
+                sim
+            })
+            .collect();
+        let mut batch = paper_batch::<F64x8>(disc, &runs);
+        batch.step();
+        let mut finite = Mask8::splat(true);
+        let n = allocations_in(|| {
+            for _ in 0..1600 {
+                finite = finite & batch.step().1;
+            }
+            for _ in 0..100 {
+                batch.control();
+                batch.tau_mut()[1] = Vector2::zeros();
+                finite = finite & batch.advance().1;
+            }
+        });
+        assert_eq!(n, 0, "{disc:?}: {n} allocations in 1700 steps of 8 lanes");
+        assert!(finite.all(), "{disc:?}: every lane finite");
+    }
+}
+
 /// Every imperfection at once (true arms, a torque limit, a disturbance, noise, a delay of
 /// 3 periods, packet loss): the buffers are sized when the imperfections are set, and
 /// stepping allocates nothing.

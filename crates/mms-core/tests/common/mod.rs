@@ -183,3 +183,24 @@ pub fn planar2_strategy() -> impl Strategy<Value = Planar2<f64>> {
             g,
         })
 }
+
+/// The paper's team over lane vectors `L`.
+pub type PaperBatch<L> = Batch<L, Planar2<L>, StandardLeader<f64, 2>, 2>;
+
+/// The paper's team (as [`paper_sim`] builds it, at 10 ms) stepped in the lanes of `L`, lane
+/// r started at the state of `runs[r]` (one run per lane).
+pub fn paper_batch<L: Real>(discretization: Discretization, runs: &[PaperSim]) -> PaperBatch<L> {
+    assert_eq!(runs.len(), L::LANES, "one run per lane");
+    let mut batch = Batch::new(
+        vec![Planar2::uniform(); 6],
+        paper_leader(),
+        TopologyBuf::new(6, &[paper_graph(PAPER_PINNING)]),
+        FormationBuf::new(&paper_formations()),
+        paper_law(discretization),
+        stepping(0.01, 50.0),
+    );
+    for (r, run) in runs.iter().enumerate() {
+        batch.set_lane(r, run.q(), run.qd(), run.a());
+    }
+    batch
+}
