@@ -13,6 +13,7 @@
 use crate::Vector;
 use crate::controller::{AgentCommand, ControlLaw};
 use crate::formation::FormationBuf;
+use crate::isa::Isa;
 use crate::lanes::Real;
 use crate::leader::Leader;
 use crate::metrics::Errors;
@@ -261,6 +262,27 @@ where
         self.advance()
     }
 
+    /// [`Batch::step`] compiled for instruction set `isa` (the portable build where this CPU
+    /// lacks it): the whole period — laws, plants, errors — inlined into one function per
+    /// instruction set. The same bits as [`Batch::step`]; faster for the lane vectors.
+    #[inline]
+    pub fn step_in(&mut self, isa: Isa) -> (Errors<T>, T::Mask) {
+        #[cfg(target_arch = "x86_64")]
+        #[allow(unsafe_code)]
+        {
+            let supported = isa == Isa::detect() || isa.is_supported();
+            match isa {
+                // SAFETY: this CPU has every feature `step_avx512` is compiled with.
+                Isa::Avx512 if supported => return unsafe { step_avx512(self) },
+                // SAFETY: as above, for `step_avx2`.
+                Isa::Avx2 if supported => return unsafe { step_avx2(self) },
+                _ => {}
+            }
+        }
+        let _ = isa;
+        self.step()
+    }
+
     /// [`Batch::step`] with the agents' work split by the caller, e.g. over threads:
     /// `commands(net, k, q, q̇, a, commands)` must fill every agent's command (with
     /// [`Network::commands_of`] over disjoint ranges) and `plant(net, q, q̇, τ, commands)`
@@ -290,4 +312,22 @@ where
         let finite = net.finite(&self.q, &self.qd, &self.a);
         (net.errors(self.k, &self.q, &self.qd, &self.a), finite)
     }
+}
+
+/// [`Batch::step`] compiled for AVX-512.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2,fma")]
+fn step_avx512<T: Real, A: Manipulator<T, M>, L: Leader<f64, M>, const M: usize>(
+    batch: &mut Batch<T, A, L, M>,
+) -> (Errors<T>, T::Mask) {
+    batch.step()
+}
+
+/// [`Batch::step`] compiled for AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn step_avx2<T: Real, A: Manipulator<T, M>, L: Leader<f64, M>, const M: usize>(
+    batch: &mut Batch<T, A, L, M>,
+) -> (Errors<T>, T::Mask) {
+    batch.step()
 }

@@ -70,7 +70,7 @@ pub fn integrate_held_torque_from<T, A, const M: usize>(
 /// As [`integrate_held_torque_from`], with the torque a function of the time since the
 /// start of the period, evaluated at each stage's own time (RK4: s, s + δ/2, s + δ/2, s + δ
 /// for the sub-step starting at s; the Euler schemes: s): a held torque plus a disturbance.
-#[inline]
+#[inline(always)]
 #[allow(clippy::too_many_arguments)]
 pub fn integrate_torque_profile<T, A, F, const M: usize>(
     integrator: Integrator,

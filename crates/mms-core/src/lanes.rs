@@ -304,6 +304,18 @@ impl Real for f32 {
 }
 
 /// Defines a lane vector of `$n` `f64`s and its mask.
+/// `[f(0), f(1), …]`: `core::array::from_fn` as a plain loop, which is always inlined (and
+/// so compiled in the caller's instruction set).
+#[inline(always)]
+#[allow(clippy::needless_range_loop)]
+fn each<U: Copy + Default, const N: usize>(mut f: impl FnMut(usize) -> U) -> [U; N] {
+    let mut out = [U::default(); N];
+    for i in 0..N {
+        out[i] = f(i);
+    }
+    out
+}
+
 macro_rules! lane_vector {
     ($name:ident, $mask:ident, $n:literal, $align:literal) => {
         /// A vector of
@@ -322,19 +334,19 @@ macro_rules! lane_vector {
             /// Lane `i` = `f(i)`.
             #[inline(always)]
             pub fn from_fn(f: impl FnMut(usize) -> f64) -> Self {
-                $name(core::array::from_fn(f))
+                $name(each(f))
             }
             #[inline(always)]
             fn map(self, f: impl Fn(f64) -> f64) -> Self {
-                $name(self.0.map(f))
+                $name(each(|i| f(self.0[i])))
             }
             #[inline(always)]
             fn zip(self, o: Self, f: impl Fn(f64, f64) -> f64) -> Self {
-                $name(core::array::from_fn(|i| f(self.0[i], o.0[i])))
+                $name(each(|i| f(self.0[i], o.0[i])))
             }
             #[inline(always)]
             fn test(self, o: Self, f: impl Fn(f64, f64) -> bool) -> $mask {
-                $mask(core::array::from_fn(|i| f(self.0[i], o.0[i])))
+                $mask(each(|i| f(self.0[i], o.0[i])))
             }
         }
 
@@ -361,21 +373,21 @@ macro_rules! lane_vector {
             type Output = Self;
             #[inline(always)]
             fn bitand(self, o: Self) -> Self {
-                $mask(core::array::from_fn(|i| self.0[i] & o.0[i]))
+                $mask(each(|i| self.0[i] & o.0[i]))
             }
         }
         impl BitOr for $mask {
             type Output = Self;
             #[inline(always)]
             fn bitor(self, o: Self) -> Self {
-                $mask(core::array::from_fn(|i| self.0[i] | o.0[i]))
+                $mask(each(|i| self.0[i] | o.0[i]))
             }
         }
         impl Not for $mask {
             type Output = Self;
             #[inline(always)]
             fn not(self) -> Self {
-                $mask(self.0.map(|b| !b))
+                $mask(each(|i| !self.0[i]))
             }
         }
 
@@ -501,13 +513,11 @@ macro_rules! lane_vector {
             }
             #[inline(always)]
             fn is_finite(self) -> $mask {
-                $mask(self.0.map(f64::is_finite))
+                $mask(each(|i| self.0[i].is_finite()))
             }
             #[inline(always)]
             fn select(mask: $mask, yes: Self, no: Self) -> Self {
-                $name(core::array::from_fn(|i| {
-                    if mask.0[i] { yes.0[i] } else { no.0[i] }
-                }))
+                $name(each(|i| if mask.0[i] { yes.0[i] } else { no.0[i] }))
             }
             #[inline(always)]
             fn sin_cos(self) -> (Self, Self) {
@@ -516,8 +526,16 @@ macro_rules! lane_vector {
             }
             #[inline(always)]
             fn sin_cos_each<const K: usize>(xs: [Self; K]) -> [(Self, Self); K] {
-                crate::vmath::sin_cos_lanes_in(crate::Isa::detect(), &xs.map(|x| x.0))
-                    .map(|(sin, cos)| ($name(sin), $name(cos)))
+                let mut inputs = [[0.0; $n]; K];
+                for k in 0..K {
+                    inputs[k] = xs[k].0;
+                }
+                let out = crate::vmath::sin_cos_lanes_in(crate::Isa::detect(), &inputs);
+                let mut pairs = [($name([0.0; $n]), $name([0.0; $n])); K];
+                for k in 0..K {
+                    pairs[k] = ($name(out[k].0), $name(out[k].1));
+                }
+                pairs
             }
             #[inline(always)]
             fn powf(self, y: Self) -> Self {

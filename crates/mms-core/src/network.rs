@@ -122,6 +122,7 @@ where
 
     /// Every agent's law at t_k: τ_i into `tau`, the whole command (τ_i, a_i(t_{k+1}),
     /// q̈_ri) into `commands`.
+    #[inline(always)]
     pub fn control(
         &self,
         k: u64,
@@ -139,6 +140,7 @@ where
 
     /// Every agent's command at t_k (τ_i, a_i(t_{k+1}), q̈_ri) into `commands`, leaving the
     /// torques to apply to the caller.
+    #[inline(always)]
     pub fn commands(
         &self,
         k: u64,
@@ -270,6 +272,7 @@ where
     }
 
     /// The five errors of a state at t_k, against the formation and leader in force then.
+    #[inline(always)]
     pub fn errors(
         &self,
         k: u64,

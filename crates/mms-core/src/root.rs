@@ -26,6 +26,7 @@ fn with_sign_of<T: Real>(r: T, m: T) -> T {
 /// Solves x + k ψ(sig(x)^α2) = r for x (lane by lane). Returns `(x, y)` with
 /// y = sig(x)^α2, so that the caller can use ψ(y) without re-raising x to a power. k = 0
 /// gives x = r.
+#[inline(always)]
 pub fn solve_velocity_root<T: Real>(r: T, k: f64, alpha2: f64, psi: &Shaping<f64>) -> (T, T) {
     let y = velocity_root_argument(r, k, alpha2, psi);
     let x = if k == 0.0 {

@@ -10,8 +10,8 @@ use crate::simulation::AnySimulation;
 use core::ops::Range;
 use core::sync::atomic::AtomicBool;
 use mms_core::{
-    Batch, Disturbance, F64x4, F64x8, Imperfections, InitialStream, Manipulator, Planar2, Real,
-    Simulation, StandardLeader, initial_rng, with_joints,
+    Batch, Disturbance, Errors, F64x4, F64x8, Imperfections, InitialStream, Isa, Manipulator,
+    Planar2, Real, Simulation, StandardLeader, initial_rng, with_joints,
 };
 use mms_scenario::{ArmSpec, InitialState, Scenario, TeamArm, vectors};
 use std::fmt::Debug;
@@ -67,6 +67,11 @@ trait PlantArm<const M: usize>: Manipulator<f64, M> + Clone + Send + Sync + Debu
     fn from_spec(spec: &ArmSpec) -> Option<Self>;
     /// The arm with each mass, centre-of-mass coordinate and inertia times its own 1 + δ.
     fn perturbed(&self, r: f64, rng: &mut rand_chacha::ChaCha20Rng) -> Self;
+    /// One period of a pack of runs: [`Batch::step`] (the same bits whatever the build).
+    #[inline(always)]
+    fn step_pack<T: Real>(batch: &mut LaneBatch<Self::Lanes<T>, T, M>) -> (Errors<T>, T::Mask) {
+        batch.step()
+    }
 }
 
 impl<const M: usize> PlantArm<M> for TeamArm<M> {
@@ -98,6 +103,14 @@ impl PlantArm<2> for Planar2<f64> {
             TeamArm::Planar2(a) => a,
             _ => *self,
         }
+    }
+    /// The paper's arm, in the best instruction set of this CPU: its whole period compiled
+    /// per instruction set. (The other arms' packs stay in the portable build, which keeps
+    /// the build's size and time in bounds; their lanes still vectorise their sine-cosines
+    /// and powers.)
+    #[inline(always)]
+    fn step_pack<T: Real>(batch: &mut LaneBatch<Planar2<T>, T, 2>) -> (Errors<T>, T::Mask) {
+        batch.step_in(Isa::detect())
     }
 }
 
@@ -323,9 +336,9 @@ impl<A: PlantArm<M>, const M: usize> Runner for Typed<A, M> {
             .map(|run| scenario.initial_state(seed, run))
             .collect();
         let settled = if lanes == Lanes::Four {
-            in_packs(&packs.four, setup, &initial, cancel)?
+            in_packs(&packs.four, setup, &initial, cancel, A::step_pack::<F64x4>)?
         } else {
-            in_packs(&packs.eight, setup, &initial, cancel)?
+            in_packs(&packs.eight, setup, &initial, cancel, A::step_pack::<F64x8>)?
         };
         Some(
             runs.zip(initial.iter().zip(settled))
@@ -335,16 +348,17 @@ impl<A: PlantArm<M>, const M: usize> Runner for Typed<A, M> {
     }
 }
 
-/// The runs of `initial` in packs of `T::LANES`.
+/// The runs of `initial` in packs of `T::LANES`, each period stepped by `step`.
 fn in_packs<T: Real, A: Manipulator<T, M> + Clone, const M: usize>(
     template: &LaneBatch<A, T, M>,
     setup: &Setup,
     initial: &[InitialState],
     cancel: &AtomicBool,
+    step: impl Fn(&mut LaneBatch<A, T, M>) -> (Errors<T>, T::Mask) + Copy,
 ) -> Option<Vec<RunSettle>> {
     let mut out = Vec::with_capacity(initial.len());
     for pack in initial.chunks(T::LANES) {
-        out.extend(run_pack(template, setup, pack, cancel, Batch::step)?);
+        out.extend(run_pack(template, setup, pack, cancel, step)?);
     }
     Some(out)
 }

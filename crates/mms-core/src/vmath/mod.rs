@@ -54,7 +54,8 @@ pub fn sin_cos_lanes_in<const N: usize, const K: usize>(
 ) -> [([f64; N], [f64; N]); K] {
     let mut out = [([0.0; N], [0.0; N], [false; N]); K];
     multiversion::sin_cos(isa, x, &mut out);
-    core::array::from_fn(|k| {
+    let mut sin_cos_of = [([0.0; N], [0.0; N]); K];
+    for k in 0..K {
         let (mut sin, mut cos, beyond) = out[k];
         if beyond.contains(&true) {
             for i in 0..N {
@@ -63,8 +64,9 @@ pub fn sin_cos_lanes_in<const N: usize, const K: usize>(
                 }
             }
         }
-        (sin, cos)
-    })
+        sin_cos_of[k] = (sin, cos);
+    }
+    sin_cos_of
 }
 
 /// x^y: the port of the C library's power (see `pow.rs`) — on an x86-64 CPU with FMA and
