@@ -47,6 +47,16 @@ pub trait Runner: Send + Sync + Debug {
         lanes: Lanes,
         cancel: &AtomicBool,
     ) -> Option<Vec<RunOutcome>>;
+
+    // Batches: R runs stepped together (`mms.Batch`).
+    /// Runs `runs` of seed `seed` at t = 0, stepped together: run r as
+    /// [`Runner::start`] starts it from `scenario.initial_state(seed, r)`.
+    fn start_batch(
+        &self,
+        scenario: &Scenario,
+        seed: u64,
+        runs: Range<u64>,
+    ) -> Box<dyn crate::batch::AnyBatch>;
 }
 
 /// The arms of a team, one per agent, of one concrete type.
@@ -333,6 +343,29 @@ impl<A: PlantArm<M>, const M: usize> Runner for Typed<A, M> {
                 .map(|(run, (init, out))| self.outcome(setup, run, init, out))
                 .collect(),
         )
+    }
+
+    // Batches: R runs stepped together (`mms.Batch`).
+    fn start_batch(
+        &self,
+        scenario: &Scenario,
+        seed: u64,
+        runs: Range<u64>,
+    ) -> Box<dyn crate::batch::AnyBatch> {
+        use crate::batch::{Batched, OneRun, Unit, lane_units};
+        let initial: Vec<InitialState> = runs
+            .clone()
+            .map(|run| scenario.initial_state(seed, run))
+            .collect();
+        let units: Vec<Box<dyn Unit>> = match &self.packs {
+            Some(p) => lane_units(&p.one, &p.four, &p.eight, &initial),
+            None => runs
+                .clone()
+                .zip(&initial)
+                .map(|(run, init)| Box::new(OneRun::new(self.start(init, seed, run))) as _)
+                .collect(),
+        };
+        Box::new(Batched::new(runs, scenario.agents(), M, units))
     }
 }
 

@@ -93,6 +93,12 @@ impl Experiment {
         self.start(&self.scenario.initial_state(seed, run), seed, run)
     }
 
+    /// Runs `runs` of seed `seed` at t = 0, stepped together; run r of it is bit for bit
+    /// [`Experiment::start_run`]`(seed, r)`.
+    pub fn start_batch(&self, seed: u64, runs: core::ops::Range<u64>) -> Box<dyn crate::AnyBatch> {
+        self.runner.start_batch(&self.scenario, seed, runs)
+    }
+
     /// T_f for initial estimates `a` (n × m), `None` where A1 or A2 fails.
     pub fn estimator_bound(&self, a: &[f64]) -> Option<f64> {
         self.runner.bound(&self.setup, a)

@@ -8,6 +8,9 @@
 //!
 //! - [`Experiment::start`] gives one run behind [`AnySimulation`], stepped from any front
 //!   end, and [`Recorder`] records its [`Trajectory`] (the one recorder of mms);
+//! - [`Experiment::start_batch`] gives R runs stepped together behind [`AnyBatch`] (in SIMD
+//!   lane packs over threads where the scenario is ideal), run r bit for bit the run
+//!   [`Experiment::start_run`] gives;
 //! - [`Experiment::simulate`] runs one initial state to the end of the horizon with settle
 //!   times, ultimate bounds and its trajectory;
 //! - [`Experiment::sweep`] is the Monte-Carlo sweep: run k with seed S starts from the
@@ -40,6 +43,7 @@
 //! ```
 #![warn(missing_docs)]
 
+mod batch;
 mod chunk;
 mod dispatch;
 mod experiment;
@@ -55,6 +59,7 @@ mod summary;
 mod sweep;
 mod ultimate;
 
+pub use batch::{AnyBatch, ERRORS_PER_RUN, RunDiverged};
 pub use chunk::{ChunkError, SweepChunk};
 pub use dispatch::Runner;
 pub use experiment::{Experiment, FinalState, RecordedRun};
