@@ -5,9 +5,11 @@
 use crate::Error;
 use mms_core::{Errors, Metric};
 use mms_scenario::ScenarioError;
-use numpy::ndarray::ArrayView2;
+use numpy::ndarray::{ArrayView, ArrayView2, Dimension};
 use numpy::prelude::*;
-use numpy::{PyArray1, PyArray2, PyReadonlyArray2, PyUntypedArray, dtype};
+use numpy::{
+    PyArray, PyArray1, PyArray2, PyReadonlyArray, PyReadonlyArray2, PyUntypedArray, dtype,
+};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 use serde_json::{Map, Number, Value};
@@ -175,10 +177,19 @@ pub(crate) fn borrow_rows<'py>(
     rows: usize,
     cols: usize,
 ) -> Result<PyReadonlyArray2<'py, f64>, Error> {
+    borrow_shaped(obj, name, &[rows, cols])
+}
+
+/// [`borrow_rows`] for an array of any shape: `obj` as a float64 array of `shape`.
+pub(crate) fn borrow_shaped<'py, D: Dimension>(
+    obj: &Bound<'py, PyAny>,
+    name: &str,
+    shape: &[usize],
+) -> Result<PyReadonlyArray<'py, f64, D>, Error> {
     let py = obj.py();
     let expected = format!(
         "{name}: expected a float64 array of shape {}",
-        shape_text(&[rows, cols])
+        shape_text(shape)
     );
     let array: Bound<'py, PyUntypedArray> = match obj.cast::<PyUntypedArray>() {
         Ok(a) => a.clone(),
@@ -189,7 +200,7 @@ pub(crate) fn borrow_rows<'py>(
             .map_err(|_| Error::Argument(format!("{expected}, got a {}", type_name(obj))))?,
     };
     let is_f64 = array.dtype().is_equiv_to(&dtype::<f64>(py));
-    if !is_f64 || array.shape() != [rows, cols] {
+    if !is_f64 || array.shape() != shape {
         let dt = array
             .dtype()
             .str()
@@ -200,7 +211,7 @@ pub(crate) fn borrow_rows<'py>(
             shape_text(array.shape())
         )));
     }
-    let typed = array.cast_into::<PyArray2<f64>>().map_err(|_| {
+    let typed = array.cast_into::<PyArray<f64, D>>().map_err(|_| {
         Error::Argument(format!(
             "{expected}, got an array NumPy cannot view as float64"
         ))
@@ -208,6 +219,23 @@ pub(crate) fn borrow_rows<'py>(
     typed
         .try_readonly()
         .map_err(|e| Error::Argument(format!("{name}: cannot borrow the array: {e}")))
+}
+
+/// An array's values checked finite: an error naming `name[i][k]…` of the first that is not.
+pub(crate) fn check_finite<D: Dimension>(
+    view: &ArrayView<'_, f64, D>,
+    name: &str,
+) -> Result<(), Error> {
+    for (index, x) in view.view().into_dyn().indexed_iter() {
+        if !x.is_finite() {
+            let at: String = index.slice().iter().map(|i| format!("[{i}]")).collect();
+            return Err(Error::Scenario(ScenarioError::Range {
+                path: format!("{name}{at}"),
+                message: format!("must be a finite number, got {x}"),
+            }));
+        }
+    }
+    Ok(())
 }
 
 /// Row i of a `(n, m)` view.

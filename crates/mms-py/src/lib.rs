@@ -3,6 +3,7 @@
 //! The Python binding of mms (`import mms`): `Scenario` loads and
 //! validates scenarios, `Simulation` steps one run with the state
 //! as NumPy arrays (optionally driving agents with the caller's torques and estimates),
+//! `Batch` steps R runs together (lane packs over threads) with (R, n, m) arrays,
 //! `sweep` runs the same Monte-Carlo sweep as `mms-cli sweep` (`sweep_chunk` and
 //! `merge_chunks` the same in pieces, for a cluster), `Arm` evaluates one arm's
 //! dynamics (a scenario's, the paper's 2-link arm, an n-link planar arm or a URDF chain).
@@ -22,6 +23,7 @@
 #![warn(missing_docs)]
 
 mod arm;
+mod batch;
 mod convert;
 mod grid;
 mod scenario;
@@ -29,7 +31,7 @@ mod simulation;
 mod sweep;
 
 use mms_core::Diverged;
-use mms_experiment::{GridError, SweepError};
+use mms_experiment::{GridError, RunDiverged, SweepError};
 use mms_scenario::ScenarioError as LibScenarioError;
 use pyo3::exceptions::{
     PyFileNotFoundError, PyIndexError, PyOSError, PyRuntimeError, PyValueError,
@@ -59,6 +61,8 @@ pub(crate) enum Error {
     Scenario(LibScenarioError),
     /// A run diverged.
     Diverged(Diverged<f64>),
+    /// A run of a batch diverged.
+    RunDiverged(RunDiverged),
     /// A sweep produced no summary.
     Sweep(SweepError),
     /// A grid that cannot be built (a bad axis, or a cell the loader rejects).
@@ -116,6 +120,29 @@ fn scenario_error(message: String, path: Option<&str>) -> PyErr {
     }
 }
 
+/// `mms.SimulationError` for `what` ("the run", "run 7") diverged as `d`, with its
+/// `time`, `agent` and (of a batch) `run` attributes.
+fn diverged_error(what: &str, d: Diverged<f64>, run: Option<u64>) -> PyErr {
+    let err = SimulationError::new_err(format!(
+        "{what} diverged at t = {}: agent {} has a non-finite state (q, qd or a)",
+        d.time, d.agent
+    ));
+    let attributes = Python::attach(|py| -> PyResult<_> {
+        let mut a = vec![
+            ("time", d.time.into_pyobject(py)?.into_any().unbind()),
+            ("agent", d.agent.into_pyobject(py)?.into_any().unbind()),
+        ];
+        if let Some(run) = run {
+            a.push(("run", run.into_pyobject(py)?.into_any().unbind()));
+        }
+        Ok(a)
+    });
+    match attributes {
+        Ok(a) => with_attributes(err, &a),
+        Err(_) => err,
+    }
+}
+
 impl From<Error> for PyErr {
     fn from(e: Error) -> PyErr {
         match e {
@@ -133,21 +160,9 @@ impl From<Error> for PyErr {
                 Some(source) => scenario_error(e.to_string(), source.path()),
                 None => PyValueError::new_err(e.to_string()),
             },
-            Error::Diverged(d) => {
-                let err = SimulationError::new_err(format!(
-                    "the run diverged at t = {}: agent {} has a non-finite state (q, qd or a)",
-                    d.time, d.agent
-                ));
-                let attributes = Python::attach(|py| -> PyResult<_> {
-                    Ok([
-                        ("time", d.time.into_pyobject(py)?.into_any().unbind()),
-                        ("agent", d.agent.into_pyobject(py)?.into_any().unbind()),
-                    ])
-                });
-                match attributes {
-                    Ok(a) => with_attributes(err, &a),
-                    Err(_) => err,
-                }
+            Error::Diverged(d) => diverged_error("the run", d, None),
+            Error::RunDiverged(RunDiverged { run, diverged }) => {
+                diverged_error(&format!("run {run}"), diverged, Some(run))
             }
             Error::Sweep(SweepError::NoRuns) => PyValueError::new_err("runs: must be >= 1, got 0"),
             // Chunks that do not make up one sweep are a wrong argument.
@@ -187,6 +202,7 @@ fn _mms(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<arm::PyArm>()?;
     m.add_class::<simulation::PySimulation>()?;
     m.add_class::<simulation::Trajectory>()?;
+    m.add_class::<batch::PyBatch>()?;
     m.add_class::<sweep::SweepResult>()?;
     m.add_function(wrap_pyfunction!(sweep::sweep, m)?)?;
     m.add_class::<grid::GridResult>()?;

@@ -3,7 +3,7 @@
 //! estimates, then the plant), the state as NumPy arrays.
 
 use crate::Error;
-use crate::convert::{borrow_rows, errors_to_dict, flat_to_array, metric_names, row};
+use crate::convert::{borrow_rows, check_finite, errors_to_dict, flat_to_array, metric_names, row};
 use crate::scenario::PyScenario;
 use mms_core::{Errors, Shaping};
 use mms_experiment::{AnySimulation, Experiment, Recorder, Var, step_until};
@@ -18,7 +18,7 @@ use std::sync::Arc;
 
 /// Agent-periods stepped with the GIL released between two checks for Ctrl-C (about a
 /// millisecond of work).
-const CHUNK_AGENT_PERIODS: u64 = 8192;
+pub(crate) const CHUNK_AGENT_PERIODS: u64 = 8192;
 
 /// One run of a scenario: the state (q, q̇, a) of every agent at t_k = k·h.
 #[pyclass(name = "Simulation", module = "mms")]
@@ -31,7 +31,7 @@ pub(crate) struct PySimulation {
 
 /// Which rows of an override apply: all-finite rows do, all-NaN rows leave the built-in
 /// value; anything else is a `ValueError`.
-fn check_override(view: &ArrayView2<'_, f64>, name: &str) -> Result<(), Error> {
+pub(crate) fn check_override(view: &ArrayView2<'_, f64>, name: &str) -> Result<(), Error> {
     for (i, r) in view.rows().into_iter().enumerate() {
         let nan = r.iter().filter(|x| x.is_nan()).count();
         if nan == r.len() {
@@ -182,15 +182,7 @@ impl PySimulation {
             };
             let name = format!("{prefix}{key}");
             let arr = borrow_rows(obj, &name, n, m)?;
-            let view = arr.as_array();
-            for ((i, k), x) in view.indexed_iter() {
-                if !x.is_finite() {
-                    return Err(Error::Scenario(ScenarioError::Range {
-                        path: format!("{name}[{i}][{k}]"),
-                        message: format!("must be a finite number, got {x}"),
-                    }));
-                }
-            }
+            check_finite(&arr.as_array(), &name)?;
             borrowed.push(Some(arr));
         }
         for (var, arr) in [Var::Q, Var::Qd, Var::A].into_iter().zip(&borrowed) {

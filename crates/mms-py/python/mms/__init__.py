@@ -16,6 +16,9 @@ finite-time formation-tracking control (Ge et al., Neurocomputing 202, 2016).
   built-in law or ``step(torque=..., estimate=...)`` with your own, ``run()`` to a
   :class:`Trajectory`. Everything is computed by the same library as ``mms-cli``, so the
   numbers are the CLI's bit for bit.
+- :class:`Batch` steps R runs together (``Batch(sc, seed=1, runs=range(64))``): states as
+  (R, n, m) arrays, ``step(n)`` or ``step(torque=...)`` for a controller written in Python,
+  ``errors()`` as (R, 5); run r is ``Simulation(sc, seed=1, run=r)`` bit for bit.
 - :func:`sweep` runs the CLI's Monte-Carlo sweep and returns its summary and settle times.
 - :func:`grid` runs a grid study (``mms-cli sweep --grid``): one full sweep per combination
   of parameter values, every cell over the same seeds, as a :class:`GridResult` with one
@@ -38,6 +41,7 @@ for bad arm parameters or URDF files, ``FileNotFoundError`` for a missing file.
 from mms._mms import (
     METRICS,
     Arm,
+    Batch,
     GridResult,
     Scenario,
     ScenarioError,
@@ -55,6 +59,7 @@ from mms._mms import (
 __all__ = [
     "METRICS",
     "Arm",
+    "Batch",
     "GridResult",
     "Scenario",
     "ScenarioError",

@@ -1,7 +1,7 @@
 """Type stubs of the extension module ``mms._mms`` (re-exported by ``mms``)."""
 
 from os import PathLike
-from typing import Any, Final, Literal, Mapping, Sequence, TypedDict, final
+from typing import Any, ClassVar, Final, Literal, Mapping, Sequence, TypedDict, final
 
 from typing_extensions import Self
 
@@ -14,6 +14,7 @@ __all__ = [
     "Scenario",
     "Arm",
     "Simulation",
+    "Batch",
     "Trajectory",
     "SweepResult",
     "sweep",
@@ -32,6 +33,8 @@ METRICS: Final[list[str]]
 _F64Array = npt.NDArray[np.float64]
 _ArrayLike2 = npt.ArrayLike
 """An (n, m) float64 NumPy array (any strides), or a nested sequence of floats."""
+_ArrayLike3 = npt.ArrayLike
+"""An (R, n, m) float64 NumPy array (any strides), or a nested sequence of floats."""
 _ArrayLike1 = npt.ArrayLike
 """A 1-D array of floats: a float64 NumPy array, or anything ``numpy.asarray(x,
 dtype=float64)`` makes one of."""
@@ -73,6 +76,8 @@ class SimulationError(RuntimeError):
     """The first recorded instant with a non-finite state."""
     agent: int
     """The first agent (0-based) with a non-finite state."""
+    run: int
+    """The run that diverged (set by ``Batch.step`` only)."""
 
 @final
 class Scenario:
@@ -292,6 +297,63 @@ class Simulation:
         k: int | None = None,
     ) -> None: ...
     def copy(self) -> Simulation: ...
+
+@final
+class Batch:
+    """R runs of a scenario stepped together: run r is, bit for bit,
+    ``Simulation(scenario, seed, run=r)`` stepped alone. States are (R, n, m) arrays,
+    errors (R, 5) with columns ``error_names``."""
+
+    error_names: ClassVar[tuple[str, str, str, str, str]]
+    """The columns of ``errors()`` and ``step()``: the order of ``METRICS``."""
+
+    def __new__(
+        cls,
+        scenario: Scenario,
+        seed: int | None = None,
+        runs: range | int | None = None,
+    ) -> Self: ...
+    def __len__(self) -> int: ...
+    @property
+    def scenario(self) -> Scenario: ...
+    @property
+    def seed(self) -> int: ...
+    @property
+    def runs(self) -> range: ...
+    @property
+    def R(self) -> int: ...
+    @property
+    def t(self) -> float: ...
+    @property
+    def k(self) -> int: ...
+    @property
+    def periods(self) -> int: ...
+    @property
+    def n(self) -> int: ...
+    @property
+    def m(self) -> int: ...
+    @property
+    def dt(self) -> float: ...
+    @property
+    def q(self) -> _F64Array: ...
+    @property
+    def qd(self) -> _F64Array: ...
+    @property
+    def a(self) -> _F64Array: ...
+    @property
+    def tau(self) -> _F64Array: ...
+    @property
+    def diverged(self) -> npt.NDArray[np.bool_]: ...
+    def errors(self) -> _F64Array: ...
+    def step(self, n: int = 1, *, torque: _ArrayLike3 | None = None) -> _F64Array: ...
+    def set_state(
+        self,
+        *,
+        q: _ArrayLike3 | None = None,
+        qd: _ArrayLike3 | None = None,
+        a: _ArrayLike3 | None = None,
+        k: int | None = None,
+    ) -> None: ...
 
 @final
 class SweepResult:
