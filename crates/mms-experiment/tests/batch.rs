@@ -7,13 +7,11 @@ use mms_experiment::{AnyBatch, AnySimulation, ERRORS_PER_RUN, Experiment, Var};
 use mms_scenario::Scenario;
 use std::path::Path;
 
-fn experiment(file: &str, overrides: &[&str]) -> Experiment {
+fn experiment(file: &str) -> Experiment {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../../scenarios")
         .join(file);
-    let text = std::fs::read_to_string(&path).unwrap();
-    let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
-    Experiment::new(Scenario::from_json_in(&text, &overrides, path.parent().unwrap()).unwrap())
+    Experiment::new(Scenario::from_path(&path).unwrap())
 }
 
 const SEED: u64 = 11;
@@ -137,25 +135,25 @@ fn batch_is_the_runs_alone(e: &Experiment) {
 
 #[test]
 fn paper_batch_is_its_runs() {
-    batch_is_the_runs_alone(&experiment("paper.json", &[]));
+    batch_is_the_runs_alone(&experiment("paper.json"));
 }
 
 #[test]
 fn imperfect_batch_is_its_runs() {
-    let e = experiment("robust-all.json", &[]);
+    let e = experiment("robust-all.json");
     assert!(e.scenario().imperfections.is_some());
     batch_is_the_runs_alone(&e);
 }
 
 #[test]
 fn serial_arm_batch_is_its_runs() {
-    batch_is_the_runs_alone(&experiment("ur5-team.json", &[]));
+    batch_is_the_runs_alone(&experiment("ur5-team.json"));
 }
 
 #[test]
 fn a_diverged_run_is_reported_once_and_the_others_go_on() {
     for file in ["paper.json", "robust-noise.json"] {
-        let e = experiment(file, &[]);
+        let e = experiment(file);
         let runs = 2..12;
         let mut batch = e.start_batch(SEED, runs.clone());
         let (n, m) = (batch.agents(), batch.joints());
