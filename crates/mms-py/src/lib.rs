@@ -15,7 +15,7 @@
 //!
 //! Errors: one `Error` type, mapped to Python by one `From<Error> for PyErr` —
 //! `mms.ScenarioError` (a `ValueError`, with the field path), `mms.SimulationError` (a
-//! `RuntimeError`, with the time and agent of a diverged run), `ValueError` for wrongly
+//! `RuntimeError`, with the time and agent of a diverged run, and the run of a batch's), `ValueError` for wrongly
 //! shaped or typed arrays and bad arm parameters, `FileNotFoundError` / `OSError` for
 //! scenario or URDF files that cannot be read, `IndexError` for an agent index out of range;
 //! an animation (`Trajectory.animate`) that cannot be made raises `ValueError`, one that fails
@@ -51,7 +51,7 @@ pyo3::create_exception!(
     SimulationError,
     PyRuntimeError,
     "A run left the finite numbers. `time` is the first recorded instant with a non-finite \
-     state, `agent` the first such agent (0-based)."
+     state, `agent` the first such agent (0-based); from `Batch.step`, `run` is the run."
 );
 
 /// Everything the binding can fail with; converted to the Python exception in one place.
