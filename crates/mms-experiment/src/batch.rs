@@ -11,11 +11,11 @@
 //! Arrays cross the interface row-major and run-major: a state array is R × n × m, the
 //! errors R × 5 in the order of [`Errors::values`] (`mms_core::Metric::ALL`).
 
-use crate::isa::with_best_isa;
+use crate::pack::filled;
 use crate::simulation::{AnySimulation, Var};
 use core::ops::Range;
 use mms_core::{Batch, Diverged, Errors, F64x4, F64x8, Leader, Manipulator, Mask, Real, Vector};
-use mms_scenario::{InitialState, vectors};
+use mms_scenario::InitialState;
 use rayon::prelude::*;
 use std::fmt::Debug;
 
@@ -131,6 +131,8 @@ fn put_errors(e: &Errors<f64>, out: &mut [f64]) {
 #[derive(Clone, Debug)]
 pub(crate) struct LanePack<T: Real, A, L, const M: usize> {
     batch: Batch<T, A, L, M>,
+    /// One period of the batch (the arm's [`Batch::step`], maybe in the best instruction set).
+    stepper: Stepper<T, A, L, M>,
     /// Per run: its state was finite at the last look.
     finite: Vec<bool>,
 }
@@ -142,16 +144,14 @@ where
     L: Leader<f64, M> + Clone + Send + Sync + Debug,
 {
     /// The runs starting from `initial` (1 to `T::LANES` of them) at t = 0.
-    fn new(template: &Batch<T, A, L, M>, initial: &[InitialState]) -> Self {
-        let mut batch = template.clone();
-        let last = initial.len() - 1;
-        for lane in 0..T::LANES {
-            let init = &initial[lane.min(last)];
-            let v = |x: &[f64]| vectors::<M>(x);
-            batch.set_lane(lane, &v(&init.q), &v(&init.qd), &v(&init.a));
-        }
+    fn new(
+        template: &Batch<T, A, L, M>,
+        stepper: Stepper<T, A, L, M>,
+        initial: &[InitialState],
+    ) -> Self {
         let mut pack = LanePack {
-            batch,
+            batch: filled(template, initial),
+            stepper,
             finite: vec![true; initial.len()],
         };
         pack.look();
@@ -230,21 +230,19 @@ where
         self.batch.set_period(k);
     }
     fn control(&mut self) {
-        with_best_isa(|| self.batch.control());
+        self.batch.control();
     }
     fn advance(&mut self, errors: &mut [f64]) -> Option<(usize, Diverged<f64>)> {
-        let out = with_best_isa(|| self.batch.advance());
+        let out = self.batch.advance();
         self.take(out, errors)
     }
     fn step(&mut self, periods: u64, errors: &mut [f64]) -> Option<(usize, Diverged<f64>)> {
-        with_best_isa(|| {
-            let mut first = None;
-            for _ in 0..periods {
-                let out = self.batch.step();
-                first = first.or(self.take(out, errors));
-            }
-            first
-        })
+        let mut first = None;
+        for _ in 0..periods {
+            let out = (self.stepper)(&mut self.batch);
+            first = first.or(self.take(out, errors));
+        }
+        first
     }
     fn errors(&self, out: &mut [f64]) {
         let errors = self.batch.errors();
@@ -347,12 +345,20 @@ impl Unit for OneRun {
     }
 }
 
+/// One period of a batch.
+pub(crate) type Stepper<T, A, L, const M: usize> =
+    fn(&mut Batch<T, A, L, M>) -> (Errors<T>, <T as Real>::Mask);
+
+/// A lane template and how to step it.
+pub(crate) type PackTemplate<'a, T, A, L, const M: usize> =
+    (&'a Batch<T, A, L, M>, Stepper<T, A, L, M>);
+
 /// The packs of the runs starting from `initial`: packs of 8 while more than 4 runs are
 /// left (the last one maybe partly used), then one of 4 for 2 to 4 runs, or of 1.
 pub(crate) fn lane_units<A1, A4, A8, L, const M: usize>(
-    one: &Batch<f64, A1, L, M>,
-    four: &Batch<F64x4, A4, L, M>,
-    eight: &Batch<F64x8, A8, L, M>,
+    one: PackTemplate<'_, f64, A1, L, M>,
+    four: PackTemplate<'_, F64x4, A4, L, M>,
+    eight: PackTemplate<'_, F64x8, A8, L, M>,
     initial: &[InitialState],
 ) -> Vec<Box<dyn Unit>>
 where
@@ -366,9 +372,9 @@ where
     while !rest.is_empty() {
         let (head, tail) = rest.split_at(rest.len().min(F64x8::LANES));
         units.push(match head.len() {
-            1 => Box::new(LanePack::new(one, head)),
-            2..=4 => Box::new(LanePack::new(four, head)),
-            _ => Box::new(LanePack::new(eight, head)),
+            1 => Box::new(LanePack::new(one.0, one.1, head)),
+            2..=4 => Box::new(LanePack::new(four.0, four.1, head)),
+            _ => Box::new(LanePack::new(eight.0, eight.1, head)),
         });
         rest = tail;
     }

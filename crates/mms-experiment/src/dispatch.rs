@@ -370,7 +370,12 @@ impl<A: PlantArm<M>, const M: usize> Runner for Typed<A, M> {
             .map(|run| scenario.initial_state(seed, run))
             .collect();
         let units: Vec<Box<dyn Unit>> = match &self.packs {
-            Some(p) => lane_units(&p.one, &p.four, &p.eight, &initial),
+            Some(p) => lane_units(
+                (&p.one, A::step_pack::<f64>),
+                (&p.four, A::step_pack::<F64x4>),
+                (&p.eight, A::step_pack::<F64x8>),
+                &initial,
+            ),
             None => runs
                 .clone()
                 .zip(&initial)

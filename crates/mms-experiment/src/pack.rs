@@ -65,18 +65,10 @@ where
     A: Manipulator<T, M> + Clone,
     L: Leader<f64, M> + Clone,
 {
-    let mut batch = template.clone();
-    let last = initial.len().checked_sub(1)?;
-    for lane in 0..T::LANES {
-        // Lanes past the last run repeat it; their results are dropped.
-        let init = &initial[lane.min(last)];
-        batch.set_lane(
-            lane,
-            &vectors::<M>(&init.q),
-            &vectors::<M>(&init.qd),
-            &vectors::<M>(&init.a),
-        );
+    if initial.is_empty() {
+        return None;
     }
+    let mut batch = filled(template, initial);
     let parked = vec![Vector::<f64, M>::zeros(); batch.agents()];
     let mut monitors: Vec<RunMonitor<'_>> =
         initial.iter().map(|_| RunMonitor::new(setup)).collect();
@@ -110,6 +102,31 @@ where
         }
     }
     Some(monitors.into_iter().map(RunMonitor::finish).collect())
+}
+
+/// A copy of `template` whose lane r starts from `initial[r]` (1 to `T::LANES` runs); lanes
+/// past the last run repeat it, and their results are to be dropped.
+pub(crate) fn filled<T, A, L, const M: usize>(
+    template: &Batch<T, A, L, M>,
+    initial: &[InitialState],
+) -> Batch<T, A, L, M>
+where
+    T: Real,
+    A: Manipulator<T, M> + Clone,
+    L: Leader<f64, M> + Clone,
+{
+    let mut batch = template.clone();
+    let last = initial.len() - 1;
+    for lane in 0..T::LANES {
+        let init = &initial[lane.min(last)];
+        batch.set_lane(
+            lane,
+            &vectors::<M>(&init.q),
+            &vectors::<M>(&init.qd),
+            &vectors::<M>(&init.a),
+        );
+    }
+    batch
 }
 
 /// Teams at least this large run one run across all the pool's threads when a pack has
