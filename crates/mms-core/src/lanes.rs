@@ -7,8 +7,11 @@
 //! operation lane by lane with the `f64` operation of the same name, comparisons give a
 //! per-lane [`Mask`] and value branches are [`Real::select`]s, so lane r of a pack computes
 //! exactly what the scalar code computes for run r alone: the lane width never changes a
-//! result. (No operation is fused: Rust never contracts a·b + c into an FMA, so neither
-//! does any instruction set.)
+//! result. Sine-cosine and power are the vectorised ports of [`vmath`](crate::vmath), the
+//! same bits as the scalar path. (No operation is fused unless the algorithm says so: Rust
+//! never contracts a·b + c into an FMA, so neither does any instruction set.) The one
+//! freedom left is which NaN an operation on two NaNs returns (sign and payload may differ
+//! between lanes and scalar code); whether a value is NaN never does.
 
 use core::fmt::Debug;
 use core::ops::{
