@@ -270,12 +270,11 @@ where
         #[cfg(target_arch = "x86_64")]
         #[allow(unsafe_code)]
         {
-            let supported = isa == Isa::detect() || isa.is_supported();
             match isa {
                 // SAFETY: this CPU has every feature `step_avx512` is compiled with.
-                Isa::Avx512 if supported => return unsafe { step_avx512(self) },
+                Isa::Avx512 if isa.is_supported() => return unsafe { step_avx512(self) },
                 // SAFETY: as above, for `step_avx2`.
-                Isa::Avx2 if supported => return unsafe { step_avx2(self) },
+                Isa::Avx2 if isa.is_supported() => return unsafe { step_avx2(self) },
                 _ => {}
             }
         }

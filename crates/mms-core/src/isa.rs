@@ -32,7 +32,7 @@ impl Isa {
             }
             let best = Isa::ALL
                 .into_iter()
-                .position(Isa::is_supported)
+                .position(Isa::has_features)
                 .unwrap_or(Isa::ALL.len() - 1);
             DETECTED.store(best as u8 + 1, Ordering::Relaxed);
             Isa::ALL[best]
@@ -41,8 +41,17 @@ impl Isa {
         Isa::Portable
     }
 
-    /// Whether this CPU has every feature the instruction set is compiled with.
+    /// Whether this CPU has every feature the instruction set is compiled with (cheap: the
+    /// sets are nested, so it is whether `self` is not better than [`Isa::detect`]'s).
+    #[inline]
     pub fn is_supported(self) -> bool {
+        let rank = |isa: Isa| Isa::ALL.iter().position(|&i| i == isa);
+        rank(self) >= rank(Isa::detect())
+    }
+
+    /// Whether this CPU has every feature the instruction set is compiled with, asked of it.
+    #[cfg(feature = "std")]
+    fn has_features(self) -> bool {
         match self {
             Isa::Portable => true,
             #[cfg(all(feature = "std", target_arch = "x86_64"))]
@@ -50,7 +59,7 @@ impl Isa {
                 std::arch::is_x86_feature_detected!("avx512f")
                     && std::arch::is_x86_feature_detected!("avx512dq")
                     && std::arch::is_x86_feature_detected!("avx512vl")
-                    && Isa::Avx2.is_supported()
+                    && Isa::Avx2.has_features()
             }
             #[cfg(all(feature = "std", target_arch = "x86_64"))]
             Isa::Avx2 => {

@@ -155,15 +155,13 @@ mod multiversion {
         x: &[[f64; N]; K],
         out: &mut [SinCosOut<N>; K],
     ) {
-        // `detect` gives only supported sets; another must be checked.
-        let supported = isa == Isa::detect() || isa.is_supported();
         match isa {
             // SAFETY: this CPU has every feature `x86::sin_cos_avx512` is compiled with.
             #[cfg(target_arch = "x86_64")]
-            Isa::Avx512 if supported => unsafe { x86::sin_cos_avx512(x, out) },
+            Isa::Avx512 if isa.is_supported() => unsafe { x86::sin_cos_avx512(x, out) },
             // SAFETY: as above, for `x86::sin_cos_avx2`.
             #[cfg(target_arch = "x86_64")]
-            Isa::Avx2 if supported => unsafe { x86::sin_cos_avx2(x, out) },
+            Isa::Avx2 if isa.is_supported() => unsafe { x86::sin_cos_avx2(x, out) },
             _ => sin_cos_loop(x, out),
         }
     }
@@ -171,14 +169,13 @@ mod multiversion {
     /// [`pow_loop`] in `isa` if this CPU has it, else portable.
     #[inline]
     pub(super) fn pow<const N: usize>(isa: Isa, x: &[f64; N], y: &[f64; N], out: &mut PowOut<N>) {
-        let supported = isa == Isa::detect() || isa.is_supported();
         match isa {
             // SAFETY: this CPU has every feature `x86::pow_avx512` is compiled with.
             #[cfg(target_arch = "x86_64")]
-            Isa::Avx512 if supported => unsafe { x86::pow_avx512(x, y, out) },
+            Isa::Avx512 if isa.is_supported() => unsafe { x86::pow_avx512(x, y, out) },
             // SAFETY: as above, for `x86::pow_avx2`.
             #[cfg(target_arch = "x86_64")]
-            Isa::Avx2 if supported => unsafe { x86::pow_avx2(x, y, out) },
+            Isa::Avx2 if isa.is_supported() => unsafe { x86::pow_avx2(x, y, out) },
             _ => pow_loop(x, y, out),
         }
     }
