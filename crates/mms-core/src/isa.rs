@@ -3,15 +3,16 @@
 //! each. No FMA is ever formed (Rust does not contract a·b + c), so the instruction set
 //! changes the speed, never a result.
 
-/// An instruction set the vectorised kernels are compiled for.
+/// An instruction set the vectorised kernels are compiled for, best first (each has every
+/// feature of the ones after it).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Isa {
     /// x86-64 AVX-512 (F, DQ, VL): 8 `f64` lanes per instruction.
-    Avx512,
+    Avx512 = 0,
     /// x86-64 AVX2 and FMA: 4 `f64` lanes per instruction.
-    Avx2,
+    Avx2 = 1,
     /// The target's baseline (SSE2 on x86-64); always without `std`, which detects the CPU.
-    Portable,
+    Portable = 2,
 }
 
 impl Isa {
@@ -45,8 +46,7 @@ impl Isa {
     /// sets are nested, so it is whether `self` is not better than [`Isa::detect`]'s).
     #[inline]
     pub fn is_supported(self) -> bool {
-        let rank = |isa: Isa| Isa::ALL.iter().position(|&i| i == isa);
-        rank(self) >= rank(Isa::detect())
+        self as u8 >= Isa::detect() as u8
     }
 
     /// Whether this CPU has every feature the instruction set is compiled with, asked of it.

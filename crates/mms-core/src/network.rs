@@ -149,6 +149,22 @@ where
         a: &[Vector<T, M>],
         commands: &mut [AgentCommand<T, M>],
     ) {
+        self.ideal_commands_of(k, 0, q, qd, a, commands);
+    }
+
+    /// [`Network::commands`] for the agents `first .. first + commands.len()` only: in the
+    /// ideal network every agent measures its own state and hears its neighbours' current
+    /// ones (the formation offsets in force looked up once).
+    #[inline(always)]
+    pub fn ideal_commands_of(
+        &self,
+        k: u64,
+        first: usize,
+        q: &[Vector<T, M>],
+        qd: &[Vector<T, M>],
+        a: &[Vector<T, M>],
+        commands: &mut [AgentCommand<T, M>],
+    ) {
         let eta = self.formations.at(self.stepping.time(k), self.stepping.dt);
         let state = |j: usize| AgentMeasurement {
             q: q[j],
@@ -156,7 +172,7 @@ where
             a: a[j],
             eta: splat(&eta[j]),
         };
-        self.commands_from(k, state, |_, _, j| state(j), commands);
+        self.commands_of(k, first, state, |_, _, j| state(j), commands);
     }
 
     /// Every agent's command at t_k from what each agent knows: `own(i)` its own

@@ -153,15 +153,7 @@ where
             commands
                 .par_chunks_mut(part)
                 .enumerate()
-                .for_each(|(c, cmds)| {
-                    net.commands_of(
-                        k,
-                        c * part,
-                        |i| state(net, k, q, qd, a, i),
-                        |_, _, j| state(net, k, q, qd, a, j),
-                        cmds,
-                    );
-                });
+                .for_each(|(c, cmds)| net.ideal_commands_of(k, c * part, q, qd, a, cmds));
         },
         |net, (q, qd, tau), commands| {
             q.par_chunks_mut(part)
@@ -173,23 +165,4 @@ where
                 });
         },
     )
-}
-
-/// What agent i measures and sends at period k in the ideal network.
-#[inline(always)]
-fn state<A, L, const M: usize>(
-    net: mms_core::Network<'_, f64, A, L, M>,
-    k: u64,
-    q: &[Vector<f64, M>],
-    qd: &[Vector<f64, M>],
-    a: &[Vector<f64, M>],
-    i: usize,
-) -> mms_core::AgentMeasurement<f64, M> {
-    let eta = net.formations.at(net.stepping.time(k), net.stepping.dt);
-    mms_core::AgentMeasurement {
-        q: q[i],
-        qd: qd[i],
-        a: a[i],
-        eta: eta[i],
-    }
 }
