@@ -6,10 +6,10 @@
 //! with the weights w_ij, and the leader's (x0, v0, a0) only if it is pinned.
 
 use crate::Vector;
-use crate::lanes::Real;
+use crate::lanes::{Real, zero_vector};
 use crate::model::Manipulator;
-use crate::root::velocity_root_argument;
-use crate::scalar::{sgn, sig};
+use crate::root::velocity_root_argument_each;
+use crate::scalar::{sgn, sig_each};
 use crate::shaping::{Shaping, clamp_unit};
 use nalgebra::RealField;
 
@@ -108,9 +108,9 @@ where
     A: Manipulator<T, M> + ?Sized,
     I: IntoIterator<Item = Neighbor<T, M>>,
 {
-    let mut s_q = Vector::<T, M>::zeros();
-    let mut s_v = Vector::<T, M>::zeros();
-    let mut s_a = Vector::<T, M>::zeros();
+    let mut s_q = zero_vector::<T, M>();
+    let mut s_v = zero_vector::<T, M>();
+    let mut s_a = zero_vector::<T, M>();
     let mut degree = 0.0;
     for nb in neighbors {
         let w = T::splat(nb.weight);
@@ -132,18 +132,21 @@ where
     let mut next = own.a;
     let hb = h * law.beta;
     let (alpha1, alpha2) = (T::splat(law.alpha1), T::splat(law.alpha2));
-    for k in 0..M {
-        let f = law.phi.apply(sig(s_q[k], alpha1));
-        let v = match law.discretization {
-            Discretization::Explicit => law.psi.apply(sig(s_v[k], alpha2)),
-            Discretization::ImplicitLocal => {
-                let gain = h * degree;
-                let y =
-                    velocity_root_argument(s_v[k] - T::splat(gain) * f, gain, law.alpha2, &law.psi);
-                law.psi.apply(y)
+    // The joints' powers computed together (independent: more work in flight).
+    let f = sig_each(s_q.data.0[0], alpha1).map(|z| law.phi.apply(z));
+    let v = match law.discretization {
+        Discretization::Explicit => sig_each(s_v.data.0[0], alpha2).map(|z| law.psi.apply(z)),
+        Discretization::ImplicitLocal => {
+            let gain = h * degree;
+            let mut r = f;
+            for k in 0..M {
+                r[k] = s_v[k] - T::splat(gain) * f[k];
             }
-        };
-        qdd_r[k] = qdd_r[k] - f - v;
+            velocity_root_argument_each(r, gain, law.alpha2, &law.psi).map(|y| law.psi.apply(y))
+        }
+    };
+    for k in 0..M {
+        qdd_r[k] = qdd_r[k] - f[k] - v[k];
         next[k] -= match law.discretization {
             Discretization::Explicit => T::splat(hb) * sgn(s_a[k]),
             Discretization::ImplicitLocal => {

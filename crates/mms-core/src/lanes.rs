@@ -108,6 +108,16 @@ pub trait Real:
     }
     /// x^y: [`vmath::pow`](crate::vmath::pow) in every lane.
     fn powf(self, y: Self) -> Self;
+    /// x_k^y_k of each pair, exactly a [`Real::powf`] each (the lane vectors compute them
+    /// together, with more independent work in flight).
+    #[inline(always)]
+    fn powf_each<const K: usize>(xs: [Self; K], ys: [Self; K]) -> [Self; K] {
+        let mut out = xs;
+        for k in 0..K {
+            out[k] = xs[k].powf(ys[k]);
+        }
+        out
+    }
     /// tanh x.
     fn tanh(self) -> Self;
     /// atanh x.
@@ -545,6 +555,15 @@ macro_rules! lane_vector {
                 $name(crate::vmath::pow_lanes(&self.0, &y.0))
             }
             #[inline(always)]
+            fn powf_each<const K: usize>(xs: [Self; K], ys: [Self; K]) -> [Self; K] {
+                let out = crate::vmath::pow_lanes_each_in(
+                    crate::Isa::detect(),
+                    &xs.map(|x| x.0),
+                    &ys.map(|y| y.0),
+                );
+                out.map($name)
+            }
+            #[inline(always)]
             fn tanh(self) -> Self {
                 self.map(f64_fns::tanh)
             }
@@ -563,4 +582,33 @@ lane_vector!(F64x8, Mask8, 8, 64);
 #[inline(always)]
 pub fn real<T: Real>(x: f64) -> T {
     T::splat(x)
+}
+
+/// The vector whose component k is `f(k)`, built as an array. (nalgebra's `zeros` and
+/// `map` fill through an iterator, which the compiler does not keep in registers for lane
+/// vectors: each component goes through memory, with a stall per store.)
+#[inline(always)]
+#[allow(clippy::needless_range_loop)]
+pub(crate) fn vector_from_fn<T: Real, const M: usize>(
+    mut f: impl FnMut(usize) -> T,
+) -> crate::Vector<T, M> {
+    let mut out = [T::zero(); M];
+    for k in 0..M {
+        out[k] = f(k);
+    }
+    crate::Vector::from_array_storage(nalgebra::ArrayStorage([out]))
+}
+
+/// The zero vector ([`vector_from_fn`]).
+#[inline(always)]
+pub(crate) fn zero_vector<T: Real, const M: usize>() -> crate::Vector<T, M> {
+    vector_from_fn(|_| T::zero())
+}
+
+/// Every lane of an `f64` vector ([`vector_from_fn`]).
+#[inline(always)]
+pub(crate) fn splat_vector<T: Real, const M: usize>(
+    v: &crate::Vector<f64, M>,
+) -> crate::Vector<T, M> {
+    vector_from_fn(|k| T::splat(v[k]))
 }

@@ -2,7 +2,7 @@
 //! leader in force there.
 
 use crate::Vector;
-use crate::lanes::Real;
+use crate::lanes::{Real, splat_vector, zero_vector};
 use crate::leader::LeaderState;
 
 /// The metrics, in the order of [`Errors::values`].
@@ -92,14 +92,14 @@ pub fn record_errors<T: Real, const M: usize>(
     leader: &LeaderState<f64, M>,
 ) -> Errors<T> {
     let n = q.len();
-    let splat = |v: &Vector<f64, M>| v.map(T::splat);
+    let splat = splat_vector::<T, M>;
     let (x0, v0, a0) = (
         splat(&leader.position),
         splat(&leader.velocity),
         splat(&leader.acceleration),
     );
-    let mut mean_rel = Vector::<T, M>::zeros();
-    let mut mean_q = Vector::<T, M>::zeros();
+    let mut mean_rel = zero_vector::<T, M>();
+    let mut mean_q = zero_vector::<T, M>();
     for i in 0..n {
         mean_rel += q[i] - splat(&eta[i]);
         mean_q += q[i];

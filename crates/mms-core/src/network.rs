@@ -11,7 +11,7 @@ use crate::controller::{
 };
 use crate::formation::FormationSchedule;
 use crate::integrator::{Integrator, integrate_held_torque_from};
-use crate::lanes::{Mask, Real};
+use crate::lanes::{Mask, Real, splat_vector};
 use crate::leader::Leader;
 use crate::metrics::{Errors, record_errors};
 use crate::model::Manipulator;
@@ -82,12 +82,6 @@ impl<'a, T, A, L, const M: usize> Clone for Network<'a, T, A, L, M> {
     }
 }
 impl<'a, T, A, L, const M: usize> Copy for Network<'a, T, A, L, M> {}
-
-/// Every lane of an `f64` vector.
-#[inline(always)]
-fn splat<T: Real, const M: usize>(v: &Vector<f64, M>) -> Vector<T, M> {
-    v.map(T::splat)
-}
 
 /// The lanes in which two vectors are equal in every component.
 #[inline(always)]
@@ -170,7 +164,7 @@ where
             q: q[j],
             qd: qd[j],
             a: a[j],
-            eta: splat(&eta[j]),
+            eta: splat_vector(&eta[j]),
         };
         self.commands_of(k, first, state, |_, _, j| state(j), commands);
     }
@@ -208,9 +202,9 @@ where
         let graph = self.topology.at(t, h);
         let x0 = self.leader.state(t);
         let (position, velocity, acceleration) = (
-            splat(&x0.position),
-            splat(&x0.velocity),
-            splat(&x0.acceleration),
+            splat_vector(&x0.position),
+            splat_vector(&x0.velocity),
+            splat_vector(&x0.acceleration),
         );
         let last = self.agents().saturating_sub(first);
         for (j, command) in commands.iter_mut().enumerate().take(last) {

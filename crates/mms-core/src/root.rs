@@ -46,47 +46,70 @@ pub fn solve_velocity_root<T: Real>(r: T, k: f64, alpha2: f64, psi: &Shaping<f64
 /// a lane that has stopped keeps its value while the others iterate.
 #[inline(always)]
 pub fn velocity_root_argument<T: Real>(r: T, k: f64, alpha2: f64, psi: &Shaping<f64>) -> T {
+    let [y] = velocity_root_argument_each([r], k, alpha2, psi);
+    y
+}
+
+/// [`velocity_root_argument`] of each of `r` (an agent's joints) with the same k, α2 and ψ,
+/// exactly one solve each: the K solves iterate together (their powers computed together,
+/// [`Real::powf_each`]) until every lane of every one has stopped; a stopped solve's values
+/// are kept by the same selects as a stopped lane's.
+#[inline(always)]
+pub fn velocity_root_argument_each<T: Real, const K: usize>(
+    r: [T; K],
+    k: f64,
+    alpha2: f64,
+    psi: &Shaping<f64>,
+) -> [T; K] {
     let zero = T::zero();
-    let nonzero = !r.equal(zero);
-    let w = r.abs();
+    let nonzero = r.map(|r| !r.equal(zero));
+    let w = r.map(T::abs);
     let a2 = T::splat(alpha2);
+    let mut out = r;
     if k == 0.0 {
-        return T::select(nonzero, with_sign_of(r, w.powf(a2)), zero);
+        let powers = T::powf_each(w, [a2; K]);
+        for j in 0..K {
+            out[j] = T::select(nonzero[j], with_sign_of(r[j], powers[j]), zero);
+        }
+        return out;
     }
     let kk = T::splat(k);
     let p = T::splat(1.0 / alpha2);
-    let mut lo = zero;
-    let mut hi = w.powf(a2);
-    let (bound, exists) = psi.upper_inverse(w / kk);
-    hi = T::select(exists & bound.lt(hi), bound, hi);
+    let mut lo = [zero; K];
+    let mut hi = T::powf_each(w, [a2; K]);
+    for j in 0..K {
+        let (bound, exists) = psi.upper_inverse(w[j] / kk);
+        hi[j] = T::select(exists & bound.lt(hi[j]), bound, hi[j]);
+    }
     let eps = f64::EPSILON;
     let quadratic_stop = T::splat(libm::sqrt(eps) * 0.5);
     let two = T::splat(2.0);
     let two_eps = T::splat(2.0 * eps);
-    // Newton from the upper end: for convex g (linear ψ with α2 < 1) it descends
-    // monotonically onto the root.
     let mut y = hi;
     let mut active = nonzero;
     for _ in 0..ROOT_ITERATIONS {
-        if !active.any() {
+        if !active.iter().fold(false, |any, a| any | a.any()) {
             break;
         }
-        let yp = y.powf(p);
-        let g = yp + kk * psi.apply(y) - w;
-        active = active & !g.equal(zero);
-        let above = g.gt(zero);
-        hi = T::select(active & above, y, hi);
-        lo = T::select(active & !above, y, lo);
-        let dg = T::select(y.gt(zero), p * yp / y, zero) + kk * psi.derivative(y);
-        let newton = y - g / dg;
-        let inside = newton.gt(lo) & newton.lt(hi);
-        let step = (newton - y).abs();
-        let next = T::select(inside, newton, (lo + hi) / two);
-        y = T::select(active, next, y);
-        // Quadratic convergence: after a Newton step of relative size δ the error is of
-        // order δ², below an ulp once δ ≤ 1e-8.
-        active = active & !(inside & step.le(quadratic_stop * newton));
-        active = active & !(hi - lo).le(two_eps * hi);
+        let yp = T::powf_each(y, [p; K]);
+        for j in 0..K {
+            let g = yp[j] + kk * psi.apply(y[j]) - w[j];
+            active[j] = active[j] & !g.equal(zero);
+            let above = g.gt(zero);
+            hi[j] = T::select(active[j] & above, y[j], hi[j]);
+            lo[j] = T::select(active[j] & !above, y[j], lo[j]);
+            let dg = T::select(y[j].gt(zero), p * yp[j] / y[j], zero) + kk * psi.derivative(y[j]);
+            let newton = y[j] - g / dg;
+            let inside = newton.gt(lo[j]) & newton.lt(hi[j]);
+            let step = (newton - y[j]).abs();
+            let next = T::select(inside, newton, (lo[j] + hi[j]) / two);
+            y[j] = T::select(active[j], next, y[j]);
+            active[j] = active[j] & !(inside & step.le(quadratic_stop * newton));
+            active[j] = active[j] & !(hi[j] - lo[j]).le(two_eps * hi[j]);
+        }
     }
-    T::select(nonzero, with_sign_of(r, y), zero)
+    for j in 0..K {
+        out[j] = T::select(nonzero[j], with_sign_of(r[j], y[j]), zero);
+    }
+    out
 }

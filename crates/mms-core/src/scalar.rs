@@ -18,3 +18,16 @@ pub fn sig<T: Real>(z: T, kappa: T) -> T {
     let zero = T::zero();
     T::select(z.equal(zero), zero, sgn(z) * z.abs().powf(kappa))
 }
+
+/// [`sig`] of each of `z` with the same κ, exactly a [`sig`] each (the powers computed
+/// together: [`Real::powf_each`]).
+#[inline(always)]
+pub fn sig_each<T: Real, const K: usize>(z: [T; K], kappa: T) -> [T; K] {
+    let zero = T::zero();
+    let powers = T::powf_each(z.map(T::abs), [kappa; K]);
+    let mut out = z;
+    for k in 0..K {
+        out[k] = T::select(z[k].equal(zero), zero, sgn(z[k]) * powers[k]);
+    }
+    out
+}

@@ -701,6 +701,56 @@ proptest! {
     fn the_root_solve_is_lanewise((psi, k, alpha2, r) in root_case()) {
         every_width!(r, |r| check_root::<L>(&psi, k, alpha2, r));
     }
+
+    /// An agent's joints solved together are each joint's solve alone: joints that stop
+    /// at different iterations, one of them at r = 0 or NaN in some lanes.
+    #[test]
+    fn the_joints_root_solves_together_are_each_alone(
+        (psi, k, alpha2, r0) in root_case(),
+        r1 in lanes(prop_oneof![4 => -20.0f64..20.0, 1 => Just(0.0), 1 => edgy()]),
+        r2 in lanes(-1e3f64..1e3),
+    ) {
+        check_joint_roots::<F64x8>(&psi, k, alpha2, [&r0, &r1, &r2])?;
+        for h in [0..4, 4..8] {
+            let part = [&r0[h.clone()], &r1[h.clone()], &r2[h]];
+            check_joint_roots::<F64x4>(&psi, k, alpha2, part)?;
+        }
+    }
+
+    /// The joints' sig(z)^κ computed together are each one's [`sig`].
+    #[test]
+    fn sig_of_the_joints_together_is_each_alone(
+        z0 in lanes(edgy()),
+        z1 in lanes(-50.0f64..50.0),
+        kappa in prop_oneof![Just(0.2), Just(1.0 / 3.0), 0.01f64..2.0],
+    ) {
+        check_joint_sigs::<F64x8>([&z0, &z1], kappa)?;
+        for h in [0..4, 4..8] {
+            check_joint_sigs::<F64x4>([&z0[h.clone()], &z1[h]], kappa)?;
+        }
+    }
+}
+
+fn check_joint_roots<L: Real>(psi: &Shaping<f64>, k: f64, alpha2: f64, r: [&[f64]; 3]) -> Checked {
+    let joints = r.map(|r| pack::<L>(r.iter().copied()));
+    let together = velocity_root_argument_each(joints, k, alpha2, psi);
+    for j in 0..3 {
+        let alone = velocity_root_argument(joints[j], k, alpha2, psi);
+        same("a joint's root", together[j], |l| alone.lane(l))?;
+        same("a joint's root (scalar)", together[j], |l| {
+            velocity_root_argument(r[j][l], k, alpha2, psi)
+        })?;
+    }
+    Ok(())
+}
+
+fn check_joint_sigs<L: Real>(z: [&[f64]; 2], kappa: f64) -> Checked {
+    let joints = z.map(|z| pack::<L>(z.iter().copied()));
+    let together = sig_each(joints, L::splat(kappa));
+    for j in 0..2 {
+        same("sig of a joint", together[j], |l| sig(z[j][l], kappa))?;
+    }
+    Ok(())
 }
 
 proptest! {

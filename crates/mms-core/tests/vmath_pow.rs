@@ -6,7 +6,7 @@
 //! On another platform the reference differs, so the comparison with `powf` runs only where
 //! it is that one; the lane-vs-scalar properties run everywhere.
 
-use mms_core::vmath::{pow, pow_lanes_in};
+use mms_core::vmath::{pow, pow_lanes_each_in, pow_lanes_in};
 use mms_core::{F64x4, F64x8, Isa, Real};
 use proptest::prelude::*;
 
@@ -112,6 +112,33 @@ proptest! {
             prop_assert_eq!(p8.0[i].to_bits(), s.to_bits(), "lane {} pow({:e}, {:e})", i, xs[i], ys[i]);
             if i < 4 {
                 prop_assert_eq!(p4.0[i].to_bits(), s.to_bits(), "lane {} pow({:e}, {:e})", i, xs[i], ys[i]);
+            }
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+
+    /// K pairs of vectors computed together are each pair's power, in every instruction
+    /// set, with lanes outside the port among them.
+    #[test]
+    fn pairs_computed_together_are_each_alone(
+        xs in prop::array::uniform3(prop::array::uniform8(prop_oneof![4 => base(), 1 => any::<f64>()])),
+        ys in prop::array::uniform3(prop::array::uniform8(exponent())),
+    ) {
+        for isa in Isa::ALL.into_iter().filter(|i| i.is_supported()) {
+            let together = pow_lanes_each_in(isa, &xs, &ys);
+            for k in 0..3 {
+                for i in 0..8 {
+                    let s = pow(xs[k][i], ys[k][i]);
+                    let t = together[k][i];
+                    prop_assert!(
+                        t.to_bits() == s.to_bits() || (t.is_nan() && s.is_nan()),
+                        "{} pair {} lane {}: pow({:e}, {:e}) = {:e}, alone {:e}",
+                        isa.name(), k, i, xs[k][i], ys[k][i], t, s
+                    );
+                }
             }
         }
     }

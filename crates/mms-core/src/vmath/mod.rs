@@ -52,21 +52,9 @@ pub fn sin_cos_lanes_in<const N: usize, const K: usize>(
     isa: Isa,
     x: &[[f64; N]; K],
 ) -> [([f64; N], [f64; N]); K] {
-    let mut out = [([0.0; N], [0.0; N], [false; N]); K];
+    let mut out = [([0.0; N], [0.0; N]); K];
     multiversion::sin_cos(isa, x, &mut out);
-    let mut sin_cos_of = [([0.0; N], [0.0; N]); K];
-    for k in 0..K {
-        let (mut sin, mut cos, beyond) = out[k];
-        if beyond.contains(&true) {
-            for i in 0..N {
-                if beyond[i] {
-                    (sin[i], cos[i]) = sin_cos(x[k][i]);
-                }
-            }
-        }
-        sin_cos_of[k] = (sin, cos);
-    }
-    sin_cos_of
+    out
 }
 
 /// x^y: the port of the C library's power (see `pow.rs`) — on an x86-64 CPU with FMA and
@@ -88,17 +76,21 @@ pub fn pow_lanes<const N: usize>(x: &[f64; N], y: &[f64; N]) -> [f64; N] {
 /// [`pow_lanes`] in instruction set `isa` (the portable one where this CPU lacks it).
 #[inline]
 pub fn pow_lanes_in<const N: usize>(isa: Isa, x: &[f64; N], y: &[f64; N]) -> [f64; N] {
-    let mut out = ([0.0; N], [false; N]);
+    let [out] = pow_lanes_each_in(isa, &[*x], &[*y]);
+    out
+}
+
+/// [`pow_lanes`] of each of `K` pairs of vectors (x[k], y[k]) in instruction set `isa`, the
+/// K computations interleaved (more independent work in flight than one at a time).
+#[inline]
+pub fn pow_lanes_each_in<const N: usize, const K: usize>(
+    isa: Isa,
+    x: &[[f64; N]; K],
+    y: &[[f64; N]; K],
+) -> [[f64; N]; K] {
+    let mut out = [[0.0; N]; K];
     multiversion::pow(isa, x, y, &mut out);
-    let (mut value, outside) = out;
-    if outside.contains(&true) {
-        for i in 0..N {
-            if outside[i] {
-                value[i] = platform_pow(x[i], y[i]);
-            }
-        }
-    }
-    value
+    out
 }
 
 /// The platform's power, for the inputs the port leaves to it.
@@ -114,30 +106,79 @@ fn platform_pow(x: f64, y: f64) -> f64 {
     }
 }
 
-/// The outputs of the power port over N lanes: x^y and the lanes outside it.
-type PowOut<const N: usize> = ([f64; N], [bool; N]);
-
-/// The ported power over the lanes of `x` and `y`: a branch-free body (table lookups
-/// become gathers) the compiler vectorises.
+/// The ported power over the lanes of K pairs of vectors: a branch-free body (table lookups
+/// become gathers) the compiler vectorises across the lanes, the K computations
+/// interleaved, then the platform's power in the lanes outside the port.
 #[inline(always)]
-fn pow_loop<const N: usize>(x: &[f64; N], y: &[f64; N], out: &mut PowOut<N>) {
+#[allow(clippy::needless_range_loop)]
+fn pow_loop<const N: usize, const K: usize>(
+    x: &[[f64; N]; K],
+    y: &[[f64; N]; K],
+    out: &mut [[f64; N]; K],
+) {
+    let mut outside = [[false; N]; K];
     for i in 0..N {
-        (out.0[i], out.1[i]) = pow_in_range(x[i], y[i]);
+        for k in 0..K {
+            (out[k][i], outside[k][i]) = pow_in_range(x[k][i], y[k][i]);
+        }
+    }
+    if outside.iter().flatten().fold(false, |a, &b| a | b) {
+        pow_outside(x, y, &outside, out);
     }
 }
 
-/// The outputs of the sine-cosine port over N lanes: sin, cos, and the lanes outside it.
-type SinCosOut<const N: usize> = ([f64; N], [f64; N], [bool; N]);
+/// The platform's power in the lanes outside the port.
+#[cold]
+#[inline(never)]
+fn pow_outside<const N: usize, const K: usize>(
+    x: &[[f64; N]; K],
+    y: &[[f64; N]; K],
+    outside: &[[bool; N]; K],
+    out: &mut [[f64; N]; K],
+) {
+    for k in 0..K {
+        for i in 0..N {
+            if outside[k][i] {
+                out[k][i] = platform_pow(x[k][i], y[k][i]);
+            }
+        }
+    }
+}
+
+/// (sin, cos) of K vectors of N lanes.
+type SinCosOut<const N: usize, const K: usize> = [([f64; N], [f64; N]); K];
 
 /// The ported sine-cosine over the lanes of K vectors: a branch-free body the compiler
 /// vectorises across the lanes, the K vectors' computations interleaved (the short
-/// inner loop is unrolled).
+/// inner loop is unrolled), then `libm` in the lanes beyond the port.
 #[inline(always)]
 #[allow(clippy::needless_range_loop)]
-fn sin_cos_loop<const N: usize, const K: usize>(x: &[[f64; N]; K], out: &mut [SinCosOut<N>; K]) {
+fn sin_cos_loop<const N: usize, const K: usize>(x: &[[f64; N]; K], out: &mut SinCosOut<N, K>) {
+    let mut beyond = [[false; N]; K];
     for i in 0..N {
         for k in 0..K {
-            (out[k].0[i], out[k].1[i], out[k].2[i]) = sin_cos_in_range(x[k][i]);
+            (out[k].0[i], out[k].1[i], beyond[k][i]) = sin_cos_in_range(x[k][i]);
+        }
+    }
+    let any = |b: &[bool; N]| b.iter().fold(false, |a, &b| a | b);
+    if beyond.iter().fold(false, |a, b| a | any(b)) {
+        sin_cos_beyond(x, &beyond, out);
+    }
+}
+
+/// `libm::sincos` in the lanes beyond the port.
+#[cold]
+#[inline(never)]
+fn sin_cos_beyond<const N: usize, const K: usize>(
+    x: &[[f64; N]; K],
+    beyond: &[[bool; N]; K],
+    out: &mut SinCosOut<N, K>,
+) {
+    for k in 0..K {
+        for i in 0..N {
+            if beyond[k][i] {
+                (out[k].0[i], out[k].1[i]) = sin_cos(x[k][i]);
+            }
         }
     }
 }
@@ -146,14 +187,14 @@ fn sin_cos_loop<const N: usize, const K: usize>(x: &[[f64; N]; K], out: &mut [Si
 /// call of the one asked for.
 #[allow(unsafe_code)]
 mod multiversion {
-    use super::{Isa, PowOut, SinCosOut, pow_loop, sin_cos_loop};
+    use super::{Isa, SinCosOut, pow_loop, sin_cos_loop};
 
     /// [`sin_cos_loop`] in `isa` if this CPU has it, else portable.
     #[inline]
     pub(super) fn sin_cos<const N: usize, const K: usize>(
         isa: Isa,
         x: &[[f64; N]; K],
-        out: &mut [SinCosOut<N>; K],
+        out: &mut SinCosOut<N, K>,
     ) {
         match isa {
             // SAFETY: this CPU has every feature `x86::sin_cos_avx512` is compiled with.
@@ -168,7 +209,12 @@ mod multiversion {
 
     /// [`pow_loop`] in `isa` if this CPU has it, else portable.
     #[inline]
-    pub(super) fn pow<const N: usize>(isa: Isa, x: &[f64; N], y: &[f64; N], out: &mut PowOut<N>) {
+    pub(super) fn pow<const N: usize, const K: usize>(
+        isa: Isa,
+        x: &[[f64; N]; K],
+        y: &[[f64; N]; K],
+        out: &mut [[f64; N]; K],
+    ) {
         match isa {
             // SAFETY: this CPU has every feature `x86::pow_avx512` is compiled with.
             #[cfg(target_arch = "x86_64")]
@@ -182,28 +228,40 @@ mod multiversion {
 
     #[cfg(target_arch = "x86_64")]
     mod x86 {
-        use super::super::{PowOut, SinCosOut, pow_loop, sin_cos_loop};
+        use super::super::{SinCosOut, pow_loop, sin_cos_loop};
 
         #[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2,fma")]
-        pub(super) fn pow_avx512<const N: usize>(x: &[f64; N], y: &[f64; N], out: &mut PowOut<N>) {
+        #[inline]
+        pub(super) fn pow_avx512<const N: usize, const K: usize>(
+            x: &[[f64; N]; K],
+            y: &[[f64; N]; K],
+            out: &mut [[f64; N]; K],
+        ) {
             pow_loop(x, y, out)
         }
         #[target_feature(enable = "avx2,fma")]
-        pub(super) fn pow_avx2<const N: usize>(x: &[f64; N], y: &[f64; N], out: &mut PowOut<N>) {
+        #[inline]
+        pub(super) fn pow_avx2<const N: usize, const K: usize>(
+            x: &[[f64; N]; K],
+            y: &[[f64; N]; K],
+            out: &mut [[f64; N]; K],
+        ) {
             pow_loop(x, y, out)
         }
 
         #[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2,fma")]
+        #[inline]
         pub(super) fn sin_cos_avx512<const N: usize, const K: usize>(
             x: &[[f64; N]; K],
-            out: &mut [SinCosOut<N>; K],
+            out: &mut SinCosOut<N, K>,
         ) {
             sin_cos_loop(x, out)
         }
         #[target_feature(enable = "avx2,fma")]
+        #[inline]
         pub(super) fn sin_cos_avx2<const N: usize, const K: usize>(
             x: &[[f64; N]; K],
-            out: &mut [SinCosOut<N>; K],
+            out: &mut SinCosOut<N, K>,
         ) {
             sin_cos_loop(x, out)
         }
