@@ -142,23 +142,7 @@ pub(super) fn sin_cos_in_range<T: Bitwise>(x: T) -> (T, T, T::Mask) {
     let tiny = ix.lt(int::<T>(0x3e46_a09e));
     let beyond_medium = !ix.lt(int::<T>(MEDIUM_LIMIT));
 
-    // __rem_pio2, the medium case: n = rint(x·2/π), then x − n·π/2 in up to three rounds.
-    let tmp = x * c(INV_PIO2) + c(TO_INT);
-    let f_n = tmp - c(TO_INT);
-    // tmp's pattern is that of 1.5·2^52 + n, so its low bits are n's (two's complement).
-    let n_medium = tmp.to_bits();
-    let r1 = x - f_n * c(PIO2_1);
-    let w1 = f_n * c(PIO2_1T); // 1st round, good to 85 bits
-    let y1 = r1 - w1;
-    let ex = ix.shift_right_logical(20);
-    let exponent = |y: T| y.to_bits().shift_right_logical(52) & int::<T>(0x7ff);
-    // A lane whose first round cancels too much (|x| close to a multiple of π/2) needs
-    // rem_pio2's 2nd and 3rd rounds: it is left to `libm` (rare, and the same bits).
-    let second = int::<T>(16).lt(ex.wrapping_sub(exponent(y1)));
-    let (r, w, y0_medium) = (r1, w1, y1);
-    let y1_medium = (r - y0_medium) - w;
-
-    // __rem_pio2 below 9π/4: x ∓ k·π/2 for k = 1..4 in one round, except near π/2, π,
+    // __rem_pio2 below 9π/4: n = ±k for k = 1..4 by the range of |x|, except near π/2, π,
     // 3π/2 and 2π (cancellation), which take the medium case.
     let up_to_5pio4 = int_le::<T>(ix, 0x400f_6a7a);
     let up_to_3pio4 = int_le::<T>(ix, 0x4002_d97c);
@@ -168,37 +152,34 @@ pub(super) fn sin_cos_in_range<T: Bitwise>(x: T) -> (T, T, T::Mask) {
         | (!up_to_5pio4 & up_to_7pio4 & ix.equal(int::<T>(0x4012_d97c)))
         | (!up_to_7pio4 & up_to_9pio4 & ix.equal(int::<T>(0x4019_21fb)));
     let by_multiple = up_to_9pio4 & !near_multiple;
-    let k_int = LaneInt::select(
-        up_to_5pio4,
-        LaneInt::select(up_to_3pio4, int::<T>(1), int::<T>(2)),
-        LaneInt::select(up_to_7pio4, int::<T>(3), int::<T>(4)),
-    );
     let k = T::select(
         up_to_5pio4,
         T::select(up_to_3pio4, c(1.0), c(2.0)),
         T::select(up_to_7pio4, c(3.0), c(4.0)),
     );
-    // x + k·PIO2_1 is bit for bit x − (−k·PIO2_1): one expression serves both signs.
-    let a = k * c(PIO2_1);
-    let b = k * c(PIO2_1T);
-    let a = T::select(negative, -a, a);
-    let b = T::select(negative, -b, b);
-    let z = x - a;
-    let y0_multiple = z - b;
-    let y1_multiple = (z - y0_multiple) - b;
-    let n_multiple = LaneInt::select(negative, int::<T>(0).wrapping_sub(k_int), k_int);
 
-    let y0 = T::select(small, x, T::select(by_multiple, y0_multiple, y0_medium));
-    let y1 = T::select(
-        small,
-        T::zero(),
-        T::select(by_multiple, y1_multiple, y1_medium),
-    );
-    let n = LaneInt::select(
-        small,
-        int::<T>(0),
-        LaneInt::select(by_multiple, n_multiple, n_medium),
-    );
+    // The medium case: n = rint(x·2/π).
+    let tmp = x * c(INV_PIO2) + c(TO_INT);
+    let f_medium = tmp - c(TO_INT);
+    let f_n = T::select(by_multiple, T::select(negative, -k, k), f_medium);
+    // Either case's one round is x − n·PIO2_1 − n·PIO2_1T with its n: below 9π/4 fdlibm
+    // writes it as x ∓ k·PIO2_1 ∓ k·PIO2_1T, the same operations on the same numbers (k·PIO2_1
+    // is exact), so one reduction serves both. (f_n + 1.5·2^52 is exact and its pattern is
+    // that of 1.5·2^52 + n, so its low bits are n's, two's complement.)
+    let n_reduced = (f_n + c(TO_INT)).to_bits();
+    let r = x - f_n * c(PIO2_1);
+    let w = f_n * c(PIO2_1T); // 1st round, good to 85 bits
+    let y0_reduced = r - w;
+    let y1_reduced = (r - y0_reduced) - w;
+    // A medium lane whose first round cancels too much (|x| close to a multiple of π/2)
+    // needs rem_pio2's 2nd and 3rd rounds: it is left to `libm` (rare, and the same bits).
+    let ex = ix.shift_right_logical(20);
+    let exponent = |y: T| y.to_bits().shift_right_logical(52) & int::<T>(0x7ff);
+    let second = int::<T>(16).lt(ex.wrapping_sub(exponent(y0_reduced)));
+
+    let y0 = T::select(small, x, y0_reduced);
+    let y1 = T::select(small, T::zero(), y1_reduced);
+    let n = LaneInt::select(small, int::<T>(0), n_reduced);
 
     // __sin(y0, y1, iy) and __cos(y0, y1); iy = 0 (y1 ignored) for the unreduced lanes.
     let z = y0 * y0;
