@@ -556,12 +556,16 @@ macro_rules! lane_vector {
             }
             #[inline(always)]
             fn powf_each<const K: usize>(xs: [Self; K], ys: [Self; K]) -> [Self; K] {
-                let out = crate::vmath::pow_lanes_each_in(
-                    crate::Isa::detect(),
-                    &xs.map(|x| x.0),
-                    &ys.map(|y| y.0),
-                );
-                out.map($name)
+                let (mut x, mut y) = ([[0.0; $n]; K], [[0.0; $n]; K]);
+                for k in 0..K {
+                    (x[k], y[k]) = (xs[k].0, ys[k].0);
+                }
+                let out = crate::vmath::pow_lanes_each_in(crate::Isa::detect(), &x, &y);
+                let mut powers = xs;
+                for k in 0..K {
+                    powers[k] = $name(out[k]);
+                }
+                powers
             }
             #[inline(always)]
             fn tanh(self) -> Self {

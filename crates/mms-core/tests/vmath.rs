@@ -191,3 +191,42 @@ fn sin_cos_edges_are_libm() {
         check_sin_cos(x).unwrap();
     }
 }
+
+/// At the high word of 9π/4, where the cases by range end: vectors whose lanes all lie
+/// above it (the cases are then skipped), all at or below it, and mixed, in every
+/// instruction set.
+#[test]
+fn sin_cos_around_nine_pi_over_four_is_libm() {
+    let edge = [
+        0x401c_463a_ffff_ffff_u64,
+        0x401c_463b_0000_0000,
+        0x401c_463b_ffff_ffff,
+        0x401c_463c_0000_0000,
+        0x401c_463c_0000_0001,
+    ]
+    .map(f64::from_bits);
+    let mut vectors = vec![];
+    for &x in &edge {
+        vectors.push([x; 8]);
+        vectors.push([-x; 8]);
+    }
+    vectors.push([edge[3], edge[4], -edge[3], 30.0, -31.5, 1e5, 7.5, -8.0]);
+    vectors.push([edge[3], edge[4], -edge[3], 30.0, edge[2], 1e5, 7.5, -8.0]);
+    vectors.push([edge[1], 0.1, 1e-9, 3.0, -edge[4], 1e5, 7.5, -8.0]);
+    for isa in Isa::ALL.into_iter().filter(|i| i.is_supported()) {
+        for pair in vectors.windows(2) {
+            let out = sin_cos_lanes_in(isa, &[pair[0], pair[1]]);
+            for (k, xs) in pair.iter().enumerate() {
+                for (i, &x) in xs.iter().enumerate() {
+                    let (s, c) = libm::sincos(x);
+                    assert_eq!(
+                        (out[k].0[i].to_bits(), out[k].1[i].to_bits()),
+                        (s.to_bits(), c.to_bits()),
+                        "{isa:?}: x = {x:e} ({:#x}) in lane {i}",
+                        x.to_bits()
+                    );
+                }
+            }
+        }
+    }
+}

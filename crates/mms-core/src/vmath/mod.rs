@@ -26,7 +26,7 @@ mod sin_cos;
 
 use crate::isa::Isa;
 use pow::pow_in_range;
-use sin_cos::sin_cos_in_range;
+use sin_cos::{LOW_LIMIT, sin_cos_in_range};
 
 // ----------------------------------------------------------------------------------------
 // Entry points.
@@ -155,9 +155,24 @@ type SinCosOut<const N: usize, const K: usize> = [([f64; N], [f64; N]); K];
 #[allow(clippy::needless_range_loop)]
 fn sin_cos_loop<const N: usize, const K: usize>(x: &[[f64; N]; K], out: &mut SinCosOut<N, K>) {
     let mut beyond = [[false; N]; K];
-    for i in 0..N {
-        for k in 0..K {
-            (out[k].0[i], out[k].1[i], beyond[k][i]) = sin_cos_in_range(x[k][i]);
+    // Whether some lane lies below 9π/4, where fdlibm has its cases by range (else they are
+    // not evaluated: the same bits, less work).
+    let high_word = |v: f64| ((v.to_bits() >> 32) & 0x7fff_ffff) as i64;
+    let low = x
+        .iter()
+        .flatten()
+        .fold(false, |a, &v| a | (high_word(v) <= LOW_LIMIT));
+    if low {
+        for i in 0..N {
+            for k in 0..K {
+                (out[k].0[i], out[k].1[i], beyond[k][i]) = sin_cos_in_range::<f64, true>(x[k][i]);
+            }
+        }
+    } else {
+        for i in 0..N {
+            for k in 0..K {
+                (out[k].0[i], out[k].1[i], beyond[k][i]) = sin_cos_in_range::<f64, false>(x[k][i]);
+            }
         }
     }
     let any = |b: &[bool; N]| b.iter().fold(false, |a, &b| a | b);

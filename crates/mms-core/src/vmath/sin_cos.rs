@@ -122,6 +122,10 @@ const C4: f64 = f64::from_bits(0xbe927e4f_809c52ad); // -2.75573143513906633035e
 const C5: f64 = f64::from_bits(0x3e21ee9e_bdb4b1c4); // 2.08757232129817482790e-9
 const C6: f64 = f64::from_bits(0xbda8fae9_be8838d4); // -1.13596475577881948265e-11
 
+/// High word of 9π/4: up to it `__rem_pio2` has its cases by range, and below π/4 there is
+/// no reduction.
+pub(super) const LOW_LIMIT: i64 = 0x401c_463b;
+
 /// High word of 2^20·π/2: from it on rem_pio2 needs the large (Payne-Hanek) reduction,
 /// which this port leaves to `libm`.
 const MEDIUM_LIMIT: i64 = 0x4139_21fb;
@@ -130,23 +134,39 @@ const MEDIUM_LIMIT: i64 = 0x4139_21fb;
 /// cover, whose values are to be replaced: |x| ≥ 2^20·π/2 ≈ 1.6e6, infinite or NaN, and x so
 /// close to a multiple of π/2 that `__rem_pio2` needs more than one round (x·2/π within
 /// about 2^-16 of an integer, relatively).
+///
+/// `LOW`: whether some lane may lie below 9π/4 (|x| ≤ [`LOW_LIMIT`]'s high word). Without
+/// one, the cases of small arguments are not evaluated (no lane would take them).
 #[inline(always)]
-pub(super) fn sin_cos_in_range<T: Bitwise>(x: T) -> (T, T, T::Mask) {
+pub(super) fn sin_cos_in_range<T: Bitwise, const LOW: bool>(x: T) -> (T, T, T::Mask) {
     let c = T::splat;
     let bits = x.to_bits();
     let ix = high_word(x) & int::<T>(0x7fff_ffff);
     let negative = bits.lt(int::<T>(0));
 
     // |x| ~<= π/4: no reduction; below 2^-27·√2, (x, 1).
-    let small = int_le::<T>(ix, 0x3fe9_21fb);
-    let tiny = ix.lt(int::<T>(0x3e46_a09e));
+    let none = T::Mask::splat(false);
+    let small = if LOW {
+        int_le::<T>(ix, 0x3fe9_21fb)
+    } else {
+        none
+    };
+    let tiny = if LOW {
+        ix.lt(int::<T>(0x3e46_a09e))
+    } else {
+        none
+    };
     let beyond_medium = !ix.lt(int::<T>(MEDIUM_LIMIT));
 
     // __rem_pio2 below 9π/4: n = ±k for k = 1..4 by the range of |x|, except near π/2, π,
     // 3π/2 and 2π (cancellation), which take the medium case.
     let up_to_5pio4 = int_le::<T>(ix, 0x400f_6a7a);
     let up_to_3pio4 = int_le::<T>(ix, 0x4002_d97c);
-    let up_to_9pio4 = int_le::<T>(ix, 0x401c_463b);
+    let up_to_9pio4 = if LOW {
+        int_le::<T>(ix, LOW_LIMIT)
+    } else {
+        none
+    };
     let up_to_7pio4 = int_le::<T>(ix, 0x4015_fdbc);
     let near_multiple = (up_to_5pio4 & (ix & int::<T>(0xfffff)).equal(int::<T>(0x921fb)))
         | (!up_to_5pio4 & up_to_7pio4 & ix.equal(int::<T>(0x4012_d97c)))
