@@ -6,7 +6,7 @@
 //! with the weights w_ij, and the leader's (x0, v0, a0) only if it is pinned.
 
 use crate::Vector;
-use crate::lanes::{Real, zero_vector};
+use crate::lanes::{Real, map_each, zero_vector};
 use crate::model::Manipulator;
 use crate::root::velocity_root_argument_each;
 use crate::scalar::{sgn, sig_each};
@@ -133,16 +133,20 @@ where
     let hb = h * law.beta;
     let (alpha1, alpha2) = (T::splat(law.alpha1), T::splat(law.alpha2));
     // The joints' powers computed together (independent: more work in flight).
-    let f = sig_each(s_q.data.0[0], alpha1).map(|z| law.phi.apply(z));
+    let zero = T::zero();
+    let f = map_each(sig_each(s_q.data.0[0], alpha1), zero, |z| law.phi.apply(z));
     let v = match law.discretization {
-        Discretization::Explicit => sig_each(s_v.data.0[0], alpha2).map(|z| law.psi.apply(z)),
+        Discretization::Explicit => {
+            map_each(sig_each(s_v.data.0[0], alpha2), zero, |z| law.psi.apply(z))
+        }
         Discretization::ImplicitLocal => {
             let gain = h * degree;
             let mut r = f;
             for k in 0..M {
                 r[k] = s_v[k] - T::splat(gain) * f[k];
             }
-            velocity_root_argument_each(r, gain, law.alpha2, &law.psi).map(|y| law.psi.apply(y))
+            let y = velocity_root_argument_each(r, gain, law.alpha2, &law.psi);
+            map_each(y, zero, |y| law.psi.apply(y))
         }
     };
     for k in 0..M {

@@ -616,3 +616,19 @@ pub(crate) fn splat_vector<T: Real, const M: usize>(
 ) -> crate::Vector<T, M> {
     vector_from_fn(|k| T::splat(v[k]))
 }
+
+/// `[f(x) for x in xs]` as a plain loop, always inlined (`array::map` of lane vectors is
+/// left out of line); `seed` fills the array before.
+#[inline(always)]
+#[allow(clippy::needless_range_loop)]
+pub(crate) fn map_each<T: Copy, U: Copy, const K: usize>(
+    xs: [T; K],
+    seed: U,
+    f: impl Fn(T) -> U,
+) -> [U; K] {
+    let mut out = [seed; K];
+    for k in 0..K {
+        out[k] = f(xs[k]);
+    }
+    out
+}

@@ -7,7 +7,7 @@
 //! inverted, y ≤ ψ⁻¹(r/k) tightens that bracket. Safeguarded Newton (a bisection step
 //! whenever Newton leaves the bracket) within a fixed budget of iterations.
 
-use crate::lanes::{Mask, Real};
+use crate::lanes::{Mask, Real, map_each};
 use crate::shaping::Shaping;
 
 /// Iteration budget of the bracketed Newton solve; a lane stops earlier once its step is
@@ -62,8 +62,8 @@ pub fn velocity_root_argument_each<T: Real, const K: usize>(
     psi: &Shaping<f64>,
 ) -> [T; K] {
     let zero = T::zero();
-    let nonzero = r.map(|r| !r.equal(zero));
-    let w = r.map(T::abs);
+    let nonzero = map_each(r, T::Mask::splat(false), |r| !r.equal(zero));
+    let w = map_each(r, zero, T::abs);
     let a2 = T::splat(alpha2);
     let mut out = r;
     if k == 0.0 {

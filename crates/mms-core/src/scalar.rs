@@ -2,6 +2,7 @@
 //! as selects, so that they run lane by lane.
 
 use crate::lanes::Real;
+use crate::lanes::map_each;
 pub use crate::lanes::real;
 
 /// sgn(x): −1, 0 or 1, with sgn(0) = 0 (unlike `f64::signum`); NaN gives 0.
@@ -24,7 +25,7 @@ pub fn sig<T: Real>(z: T, kappa: T) -> T {
 #[inline(always)]
 pub fn sig_each<T: Real, const K: usize>(z: [T; K], kappa: T) -> [T; K] {
     let zero = T::zero();
-    let powers = T::powf_each(z.map(T::abs), [kappa; K]);
+    let powers = T::powf_each(map_each(z, zero, T::abs), [kappa; K]);
     let mut out = z;
     for k in 0..K {
         out[k] = T::select(z[k].equal(zero), zero, sgn(z[k]) * powers[k]);
