@@ -41,7 +41,9 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
 /// instruction set of this CPU.
 #[inline]
 pub fn sin_cos_lanes<const N: usize>(x: &[f64; N]) -> ([f64; N], [f64; N]) {
-    let [out] = sin_cos_lanes_in(Isa::detect(), &[*x]);
+    let mut out = [([0.0; N], [0.0; N])];
+    multiversion::sin_cos(Isa::detect(), core::array::from_ref(x), &mut out);
+    let [out] = out;
     out
 }
 
@@ -62,7 +64,7 @@ pub fn sin_cos_lanes_in<const N: usize, const K: usize>(
 /// the port does not cover (x ≤ 0, subnormal or not finite; |y| < 2^-65 or ≥ 2^63; results
 /// within 2^-54 of 1 or beyond 2^±738) are the platform's `powf` (the `libm` crate's
 /// without `std`).
-#[inline]
+#[inline(never)]
 pub fn pow(x: f64, y: f64) -> f64 {
     pow_lanes(&[x], &[y])[0]
 }
@@ -76,7 +78,13 @@ pub fn pow_lanes<const N: usize>(x: &[f64; N], y: &[f64; N]) -> [f64; N] {
 /// [`pow_lanes`] in instruction set `isa` (the portable one where this CPU lacks it).
 #[inline]
 pub fn pow_lanes_in<const N: usize>(isa: Isa, x: &[f64; N], y: &[f64; N]) -> [f64; N] {
-    let [out] = pow_lanes_each_in(isa, &[*x], &[*y]);
+    let mut out = [0.0; N];
+    multiversion::pow(
+        isa,
+        core::array::from_ref(x),
+        core::array::from_ref(y),
+        core::array::from_mut(&mut out),
+    );
     out
 }
 
