@@ -95,6 +95,17 @@ impl<const M: usize> PlantArm<M> for TeamArm<M> {
     fn perturbed(&self, r: f64, rng: &mut rand_chacha::ChaCha20Rng) -> Self {
         TeamArm::perturbed(self, r, rng)
     }
+    /// Packs of 8 in the best instruction set of this CPU (the whole period compiled per
+    /// instruction set, as the paper's arm's); the tail packs of 4 and single runs in the
+    /// portable build, which keeps the build's size and time in bounds.
+    #[inline(always)]
+    fn step_pack<T: Real>(batch: &mut LaneBatch<TeamArm<M, T>, T, M>) -> (Errors<T>, T::Mask) {
+        if T::LANES == 8 {
+            batch.step_in(Isa::detect())
+        } else {
+            batch.step()
+        }
+    }
 }
 
 impl PlantArm<2> for Planar2<f64> {
@@ -115,9 +126,7 @@ impl PlantArm<2> for Planar2<f64> {
         }
     }
     /// The paper's arm, in the best instruction set of this CPU: its whole period compiled
-    /// per instruction set. (The other arms' packs stay in the portable build, which keeps
-    /// the build's size and time in bounds; their lanes still vectorise their sine-cosines
-    /// and powers.)
+    /// per instruction set, for every width.
     #[inline(always)]
     fn step_pack<T: Real>(batch: &mut LaneBatch<Planar2<T>, T, 2>) -> (Errors<T>, T::Mask) {
         batch.step_in(Isa::detect())

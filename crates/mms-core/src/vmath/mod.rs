@@ -88,7 +88,7 @@ pub fn pow_lanes_in<const N: usize>(isa: Isa, x: &[f64; N], y: &[f64; N]) -> [f6
     out
 }
 
-/// [`pow_lanes`] of each of `K` pairs of vectors (x[k], y[k]) in instruction set `isa`, the
+/// [`pow_lanes`] of each of `K` pairs of vectors (`x[k]`, `y[k]`) in instruction set `isa`, the
 /// K computations interleaved (more independent work in flight than one at a time).
 #[inline]
 pub fn pow_lanes_each_in<const N: usize, const K: usize>(
