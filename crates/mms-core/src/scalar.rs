@@ -16,8 +16,8 @@ pub fn sgn<T: Real>(x: T) -> T {
 /// sig(z)^κ = |z|^κ sign(z) (componentwise in the paper).
 #[inline(always)]
 pub fn sig<T: Real>(z: T, kappa: T) -> T {
-    let zero = T::zero();
-    T::select(z.equal(zero), zero, sgn(z) * z.abs().powf(kappa))
+    let [s] = sig_each([z], kappa);
+    s
 }
 
 /// [`sig`] of each of `z` with the same κ, exactly a [`sig`] each (the powers computed

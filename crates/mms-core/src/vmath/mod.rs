@@ -26,7 +26,7 @@ mod sin_cos;
 
 use crate::isa::Isa;
 use pow::pow_in_range;
-use sin_cos::{LOW_LIMIT, sin_cos_in_range};
+use sin_cos::{is_low, sin_cos_in_range};
 
 // ----------------------------------------------------------------------------------------
 // Entry points.
@@ -165,11 +165,7 @@ fn sin_cos_loop<const N: usize, const K: usize>(x: &[[f64; N]; K], out: &mut Sin
     let mut beyond = [[false; N]; K];
     // Whether some lane lies below 9π/4, where fdlibm has its cases by range (else they are
     // not evaluated: the same bits, less work).
-    let high_word = |v: f64| ((v.to_bits() >> 32) & 0x7fff_ffff) as i64;
-    let low = x
-        .iter()
-        .flatten()
-        .fold(false, |a, &v| a | (high_word(v) <= LOW_LIMIT));
+    let low = x.iter().flatten().fold(false, |a, &v| a | is_low(v));
     if low {
         for i in 0..N {
             for k in 0..K {

@@ -135,6 +135,13 @@ const MEDIUM_LIMIT: i64 = 0x4139_21fb;
 /// close to a multiple of π/2 that `__rem_pio2` needs more than one round (x·2/π within
 /// about 2^-16 of an integer, relatively).
 ///
+/// Whether x lies below 9π/4 for the port (|x|'s high word ≤ [`LOW_LIMIT`]): where some
+/// lane does, [`sin_cos_in_range`] is to be called with `LOW`.
+#[inline(always)]
+pub(super) fn is_low(x: f64) -> bool {
+    (high_word(x) & 0x7fff_ffff) <= LOW_LIMIT
+}
+
 /// `LOW`: whether some lane may lie below 9π/4 (|x| ≤ [`LOW_LIMIT`]'s high word). Without
 /// one, the cases of small arguments are not evaluated (no lane would take them).
 #[inline(always)]
