@@ -167,3 +167,54 @@ fn domain_edges_are_the_c_library() {
         check(x, y).unwrap();
     }
 }
+
+/// Bases whose log falls in each of the 128 subintervals of the log table (x = 2^k z with
+/// z's top mantissa bits the row), and exponents that put y log x in each of the 128 rows
+/// of the exp table, in every lane position of 4- and 8-lane vectors next to other rows:
+/// the vector fetches of the tables' rows (loads and transposes in AVX-512 and AVX2) give
+/// each lane its own row, in every instruction set.
+#[test]
+fn every_table_row_in_every_lane() {
+    const OFF: u64 = 0x3fe6_9555_0000_0000;
+    let base = |row: usize| f64::from_bits(OFF + ((row as u64) << 45) + (1 << 44));
+    // log 2 · (3 + (j + 1/2)/128) = y log x for x = 2: j's row of 2^(j/128).
+    let exponent = |row: usize| 3.0 + (row as f64 + 0.5) / 128.0;
+    let cases: Vec<(f64, f64)> = (0..128)
+        .map(|r| (base(r), 0.75))
+        .chain((0..128).map(|r| (2.0, exponent(r))))
+        .collect();
+    for isa in Isa::ALL.into_iter().filter(|i| i.is_supported()) {
+        for shift in 0..cases.len() {
+            // Lane l of the vector takes case (shift + 37 l): every case in every lane, its
+            // neighbours far from it in the tables.
+            let case = |l: usize| cases[(shift + 37 * l) % cases.len()];
+            let x8: [f64; 8] = std::array::from_fn(|l| case(l).0);
+            let y8: [f64; 8] = std::array::from_fn(|l| case(l).1);
+            let v8 = pow_lanes_in(isa, &x8, &y8);
+            let v4 = pow_lanes_in(
+                isa,
+                &[x8[0], x8[1], x8[2], x8[3]],
+                &[y8[0], y8[1], y8[2], y8[3]],
+            );
+            for l in 0..8 {
+                let alone = pow(x8[l], y8[l]);
+                assert_eq!(
+                    v8[l].to_bits(),
+                    alone.to_bits(),
+                    "{} lane {l} of 8: pow({:e}, {})",
+                    isa.name(),
+                    x8[l],
+                    y8[l]
+                );
+                if l < 4 {
+                    assert_eq!(
+                        v4[l].to_bits(),
+                        alone.to_bits(),
+                        "{} lane {l} of 4",
+                        isa.name()
+                    );
+                }
+            }
+        }
+    }
+}

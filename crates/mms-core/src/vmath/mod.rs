@@ -22,10 +22,12 @@
 
 mod pow;
 mod pow_data;
+#[cfg(target_arch = "x86_64")]
+mod rows;
 mod sin_cos;
 
 use crate::isa::Isa;
-use pow::pow_in_range;
+use pow::{exp_index, exp_stage, log_index, log_stage, pow_in_range};
 use sin_cos::{is_low, sin_cos_in_range};
 
 // ----------------------------------------------------------------------------------------
@@ -116,7 +118,8 @@ fn platform_pow(x: f64, y: f64) -> f64 {
 
 /// The ported power over the lanes of K pairs of vectors: a branch-free body (table lookups
 /// become gathers) the compiler vectorises across the lanes, the K computations
-/// interleaved, then the platform's power in the lanes outside the port.
+/// interleaved, then the platform's power in the lanes outside the port. The AVX-512 and
+/// AVX2 builds run [`pow_loop_staged`] instead for vectors of 4 and 8.
 #[inline(always)]
 #[allow(clippy::needless_range_loop)]
 fn pow_loop<const N: usize, const K: usize>(
@@ -150,6 +153,46 @@ fn pow_outside<const N: usize, const K: usize>(
                 out[k][i] = platform_pow(x[k][i], y[k][i]);
             }
         }
+    }
+}
+
+/// The ported power over K pairs of vectors in three stages with the table rows fetched
+/// in between by `log_rows` and `exp_rows` (from the rows' indices, lane by lane): the
+/// same operations as [`pow_loop`], the lookups done by the caller's means.
+#[inline(always)]
+#[allow(clippy::needless_range_loop)]
+fn pow_loop_staged<const N: usize, const K: usize>(
+    x: &[[f64; N]; K],
+    y: &[[f64; N]; K],
+    out: &mut [[f64; N]; K],
+    log_rows: impl Fn(&[u64; N]) -> [[f64; N]; 3],
+    exp_rows: impl Fn(&[u64; N]) -> [[f64; N]; 2],
+) {
+    let mut index = [[0u64; N]; K];
+    for k in 0..K {
+        for i in 0..N {
+            index[k][i] = log_index(x[k][i]) as u64;
+        }
+    }
+    let rows = index.map(|i| log_rows(&i));
+    let (mut ehi, mut elo) = ([[0.0; N]; K], [[0.0; N]; K]);
+    let mut outside = [[false; N]; K];
+    for i in 0..N {
+        for k in 0..K {
+            let [invc, logc, logc_tail] = [rows[k][0][i], rows[k][1][i], rows[k][2][i]];
+            (ehi[k][i], elo[k][i], outside[k][i]) =
+                log_stage(x[k][i], y[k][i], invc, logc, logc_tail);
+            index[k][i] = exp_index(ehi[k][i]) as u64;
+        }
+    }
+    let rows = index.map(|i| exp_rows(&i));
+    for i in 0..N {
+        for k in 0..K {
+            out[k][i] = exp_stage(ehi[k][i], elo[k][i], rows[k][0][i], rows[k][1][i]);
+        }
+    }
+    if outside.iter().flatten().fold(false, |a, &b| a | b) {
+        pow_outside(x, y, &outside, out);
     }
 }
 
@@ -247,7 +290,8 @@ mod multiversion {
 
     #[cfg(target_arch = "x86_64")]
     mod x86 {
-        use super::super::{SinCosOut, pow_loop, sin_cos_loop};
+        use super::super::rows::{exp_rows4, exp_rows8, log_rows4, log_rows8};
+        use super::super::{SinCosOut, pow_loop, pow_loop_staged, sin_cos_loop};
 
         #[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2,fma")]
         #[inline]
@@ -256,7 +300,23 @@ mod multiversion {
             y: &[[f64; N]; K],
             out: &mut [[f64; N]; K],
         ) {
-            pow_loop(x, y, out)
+            match N {
+                8 => pow_loop_staged(
+                    x,
+                    y,
+                    out,
+                    |i| log_rows8(&lanes(*i)).map(lanes),
+                    |i| exp_rows8(&lanes(*i)).map(lanes),
+                ),
+                4 => pow_loop_staged(
+                    x,
+                    y,
+                    out,
+                    |i| log_rows4(&lanes(*i)).map(lanes),
+                    |i| exp_rows4(&lanes(*i)).map(lanes),
+                ),
+                _ => pow_loop(x, y, out),
+            }
         }
         #[target_feature(enable = "avx2,fma")]
         #[inline]
@@ -265,7 +325,42 @@ mod multiversion {
             y: &[[f64; N]; K],
             out: &mut [[f64; N]; K],
         ) {
-            pow_loop(x, y, out)
+            match N {
+                4 | 8 => pow_loop_staged(
+                    x,
+                    y,
+                    out,
+                    |i| halves(i, log_rows4),
+                    |i| halves(i, exp_rows4),
+                ),
+                _ => pow_loop(x, y, out),
+            }
+        }
+
+        /// An array of N as one of L, for N = L (the first L elements; zeros beyond N).
+        #[inline(always)]
+        fn lanes<U: Copy + Default, const N: usize, const L: usize>(v: [U; N]) -> [U; L] {
+            core::array::from_fn(|l| if l < N { v[l] } else { U::default() })
+        }
+
+        /// The rows of N = 4 or 8 lanes by the 4-lane fetch `rows4`, per half.
+        #[target_feature(enable = "avx2")]
+        #[inline]
+        fn halves<const N: usize, const F: usize>(
+            i: &[u64; N],
+            rows4: unsafe fn(&[u64; 4]) -> [[f64; 4]; F],
+        ) -> [[f64; N]; F] {
+            let mut out = [[0.0; N]; F];
+            for half in 0..N / 4 {
+                let idx: [u64; 4] = core::array::from_fn(|l| i[4 * half + l]);
+                // SAFETY: this function is compiled with AVX2 itself, and `rows4` needs
+                // no more.
+                let rows = unsafe { rows4(&idx) };
+                for f in 0..F {
+                    out[f][4 * half..4 * half + 4].copy_from_slice(&rows[f]);
+                }
+            }
+            out
         }
 
         #[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2,fma")]

@@ -44,9 +44,81 @@ fn a(i: usize) -> f64 {
 }
 
 /// x^y for a lane the port covers, and whether the lane is outside the port (its value is
-/// then to be replaced by the scalar routine's).
+/// then to be replaced by the scalar routine's): the three stages below with their table
+/// lookups in between.
 #[inline(always)]
 pub(super) fn pow_in_range(x: f64, y: f64) -> (f64, bool) {
+    let [invc, logc, logc_tail] = log_row(log_index(x));
+    let (ehi, elo, special) = log_stage(x, y, invc, logc, logc_tail);
+    let [tail, sbits] = exp_row(exp_index(ehi));
+    (exp_stage(ehi, elo, tail, sbits), special)
+}
+
+/// The log table's row of subinterval i: (1/c_i, log c_i, its tail).
+#[inline(always)]
+pub(super) fn log_row(i: usize) -> [f64; 3] {
+    let [invc, logc, logc_tail, _] = LOG_ROWS.0[i];
+    [invc, logc, logc_tail]
+}
+
+/// The exp table's row j: (tail, bits − j·2^45) of 2^(j/128), the bits as a float.
+#[inline(always)]
+pub(super) fn exp_row(j: usize) -> [f64; 2] {
+    EXP_ROWS.0[j]
+}
+
+/// Rows of 32 bytes (1/c, log c, tail, 0), aligned so that none straddles a cache line:
+/// one load per row for the vector fetch.
+#[repr(C, align(64))]
+pub(super) struct LogRows(pub(super) [[f64; 4]; 128]);
+
+/// The log table by rows.
+pub(super) static LOG_ROWS: LogRows = LogRows(log_rows());
+
+/// The exp table by rows of 16 bytes, aligned likewise.
+#[repr(C, align(64))]
+pub(super) struct ExpRows(pub(super) [[f64; 2]; 128]);
+
+/// The exp table by rows.
+pub(super) static EXP_ROWS: ExpRows = ExpRows(exp_rows());
+
+const fn log_rows() -> [[f64; 4]; 128] {
+    let mut rows = [[0.0; 4]; 128];
+    let mut i = 0;
+    while i < 128 {
+        rows[i] = [
+            f64::from_bits(INV_C[i]),
+            f64::from_bits(LOG_C[i]),
+            f64::from_bits(LOG_C_TAIL[i]),
+            0.0,
+        ];
+        i += 1;
+    }
+    rows
+}
+
+const fn exp_rows() -> [[f64; 2]; 128] {
+    let mut rows = [[0.0; 2]; 128];
+    let mut j = 0;
+    while j < 128 {
+        rows[j] = [
+            f64::from_bits(EXP_TAB[2 * j]),
+            f64::from_bits(EXP_TAB[2 * j + 1]),
+        ];
+        j += 1;
+    }
+    rows
+}
+
+/// Stage 1: the log table's row for x, the subinterval of z (x = 2^k z).
+#[inline(always)]
+pub(super) fn log_index(x: f64) -> usize {
+    ((x.to_bits().wrapping_sub(OFF) >> 45) & 0x7f) as usize
+}
+
+/// Stage 2: y log x = ehi + elo from the row of x, and whether the lane is outside the port.
+#[inline(always)]
+pub(super) fn log_stage(x: f64, y: f64, invc: f64, logc: f64, logc_tail: f64) -> (f64, f64, bool) {
     let ix = x.to_bits();
     let iy = y.to_bits();
     // x ≤ 0 (sign set), subnormal, infinite or NaN; |y| < 2^-65 or ≥ 2^63, or NaN.
@@ -55,13 +127,12 @@ pub(super) fn pow_in_range(x: f64, y: f64) -> (f64, bool) {
 
     // log x = hi + tail.
     let tmp = ix.wrapping_sub(OFF);
-    let i = ((tmp >> 45) & 0x7f) as usize;
     let k = (tmp as i64) >> 52;
     let z = f64::from_bits(ix.wrapping_sub(tmp & (0xfff << 52)));
     let kd = k as f64;
-    let t1 = fma(kd, LN2_HI, f64::from_bits(LOG_C[i]));
-    let lo1 = fma(kd, LN2_LO, f64::from_bits(LOG_C_TAIL[i]));
-    let r = fma(z, f64::from_bits(INV_C[i]), -1.0);
+    let t1 = fma(kd, LN2_HI, logc);
+    let lo1 = fma(kd, LN2_LO, logc_tail);
+    let r = fma(z, invc, -1.0);
     let ar = r * a(0);
     let a12 = fma(r, a(2), a(1));
     let a34 = fma(r, a(4), a(3));
@@ -84,21 +155,35 @@ pub(super) fn pow_in_range(x: f64, y: f64) -> (f64, bool) {
     let elo = fma(y, log_tail, fma(log_hi, y, -ehi));
     // |ehi| < 2^-54 or ≥ 512 (or NaN).
     let special_exp = ((ehi.to_bits() >> 52) & 0x7ff).wrapping_sub(0x3c9) >= 0x3f;
+    (ehi, elo, special_x | special_y | special_exp)
+}
 
-    // exp(ehi + elo) = 2^(ki/128) exp(r).
-    let kd = fma(ehi, INV_LN2_N, EXP_SHIFT);
+/// exp's reduction of ehi: kd = round(ehi·128/ln 2) + 1.5·2^52, its integer in the low bits.
+#[inline(always)]
+fn exp_shifted(ehi: f64) -> f64 {
+    fma(ehi, INV_LN2_N, EXP_SHIFT)
+}
+
+/// The exp table's row for ehi: j = round(ehi·128/ln 2) mod 128.
+#[inline(always)]
+pub(super) fn exp_index(ehi: f64) -> usize {
+    (exp_shifted(ehi).to_bits() & 0x7f) as usize
+}
+
+/// Stage 3: exp(ehi + elo) = 2^(ki/128) exp(r) from the row of ehi.
+#[inline(always)]
+pub(super) fn exp_stage(ehi: f64, elo: f64, tail: f64, sbits: f64) -> f64 {
+    let kd = exp_shifted(ehi);
     let ki = kd.to_bits();
     let kd = kd - EXP_SHIFT;
     let r = fma(kd, NEG_LN2_LO_N, fma(kd, NEG_LN2_HI_N, ehi));
     let r = elo + r;
-    let idx = 2 * (ki & 0x7f) as usize;
-    let tail = f64::from_bits(EXP_TAB[idx]);
-    let scale = f64::from_bits(EXP_TAB[idx + 1].wrapping_add(ki << 45));
+    let scale = f64::from_bits(sbits.to_bits().wrapping_add(ki << 45));
     let c23 = fma(r, EXP_C3, EXP_C2);
     let tail_r = r + tail;
     let r2 = r * r;
     let c45 = fma(r, EXP_C5, EXP_C4);
     let p = fma(c23, r2, tail_r);
     let p = fma(c45, r2 * r2, p);
-    (fma(p, scale, scale), special_x | special_y | special_exp)
+    fma(p, scale, scale)
 }
