@@ -20,6 +20,10 @@ pub(super) trait LaneInt:
     fn wrapping_sub(self, other: Self) -> Self;
     /// self >> n, logical (zero-filling), for a constant n below the lane width.
     fn shift_right_logical(self, n: u32) -> Self;
+    /// self << n, for a constant n below the lane width.
+    fn shift_left(self, n: u32) -> Self;
+    /// self ^ other.
+    fn xor(self, other: Self) -> Self;
     /// self == other.
     fn equal(self, other: Self) -> Self::Mask;
     /// self < other, signed.
@@ -43,6 +47,14 @@ impl LaneInt for i64 {
         u64::wrapping_shr(self as u64, n) as i64
     }
     #[inline(always)]
+    fn shift_left(self, n: u32) -> i64 {
+        i64::wrapping_shl(self, n)
+    }
+    #[inline(always)]
+    fn xor(self, other: i64) -> i64 {
+        self ^ other
+    }
+    #[inline(always)]
     fn equal(self, other: i64) -> bool {
         self == other
     }
@@ -62,6 +74,8 @@ pub(super) trait Bitwise: Real {
     type Bits: LaneInt<Mask = Self::Mask>;
     /// The IEEE 754 bit pattern of every lane, as `f64::to_bits` (reinterpreted as signed).
     fn to_bits(self) -> Self::Bits;
+    /// The number of every lane's bit pattern, as `f64::from_bits`.
+    fn from_bits(bits: Self::Bits) -> Self;
 }
 
 impl Bitwise for f64 {
@@ -69,6 +83,10 @@ impl Bitwise for f64 {
     #[inline(always)]
     fn to_bits(self) -> i64 {
         f64::to_bits(self) as i64
+    }
+    #[inline(always)]
+    fn from_bits(bits: i64) -> f64 {
+        f64::from_bits(bits as u64)
     }
 }
 
@@ -193,7 +211,13 @@ pub(super) fn sin_cos_in_range<T: Bitwise, const LOW: bool>(x: T) -> (T, T, T::M
     // writes it as x ∓ k·PIO2_1 ∓ k·PIO2_1T, the same operations on the same numbers (k·PIO2_1
     // is exact), so one reduction serves both. (f_n + 1.5·2^52 is exact and its pattern is
     // that of 1.5·2^52 + n, so its low bits are n's, two's complement.)
-    let n_reduced = (f_n + c(TO_INT)).to_bits();
+    // Without a lane below 9π/4, f_n + 1.5·2^52 is `tmp` itself (an integer-valued number
+    // of [2^52, 2^53), where subtracting and adding back 1.5·2^52 are exact).
+    let n_reduced = if LOW {
+        (f_n + c(TO_INT)).to_bits()
+    } else {
+        tmp.to_bits()
+    };
     let r = x - f_n * c(PIO2_1);
     let w = f_n * c(PIO2_1T); // 1st round, good to 85 bits
     let y0_reduced = r - w;
@@ -221,15 +245,16 @@ pub(super) fn sin_cos_in_range<T: Bitwise, const LOW: bool>(x: T) -> (T, T, T::M
     let w = c(1.0) - hz;
     let co = w + (((c(1.0) - w) - hz) + (z * r - y0 * y1));
 
-    // Quadrant n mod 4: (s, c), (c, −s), (−s, −c), (−c, s).
+    // Quadrant n mod 4: (s, c), (c, −s), (−s, −c), (−c, s). The sine is negated where bit 1
+    // of n is set, the cosine where bits 0 and 1 differ; a negation flips the sign bit, so
+    // the bits themselves are moved there and flipped in.
     let odd = (n & int::<T>(1)).equal(int::<T>(1));
-    let q = n & int::<T>(3);
-    let negate_sin = (q & int::<T>(2)).equal(int::<T>(2));
-    let negate_cos = q.equal(int::<T>(1)) | q.equal(int::<T>(2));
     let sin = T::select(odd, co, s);
     let cos = T::select(odd, s, co);
-    let sin = T::select(negate_sin, -sin, sin);
-    let cos = T::select(negate_cos, -cos, cos);
+    let sign = int::<T>(i64::MIN);
+    let bit1 = n.shift_left(62);
+    let sin = T::from_bits(sin.to_bits().xor(bit1 & sign));
+    let cos = T::from_bits(cos.to_bits().xor(bit1.xor(n.shift_left(63)) & sign));
     let sin = T::select(tiny, x, sin);
     let cos = T::select(tiny, c(1.0), cos);
 
