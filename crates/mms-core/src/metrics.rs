@@ -107,6 +107,10 @@ pub fn record_errors<T: Real, const M: usize>(
     let inv_n = T::splat(1.0 / n as f64);
     mean_rel *= inv_n;
     mean_q *= inv_n;
+    // The largest norm is the root of the largest squared norm, bit for bit (a correctly
+    // rounded √ is monotonic, and a NaN is passed over or kept by `max` alike): one √
+    // per metric instead of one per agent.
+    let squared = |v: Vector<T, M>| v.dot(&v);
     let mut e = Errors {
         formation: T::zero(),
         centroid: norm(&(mean_q - x0)),
@@ -116,11 +120,15 @@ pub fn record_errors<T: Real, const M: usize>(
     };
     for i in 0..n {
         let rel = q[i] - splat(&eta[i]);
-        e.formation = e.formation.max(norm(&(rel - mean_rel)));
-        e.velocity = e.velocity.max(norm(&(qd[i] - v0)));
-        e.estimator = e.estimator.max(norm(&(a[i] - a0)));
-        e.tracking = e.tracking.max(norm(&(rel - x0)));
+        e.formation = e.formation.max(squared(rel - mean_rel));
+        e.velocity = e.velocity.max(squared(qd[i] - v0));
+        e.estimator = e.estimator.max(squared(a[i] - a0));
+        e.tracking = e.tracking.max(squared(rel - x0));
     }
+    e.formation = e.formation.sqrt();
+    e.velocity = e.velocity.sqrt();
+    e.estimator = e.estimator.sqrt();
+    e.tracking = e.tracking.sqrt();
     e
 }
 
