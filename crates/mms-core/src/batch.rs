@@ -15,7 +15,7 @@ use crate::controller::{AgentCommand, ControlLaw};
 use crate::formation::FormationBuf;
 use crate::isa::Isa;
 use crate::lanes::Real;
-use crate::leader::Leader;
+use crate::leader::{Leader, LeaderState};
 use crate::metrics::Errors;
 use crate::model::Manipulator;
 use crate::network::{Network, Stepping};
@@ -73,6 +73,9 @@ pub struct Batch<T: Real, A, L, const M: usize> {
     pub(crate) commands: Vec<AgentCommand<T, M>>,
     /// `commands` were computed at the current state.
     pub(crate) fresh: bool,
+    /// The leader's state at the instant t_j of the last errors (j, x0(t_j)): the next
+    /// period's laws use it again.
+    pub(crate) leader_at: Option<(u64, LeaderState<f64, M>)>,
 }
 
 impl<T, A, L, const M: usize> Batch<T, A, L, M>
@@ -116,6 +119,7 @@ where
                 n
             ],
             fresh: false,
+            leader_at: None,
         }
     }
 
@@ -208,7 +212,30 @@ where
 
     /// The five errors of the current state, lane by lane.
     pub fn errors(&self) -> Errors<T> {
-        self.network().errors(self.k, &self.q, &self.qd, &self.a)
+        let x0 = self.leader_state(self.k);
+        self.network()
+            .errors_with(self.k, &self.q, &self.qd, &self.a, &x0)
+    }
+
+    /// The leader's state at t_k: the one the last errors used where they were at t_k.
+    #[inline(always)]
+    fn leader_state(&self, k: u64) -> LeaderState<f64, M> {
+        match self.leader_at {
+            Some((j, x0)) if j == k => x0,
+            _ => self.problem.leader.state(self.problem.stepping.time(k)),
+        }
+    }
+
+    /// The errors at t_k = the current instant, with the leader's state there kept for the
+    /// next period's laws.
+    #[inline(always)]
+    fn record(&mut self) -> (Errors<T>, T::Mask) {
+        let k = self.k;
+        let x0 = self.problem.leader.state(self.problem.stepping.time(k));
+        self.leader_at = Some((k, x0));
+        let net = self.problem.view();
+        let finite = net.finite(&self.q, &self.qd, &self.a);
+        (net.errors_with(k, &self.q, &self.qd, &self.a, &x0), finite)
     }
 
     /// The first agent whose state is not finite in lane `lane`.
@@ -221,15 +248,26 @@ where
     /// kept for [`Batch::advance`]).
     #[inline(always)]
     pub fn control(&mut self) {
-        self.problem.view().control(
+        self.commands_now();
+        for (t, c) in self.tau.iter_mut().zip(&self.commands) {
+            *t = c.torque;
+        }
+        self.fresh = true;
+    }
+
+    /// Every agent's command at the current state into `commands`.
+    #[inline(always)]
+    fn commands_now(&mut self) {
+        let x0 = self.leader_state(self.k);
+        self.problem.view().ideal_commands_with(
             self.k,
+            0,
+            &x0,
             &self.q,
             &self.qd,
             &self.a,
-            &mut self.tau,
             &mut self.commands,
         );
-        self.fresh = true;
     }
 
     /// Phase 2: integrate the plant over the period with the torques in [`Batch::tau`]
@@ -238,11 +276,10 @@ where
     /// law is evaluated for the estimators and the torques are left as they are.
     #[inline(always)]
     pub fn advance(&mut self) -> (Errors<T>, T::Mask) {
-        let net = self.problem.view();
         if !self.fresh {
-            net.commands(self.k, &self.q, &self.qd, &self.a, &mut self.commands);
+            self.commands_now();
         }
-        net.advance_states(
+        self.problem.view().advance_states(
             &mut self.q,
             &mut self.qd,
             &mut self.a,
@@ -251,8 +288,7 @@ where
         );
         self.k += 1;
         self.fresh = false;
-        let finite = net.finite(&self.q, &self.qd, &self.a);
-        (net.errors(self.k, &self.q, &self.qd, &self.a), finite)
+        self.record()
     }
 
     /// One period under the built-in law.
@@ -308,8 +344,7 @@ where
         }
         self.k += 1;
         self.fresh = false;
-        let finite = net.finite(&self.q, &self.qd, &self.a);
-        (net.errors(self.k, &self.q, &self.qd, &self.a), finite)
+        self.record()
     }
 }
 

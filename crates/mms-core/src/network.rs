@@ -12,7 +12,7 @@ use crate::controller::{
 use crate::formation::FormationSchedule;
 use crate::integrator::{Integrator, integrate_held_torque_from};
 use crate::lanes::{Mask, Real, splat_vector};
-use crate::leader::Leader;
+use crate::leader::{Leader, LeaderState};
 use crate::metrics::{Errors, record_errors};
 use crate::model::Manipulator;
 use crate::topology::TopologySchedule;
@@ -159,6 +159,24 @@ where
         a: &[Vector<T, M>],
         commands: &mut [AgentCommand<T, M>],
     ) {
+        let x0 = self.leader.state(self.stepping.time(k));
+        self.ideal_commands_with(k, first, &x0, q, qd, a, commands);
+    }
+
+    /// [`Network::ideal_commands_of`] with the leader's state at t_k given (`x0`, known to
+    /// the caller).
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn ideal_commands_with(
+        &self,
+        k: u64,
+        first: usize,
+        x0: &LeaderState<f64, M>,
+        q: &[Vector<T, M>],
+        qd: &[Vector<T, M>],
+        a: &[Vector<T, M>],
+        commands: &mut [AgentCommand<T, M>],
+    ) {
         let eta = self.formations.at(self.stepping.time(k), self.stepping.dt);
         let state = |j: usize| AgentMeasurement {
             q: q[j],
@@ -166,7 +184,7 @@ where
             a: a[j],
             eta: splat_vector(&eta[j]),
         };
-        self.commands_of(k, first, state, |_, _, j| state(j), commands);
+        self.commands_with(k, first, x0, state, |_, _, j| state(j), commands);
     }
 
     /// Every agent's command at t_k from what each agent knows: `own(i)` its own
@@ -194,13 +212,27 @@ where
         k: u64,
         first: usize,
         own: impl Fn(usize) -> AgentMeasurement<T, M>,
+        heard: impl FnMut(usize, usize, usize) -> AgentMeasurement<T, M>,
+        commands: &mut [AgentCommand<T, M>],
+    ) {
+        let x0 = self.leader.state(self.stepping.time(k));
+        self.commands_with(k, first, &x0, own, heard, commands);
+    }
+
+    /// [`Network::commands_of`] with the leader's state at t_k given (`x0`).
+    #[inline(always)]
+    fn commands_with(
+        &self,
+        k: u64,
+        first: usize,
+        x0: &LeaderState<f64, M>,
+        own: impl Fn(usize) -> AgentMeasurement<T, M>,
         mut heard: impl FnMut(usize, usize, usize) -> AgentMeasurement<T, M>,
         commands: &mut [AgentCommand<T, M>],
     ) {
         let h = self.stepping.dt;
         let t = self.stepping.time(k);
         let graph = self.topology.at(t, h);
-        let x0 = self.leader.state(t);
         let (position, velocity, acceleration) = (
             splat_vector(&x0.position),
             splat_vector(&x0.velocity),
@@ -290,9 +322,21 @@ where
         qd: &[Vector<T, M>],
         a: &[Vector<T, M>],
     ) -> Errors<T> {
-        let t = self.stepping.time(k);
-        let eta = self.formations.at(t, self.stepping.dt);
-        record_errors(q, qd, a, eta, &self.leader.state(t))
+        self.errors_with(k, q, qd, a, &self.leader.state(self.stepping.time(k)))
+    }
+
+    /// [`Network::errors`] with the leader's state at t_k given (`x0`).
+    #[inline(always)]
+    pub(crate) fn errors_with(
+        &self,
+        k: u64,
+        q: &[Vector<T, M>],
+        qd: &[Vector<T, M>],
+        a: &[Vector<T, M>],
+        x0: &LeaderState<f64, M>,
+    ) -> Errors<T> {
+        let eta = self.formations.at(self.stepping.time(k), self.stepping.dt);
+        record_errors(q, qd, a, eta, x0)
     }
 
     /// The lanes in which every agent's state is finite.

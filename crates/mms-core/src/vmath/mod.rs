@@ -265,8 +265,18 @@ mod multiversion {
             // SAFETY: as above, for `x86::sin_cos_avx2`.
             #[cfg(target_arch = "x86_64")]
             Isa::Avx2 if isa.is_supported() => unsafe { x86::sin_cos_avx2(x, out) },
-            _ => sin_cos_loop(x, out),
+            _ => sin_cos_portable(x, out),
         }
+    }
+
+    /// [`sin_cos_loop`] in the portable build, out of line: the dispatch above stays small
+    /// enough to be inlined into its callers.
+    #[inline(never)]
+    fn sin_cos_portable<const N: usize, const K: usize>(
+        x: &[[f64; N]; K],
+        out: &mut SinCosOut<N, K>,
+    ) {
+        sin_cos_loop(x, out)
     }
 
     /// [`pow_loop`] in `isa` if this CPU has it, else portable.
@@ -284,8 +294,18 @@ mod multiversion {
             // SAFETY: as above, for `x86::pow_avx2`.
             #[cfg(target_arch = "x86_64")]
             Isa::Avx2 if isa.is_supported() => unsafe { x86::pow_avx2(x, y, out) },
-            _ => pow_loop(x, y, out),
+            _ => pow_portable(x, y, out),
         }
+    }
+
+    /// [`pow_loop`] in the portable build, out of line (as [`sin_cos_portable`]).
+    #[inline(never)]
+    fn pow_portable<const N: usize, const K: usize>(
+        x: &[[f64; N]; K],
+        y: &[[f64; N]; K],
+        out: &mut [[f64; N]; K],
+    ) {
+        pow_loop(x, y, out)
     }
 
     #[cfg(target_arch = "x86_64")]
