@@ -328,13 +328,7 @@ mod multiversion {
                     |i| log_rows8(&lanes(*i)).map(lanes),
                     |i| exp_rows8(&lanes(*i)).map(lanes),
                 ),
-                4 => pow_loop_staged(
-                    x,
-                    y,
-                    out,
-                    |i| log_rows4(&lanes(*i)).map(lanes),
-                    |i| exp_rows4(&lanes(*i)).map(lanes),
-                ),
+                4 => pow_by_rows4(x, y, out),
                 _ => pow_loop(x, y, out),
             }
         }
@@ -346,15 +340,26 @@ mod multiversion {
             out: &mut [[f64; N]; K],
         ) {
             match N {
-                4 | 8 => pow_loop_staged(
-                    x,
-                    y,
-                    out,
-                    |i| halves(i, log_rows4),
-                    |i| halves(i, exp_rows4),
-                ),
+                4 | 8 => pow_by_rows4(x, y, out),
                 _ => pow_loop(x, y, out),
             }
+        }
+
+        /// The staged power with the table rows fetched 4 lanes at a time (N = 4 or 8).
+        #[target_feature(enable = "avx2,fma")]
+        #[inline]
+        fn pow_by_rows4<const N: usize, const K: usize>(
+            x: &[[f64; N]; K],
+            y: &[[f64; N]; K],
+            out: &mut [[f64; N]; K],
+        ) {
+            pow_loop_staged(
+                x,
+                y,
+                out,
+                |i| halves(i, log_rows4),
+                |i| halves(i, exp_rows4),
+            )
         }
 
         /// An array of N as one of L, for N = L (the first L elements; zeros beyond N).
