@@ -15,6 +15,11 @@
 //! The port covers x positive, normal and finite, 2^-65 ≤ |y| < 2^63, and
 //! 2^-54 ≤ |y log x| < 512; the other lanes are reported outside and left to the scalar
 //! routine (zeros, subnormal x, exact results near 1, overflow and underflow).
+//!
+//! It is written as three stages with the two table look-ups between them — the log
+//! table's row of x ([`log_index`]), y log x ([`log_stage`]), exp ([`exp_index`],
+//! [`exp_stage`]) — so that the vector builds can fetch each lane's rows their own way
+//! (`rows.rs`); [`pow_in_range`] is the stages with plain look-ups.
 
 use super::pow_data::{
     EXP_C2, EXP_C3, EXP_C4, EXP_C5, EXP_SHIFT, EXP_TAB, INV_C, INV_LN2_N, LN2_HI, LN2_LO, LOG_C,

@@ -1,7 +1,7 @@
-//! The power's table rows for 8 lanes in AVX-512, fetched by one load per lane and
-//! transposed in registers: the gathers the compiler writes for the lookups fetch element
-//! by element, five per vector, and on some CPUs (AMD Zen 4) they cost a third of the
-//! power. The same table entries either way, so the same bits.
+//! The power's table rows for 8 lanes in AVX-512 and for 4 in AVX2, fetched by one load
+//! per lane and transposed in registers: the gathers the compiler writes for the lookups
+//! fetch element by element, five per vector, and on some CPUs (AMD Zen 4) they cost a
+//! third of the power. The same table entries either way, so the same bits.
 
 #![allow(unsafe_code)]
 
