@@ -79,6 +79,25 @@ def test_count_runs_and_defaults(paper):
     assert repr(b).startswith("Batch(scenario=") and "runs=range(0, 4)" in repr(b)
 
 
+def test_every_pack_width_gives_the_same_runs(paper):
+    runs = range(3, 14)
+    default = mms.Batch(paper, seed=5, runs=runs)
+    e_default = default.step(5)
+    for lanes in (1, 4, 8):
+        b = mms.Batch(paper, seed=5, runs=runs, lanes=lanes)
+        np.testing.assert_array_equal(b.step(5), e_default, err_msg=f"lanes={lanes}")
+        for name in STATE:
+            np.testing.assert_array_equal(getattr(b, name), getattr(default, name))
+
+
+@pytest.mark.parametrize("lanes", [0, 2, 16, -1])
+def test_bad_lanes_raise_value_error_naming_lanes(paper, lanes):
+    with pytest.raises(ValueError, match=rf"^lanes: expected 1, 4 or 8, got {lanes}$"):
+        mms.Batch(paper, seed=1, runs=4, lanes=lanes)
+    with pytest.raises(ValueError, match=rf"^lanes: expected 1, 4 or 8, got {lanes}$"):
+        mms.sweep(paper, runs=2, lanes=lanes)
+
+
 @pytest.mark.parametrize(
     "runs, words",
     [

@@ -3,15 +3,16 @@
 //! [`Experiment::start_run`](crate::Experiment::start_run) gives for run r — the same
 //! initial state, the same random imperfections.
 //!
-//! An ideal scenario's runs are carried in SIMD lanes ([`Batch`] packs of 8, a tail in a
-//! pack of 4 or 1), an imperfect scenario's one [`AnySimulation`] each (they carry their own
-//! random streams). The packs, or the runs, are independent of each other and stepped in
+//! An ideal scenario's runs are carried in SIMD lanes ([`Batch`] packs of 8 by default, or
+//! of the width [`Experiment::start_batch_in`](crate::Experiment::start_batch_in) is given;
+//! a tail in packs of 4 or 1), an imperfect scenario's one [`AnySimulation`] each (they
+//! carry their own random streams). The packs, or the runs, are independent of each other and stepped in
 //! parallel over the current rayon pool; the results do not depend on the thread count.
 //!
 //! Arrays cross the interface row-major and run-major: a state array is R × n × m, the
 //! errors R × 5 in the order of [`Errors::values`] (`mms_core::Metric::ALL`).
 
-use crate::pack::filled;
+use crate::pack::{Lanes, filled};
 use crate::simulation::{AnySimulation, Var};
 use core::ops::Range;
 use mms_core::{Batch, Diverged, Errors, F64x4, F64x8, Leader, Manipulator, Mask, Real, Vector};
@@ -353,12 +354,14 @@ pub(crate) type Stepper<T, A, L, const M: usize> =
 pub(crate) type PackTemplate<'a, T, A, L, const M: usize> =
     (&'a Batch<T, A, L, M>, Stepper<T, A, L, M>);
 
-/// The packs of the runs starting from `initial`: packs of 8 while more than 4 runs are
-/// left (the last one maybe partly used), then one of 4 for 2 to 4 runs, or of 1.
+/// The packs of the runs starting from `initial`: `widest.count()` runs at a time, each
+/// group in the narrowest pack that holds it (1 run alone, 2 to 4 in 4 lanes, 5 to 8 in 8),
+/// so only the last pack may be partly used.
 pub(crate) fn lane_units<A1, A4, A8, L, const M: usize>(
     one: PackTemplate<'_, f64, A1, L, M>,
     four: PackTemplate<'_, F64x4, A4, L, M>,
     eight: PackTemplate<'_, F64x8, A8, L, M>,
+    widest: Lanes,
     initial: &[InitialState],
 ) -> Vec<Box<dyn Unit>>
 where
@@ -370,7 +373,7 @@ where
     let mut units: Vec<Box<dyn Unit>> = Vec::new();
     let mut rest = initial;
     while !rest.is_empty() {
-        let (head, tail) = rest.split_at(rest.len().min(F64x8::LANES));
+        let (head, tail) = rest.split_at(rest.len().min(widest.count()));
         units.push(match head.len() {
             1 => Box::new(LanePack::new(one.0, one.1, head)),
             2..=4 => Box::new(LanePack::new(four.0, four.1, head)),

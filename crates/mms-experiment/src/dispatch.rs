@@ -48,13 +48,14 @@ pub trait Runner: Send + Sync + Debug {
     ) -> Option<Vec<RunOutcome>>;
 
     // Batches: R runs stepped together (`mms.Batch`).
-    /// Runs `runs` of seed `seed` at t = 0, stepped together: run r as
-    /// [`Runner::start`] starts it from `scenario.initial_state(seed, r)`.
+    /// Runs `runs` of seed `seed` at t = 0, stepped together in packs no wider than
+    /// `lanes`: run r as [`Runner::start`] starts it from `scenario.initial_state(seed, r)`.
     fn start_batch(
         &self,
         scenario: &Scenario,
         seed: u64,
         runs: Range<u64>,
+        lanes: Lanes,
     ) -> Box<dyn crate::batch::AnyBatch>;
 }
 
@@ -372,6 +373,7 @@ impl<A: PlantArm<M>, const M: usize> Runner for Typed<A, M> {
         scenario: &Scenario,
         seed: u64,
         runs: Range<u64>,
+        lanes: Lanes,
     ) -> Box<dyn crate::batch::AnyBatch> {
         use crate::batch::{Batched, OneRun, Unit, lane_units};
         let initial: Vec<InitialState> = runs
@@ -383,6 +385,7 @@ impl<A: PlantArm<M>, const M: usize> Runner for Typed<A, M> {
                 (&p.one, A::step_pack::<f64>),
                 (&p.four, A::step_pack::<F64x4>),
                 (&p.eight, A::step_pack::<F64x8>),
+                lanes,
                 &initial,
             ),
             None => runs

@@ -93,10 +93,23 @@ impl Experiment {
         self.start(&self.scenario.initial_state(seed, run), seed, run)
     }
 
-    /// Runs `runs` of seed `seed` at t = 0, stepped together; run r of it is bit for bit
-    /// [`Experiment::start_run`]`(seed, r)`.
+    /// Runs `runs` of seed `seed` at t = 0, stepped together in packs of this machine's
+    /// default width ([`Lanes::default_for_this_machine`](crate::Lanes::default_for_this_machine));
+    /// run r of it is bit for bit [`Experiment::start_run`]`(seed, r)`.
     pub fn start_batch(&self, seed: u64, runs: core::ops::Range<u64>) -> Box<dyn crate::AnyBatch> {
-        self.runner.start_batch(&self.scenario, seed, runs)
+        self.start_batch_in(seed, runs, crate::Lanes::default_for_this_machine())
+    }
+
+    /// [`Experiment::start_batch`] in packs no wider than `lanes` (the same results for
+    /// every width; `Lanes::One` steps each run alone). Imperfect scenarios step each run
+    /// alone whatever the width.
+    pub fn start_batch_in(
+        &self,
+        seed: u64,
+        runs: core::ops::Range<u64>,
+        lanes: crate::Lanes,
+    ) -> Box<dyn crate::AnyBatch> {
+        self.runner.start_batch(&self.scenario, seed, runs, lanes)
     }
 
     /// T_f for initial estimates `a` (n × m), `None` where A1 or A2 fails.

@@ -9,8 +9,8 @@
 //! - [`Experiment::start`] gives one run behind [`AnySimulation`], stepped from any front
 //!   end, and [`Recorder`] records its [`Trajectory`] (the one recorder of mms);
 //! - [`Experiment::start_batch`] gives R runs stepped together behind [`AnyBatch`] (in SIMD
-//!   lane packs over threads where the scenario is ideal), run r bit for bit the run
-//!   [`Experiment::start_run`] gives;
+//!   lane packs over threads where the scenario is ideal; [`Experiment::start_batch_in`]
+//!   with the packs' width), run r bit for bit the run [`Experiment::start_run`] gives;
 //! - [`Experiment::simulate`] runs one initial state to the end of the horizon with settle
 //!   times, ultimate bounds and its trajectory;
 //! - [`Experiment::sweep`] is the Monte-Carlo sweep: run k with seed S starts from the

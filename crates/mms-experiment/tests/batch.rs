@@ -3,7 +3,7 @@
 //! torques, for an ideal team (lane packs of 8, 4 and 1), an imperfect one (one run each)
 //! and a serial-arm team, on one thread or two. A diverged run is reported once, by run.
 
-use mms_experiment::{AnyBatch, AnySimulation, ERRORS_PER_RUN, Experiment, Var};
+use mms_experiment::{AnyBatch, AnySimulation, ERRORS_PER_RUN, Experiment, Lanes, Var};
 use mms_scenario::Scenario;
 use std::path::Path;
 
@@ -99,35 +99,44 @@ fn drive_alone(sim: &mut dyn AnySimulation, run: u64) -> Seen {
     seen
 }
 
-/// Runs 3..14 (a pack of 8 and one of 4 where the scenario is ideal), run 5 alone (a
-/// pack of 1) and runs 0..6 (a pack of 8 partly used) agree with the runs alone, on one
-/// thread and on two.
+/// Runs 3..14 (in packs of 8 where the scenario is ideal: one of 8 and one of 4; of 4: three
+/// of 4, the last partly used), run 5 alone (a pack of 1) and runs 0..6 (a pack of 8 partly
+/// used, or 4 + 2) agree with the runs alone, in packs of this machine's default width and
+/// of every width, on one thread and on two.
 fn batch_is_the_runs_alone(e: &Experiment) {
+    let widths = [
+        None,
+        Some(Lanes::One),
+        Some(Lanes::Four),
+        Some(Lanes::Eight),
+    ];
     for runs in [3..14, 5..6, 0..6] {
-        let mut reference = Vec::new();
-        for threads in [1, 2] {
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .unwrap();
-            let got = pool.install(|| {
-                let mut batch = e.start_batch(SEED, runs.clone());
-                assert_eq!(batch.runs(), runs);
-                drive_batch(batch.as_mut())
-            });
-            if threads == 1 {
-                for (run, seen) in runs.clone().zip(&got) {
-                    let mut sim = e.start_run(SEED, run);
-                    let alone = drive_alone(sim.as_mut(), run);
+        let alone: Vec<_> = runs
+            .clone()
+            .map(|run| drive_alone(e.start_run(SEED, run).as_mut(), run))
+            .collect();
+        for lanes in widths {
+            for threads in [1, 2] {
+                let pool = rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .build()
+                    .unwrap();
+                let got = pool.install(|| {
+                    let mut batch = match lanes {
+                        None => e.start_batch(SEED, runs.clone()),
+                        Some(lanes) => e.start_batch_in(SEED, runs.clone(), lanes),
+                    };
+                    assert_eq!(batch.runs(), runs);
+                    drive_batch(batch.as_mut())
+                });
+                for ((run, seen), alone) in runs.clone().zip(&got).zip(&alone) {
                     assert!(
-                        *seen == alone,
-                        "{}: run {run} of batch {runs:?} differs from the run alone",
+                        seen == alone,
+                        "{}: run {run} of batch {runs:?} ({lanes:?}, {threads} threads) differs \
+                         from the run alone",
                         e.scenario().name
                     );
                 }
-                reference = got;
-            } else {
-                assert!(got == reference, "{}: 2 threads differ", e.scenario().name);
             }
         }
     }

@@ -2,11 +2,11 @@
 //! arrays — for controllers written in Python that drive many runs at once.
 
 use crate::Error;
-use crate::convert::{borrow_shaped, check_finite, metric_names};
+use crate::convert::{borrow_shaped, check_finite, lanes_of, metric_names};
 use crate::scenario::PyScenario;
 use crate::simulation::{CHUNK_AGENT_PERIODS, check_override};
 use core::ops::Range;
-use mms_experiment::{AnyBatch, ERRORS_PER_RUN, Experiment, Var};
+use mms_experiment::{AnyBatch, ERRORS_PER_RUN, Experiment, Lanes, Var};
 use numpy::ndarray::{Axis, Ix3};
 use numpy::prelude::*;
 use numpy::{PyArray1, PyArray2, PyArray3};
@@ -114,22 +114,26 @@ impl PyBatch {
 #[pymethods]
 impl PyBatch {
     /// Runs `runs` (a `range` with step 1, or a count R for `range(R)`) of a sweep with
-    /// `seed` (default: the scenario's `sweep.seed`, as `Simulation`) at t = 0.
+    /// `seed` (default: the scenario's `sweep.seed`, as `Simulation`) at t = 0, stepped in
+    /// packs of at most `lanes` runs (1, 4 or 8; default 8), with the same results for
+    /// every width.
     #[new]
-    #[pyo3(signature = (scenario, seed = None, runs = None))]
+    #[pyo3(signature = (scenario, seed = None, runs = None, lanes = None))]
     fn new(
         py: Python<'_>,
         scenario: Bound<'_, PyScenario>,
         seed: Option<u64>,
         runs: Option<&Bound<'_, PyAny>>,
+        lanes: Option<i64>,
     ) -> PyResult<Self> {
         let runs = match runs {
             Some(r) => runs_of(r)?,
             None => 0..1,
         };
+        let lanes = lanes_of(lanes)?.unwrap_or_else(Lanes::default_for_this_machine);
         let experiment = scenario.get().experiment();
         let seed = seed.unwrap_or(experiment.scenario().sweep.seed);
-        let batch = py.detach(|| experiment.start_batch(seed, runs));
+        let batch = py.detach(|| experiment.start_batch_in(seed, runs, lanes));
         Ok(PyBatch {
             batch,
             experiment,

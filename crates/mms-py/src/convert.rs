@@ -4,6 +4,7 @@
 
 use crate::Error;
 use mms_core::{Errors, Metric};
+use mms_experiment::Lanes;
 use mms_scenario::ScenarioError;
 use numpy::ndarray::{ArrayView, ArrayView2, Dimension};
 use numpy::prelude::*;
@@ -270,6 +271,20 @@ pub(crate) fn errors_to_dict<'py>(
         dict.set_item(name, v)?;
     }
     Ok(dict)
+}
+
+/// A `lanes=` argument: `None` for the default, else 1, 4 or 8 (any other integer, negative
+/// ones too, is a `ValueError` naming `lanes`).
+pub(crate) fn lanes_of(lanes: Option<i64>) -> PyResult<Option<Lanes>> {
+    match lanes {
+        None => Ok(None),
+        Some(w) => {
+            let width = usize::try_from(w).ok().and_then(Lanes::from_count);
+            let width = width
+                .ok_or_else(|| Error::Argument(format!("lanes: expected 1, 4 or 8, got {w}")))?;
+            Ok(Some(width))
+        }
+    }
 }
 
 #[cfg(test)]

@@ -3,7 +3,7 @@
 //! sweep in pieces (`sweep_chunk`, `merge_chunks`: how `mms.dask` spreads it over a cluster).
 
 use crate::Error;
-use crate::convert::{metric_names, py_to_value, value_to_py};
+use crate::convert::{lanes_of, metric_names, py_to_value, value_to_py};
 use crate::scenario::PyScenario;
 use core::num::NonZeroUsize;
 use core::sync::atomic::{AtomicBool, Ordering};
@@ -203,15 +203,9 @@ pub(crate) fn sweep(
     runs: Option<u64>,
     seed: Option<u64>,
     threads: Option<usize>,
-    lanes: Option<usize>,
+    lanes: Option<i64>,
 ) -> PyResult<SweepResult> {
-    let lanes = match lanes {
-        None => None,
-        Some(w) => Some(
-            Lanes::from_count(w)
-                .ok_or_else(|| Error::Argument(format!("lanes: expected 1, 4 or 8, got {w}")))?,
-        ),
-    };
+    let lanes = lanes_of(lanes)?;
     let options = SweepOptions {
         runs,
         seed,

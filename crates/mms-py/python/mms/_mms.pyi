@@ -302,7 +302,9 @@ class Simulation:
 class Batch:
     """R runs of a scenario stepped together: run r is, bit for bit,
     ``Simulation(scenario, seed, run=r)`` stepped alone. States are (R, n, m) arrays,
-    errors (R, 5) with columns ``error_names``."""
+    errors (R, 5) with columns ``error_names``. An ideal scenario's runs are stepped in
+    SIMD lanes, in packs of at most ``lanes`` runs (1, 4 or 8; default 8), with the same
+    results for every width."""
 
     error_names: ClassVar[tuple[str, str, str, str, str]]
     """The columns of ``errors()`` and ``step()``: the order of ``METRICS``."""
@@ -312,6 +314,7 @@ class Batch:
         scenario: Scenario,
         seed: int | None = None,
         runs: range | int | None = None,
+        lanes: int | None = None,
     ) -> Self: ...
     def __len__(self) -> int: ...
     @property
