@@ -340,27 +340,41 @@ impl<T: Real, const M: usize> SerialArm<T, M> {
     /// The transforms ⁱX_λ(i) = X_J(q_i) X_T,i: E_i = Rz(q_i)ᵀ E_T,i, r_i = r_T,i.
     #[inline(always)]
     fn transforms(&self, q: &Vector<T, M>) -> Transforms<T, M> {
-        let angles = T::sin_cos_each::<M>(core::array::from_fn(|i| q[i]));
-        core::array::from_fn(|i| {
+        let mut angles = [T::zero(); M];
+        for (angle, &qi) in angles.iter_mut().zip(q.iter()) {
+            *angle = qi;
+        }
+        let angles = T::sin_cos_each::<M>(angles);
+        // A loop, not `array::from_fn`, which is not inlined into the vectorised period.
+        let mut x = [(Matrix3::zeros(), Vector3::zeros()); M];
+        for (i, (xi, model)) in x.iter_mut().zip(&self.model).enumerate() {
             let (s, c) = angles[i];
-            let e = &self.model[i].e_tree;
-            let (r0, r1) = (e.row(0), e.row(1));
-            let mut x = *e;
-            x.set_row(0, &(r0 * c + r1 * s));
-            x.set_row(1, &(r1 * c - r0 * s));
-            (x, self.model[i].r_tree)
-        })
+            let e = &model.e_tree;
+            let mut rotated = *e;
+            for col in 0..3 {
+                let (r0, r1) = (e[(0, col)], e[(1, col)]);
+                rotated[(0, col)] = r0 * c + r1 * s;
+                rotated[(1, col)] = r1 * c - r0 * s;
+            }
+            *xi = (rotated, model.r_tree);
+        }
+        x
     }
 
     /// CRBA over given transforms.
     #[inline(always)]
     fn crba(&self, x: &Transforms<T, M>) -> Matrix<T, M> {
-        let mut composite = self.bodies;
         let mut h = Matrix::<T, M>::zeros();
+        // Iᶜ_i, from the tip down: body i − 1's own inertia plus Iᶜ_i in its frame is
+        // Iᶜ_(i−1) (a chain: link i's only child is i + 1).
+        let Some(&tip) = self.bodies.last() else {
+            return h;
+        };
+        let mut composite = tip;
         for i in (0..M).rev() {
-            let ic = composite[i];
+            let ic = composite;
             if i > 0 {
-                composite[i - 1] = composite[i - 1].add(&ic.in_parent(&x[i].0, &x[i].1));
+                composite = self.bodies[i - 1].add(&ic.in_parent(&x[i].0, &x[i].1));
             }
             // F = Iᶜ_i S_i with S_i = (e_z, 0): (Ī e_z, −h × e_z).
             let mut n = ic.i.column(2).into_owned();

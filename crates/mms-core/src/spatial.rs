@@ -16,6 +16,54 @@
 use crate::lanes::Real;
 use nalgebra::{Matrix3, Vector3};
 
+// The 3 × 3 products of the recursive algorithms, written out entry by entry in the very
+// operations and order of nalgebra's own (`a * b` sums a_ik b_kj over k = 0, 1, 2, adding
+// each product to the sum so far, `a.tr_mul(v)` is the dot product (a_0j v_0 + a_1j v_1) +
+// a_2j v_2), so the same bits (`tests` below); nalgebra's generic routines are not inlined
+// into the vectorised period and run there in the baseline instruction set, these are.
+
+/// a · b.
+#[inline(always)]
+pub(crate) fn mul_mat<T: Real>(a: &Matrix3<T>, b: &Matrix3<T>) -> Matrix3<T> {
+    let (a, b) = (&a.data.0, &b.data.0);
+    // Column-major: a[k][i] is a_ik.
+    let entry = |i: usize, j: usize| {
+        let mut acc = a[0][i] * b[j][0];
+        acc = a[1][i] * b[j][1] + acc;
+        a[2][i] * b[j][2] + acc
+    };
+    let column = |j: usize| [entry(0, j), entry(1, j), entry(2, j)];
+    Matrix3::from_array_storage(nalgebra::ArrayStorage([column(0), column(1), column(2)]))
+}
+
+/// a · v.
+#[inline(always)]
+pub(crate) fn mul_vec<T: Real>(a: &Matrix3<T>, v: &Vector3<T>) -> Vector3<T> {
+    let a = &a.data.0;
+    let entry = |i: usize| {
+        let mut acc = a[0][i] * v.x;
+        acc = a[1][i] * v.y + acc;
+        a[2][i] * v.z + acc
+    };
+    Vector3::new(entry(0), entry(1), entry(2))
+}
+
+/// aᵀ · v.
+#[inline(always)]
+pub(crate) fn tr_mul_vec<T: Real>(a: &Matrix3<T>, v: &Vector3<T>) -> Vector3<T> {
+    let a = &a.data.0;
+    let entry = |j: usize| a[j][0] * v.x + a[j][1] * v.y + a[j][2] * v.z;
+    Vector3::new(entry(0), entry(1), entry(2))
+}
+
+/// aᵀ.
+#[inline(always)]
+pub(crate) fn transpose<T: Real>(a: &Matrix3<T>) -> Matrix3<T> {
+    let a = &a.data.0;
+    let column = |j: usize| [a[0][j], a[1][j], a[2][j]];
+    Matrix3::from_array_storage(nalgebra::ArrayStorage([column(0), column(1), column(2)]))
+}
+
 /// The cross-product matrix v× (v× w = v × w).
 #[inline(always)]
 pub(crate) fn skew<T: Real>(v: &Vector3<T>) -> Matrix3<T> {
@@ -236,18 +284,23 @@ impl<T: Real> SpatialInertia<T> {
     /// I · (ω, v) = (Ī ω + h × v, m v − h × ω).
     #[inline(always)]
     pub fn mul_motion(&self, w: &Vector3<T>, v: &Vector3<T>) -> (Vector3<T>, Vector3<T>) {
-        (self.i * w + self.h.cross(v), v * self.m - self.h.cross(w))
+        (
+            mul_vec(&self.i, w) + self.h.cross(v),
+            v * self.m - self.h.cross(w),
+        )
     }
 
     /// The same inertia in the parent frame, given Featherstone's (E, r) from parent to this
     /// frame (Xᵀ* I X): h' = Eᵀ h + m r, Ī' = Eᵀ Ī E − r× (Eᵀh)× − (Eᵀh + m r)× r×.
     #[inline(always)]
     pub fn in_parent(&self, e: &Matrix3<T>, r: &Vector3<T>) -> Self {
-        let et = e.transpose();
-        let h_rot = et * self.h;
+        let et = transpose(e);
+        let h_rot = mul_vec(&et, &self.h);
         let h = h_rot + r * self.m;
         let rx = skew(r);
-        let i = et * self.i * e - rx * skew(&h_rot) - skew(&h) * rx;
+        let i = mul_mat(&mul_mat(&et, &self.i), e)
+            - mul_mat(&rx, &skew(&h_rot))
+            - mul_mat(&skew(&h), &rx);
         SpatialInertia { m: self.m, h, i }
     }
 
@@ -269,7 +322,7 @@ pub(crate) fn motion_to_child<T: Real>(
     w: &Vector3<T>,
     v: &Vector3<T>,
 ) -> (Vector3<T>, Vector3<T>) {
-    (e * w, e * (v - r.cross(w)))
+    (mul_vec(e, w), mul_vec(e, &(v - r.cross(w))))
 }
 
 /// Featherstone's Xᵀ·f for a force vector (n, f) in the child frame, with X = (E, r) from
@@ -281,8 +334,8 @@ pub(crate) fn force_to_parent<T: Real>(
     n: &Vector3<T>,
     f: &Vector3<T>,
 ) -> (Vector3<T>, Vector3<T>) {
-    let fp = e.tr_mul(f);
-    (e.tr_mul(n) + r.cross(&fp), fp)
+    let fp = tr_mul_vec(e, f);
+    (tr_mul_vec(e, n) + r.cross(&fp), fp)
 }
 
 /// Featherstone's v ×* f: (ω × n + v × f, ω × f).
@@ -337,4 +390,49 @@ pub(crate) fn solve_spd<T: Real, const M: usize>(
         }
     }
     x
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// A number from the bits of any finite f64 of moderate size, zeros and units included.
+    fn entry() -> impl Strategy<Value = f64> {
+        prop_oneof![
+            -1e3..1e3_f64,
+            Just(0.0),
+            Just(-0.0),
+            Just(1.0),
+            (-60i32..60, -1.0..1.0_f64).prop_map(|(e, m)| m * 2f64.powi(e)),
+        ]
+    }
+
+    fn matrix() -> impl Strategy<Value = Matrix3<f64>> {
+        proptest::array::uniform9(entry()).prop_map(|e| Matrix3::from_column_slice(&e))
+    }
+
+    fn vector() -> impl Strategy<Value = Vector3<f64>> {
+        proptest::array::uniform3(entry()).prop_map(|e| Vector3::from_column_slice(&e))
+    }
+
+    fn bits(m: &[f64]) -> Vec<u64> {
+        m.iter().map(|x| x.to_bits()).collect()
+    }
+
+    proptest! {
+        /// The written-out products are nalgebra's, bit for bit.
+        #[test]
+        fn products_are_nalgebras(a in matrix(), b in matrix(), v in vector()) {
+            prop_assert_eq!(bits(mul_mat(&a, &b).as_slice()), bits((a * b).as_slice()));
+            prop_assert_eq!(bits(mul_vec(&a, &v).as_slice()), bits((a * v).as_slice()));
+            prop_assert_eq!(bits(tr_mul_vec(&a, &v).as_slice()), bits(a.tr_mul(&v).as_slice()));
+            prop_assert_eq!(bits(transpose(&a).as_slice()), bits(a.transpose().as_slice()));
+            // Eᵀ v as a product with the transpose, as the inertia's change of frame writes it.
+            prop_assert_eq!(
+                bits(mul_vec(&transpose(&a), &v).as_slice()),
+                bits((a.transpose() * v).as_slice())
+            );
+        }
+    }
 }
