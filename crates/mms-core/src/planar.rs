@@ -2,7 +2,7 @@
 //! of length l_k, mass m_k, centre of mass at distance c_k along the link from joint k and
 //! inertia I_k about it; gravity g along −y. Angles are measured from the horizontal, joint
 //! k's relative to link k − 1, so link k points along θ_k = q_1 + … + q_k. With two links
-//! this is the paper's arm ([`Planar2`](crate::Planar2)).
+//! this is the paper's arm ([`Planar2`]).
 //!
 //! The algorithms are the planar forms of the recursive ones of [`SerialArm`]: with
 //! u_k = (cos θ_k, sin θ_k), joint positions p_(k+1) = p_k + l_k u_k and d_k = l_k u_k,

@@ -202,14 +202,14 @@ fn dot<T: RealField + Copy>(a: &[T], b: &[T]) -> T {
 }
 
 /// A Cholesky factor L Lᵀ = P (L + diag P) Pᵀ in envelope (skyline) rows: row i of L holds
-/// columns first[i]..=i, where first[i] is the first non-zero of row i of the permuted
+/// columns `first[i]..=i`, where `first[i]` is the first non-zero of row i of the permuted
 /// matrix.
 struct EnvelopeCholesky<T> {
-    /// order[new] = old agent index.
+    /// `order[new]` = old agent index.
     order: Vec<usize>,
-    /// first[i]: the first column stored in row i.
+    /// `first[i]`: the first column stored in row i.
     first: Vec<usize>,
-    /// row_start[i]: where row i starts in `values`.
+    /// `row_start[i]`: where row i starts in `values`.
     row_start: Vec<usize>,
     values: Vec<T>,
 }
@@ -284,7 +284,7 @@ impl<T: RealField + Copy> EnvelopeCholesky<T> {
         })
     }
 
-    /// Row i of L: columns first[i]..=i.
+    /// Row i of L: columns `first[i]..=i`.
     fn row(&self, i: usize) -> &[T] {
         let len = i - self.first[i] + 1;
         &self.values[self.row_start[i]..self.row_start[i] + len]

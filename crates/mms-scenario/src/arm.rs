@@ -193,7 +193,7 @@ impl<const M: usize> TeamArm<M> {
     }
 }
 
-/// Vector<M> → Vector<2> and back for the `Planar2` variant (M = 2 there).
+/// `Vector<M>` → `Vector<2>` and back for the `Planar2` variant (M = 2 there).
 #[inline(always)]
 fn to2<T: Real, const M: usize>(v: &Vector<T, M>) -> Vector<T, 2> {
     Vector::<T, 2>::from_fn(|k, _| v[k])

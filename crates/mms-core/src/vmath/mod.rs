@@ -2,7 +2,7 @@
 //! angle of every model evaluation), vectorised for the lane vectors and the same bits for
 //! every lane width.
 //!
-//! The scalar path calls the `libm` crate (a port of musl's fdlibm): [`sin_cos`] is
+//! The scalar path calls the `libm` crate (a port of musl's fdlibm): [`sin_cos`](fn@sin_cos) is
 //! `libm::sincos`, whatever the platform's C library, with or without `std`. The lane vectors
 //! call [`sin_cos_lanes`]: a lane-wise port of the same algorithm, written anew over a number
 //! type with bit access rather than copied — `sincos` (s_sin.c) with the medium range of
@@ -39,7 +39,7 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     libm::sincos(x)
 }
 
-/// (sin x, cos x) of every lane, bit for bit [`sin_cos`] lane by lane, in the best
+/// (sin x, cos x) of every lane, bit for bit [`sin_cos`](fn@sin_cos) lane by lane, in the best
 /// instruction set of this CPU.
 #[inline]
 pub fn sin_cos_lanes<const N: usize>(x: &[f64; N]) -> ([f64; N], [f64; N]) {
@@ -71,7 +71,7 @@ pub fn pow(x: f64, y: f64) -> f64 {
     pow_lanes(&[x], &[y])[0]
 }
 
-/// [`pow`] of every lane, in the best instruction set of this CPU.
+/// [`pow`](fn@pow) of every lane, in the best instruction set of this CPU.
 #[inline]
 pub fn pow_lanes<const N: usize>(x: &[f64; N], y: &[f64; N]) -> [f64; N] {
     pow_lanes_in(Isa::detect(), x, y)
