@@ -168,14 +168,15 @@ impl<const M: usize> PlanarArm<f64, M> {
 impl<T: Real, const M: usize> PlanarArm<T, M> {
     #[inline(always)]
     fn kinematics(&self, q: &Vector<T, M>) -> Kinematics<T, M> {
-        let mut u = [Vector2::zeros(); M];
+        // Loops, not `array::from_fn`, which is not inlined into the vectorised period.
+        let (mut u, mut d) = ([Vector2::zeros(); M], [Vector2::zeros(); M]);
         let (mut s, mut c) = (T::zero(), T::one());
-        let angles = T::sin_cos_each::<M>(core::array::from_fn(|k| q[k]));
+        let angles = T::sin_cos_each::<M>(q.data.0[0]);
         for (k, &(sk, ck)) in angles.iter().enumerate() {
             (s, c) = (s * ck + c * sk, c * ck - s * sk);
             u[k] = Vector2::new(c, s);
+            d[k] = u[k] * self.links[k].length;
         }
-        let d = core::array::from_fn(|k| u[k] * self.links[k].length);
         Kinematics { u, d }
     }
 

@@ -340,11 +340,7 @@ impl<T: Real, const M: usize> SerialArm<T, M> {
     /// The transforms ⁱX_λ(i) = X_J(q_i) X_T,i: E_i = Rz(q_i)ᵀ E_T,i, r_i = r_T,i.
     #[inline(always)]
     fn transforms(&self, q: &Vector<T, M>) -> Transforms<T, M> {
-        let mut angles = [T::zero(); M];
-        for (angle, &qi) in angles.iter_mut().zip(q.iter()) {
-            *angle = qi;
-        }
-        let angles = T::sin_cos_each::<M>(angles);
+        let angles = T::sin_cos_each::<M>(q.data.0[0]);
         // A loop, not `array::from_fn`, which is not inlined into the vectorised period.
         let mut x = [(Matrix3::zeros(), Vector3::zeros()); M];
         for (i, (xi, model)) in x.iter_mut().zip(&self.model).enumerate() {
