@@ -193,8 +193,8 @@ fn sin_cos_edges_are_libm() {
 }
 
 /// At the high word of 9π/4, where the cases by range end: vectors whose lanes all lie
-/// above it (the cases are then skipped), all at or below it, and mixed, in every
-/// instruction set.
+/// above it (the cases are then skipped), all at or below it, and mixed, each next to
+/// another of either kind, in every instruction set.
 #[test]
 fn sin_cos_around_nine_pi_over_four_is_libm() {
     let edge = [
@@ -213,6 +213,21 @@ fn sin_cos_around_nine_pi_over_four_is_libm() {
     vectors.push([edge[3], edge[4], -edge[3], 30.0, -31.5, 1e5, 7.5, -8.0]);
     vectors.push([edge[3], edge[4], -edge[3], 30.0, edge[2], 1e5, 7.5, -8.0]);
     vectors.push([edge[1], 0.1, 1e-9, 3.0, -edge[4], 1e5, 7.5, -8.0]);
+    // Lanes beyond the port (huge, infinite, NaN, a multiple of π/2 that needs more than
+    // one round) in a vector above 9π/4 next to one below it, both ways round.
+    let beyond = [
+        ulps(FRAC_PI_2 * 1024.0, 1),
+        1e7,
+        f64::INFINITY,
+        -40.0,
+        f64::NAN,
+        12.0,
+        -1e9,
+        20.0,
+    ];
+    vectors.push(beyond);
+    vectors.push([0.5, -1.0, 2.0, edge[0], 1e7, -0.25, 3.5, 6.0]);
+    vectors.push(beyond);
     for isa in Isa::ALL.into_iter().filter(|i| i.is_supported()) {
         for pair in vectors.windows(2) {
             let out = sin_cos_lanes_in(isa, &[pair[0], pair[1]]);

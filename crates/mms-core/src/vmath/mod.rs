@@ -200,46 +200,76 @@ fn pow_loop_staged<const N: usize, const K: usize>(
 type SinCosOut<const N: usize, const K: usize> = [([f64; N], [f64; N]); K];
 
 /// The ported sine-cosine over the lanes of K vectors: a branch-free body the compiler
-/// vectorises across the lanes, the K vectors' computations interleaved (the short
-/// inner loop is unrolled), then `libm` in the lanes beyond the port.
+/// vectorises, then `libm` in the lanes beyond the port.
+///
+/// The body runs over the values as one flat run of N·K (or, where the vectors are of
+/// different kinds, over each vector's N), with the sines and the cosines written to
+/// arrays of their own and only whether some lane lies beyond the port kept: a loop whose
+/// loads and stores are all contiguous, which the compiler cuts into whole vectors of the
+/// instruction set. (Written as N lanes inside K vectors, the AVX2 build gathered each
+/// vector's values from memory one by one and scattered the results back.)
 #[inline(always)]
-#[allow(clippy::needless_range_loop)]
 fn sin_cos_loop<const N: usize, const K: usize>(x: &[[f64; N]; K], out: &mut SinCosOut<N, K>) {
-    let mut beyond = [[false; N]; K];
-    // Whether some lane lies below 9π/4, where fdlibm has its cases by range (else they are
-    // not evaluated: the same bits, less work).
-    let low = x.iter().flatten().fold(false, |a, &v| a | is_low(v));
-    if low {
-        for i in 0..N {
-            for k in 0..K {
-                (out[k].0[i], out[k].1[i], beyond[k][i]) = sin_cos_in_range::<f64, true>(x[k][i]);
-            }
+    // Per vector, whether some lane lies below 9π/4, where fdlibm has its cases by range
+    // (else they are not evaluated: the same bits, less work).
+    let mut low = [false; K];
+    for (low, x) in low.iter_mut().zip(x) {
+        *low = x.iter().fold(false, |a, &v| a | is_low(v));
+    }
+    let all_low = low.iter().fold(true, |a, &l| a & l);
+    let none_low = !low.iter().fold(false, |a, &l| a | l);
+    let (mut sin, mut cos) = ([[0.0; N]; K], [[0.0; N]; K]);
+    let beyond = if all_low || none_low {
+        let (x, sin, cos) = (
+            x.as_flattened(),
+            sin.as_flattened_mut(),
+            cos.as_flattened_mut(),
+        );
+        if all_low {
+            sin_cos_run::<true>(x, sin, cos)
+        } else {
+            sin_cos_run::<false>(x, sin, cos)
         }
     } else {
-        for i in 0..N {
-            for k in 0..K {
-                (out[k].0[i], out[k].1[i], beyond[k][i]) = sin_cos_in_range::<f64, false>(x[k][i]);
-            }
+        let mut beyond = false;
+        for (((x, sin), cos), &low) in x.iter().zip(&mut sin).zip(&mut cos).zip(&low) {
+            beyond |= if low {
+                sin_cos_run::<true>(x, sin, cos)
+            } else {
+                sin_cos_run::<false>(x, sin, cos)
+            };
         }
+        beyond
+    };
+    for ((out, sin), cos) in out.iter_mut().zip(sin).zip(cos) {
+        *out = (sin, cos);
     }
-    let any = |b: &[bool; N]| b.iter().fold(false, |a, &b| a | b);
-    if beyond.iter().fold(false, |a, b| a | any(b)) {
-        sin_cos_beyond(x, &beyond, out);
+    if beyond {
+        sin_cos_beyond(x, out);
     }
 }
 
-/// `libm::sincos` in the lanes beyond the port.
+/// The port over `x` into `sin` and `cos` (of x's length): whether some value lies beyond it.
+#[inline(always)]
+fn sin_cos_run<const LOW: bool>(x: &[f64], sin: &mut [f64], cos: &mut [f64]) -> bool {
+    let mut beyond = false;
+    for ((&x, sin), cos) in x.iter().zip(sin).zip(cos) {
+        let b;
+        (*sin, *cos, b) = sin_cos_in_range::<f64, LOW>(x);
+        beyond |= b;
+    }
+    beyond
+}
+
+/// `libm::sincos` in the lanes beyond the port (each lane asked again whether it is: the
+/// answer does not depend on whether the cases below 9π/4 were evaluated).
 #[cold]
 #[inline(never)]
-fn sin_cos_beyond<const N: usize, const K: usize>(
-    x: &[[f64; N]; K],
-    beyond: &[[bool; N]; K],
-    out: &mut SinCosOut<N, K>,
-) {
-    for k in 0..K {
-        for i in 0..N {
-            if beyond[k][i] {
-                (out[k].0[i], out[k].1[i]) = sin_cos(x[k][i]);
+fn sin_cos_beyond<const N: usize, const K: usize>(x: &[[f64; N]; K], out: &mut SinCosOut<N, K>) {
+    for (x, (sin, cos)) in x.iter().zip(out) {
+        for ((&x, sin), cos) in x.iter().zip(sin).zip(cos) {
+            if sin_cos_in_range::<f64, true>(x).2 {
+                (*sin, *cos) = sin_cos(x);
             }
         }
     }
