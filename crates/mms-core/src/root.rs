@@ -14,6 +14,10 @@ use crate::shaping::Shaping;
 /// below a few ulps, and the solve once every lane has stopped.
 pub const ROOT_ITERATIONS: usize = 80;
 
+/// A Newton step below this fraction of the iterate, √ε/2 = 2^-27, ends a lane's solve
+/// (the next step would be below ε: convergence is quadratic there).
+const QUADRATIC_STOP: f64 = 7.450_580_596_923_828e-9;
+
 /// sign(r)·m for m ≥ 0 (or NaN), by selects: −m for r < 0, m for r > 0, r itself for r = ±0
 /// or NaN. The same numbers as `signum(r) * m` wherever r is not NaN, but a NaN r comes back
 /// with its own bits: a product of two NaNs keeps whichever the compiler put first, and
@@ -76,15 +80,17 @@ pub fn velocity_root_argument_each<T: Real, const K: usize>(
     let kk = T::splat(k);
     let p = T::splat(1.0 / alpha2);
     let mut lo = [zero; K];
-    let mut hi = T::powf_each(w, [a2; K]);
+    // The bracket's top into an array of its own: a select back into the array it reads
+    // from becomes a masked store, which the next load of the array then waits for.
+    let top = T::powf_each(w, [a2; K]);
+    let mut hi = [zero; K];
     for j in 0..K {
         let (bound, exists) = psi.upper_inverse(w[j] / kk);
-        hi[j] = T::select(exists & bound.lt(hi[j]), bound, hi[j]);
+        hi[j] = T::select(exists & bound.lt(top[j]), bound, top[j]);
     }
-    let eps = f64::EPSILON;
-    let quadratic_stop = T::splat(libm::sqrt(eps) * 0.5);
+    let quadratic_stop = T::splat(QUADRATIC_STOP);
     let two = T::splat(2.0);
-    let two_eps = T::splat(2.0 * eps);
+    let two_eps = T::splat(2.0 * f64::EPSILON);
     let mut y = hi;
     let mut active = nonzero;
     for _ in 0..ROOT_ITERATIONS {
@@ -112,4 +118,17 @@ pub fn velocity_root_argument_each<T: Real, const K: usize>(
         out[j] = T::select(nonzero[j], with_sign_of(r[j], y[j]), zero);
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::QUADRATIC_STOP;
+
+    #[test]
+    fn quadratic_stop_is_half_the_root_of_epsilon() {
+        assert_eq!(
+            QUADRATIC_STOP.to_bits(),
+            (libm::sqrt(f64::EPSILON) * 0.5).to_bits()
+        );
+    }
 }
