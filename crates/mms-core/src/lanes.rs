@@ -329,6 +329,12 @@ fn each<U: Copy + Default, const N: usize>(mut f: impl FnMut(usize) -> U) -> [U;
     out
 }
 
+/// A lane mask's lane for a truth value: all ones (−1) for true, zero for false.
+#[inline(always)]
+fn truth(b: bool) -> i64 {
+    -(b as i64)
+}
+
 macro_rules! lane_vector {
     ($name:ident, $mask:ident, $n:literal, $align:literal) => {
         /// A vector of
@@ -339,9 +345,25 @@ macro_rules! lane_vector {
         pub struct $name(pub [f64; $n]);
 
         /// The per-lane truth values of a comparison of
-        #[doc = concat!("[`", stringify!($name), "`]s.")]
+        #[doc = concat!("[`", stringify!($name), "`]s,")]
+        /// each lane all ones where true and zero where false: the form of the instruction
+        /// sets' own vector masks, so that a mask stays in a vector register between the
+        /// comparison that makes it and the selects that use it.
         #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-        pub struct $mask(pub [bool; $n]);
+        pub struct $mask([i64; $n]);
+
+        impl $mask {
+            /// The mask whose lane i is `lanes[i]`.
+            #[inline(always)]
+            pub fn from_array(lanes: [bool; $n]) -> Self {
+                $mask(each(|i| truth(lanes[i])))
+            }
+            /// Every lane's truth value.
+            #[inline(always)]
+            pub fn to_array(self) -> [bool; $n] {
+                each(|i| self.0[i] < 0)
+            }
+        }
 
         impl $name {
             /// Lane `i` = `f(i)`.
@@ -359,26 +381,26 @@ macro_rules! lane_vector {
             }
             #[inline(always)]
             fn test(self, o: Self, f: impl Fn(f64, f64) -> bool) -> $mask {
-                $mask(each(|i| f(self.0[i], o.0[i])))
+                $mask(each(|i| truth(f(self.0[i], o.0[i]))))
             }
         }
 
         impl Mask for $mask {
             #[inline(always)]
             fn splat(b: bool) -> Self {
-                $mask([b; $n])
+                $mask([truth(b); $n])
             }
             #[inline(always)]
             fn lane(self, i: usize) -> bool {
-                self.0[i]
+                self.0[i] < 0
             }
             #[inline(always)]
             fn any(self) -> bool {
-                self.0.iter().fold(false, |a, &b| a | b)
+                self.0.iter().fold(0, |a, &b| a | b) < 0
             }
             #[inline(always)]
             fn all(self) -> bool {
-                self.0.iter().fold(true, |a, &b| a & b)
+                self.0.iter().fold(-1, |a, &b| a & b) < 0
             }
         }
 
@@ -526,11 +548,11 @@ macro_rules! lane_vector {
             }
             #[inline(always)]
             fn is_finite(self) -> $mask {
-                $mask(each(|i| self.0[i].is_finite()))
+                $mask(each(|i| truth(self.0[i].is_finite())))
             }
             #[inline(always)]
             fn select(mask: $mask, yes: Self, no: Self) -> Self {
-                $name(each(|i| if mask.0[i] { yes.0[i] } else { no.0[i] }))
+                $name(each(|i| if mask.0[i] < 0 { yes.0[i] } else { no.0[i] }))
             }
             #[inline(always)]
             fn sin_cos(self) -> (Self, Self) {

@@ -692,6 +692,43 @@ proptest! {
         });
     }
 
+    /// A mask's operations are each lane's bool operations, for masks built from arrays and
+    /// from comparisons.
+    #[test]
+    fn masks_are_lanewise_bools(a in prop::array::uniform8(any::<bool>()),
+                                b in prop::array::uniform8(any::<bool>()),
+                                x in lanes(edgy()), y in lanes(edgy())) {
+        let (ma, mb) = (Mask8::from_array(a), Mask8::from_array(b));
+        prop_assert_eq!(ma.to_array(), a);
+        let lanewise = |m: Mask8, f: &dyn Fn(usize) -> bool| -> Checked {
+            for i in 0..8 {
+                prop_assert_eq!(m.lane(i), f(i), "lane {}", i);
+                prop_assert_eq!(m.to_array()[i], f(i), "lane {}", i);
+            }
+            prop_assert_eq!(m.any(), (0..8).any(f));
+            prop_assert_eq!(m.all(), (0..8).all(f));
+            Ok(())
+        };
+        lanewise(ma & mb, &|i| a[i] & b[i])?;
+        lanewise(ma | mb, &|i| a[i] | b[i])?;
+        lanewise(!ma, &|i| !a[i])?;
+        lanewise(Mask8::splat(a[0]), &|_| a[0])?;
+        let (vx, vy) = (F64x8(x), F64x8(y));
+        lanewise(vx.lt(vy), &|i| x[i] < y[i])?;
+        lanewise(vy.le(vx), &|i| y[i] <= x[i])?;
+        lanewise(!vx.equal(vy), &|i| x[i] != y[i])?;
+        lanewise(vx.is_finite(), &|i| x[i].is_finite())?;
+        let picked = F64x8::select(Mask8::from_array(a), vx, vy);
+        for i in 0..8 {
+            let want = if a[i] { x[i] } else { y[i] };
+            prop_assert_eq!(picked.0[i].to_bits(), want.to_bits());
+        }
+        let m4 = Mask4::from_array([a[0], a[1], a[2], a[3]]);
+        prop_assert_eq!((!m4 | m4).all(), true);
+        prop_assert_eq!((!m4 & m4).any(), false);
+        prop_assert_eq!(m4.to_array(), [a[0], a[1], a[2], a[3]]);
+    }
+
     #[test]
     fn shaping_is_lanewise(psi in shaping(), z in lanes(clamp_edges())) {
         every_width!(z, |z| check_shaping::<L>(&psi, z));
