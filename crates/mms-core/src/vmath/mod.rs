@@ -68,7 +68,17 @@ pub fn sin_cos_lanes_in<const N: usize, const K: usize>(
 /// without `std`).
 #[inline(never)]
 pub fn pow(x: f64, y: f64) -> f64 {
-    pow_lanes(&[x], &[y])[0]
+    multiversion::pow_one_in(Isa::detect(), x, y)
+}
+
+/// The ported power of one pair, the platform's outside the port: [`pow_loop`] of one lane,
+/// its arguments and result in registers.
+#[inline(always)]
+fn pow_one(x: f64, y: f64) -> f64 {
+    match pow_in_range(x, y) {
+        (_, true) => platform_pow(x, y),
+        (p, false) => p,
+    }
 }
 
 /// [`pow`](fn@pow) of every lane, in the best instruction set of this CPU.
@@ -279,7 +289,21 @@ fn sin_cos_beyond<const N: usize, const K: usize>(x: &[[f64; N]; K], out: &mut S
 /// call of the one asked for.
 #[allow(unsafe_code)]
 mod multiversion {
-    use super::{Isa, SinCosOut, pow_loop, sin_cos_loop};
+    use super::{Isa, SinCosOut, pow_loop, pow_one, sin_cos_loop};
+
+    /// [`pow_one`] in `isa` if this CPU has it, else portable.
+    #[inline]
+    pub(super) fn pow_one_in(isa: Isa, x: f64, y: f64) -> f64 {
+        match isa {
+            // SAFETY: this CPU has every feature `x86::pow_one_avx512` is compiled with.
+            #[cfg(target_arch = "x86_64")]
+            Isa::Avx512 if isa.is_supported() => unsafe { x86::pow_one_avx512(x, y) },
+            // SAFETY: as above, for `x86::pow_one_avx2`.
+            #[cfg(target_arch = "x86_64")]
+            Isa::Avx2 if isa.is_supported() => unsafe { x86::pow_one_avx2(x, y) },
+            _ => pow_one(x, y),
+        }
+    }
 
     /// [`sin_cos_loop`] in `isa` if this CPU has it, else portable.
     #[inline]
@@ -341,7 +365,16 @@ mod multiversion {
     #[cfg(target_arch = "x86_64")]
     mod x86 {
         use super::super::rows::{exp_rows4, exp_rows8, log_rows4, log_rows8};
-        use super::super::{SinCosOut, pow_loop, pow_loop_staged, sin_cos_loop};
+        use super::super::{SinCosOut, pow_loop, pow_loop_staged, pow_one, sin_cos_loop};
+
+        #[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2,fma")]
+        pub(super) fn pow_one_avx512(x: f64, y: f64) -> f64 {
+            pow_one(x, y)
+        }
+        #[target_feature(enable = "avx2,fma")]
+        pub(super) fn pow_one_avx2(x: f64, y: f64) -> f64 {
+            pow_one(x, y)
+        }
 
         #[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2,fma")]
         #[inline]
