@@ -137,13 +137,15 @@ fn pow_loop<const N: usize, const K: usize>(
     y: &[[f64; N]; K],
     out: &mut [[f64; N]; K],
 ) {
-    let mut outside = [[false; N]; K];
+    let mut outside = [[0; N]; K];
     for i in 0..N {
         for k in 0..K {
-            (out[k][i], outside[k][i]) = pow_in_range(x[k][i], y[k][i]);
+            let o;
+            (out[k][i], o) = pow_in_range(x[k][i], y[k][i]);
+            outside[k][i] = lane_flag(o);
         }
     }
-    if outside.iter().flatten().fold(false, |a, &b| a | b) {
+    if any_flag(&outside) {
         pow_outside(x, y, &outside, out);
     }
 }
@@ -154,12 +156,12 @@ fn pow_loop<const N: usize, const K: usize>(
 fn pow_outside<const N: usize, const K: usize>(
     x: &[[f64; N]; K],
     y: &[[f64; N]; K],
-    outside: &[[bool; N]; K],
+    outside: &[[i64; N]; K],
     out: &mut [[f64; N]; K],
 ) {
     for k in 0..K {
         for i in 0..N {
-            if outside[k][i] {
+            if outside[k][i] != 0 {
                 out[k][i] = platform_pow(x[k][i], y[k][i]);
             }
         }
@@ -186,12 +188,13 @@ fn pow_loop_staged<const N: usize, const K: usize>(
     }
     let rows = index.map(|i| log_rows(&i));
     let (mut ehi, mut elo) = ([[0.0; N]; K], [[0.0; N]; K]);
-    let mut outside = [[false; N]; K];
+    let mut outside = [[0; N]; K];
     for i in 0..N {
         for k in 0..K {
             let [invc, logc, logc_tail] = [rows[k][0][i], rows[k][1][i], rows[k][2][i]];
-            (ehi[k][i], elo[k][i], outside[k][i]) =
-                log_stage(x[k][i], y[k][i], invc, logc, logc_tail);
+            let o;
+            (ehi[k][i], elo[k][i], o) = log_stage(x[k][i], y[k][i], invc, logc, logc_tail);
+            outside[k][i] = lane_flag(o);
             index[k][i] = exp_index(ehi[k][i]) as u64;
         }
     }
@@ -201,9 +204,22 @@ fn pow_loop_staged<const N: usize, const K: usize>(
             out[k][i] = exp_stage(ehi[k][i], elo[k][i], rows[k][0][i], rows[k][1][i]);
         }
     }
-    if outside.iter().flatten().fold(false, |a, &b| a | b) {
+    if any_flag(&outside) {
         pow_outside(x, y, &outside, out);
     }
+}
+
+/// A lane's truth as a whole 64-bit lane, all ones or zero: the form of a vector
+/// comparison's result, stored as it is (a `bool` per lane would be packed into bytes).
+#[inline(always)]
+fn lane_flag(b: bool) -> i64 {
+    -(b as i64)
+}
+
+/// Whether some lane's flag is set.
+#[inline(always)]
+fn any_flag<const N: usize, const K: usize>(flags: &[[i64; N]; K]) -> bool {
+    flags.iter().flatten().fold(0, |a, &b| a | b) != 0
 }
 
 /// (sin, cos) of K vectors of N lanes.
