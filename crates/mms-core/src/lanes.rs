@@ -631,6 +631,12 @@ pub(crate) fn zero_vector<T: Real, const M: usize>() -> crate::Vector<T, M> {
     vector_from_fn(|_| T::zero())
 }
 
+/// The M × M zero matrix, built as an array (as [`vector_from_fn`]).
+#[inline(always)]
+pub(crate) fn zero_matrix<T: Real, const M: usize>() -> crate::Matrix<T, M> {
+    crate::Matrix::from_array_storage(nalgebra::ArrayStorage([[T::zero(); M]; M]))
+}
+
 /// Every lane of an `f64` vector ([`vector_from_fn`]).
 #[inline(always)]
 pub(crate) fn splat_vector<T: Real, const M: usize>(

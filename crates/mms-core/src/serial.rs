@@ -24,7 +24,7 @@
 //! link inertias are re-expressed accordingly; [`SerialArm::body_poses`] reports the link
 //! frames as they were given.
 
-use crate::lanes::Real;
+use crate::lanes::{Real, vector_from_fn, zero_matrix, zero_vector};
 use crate::model::Manipulator;
 use crate::spatial::{
     Pose, RigidInertia, SpatialInertia, cross_force, force_to_parent, motion_to_child, solve_spd,
@@ -342,7 +342,7 @@ impl<T: Real, const M: usize> SerialArm<T, M> {
     fn transforms(&self, q: &Vector<T, M>) -> Transforms<T, M> {
         let angles = T::sin_cos_each::<M>(q.data.0[0]);
         // A loop, not `array::from_fn`, which is not inlined into the vectorised period.
-        let mut x = [(Matrix3::zeros(), Vector3::zeros()); M];
+        let mut x = [(zero_matrix::<T, 3>(), zero_vector::<T, 3>()); M];
         for (i, (xi, model)) in x.iter_mut().zip(&self.model).enumerate() {
             let (s, c) = angles[i];
             let e = &model.e_tree;
@@ -360,7 +360,7 @@ impl<T: Real, const M: usize> SerialArm<T, M> {
     /// CRBA over given transforms.
     #[inline(always)]
     fn crba(&self, x: &Transforms<T, M>) -> Matrix<T, M> {
-        let mut h = Matrix::<T, M>::zeros();
+        let mut h = zero_matrix::<T, M>();
         // Iᶜ_i, from the tip down: body i − 1's own inertia plus Iᶜ_i in its frame is
         // Iᶜ_(i−1) (a chain: link i's only child is i + 1).
         let Some(&tip) = self.bodies.last() else {
@@ -373,7 +373,7 @@ impl<T: Real, const M: usize> SerialArm<T, M> {
                 composite = self.bodies[i - 1].add(&ic.in_parent(&x[i].0, &x[i].1));
             }
             // F = Iᶜ_i S_i with S_i = (e_z, 0): (Ī e_z, −h × e_z).
-            let mut n = ic.i.column(2).into_owned();
+            let mut n = Vector3::new(ic.i[(0, 2)], ic.i[(1, 2)], ic.i[(2, 2)]);
             let mut f = Vector3::new(-ic.h.y, ic.h.x, T::zero());
             h[(i, i)] = n.z;
             let mut j = i;
@@ -390,7 +390,7 @@ impl<T: Real, const M: usize> SerialArm<T, M> {
     /// RNEA over given transforms: τ for (q̇, q̈) with gravity.
     #[inline(always)]
     fn rnea(&self, x: &Transforms<T, M>, qd: &Vector<T, M>, qdd: &Vector<T, M>) -> Vector<T, M> {
-        let zero = Vector3::zeros();
+        let zero = zero_vector::<T, 3>();
         let mut forces = [(zero, zero); M];
         let (mut w, mut v) = (zero, zero);
         let (mut dw, mut dv) = (zero, -self.gravity);
@@ -419,7 +419,7 @@ impl<T: Real, const M: usize> SerialArm<T, M> {
         x: &Transforms<T, M>,
         mut forces: [(Vector3<T>, Vector3<T>); M],
     ) -> Vector<T, M> {
-        let mut tau = Vector::<T, M>::zeros();
+        let mut tau = zero_vector::<T, M>();
         for i in (0..M).rev() {
             let (n, f) = forces[i];
             tau[i] = n.z;
@@ -473,13 +473,13 @@ impl<T: Real, const M: usize> Manipulator<T, M> for SerialArm<T, M> {
     /// C(q, q̇) q̇ + g(q) by the RNEA at q̈ = 0.
     #[inline(always)]
     fn bias(&self, q: &Vector<T, M>, qd: &Vector<T, M>) -> Vector<T, M> {
-        self.rnea(&self.transforms(q), qd, &Vector::<T, M>::zeros())
+        self.rnea(&self.transforms(q), qd, &zero_vector())
     }
 
     /// g(q) by the RNEA at q̇ = q̈ = 0 (the velocity terms dropped).
     fn gravity(&self, q: &Vector<T, M>) -> Vector<T, M> {
         let x = self.transforms(q);
-        let zero = Vector3::zeros();
+        let zero = zero_vector::<T, 3>();
         let mut forces = [(zero, zero); M];
         let (mut dw, mut dv) = (zero, -self.gravity);
         for i in 0..M {
@@ -510,7 +510,7 @@ impl<T: Real, const M: usize> Manipulator<T, M> for SerialArm<T, M> {
     ) -> Vector<T, M> {
         let x = self.transforms(q);
         let h = self.crba(&x);
-        let bias = self.rnea(&x, qd, &Vector::<T, M>::zeros());
-        solve_spd(&h, &(tau - bias))
+        let bias = self.rnea(&x, qd, &zero_vector());
+        solve_spd(&h, &vector_from_fn(|k| tau[k] - bias[k]))
     }
 }

@@ -16,10 +16,10 @@
 use crate::lanes::Real;
 use nalgebra::{Matrix3, Vector3};
 
-// The 3 × 3 products of the recursive algorithms, written out entry by entry in the very
+// The 3 × 3 products and sums of the recursive algorithms, written out entry by entry in the very
 // operations and order of nalgebra's own (`a * b` sums a_ik b_kj over k = 0, 1, 2, adding
 // each product to the sum so far, `a.tr_mul(v)` is the dot product (a_0j v_0 + a_1j v_1) +
-// a_2j v_2), so the same bits (`tests` below); nalgebra's generic routines are not inlined
+// a_2j v_2; sums entry by entry), so the same bits (`tests` below); nalgebra's generic routines are not inlined
 // into the vectorised period and run there in the baseline instruction set, these are.
 
 /// a · b.
@@ -54,6 +54,22 @@ pub(crate) fn tr_mul_vec<T: Real>(a: &Matrix3<T>, v: &Vector3<T>) -> Vector3<T> 
     let a = &a.data.0;
     let entry = |j: usize| a[j][0] * v.x + a[j][1] * v.y + a[j][2] * v.z;
     Vector3::new(entry(0), entry(1), entry(2))
+}
+
+/// a + b, entry by entry.
+#[inline(always)]
+pub(crate) fn add_mat<T: Real>(a: &Matrix3<T>, b: &Matrix3<T>) -> Matrix3<T> {
+    let (a, b) = (&a.data.0, &b.data.0);
+    let column = |j: usize| [a[j][0] + b[j][0], a[j][1] + b[j][1], a[j][2] + b[j][2]];
+    Matrix3::from_array_storage(nalgebra::ArrayStorage([column(0), column(1), column(2)]))
+}
+
+/// a − b, entry by entry.
+#[inline(always)]
+pub(crate) fn sub_mat<T: Real>(a: &Matrix3<T>, b: &Matrix3<T>) -> Matrix3<T> {
+    let (a, b) = (&a.data.0, &b.data.0);
+    let column = |j: usize| [a[j][0] - b[j][0], a[j][1] - b[j][1], a[j][2] - b[j][2]];
+    Matrix3::from_array_storage(nalgebra::ArrayStorage([column(0), column(1), column(2)]))
 }
 
 /// aᵀ.
@@ -298,9 +314,13 @@ impl<T: Real> SpatialInertia<T> {
         let h_rot = mul_vec(&et, &self.h);
         let h = h_rot + r * self.m;
         let rx = skew(r);
-        let i = mul_mat(&mul_mat(&et, &self.i), e)
-            - mul_mat(&rx, &skew(&h_rot))
-            - mul_mat(&skew(&h), &rx);
+        let i = sub_mat(
+            &sub_mat(
+                &mul_mat(&mul_mat(&et, &self.i), e),
+                &mul_mat(&rx, &skew(&h_rot)),
+            ),
+            &mul_mat(&skew(&h), &rx),
+        );
         SpatialInertia { m: self.m, h, i }
     }
 
@@ -309,7 +329,7 @@ impl<T: Real> SpatialInertia<T> {
         SpatialInertia {
             m: self.m + other.m,
             h: self.h + other.h,
-            i: self.i + other.i,
+            i: add_mat(&self.i, &other.i),
         }
     }
 }
@@ -421,13 +441,15 @@ mod tests {
     }
 
     proptest! {
-        /// The written-out products are nalgebra's, bit for bit.
+        /// The written-out products and sums are nalgebra's, bit for bit.
         #[test]
         fn products_are_nalgebras(a in matrix(), b in matrix(), v in vector()) {
             prop_assert_eq!(bits(mul_mat(&a, &b).as_slice()), bits((a * b).as_slice()));
             prop_assert_eq!(bits(mul_vec(&a, &v).as_slice()), bits((a * v).as_slice()));
             prop_assert_eq!(bits(tr_mul_vec(&a, &v).as_slice()), bits(a.tr_mul(&v).as_slice()));
             prop_assert_eq!(bits(transpose(&a).as_slice()), bits(a.transpose().as_slice()));
+            prop_assert_eq!(bits(add_mat(&a, &b).as_slice()), bits((a + b).as_slice()));
+            prop_assert_eq!(bits(sub_mat(&a, &b).as_slice()), bits((a - b).as_slice()));
             // Eᵀ v as a product with the transpose, as the inertia's change of frame writes it.
             prop_assert_eq!(
                 bits(mul_vec(&transpose(&a), &v).as_slice()),
