@@ -16,11 +16,12 @@
 use crate::lanes::Real;
 use nalgebra::{Matrix3, Vector3};
 
-// The 3 × 3 products and sums of the recursive algorithms, written out entry by entry in the very
-// operations and order of nalgebra's own (`a * b` sums a_ik b_kj over k = 0, 1, 2, adding
-// each product to the sum so far, `a.tr_mul(v)` is the dot product (a_0j v_0 + a_1j v_1) +
-// a_2j v_2; sums entry by entry), so the same bits (`tests` below); nalgebra's generic routines are not inlined
-// into the vectorised period and run there in the baseline instruction set, these are.
+// The 3 × 3 products and sums of the recursive algorithms, written out entry by entry in
+// the very operations and order of nalgebra's own (`a * b` sums a_ik b_kj over k = 0, 1, 2,
+// adding each product to the sum so far, `a.tr_mul(v)` is the dot product
+// (a_0j v_0 + a_1j v_1) + a_2j v_2, sums go entry by entry), so the same bits (`tests`
+// below); nalgebra's generic routines are not inlined into the vectorised period and run
+// there in the baseline instruction set, these are.
 
 /// a · b.
 #[inline(always)]
