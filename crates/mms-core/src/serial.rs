@@ -159,6 +159,12 @@ pub struct SerialArm<T, const M: usize> {
 /// The coordinate transforms ⁱX_λ(i) = (E_i, r_i) of one configuration.
 type Transforms<T, const M: usize> = [(Matrix3<T>, Vector3<T>); M];
 
+/// Zero transforms, to be filled by [`SerialArm::transforms`].
+#[inline(always)]
+fn no_transforms<T: Real, const M: usize>() -> Transforms<T, M> {
+    [(zero_matrix::<T, 3>(), zero_vector::<T, 3>()); M]
+}
+
 /// A rotation Q with Q e_z = `axis` (unit); the identity for the z axis itself.
 fn aligning_rotation(axis: &Vector3<f64>) -> Matrix3<f64> {
     if *axis == Vector3::z() {
@@ -337,12 +343,13 @@ impl<const M: usize> SerialArm<f64, M> {
 }
 
 impl<T: Real, const M: usize> SerialArm<T, M> {
-    /// The transforms ⁱX_λ(i) = X_J(q_i) X_T,i: E_i = Rz(q_i)ᵀ E_T,i, r_i = r_T,i.
+    /// The transforms ⁱX_λ(i) = X_J(q_i) X_T,i: E_i = Rz(q_i)ᵀ E_T,i, r_i = r_T,i, into `x`
+    /// (the caller's array: returned from the loop that fills it, an array of lane vectors
+    /// was built apart and copied).
     #[inline(always)]
-    fn transforms(&self, q: &Vector<T, M>) -> Transforms<T, M> {
+    fn transforms(&self, q: &Vector<T, M>, x: &mut Transforms<T, M>) {
         let angles = T::sin_cos_each::<M>(q.data.0[0]);
         // A loop, not `array::from_fn`, which is not inlined into the vectorised period.
-        let mut x = [(zero_matrix::<T, 3>(), zero_vector::<T, 3>()); M];
         for (i, (xi, model)) in x.iter_mut().zip(&self.model).enumerate() {
             let (s, c) = angles[i];
             let e = &model.e_tree;
@@ -354,7 +361,6 @@ impl<T: Real, const M: usize> SerialArm<T, M> {
             }
             *xi = (rotated, model.r_tree);
         }
-        x
     }
 
     /// CRBA over given transforms.
@@ -409,15 +415,16 @@ impl<T: Real, const M: usize> SerialArm<T, M> {
             let (n_c, f_c) = cross_force(&w, &v, &n_v, &f_v);
             forces[i] = (n_a + n_c, f_a + f_c);
         }
-        self.backward(x, forces)
+        self.backward(x, &mut forces)
     }
 
-    /// The inward pass of the RNEA: τ_i = S_iᵀ f_i, f_λ(i) += X_iᵀ f_i.
+    /// The inward pass of the RNEA: τ_i = S_iᵀ f_i, f_λ(i) += X_iᵀ f_i (the forces summed in
+    /// place).
     #[inline(always)]
     fn backward(
         &self,
         x: &Transforms<T, M>,
-        mut forces: [(Vector3<T>, Vector3<T>); M],
+        forces: &mut [(Vector3<T>, Vector3<T>); M],
     ) -> Vector<T, M> {
         let mut tau = zero_vector::<T, M>();
         for i in (0..M).rev() {
@@ -467,18 +474,23 @@ impl<T: Real, const M: usize> Manipulator<T, M> for SerialArm<T, M> {
     /// H(q) by the CRBA.
     #[inline(always)]
     fn mass_matrix(&self, q: &Vector<T, M>) -> Matrix<T, M> {
-        self.crba(&self.transforms(q))
+        let mut x = no_transforms();
+        self.transforms(q, &mut x);
+        self.crba(&x)
     }
 
     /// C(q, q̇) q̇ + g(q) by the RNEA at q̈ = 0.
     #[inline(always)]
     fn bias(&self, q: &Vector<T, M>, qd: &Vector<T, M>) -> Vector<T, M> {
-        self.rnea(&self.transforms(q), qd, &zero_vector())
+        let mut x = no_transforms();
+        self.transforms(q, &mut x);
+        self.rnea(&x, qd, &zero_vector())
     }
 
     /// g(q) by the RNEA at q̇ = q̈ = 0 (the velocity terms dropped).
     fn gravity(&self, q: &Vector<T, M>) -> Vector<T, M> {
-        let x = self.transforms(q);
+        let mut x = no_transforms();
+        self.transforms(q, &mut x);
         let zero = zero_vector::<T, 3>();
         let mut forces = [(zero, zero); M];
         let (mut dw, mut dv) = (zero, -self.gravity);
@@ -486,7 +498,7 @@ impl<T: Real, const M: usize> Manipulator<T, M> for SerialArm<T, M> {
             (dw, dv) = motion_to_child(&x[i].0, &x[i].1, &dw, &dv);
             forces[i] = self.bodies[i].mul_motion(&dw, &dv);
         }
-        self.backward(&x, forces)
+        self.backward(&x, &mut forces)
     }
 
     /// τ by one RNEA pass.
@@ -497,7 +509,9 @@ impl<T: Real, const M: usize> Manipulator<T, M> for SerialArm<T, M> {
         qd: &Vector<T, M>,
         qdd: &Vector<T, M>,
     ) -> Vector<T, M> {
-        self.rnea(&self.transforms(q), qd, qdd)
+        let mut x = no_transforms();
+        self.transforms(q, &mut x);
+        self.rnea(&x, qd, qdd)
     }
 
     /// q̈ by CRBA, RNEA at q̈ = 0 and an LDLᵀ solve, sharing the transforms.
@@ -508,7 +522,8 @@ impl<T: Real, const M: usize> Manipulator<T, M> for SerialArm<T, M> {
         qd: &Vector<T, M>,
         tau: &Vector<T, M>,
     ) -> Vector<T, M> {
-        let x = self.transforms(q);
+        let mut x = no_transforms();
+        self.transforms(q, &mut x);
         let h = self.crba(&x);
         let bias = self.rnea(&x, qd, &zero_vector());
         solve_spd(&h, &vector_from_fn(|k| tau[k] - bias[k]))
