@@ -27,7 +27,8 @@
 use crate::lanes::{Real, vector_from_fn, zero_matrix, zero_vector};
 use crate::model::Manipulator;
 use crate::spatial::{
-    Pose, RigidInertia, SpatialInertia, cross_force, force_to_parent, motion_to_child, solve_spd,
+    Pose, RigidInertia, SpatialInertia, cross_force, force_to_parent, motion_to_child,
+    solve_spd_in_place,
 };
 use crate::{Matrix, Vector};
 use core::fmt;
@@ -363,14 +364,13 @@ impl<T: Real, const M: usize> SerialArm<T, M> {
         }
     }
 
-    /// CRBA over given transforms.
+    /// CRBA over given transforms, into `h` (every entry written).
     #[inline(always)]
-    fn crba(&self, x: &Transforms<T, M>) -> Matrix<T, M> {
-        let mut h = zero_matrix::<T, M>();
+    fn crba(&self, x: &Transforms<T, M>, h: &mut Matrix<T, M>) {
         // Iᶜ_i, from the tip down: body i − 1's own inertia plus Iᶜ_i in its frame is
         // Iᶜ_(i−1) (a chain: link i's only child is i + 1).
         let Some(&tip) = self.bodies.last() else {
-            return h;
+            return;
         };
         let mut composite = tip;
         for i in (0..M).rev() {
@@ -390,7 +390,6 @@ impl<T: Real, const M: usize> SerialArm<T, M> {
                 h[(j, i)] = n.z;
             }
         }
-        h
     }
 
     /// RNEA over given transforms: τ for (q̇, q̈) with gravity.
@@ -476,7 +475,9 @@ impl<T: Real, const M: usize> Manipulator<T, M> for SerialArm<T, M> {
     fn mass_matrix(&self, q: &Vector<T, M>) -> Matrix<T, M> {
         let mut x = no_transforms();
         self.transforms(q, &mut x);
-        self.crba(&x)
+        let mut h = zero_matrix();
+        self.crba(&x, &mut h);
+        h
     }
 
     /// C(q, q̇) q̇ + g(q) by the RNEA at q̈ = 0.
@@ -524,8 +525,11 @@ impl<T: Real, const M: usize> Manipulator<T, M> for SerialArm<T, M> {
     ) -> Vector<T, M> {
         let mut x = no_transforms();
         self.transforms(q, &mut x);
-        let h = self.crba(&x);
+        let mut h = zero_matrix();
+        self.crba(&x, &mut h);
         let bias = self.rnea(&x, qd, &zero_vector());
-        solve_spd(&h, &vector_from_fn(|k| tau[k] - bias[k]))
+        let mut qdd = vector_from_fn(|k| tau[k] - bias[k]);
+        solve_spd_in_place(&mut h, &mut qdd);
+        qdd
     }
 }

@@ -378,8 +378,20 @@ pub(crate) fn solve_spd<T: Real, const M: usize>(
     a: &nalgebra::SMatrix<T, M, M>,
     b: &nalgebra::SVector<T, M>,
 ) -> nalgebra::SVector<T, M> {
-    // In place: the strict lower triangle of `l` becomes L, `dinv` holds 1 / D.
-    let mut l = *a;
+    let (mut l, mut x) = (*a, *b);
+    solve_spd_in_place(&mut l, &mut x);
+    x
+}
+
+/// [`solve_spd`] in place: the strict lower triangle of `a` becomes L (the rest is left as
+/// it was) and `b` becomes x. For a caller that has no more use for A: in lanes the copy of
+/// an M × M matrix is a call to `memcpy`.
+#[inline(always)]
+pub(crate) fn solve_spd_in_place<T: Real, const M: usize>(
+    l: &mut nalgebra::SMatrix<T, M, M>,
+    x: &mut nalgebra::SVector<T, M>,
+) {
+    // `dinv` holds 1 / D.
     let mut dinv = [T::zero(); M];
     for j in 0..M {
         let mut d = l[(j, j)];
@@ -396,7 +408,6 @@ pub(crate) fn solve_spd<T: Real, const M: usize>(
             l[(i, j)] = s * dinv[j];
         }
     }
-    let mut x = *b;
     for i in 0..M {
         for k in 0..i {
             x[i] = x[i] - l[(i, k)] * x[k];
@@ -410,7 +421,6 @@ pub(crate) fn solve_spd<T: Real, const M: usize>(
             x[i] = x[i] - l[(k, i)] * x[k];
         }
     }
-    x
 }
 
 #[cfg(test)]
