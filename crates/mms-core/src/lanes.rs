@@ -331,7 +331,7 @@ fn each<U: Copy + Default, const N: usize>(mut f: impl FnMut(usize) -> U) -> [U;
 
 /// A lane mask's lane for a truth value: all ones (−1) for true, zero for false.
 #[inline(always)]
-fn truth(b: bool) -> i64 {
+pub(crate) fn truth(b: bool) -> i64 {
     -(b as i64)
 }
 

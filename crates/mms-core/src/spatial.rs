@@ -383,9 +383,10 @@ pub(crate) fn solve_spd<T: Real, const M: usize>(
     x
 }
 
-/// [`solve_spd`] in place: the strict lower triangle of `a` becomes L (the rest is left as
-/// it was) and `b` becomes x. For a caller that has no more use for A: in lanes the copy of
-/// an M × M matrix is a call to `memcpy`.
+/// [`solve_spd`] in place: `l` holds A on entry, and its diagonal and strict lower
+/// triangle are overwritten by the factors (the upper triangle is left as it was); `x`
+/// holds b on entry and the solution on return. For a caller that has no more use for A:
+/// in lanes the copy of an M × M matrix is a call to `memcpy`.
 #[inline(always)]
 pub(crate) fn solve_spd_in_place<T: Real, const M: usize>(
     l: &mut nalgebra::SMatrix<T, M, M>,

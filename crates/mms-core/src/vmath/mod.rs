@@ -27,6 +27,7 @@ mod rows;
 mod sin_cos;
 
 use crate::isa::Isa;
+use crate::lanes::truth;
 use pow::{exp_index, exp_stage, log_index, log_stage, pow_in_range};
 use sin_cos::{is_low, sin_cos_in_range};
 
@@ -142,7 +143,7 @@ fn pow_loop<const N: usize, const K: usize>(
         for k in 0..K {
             let o;
             (out[k][i], o) = pow_in_range(x[k][i], y[k][i]);
-            outside[k][i] = lane_flag(o);
+            outside[k][i] = truth(o);
         }
     }
     if any_flag(&outside) {
@@ -194,7 +195,7 @@ fn pow_loop_staged<const N: usize, const K: usize>(
             let [invc, logc, logc_tail] = [rows[k][0][i], rows[k][1][i], rows[k][2][i]];
             let o;
             (ehi[k][i], elo[k][i], o) = log_stage(x[k][i], y[k][i], invc, logc, logc_tail);
-            outside[k][i] = lane_flag(o);
+            outside[k][i] = truth(o);
             index[k][i] = exp_index(ehi[k][i]) as u64;
         }
     }
@@ -209,14 +210,9 @@ fn pow_loop_staged<const N: usize, const K: usize>(
     }
 }
 
-/// A lane's truth as a whole 64-bit lane, all ones or zero: the form of a vector
-/// comparison's result, stored as it is (a `bool` per lane would be packed into bytes).
-#[inline(always)]
-fn lane_flag(b: bool) -> i64 {
-    -(b as i64)
-}
-
-/// Whether some lane's flag is set.
+/// Whether some lane's flag is set (flags are [`truth`] values, all ones or zero: the form
+/// of a vector comparison's result, stored as it is, where a `bool` per lane would be
+/// packed into bytes).
 #[inline(always)]
 fn any_flag<const N: usize, const K: usize>(flags: &[[i64; N]; K]) -> bool {
     flags.iter().flatten().fold(0, |a, &b| a | b) != 0
