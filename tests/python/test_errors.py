@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pytest
 
@@ -137,3 +139,40 @@ def test_diverged_run_is_a_simulation_error(paper):
     wild = mms.Simulation(paper, initial={"qd": np.full((6, 2), 1e200)})
     with pytest.raises(mms.SimulationError):
         wild.run()
+
+
+def test_a_bad_mms_isa_is_a_value_error_before_anything_runs():
+    """MMS_ISA picks the kernels' instruction set; a name that is none is a ValueError that
+    names what this CPU runs, from every entry point that runs something (checked in a
+    fresh interpreter: the instruction set is chosen once per process)."""
+    import subprocess
+    import sys
+
+    code = """
+import mms
+paper = mms.Scenario.paper().with_overrides(["simulation.duration=0.1"])
+for name, call in [
+    ("sweep", lambda: mms.sweep(paper, runs=2)),
+    ("Batch", lambda: mms.Batch(paper, runs=2)),
+    ("Simulation", lambda: mms.Simulation(paper)),
+    ("grid", lambda: mms.grid(paper, {"controller.beta": [4.0]}, runs=1)),
+]:
+    try:
+        call()
+    except ValueError as e:
+        assert "MMS_ISA" in str(e) and "portable" in str(e), (name, str(e))
+    else:
+        raise AssertionError(name + " ran with a bad MMS_ISA")
+print("ok")
+"""
+    env = dict(os.environ, MMS_ISA="sse9")
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "ok"
+    env["MMS_ISA"] = "portable"
+    ok = subprocess.run(
+        [sys.executable, "-c", "import mms; s = mms.sweep(mms.Scenario.paper().with_overrides("
+         "['simulation.duration=0.1']), runs=2); print(s.summary['timing']['isa'])"],
+        env=env, capture_output=True, text=True)
+    assert ok.returncode == 0, ok.stderr
+    assert ok.stdout.strip() == "portable"

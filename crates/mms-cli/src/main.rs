@@ -1,6 +1,6 @@
 //! `mms-cli`: Monte-Carlo sweeps, single runs with trajectories and the paper's figures,
 //! scenario validation. Parsing is in [`cli`], each subcommand in its module; the
-//! simulation itself is the library's (mms-scenario, mms-sweep, mms-core).
+//! simulation itself is the library's (mms-scenario, mms-experiment, mms-core).
 
 mod cli;
 mod exit_codes;
@@ -20,6 +20,10 @@ use cli::{Cli, Command};
 use exit_codes::ExitCode;
 
 fn run(cli: &Cli) -> Result<ExitCode> {
+    if !matches!(cli.command, Command::Validate(_)) {
+        // The kernels' instruction set: a bad MMS_ISA is bad input before anything runs.
+        mms_core::Isa::from_env().map_err(|e| exit_codes::BadInput(e.to_string()))?;
+    }
     match &cli.command {
         Command::Sweep(args) => sweep_cmd::run(args),
         Command::Simulate(args) => simulate::run(args),

@@ -712,9 +712,13 @@ fn interrupted_sweep_exits_130_and_writes_nothing() {
 #[test]
 fn pinned_sweeps_are_unchanged() {
     let dir = tempfile::tempdir().unwrap();
-    for name in ["paper", "paper-implicit", "switching"] {
-        let out = dir.path().join(format!("{name}.json"));
+    for (name, isa) in ["paper", "paper-implicit", "switching"]
+        .into_iter()
+        .flat_map(|name| supported_isas().into_iter().map(move |isa| (name, isa)))
+    {
+        let out = dir.path().join(format!("{name}-{isa}.json"));
         mms()
+            .env("MMS_ISA", isa)
             .args([
                 "sweep",
                 "--runs",
@@ -732,8 +736,59 @@ fn pinned_sweeps_are_unchanged() {
         let fixture = Path::new(env!("CARGO_MANIFEST_DIR"))
             .join(format!("../../tests/fixtures/sweep-{name}-100.json"));
         if let Some(difference) = mms_experiment::first_difference(&got, &read_json(&fixture), "") {
-            panic!("{name}: differs from {} at {difference}", fixture.display());
+            panic!(
+                "{name} in {isa}: differs from {} at {difference}",
+                fixture.display()
+            );
         }
+        assert_eq!(got["timing"]["isa"], isa, "{name}");
+    }
+}
+
+/// The instruction sets this CPU runs, by `MMS_ISA`'s names.
+fn supported_isas() -> Vec<&'static str> {
+    mms_core::Isa::ALL
+        .into_iter()
+        .filter(|i| i.is_supported())
+        .map(|i| i.name())
+        .collect()
+}
+
+/// `MMS_ISA` picks the kernels' instruction set: a name that is none, or one this CPU lacks,
+/// is bad input (exit 2, nothing written) naming what the CPU runs; `validate` runs nothing
+/// and does not ask.
+#[test]
+fn a_bad_mms_isa_is_bad_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("s.json");
+    let lacking = mms_core::Isa::ALL.into_iter().find(|i| !i.is_supported());
+    for (value, says) in [("sse9", "expected one of avx512, avx2, portable")]
+        .into_iter()
+        .chain(lacking.map(|i| (i.name(), "this CPU cannot run it")))
+    {
+        let assert = mms()
+            .env("MMS_ISA", value)
+            .args(["sweep", "--runs", "2", "--quiet", "--out"])
+            .arg(&out)
+            .arg(paper())
+            .assert()
+            .code(2);
+        let stderr = String::from_utf8_lossy(&assert.get_output().stderr).to_string();
+        assert!(
+            stderr.contains("MMS_ISA") && stderr.contains(says),
+            "{stderr}"
+        );
+        assert!(
+            stderr.contains("portable"),
+            "names what the CPU runs: {stderr}"
+        );
+        assert!(!out.exists());
+        mms()
+            .env("MMS_ISA", value)
+            .arg("validate")
+            .arg(paper())
+            .assert()
+            .success();
     }
 }
 

@@ -1,7 +1,7 @@
 //! ns per agent-step of the paper team stepped in lane packs, per run: a `Batch` of 1
-//! (scalar), 4 and 8 runs, each period by `Batch::step` (the portable build) and by
-//! `Batch::step_in` in every instruction set this CPU has, for both discretisations, side by
-//! side in one run. The kernels alone: no settle detection, no sweep around them.
+//! (scalar), 4 and 8 runs, each period by `Batch::step` over the lane types of every
+//! instruction set this CPU has (`F64x8<Avx2>`, ...), for both discretisations, side by side
+//! in one run. The kernels alone: no settle detection, no sweep around them.
 //!
 //! Run: `cargo bench -p mms-core --bench lanes` (prints a table; no criterion groups).
 //! For a profiler, one cell for longer: `cargo bench -p mms-core --bench lanes -- explicit
@@ -11,7 +11,7 @@
 mod common;
 
 use common::*;
-use mms_core::{Discretization, F64x4, F64x8, Isa, Real};
+use mms_core::{Avx2, Avx512, Discretization, F64x4, F64x8, Isa, Portable, Real, Simd};
 use std::hint::black_box;
 use std::time::Instant;
 
@@ -19,7 +19,7 @@ const AGENTS: usize = 6;
 const PERIODS: usize = 2000;
 
 /// Best-of-5 ns per agent-step per run of `periods` periods of a pack of `L::LANES` runs.
-fn ns_per_agent_step<L: Real>(disc: Discretization, isa: Option<Isa>, periods: usize) -> f64 {
+fn ns_per_agent_step<L: Real>(disc: Discretization, periods: usize) -> f64 {
     let runs: Vec<PaperSim> = (0..L::LANES as u64)
         .map(|r| {
             let mut sim = paper_sim(disc, 0.01);
@@ -33,10 +33,7 @@ fn ns_per_agent_step<L: Real>(disc: Discretization, isa: Option<Isa>, periods: u
             let mut batch = template.clone();
             let start = Instant::now();
             for _ in 0..periods {
-                black_box(match isa {
-                    Some(isa) => batch.step_in(isa),
-                    None => batch.step(),
-                });
+                black_box(batch.step());
             }
             start.elapsed().as_nanos() as f64 / (periods * AGENTS * L::LANES) as f64
         })
@@ -50,17 +47,37 @@ fn one_cell(args: &[String]) {
         "implicit-local" => Discretization::ImplicitLocal,
         other => panic!("discretisation: expected explicit or implicit-local, got {other}"),
     };
-    let isa = Isa::ALL.into_iter().find(|i| i.name() == args[1]);
     let periods: usize = args[3].parse().expect("periods: expected a count");
-    let ns = match args[2].as_str() {
-        "1" => ns_per_agent_step::<f64>(disc, isa, periods),
-        "4" => ns_per_agent_step::<F64x4>(disc, isa, periods),
-        "8" => ns_per_agent_step::<F64x8>(disc, isa, periods),
-        other => panic!("lanes: expected 1, 4 or 8, got {other}"),
+    let ns = match args[1].as_str() {
+        "avx512" => in_isa::<Avx512>(disc, &args[2], periods),
+        "avx2" => in_isa::<Avx2>(disc, &args[2], periods),
+        "portable" => in_isa::<Portable>(disc, &args[2], periods),
+        other => panic!("build: expected avx512, avx2 or portable, got {other}"),
     };
     println!(
         "{} {} {} lanes: {ns:.1} ns per agent-step per run",
         args[0], args[1], args[2]
+    );
+}
+
+/// [`ns_per_agent_step`] of `lanes` lanes of instruction set `S`.
+fn in_isa<S: Simd>(disc: Discretization, lanes: &str, periods: usize) -> f64 {
+    match lanes {
+        "1" => ns_per_agent_step::<f64>(disc, periods),
+        "4" => ns_per_agent_step::<F64x4<S>>(disc, periods),
+        "8" => ns_per_agent_step::<F64x8<S>>(disc, periods),
+        other => panic!("lanes: expected 1, 4 or 8, got {other}"),
+    }
+}
+
+/// One row of the table: 1, 4 and 8 lanes in instruction set `S`.
+fn row<S: Simd>(name: &str, disc: Discretization) {
+    println!(
+        "  {name:<15} {:<10} {:>8.1} {:>8.1} {:>8.1}",
+        S::ISA.name(),
+        ns_per_agent_step::<f64>(disc, PERIODS),
+        ns_per_agent_step::<F64x4<S>>(disc, PERIODS),
+        ns_per_agent_step::<F64x8<S>>(disc, PERIODS),
     );
 }
 
@@ -82,15 +99,12 @@ fn main() {
             Discretization::Explicit => "explicit",
             Discretization::ImplicitLocal => "implicit-local",
         };
-        let isas = Isa::ALL.into_iter().filter(|i| i.is_supported());
-        for isa in [None].into_iter().chain(isas.map(Some)) {
-            let build = isa.map_or("step()", Isa::name);
-            println!(
-                "  {name:<15} {build:<10} {:>8.1} {:>8.1} {:>8.1}",
-                ns_per_agent_step::<f64>(disc, isa, PERIODS),
-                ns_per_agent_step::<F64x4>(disc, isa, PERIODS),
-                ns_per_agent_step::<F64x8>(disc, isa, PERIODS),
-            );
+        for isa in Isa::ALL.into_iter().filter(|i| i.is_supported()) {
+            match isa {
+                Isa::Avx512 => row::<Avx512>(name, disc),
+                Isa::Avx2 => row::<Avx2>(name, disc),
+                Isa::Portable => row::<Portable>(name, disc),
+            }
         }
     }
 }

@@ -13,7 +13,6 @@
 use crate::Vector;
 use crate::controller::{AgentCommand, ControlLaw};
 use crate::formation::FormationBuf;
-use crate::isa::Isa;
 use crate::lanes::Real;
 use crate::leader::{Leader, LeaderState};
 use crate::metrics::Errors;
@@ -233,9 +232,9 @@ where
         let k = self.k;
         let x0 = self.problem.leader.state(self.problem.stepping.time(k));
         self.leader_at = Some((k, x0));
-        let net = self.problem.view();
-        let finite = net.finite(&self.q, &self.qd, &self.a);
-        (net.errors_with(k, &self.q, &self.qd, &self.a, &x0), finite)
+        self.problem
+            .view()
+            .record(k, &self.q, &self.qd, &self.a, &x0)
     }
 
     /// The first agent whose state is not finite in lane `lane`.
@@ -291,31 +290,12 @@ where
         self.record()
     }
 
-    /// One period under the built-in law.
+    /// One period under the built-in law: the kernels of [`Batch::control`] and
+    /// [`Batch::advance`], compiled for `T`'s instruction set.
     #[inline(always)]
     pub fn step(&mut self) -> (Errors<T>, T::Mask) {
         self.control();
         self.advance()
-    }
-
-    /// [`Batch::step`] compiled for instruction set `isa` (the portable build where this CPU
-    /// lacks it): the whole period — laws, plants, errors — inlined into one function per
-    /// instruction set. The same bits as [`Batch::step`]; faster for the lane vectors.
-    #[inline]
-    pub fn step_in(&mut self, isa: Isa) -> (Errors<T>, T::Mask) {
-        #[cfg(target_arch = "x86_64")]
-        #[allow(unsafe_code)]
-        {
-            match isa {
-                // SAFETY: this CPU has every feature `step_avx512` is compiled with.
-                Isa::Avx512 if isa.is_supported() => return unsafe { step_avx512(self) },
-                // SAFETY: as above, for `step_avx2`.
-                Isa::Avx2 if isa.is_supported() => return unsafe { step_avx2(self) },
-                _ => {}
-            }
-        }
-        let _ = isa;
-        self.step()
     }
 
     /// [`Batch::step`] with the agents' work split by the caller, e.g. over threads:
@@ -346,22 +326,4 @@ where
         self.fresh = false;
         self.record()
     }
-}
-
-/// [`Batch::step`] compiled for AVX-512.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2,fma")]
-fn step_avx512<T: Real, A: Manipulator<T, M>, L: Leader<f64, M>, const M: usize>(
-    batch: &mut Batch<T, A, L, M>,
-) -> (Errors<T>, T::Mask) {
-    batch.step()
-}
-
-/// [`Batch::step`] compiled for AVX2.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-fn step_avx2<T: Real, A: Manipulator<T, M>, L: Leader<f64, M>, const M: usize>(
-    batch: &mut Batch<T, A, L, M>,
-) -> (Errors<T>, T::Mask) {
-    batch.step()
 }

@@ -13,7 +13,9 @@
 //! freedom left is which NaN an operation on two NaNs returns (sign and payload may differ
 //! between lanes and scalar code); whether a value is NaN never does.
 
+use crate::isa::{Kernel, Portable, Simd};
 use core::fmt::Debug;
+use core::marker::PhantomData;
 use core::ops::{
     Add, AddAssign, BitAnd, BitOr, Div, DivAssign, Mul, MulAssign, Neg, Not, Sub, SubAssign,
 };
@@ -122,6 +124,12 @@ pub trait Real:
     fn tanh(self) -> Self;
     /// atanh x.
     fn atanh(self) -> Self;
+    /// Runs `kernel` as one out-of-line function compiled for this type's instruction set
+    /// ([`Simd::vectorize`]; `f64` and `f32` are portable).
+    #[inline(always)]
+    fn vectorize<K: Kernel>(kernel: K) -> K::Output {
+        Portable::vectorize(kernel)
+    }
 
     /// self > other.
     #[inline(always)]
@@ -340,9 +348,10 @@ macro_rules! lane_vector {
         /// A vector of
         #[doc = stringify!($n)]
         /// `f64` lanes, one run each, computed lane by lane (see the module docs).
+        /// Its instruction set `S` ([`Simd`]) is what the kernels over it are compiled for.
         #[derive(Clone, Copy, Debug, PartialEq)]
         #[repr(C, align($align))]
-        pub struct $name(pub [f64; $n]);
+        pub struct $name<S = Portable>(pub [f64; $n], pub PhantomData<S>);
 
         /// The per-lane truth values of a comparison of
         #[doc = concat!("[`", stringify!($name), "`]s,")]
@@ -365,19 +374,24 @@ macro_rules! lane_vector {
             }
         }
 
-        impl $name {
+        impl<S: Simd> $name<S> {
+            /// The vector of these lanes.
+            #[inline(always)]
+            pub const fn new(lanes: [f64; $n]) -> Self {
+                $name(lanes, PhantomData)
+            }
             /// Lane `i` = `f(i)`.
             #[inline(always)]
             pub fn from_fn(f: impl FnMut(usize) -> f64) -> Self {
-                $name(each(f))
+                $name::new(each(f))
             }
             #[inline(always)]
             fn map(self, f: impl Fn(f64) -> f64) -> Self {
-                $name(each(|i| f(self.0[i])))
+                $name::new(each(|i| f(self.0[i])))
             }
             #[inline(always)]
             fn zip(self, o: Self, f: impl Fn(f64, f64) -> f64) -> Self {
-                $name(each(|i| f(self.0[i], o.0[i])))
+                $name::new(each(|i| f(self.0[i], o.0[i])))
             }
             #[inline(always)]
             fn test(self, o: Self, f: impl Fn(f64, f64) -> bool) -> $mask {
@@ -426,89 +440,89 @@ macro_rules! lane_vector {
             }
         }
 
-        impl num_traits::Zero for $name {
+        impl<S: Simd> num_traits::Zero for $name<S> {
             #[inline(always)]
             fn zero() -> Self {
-                $name([0.0; $n])
+                $name::new([0.0; $n])
             }
             #[inline(always)]
             fn is_zero(&self) -> bool {
                 self.0.iter().all(|&x| x == 0.0)
             }
         }
-        impl num_traits::One for $name {
+        impl<S: Simd> num_traits::One for $name<S> {
             #[inline(always)]
             fn one() -> Self {
-                $name([1.0; $n])
+                $name::new([1.0; $n])
             }
         }
-        impl Add for $name {
+        impl<S: Simd> Add for $name<S> {
             type Output = Self;
             #[inline(always)]
             fn add(self, o: Self) -> Self {
                 self.zip(o, |a, b| a + b)
             }
         }
-        impl Sub for $name {
+        impl<S: Simd> Sub for $name<S> {
             type Output = Self;
             #[inline(always)]
             fn sub(self, o: Self) -> Self {
                 self.zip(o, |a, b| a - b)
             }
         }
-        impl Mul for $name {
+        impl<S: Simd> Mul for $name<S> {
             type Output = Self;
             #[inline(always)]
             fn mul(self, o: Self) -> Self {
                 self.zip(o, |a, b| a * b)
             }
         }
-        impl Div for $name {
+        impl<S: Simd> Div for $name<S> {
             type Output = Self;
             #[inline(always)]
             fn div(self, o: Self) -> Self {
                 self.zip(o, |a, b| a / b)
             }
         }
-        impl Neg for $name {
+        impl<S: Simd> Neg for $name<S> {
             type Output = Self;
             #[inline(always)]
             fn neg(self) -> Self {
                 self.map(|a| -a)
             }
         }
-        impl AddAssign for $name {
+        impl<S: Simd> AddAssign for $name<S> {
             #[inline(always)]
             fn add_assign(&mut self, o: Self) {
                 *self = *self + o;
             }
         }
-        impl SubAssign for $name {
+        impl<S: Simd> SubAssign for $name<S> {
             #[inline(always)]
             fn sub_assign(&mut self, o: Self) {
                 *self = *self - o;
             }
         }
-        impl MulAssign for $name {
+        impl<S: Simd> MulAssign for $name<S> {
             #[inline(always)]
             fn mul_assign(&mut self, o: Self) {
                 *self = *self * o;
             }
         }
-        impl DivAssign for $name {
+        impl<S: Simd> DivAssign for $name<S> {
             #[inline(always)]
             fn div_assign(&mut self, o: Self) {
                 *self = *self / o;
             }
         }
 
-        impl Real for $name {
+        impl<S: Simd> Real for $name<S> {
             type Mask = $mask;
             const LANES: usize = $n;
 
             #[inline(always)]
             fn splat(x: f64) -> Self {
-                $name([x; $n])
+                $name::new([x; $n])
             }
             #[inline(always)]
             fn lane(self, i: usize) -> f64 {
@@ -552,12 +566,13 @@ macro_rules! lane_vector {
             }
             #[inline(always)]
             fn select(mask: $mask, yes: Self, no: Self) -> Self {
-                $name(each(|i| if mask.0[i] < 0 { yes.0[i] } else { no.0[i] }))
+                $name::new(each(|i| if mask.0[i] < 0 { yes.0[i] } else { no.0[i] }))
             }
             #[inline(always)]
             fn sin_cos(self) -> (Self, Self) {
-                let (sin, cos) = crate::vmath::sin_cos_lanes(&self.0);
-                ($name(sin), $name(cos))
+                let (sin, cos) =
+                    crate::vmath::sin_cos_lanes_in(S::ISA, core::array::from_ref(&self.0))[0];
+                ($name::new(sin), $name::new(cos))
             }
             #[inline(always)]
             fn sin_cos_each<const K: usize>(xs: [Self; K]) -> [(Self, Self); K] {
@@ -565,16 +580,16 @@ macro_rules! lane_vector {
                 for k in 0..K {
                     inputs[k] = xs[k].0;
                 }
-                let out = crate::vmath::sin_cos_lanes_in(crate::Isa::detect(), &inputs);
-                let mut pairs = [($name([0.0; $n]), $name([0.0; $n])); K];
+                let out = crate::vmath::sin_cos_lanes_in(S::ISA, &inputs);
+                let mut pairs = [($name::new([0.0; $n]), $name::new([0.0; $n])); K];
                 for k in 0..K {
-                    pairs[k] = ($name(out[k].0), $name(out[k].1));
+                    pairs[k] = ($name::new(out[k].0), $name::new(out[k].1));
                 }
                 pairs
             }
             #[inline(always)]
             fn powf(self, y: Self) -> Self {
-                $name(crate::vmath::pow_lanes(&self.0, &y.0))
+                $name::new(crate::vmath::pow_lanes_in(S::ISA, &self.0, &y.0))
             }
             #[inline(always)]
             fn powf_each<const K: usize>(xs: [Self; K], ys: [Self; K]) -> [Self; K] {
@@ -582,16 +597,20 @@ macro_rules! lane_vector {
                 for k in 0..K {
                     (x[k], y[k]) = (xs[k].0, ys[k].0);
                 }
-                let out = crate::vmath::pow_lanes_each_in(crate::Isa::detect(), &x, &y);
+                let out = crate::vmath::pow_lanes_each_in(S::ISA, &x, &y);
                 let mut powers = xs;
                 for k in 0..K {
-                    powers[k] = $name(out[k]);
+                    powers[k] = $name::new(out[k]);
                 }
                 powers
             }
             #[inline(always)]
             fn tanh(self) -> Self {
                 self.map(f64_fns::tanh)
+            }
+            #[inline(always)]
+            fn vectorize<K: Kernel>(kernel: K) -> K::Output {
+                S::vectorize(kernel)
             }
             #[inline(always)]
             fn atanh(self) -> Self {

@@ -32,6 +32,7 @@ mod imperfect;
 mod initial;
 mod integrator;
 mod isa;
+mod kernels;
 mod kinematics;
 mod lanes;
 mod leader;
@@ -70,7 +71,9 @@ pub use initial::{InitialStream, initial_rng, uniform_fill, uniform_fill_values}
 pub use integrator::{
     Integrator, integrate_held_torque, integrate_held_torque_from, integrate_torque_profile,
 };
-pub use isa::Isa;
+#[cfg(feature = "std")]
+pub use isa::IsaError;
+pub use isa::{Avx2, Avx512, Isa, Kernel, Portable, Simd};
 pub use kinematics::ArmPoints;
 pub use lanes::{F64x4, F64x8, Mask, Mask4, Mask8, Real, real};
 pub use leader::{Leader, LeaderState, MAX_POLY_COEFFS, StandardLeader};

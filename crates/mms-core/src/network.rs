@@ -11,6 +11,9 @@ use crate::controller::{
 };
 use crate::formation::FormationSchedule;
 use crate::integrator::{Integrator, integrate_held_torque_from};
+#[cfg(feature = "alloc")]
+use crate::kernels::Record;
+use crate::kernels::{Commands, Plant};
 use crate::lanes::{Mask, Real, splat_vector};
 use crate::leader::{Leader, LeaderState};
 use crate::metrics::{Errors, record_errors};
@@ -164,10 +167,35 @@ where
     }
 
     /// [`Network::ideal_commands_of`] with the leader's state at t_k given (`x0`, known to
-    /// the caller).
+    /// the caller): one kernel ([`Commands`]), compiled for `T`'s instruction set.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn ideal_commands_with(
+        &self,
+        k: u64,
+        first: usize,
+        x0: &LeaderState<f64, M>,
+        q: &[Vector<T, M>],
+        qd: &[Vector<T, M>],
+        a: &[Vector<T, M>],
+        commands: &mut [AgentCommand<T, M>],
+    ) {
+        T::vectorize(Commands {
+            net: *self,
+            k,
+            first,
+            x0,
+            q,
+            qd,
+            a,
+            out: commands,
+        })
+    }
+
+    /// The body of the [`Commands`] kernel.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn ideal_commands_inline(
         &self,
         k: u64,
         first: usize,
@@ -276,9 +304,29 @@ where
 
     /// [`Network::advance_plant`] for the agents `first .. first + q.len()` only (the
     /// slices hold theirs): disjoint ranges can be integrated on different threads, with
-    /// the same results.
+    /// the same results. One kernel ([`Plant`]), compiled for `T`'s instruction set.
     #[inline(always)]
     pub fn advance_plant_of(
+        &self,
+        first: usize,
+        q: &mut [Vector<T, M>],
+        qd: &mut [Vector<T, M>],
+        tau: &[Vector<T, M>],
+        commands: &[AgentCommand<T, M>],
+    ) {
+        T::vectorize(Plant {
+            net: *self,
+            first,
+            q,
+            qd,
+            tau,
+            commands,
+        })
+    }
+
+    /// The body of the [`Plant`] kernel.
+    #[inline(always)]
+    pub(crate) fn advance_plant_inline(
         &self,
         first: usize,
         q: &mut [Vector<T, M>],
@@ -311,6 +359,28 @@ where
                 s.substeps,
             );
         }
+    }
+
+    /// The five errors of a state at t_k with the leader's state then (`x0`), and the lanes
+    /// in which the state is finite: one kernel ([`Record`]).
+    #[cfg(feature = "alloc")]
+    #[inline(always)]
+    pub(crate) fn record(
+        &self,
+        k: u64,
+        q: &[Vector<T, M>],
+        qd: &[Vector<T, M>],
+        a: &[Vector<T, M>],
+        x0: &LeaderState<f64, M>,
+    ) -> (Errors<T>, T::Mask) {
+        T::vectorize(Record {
+            net: *self,
+            k,
+            x0,
+            q,
+            qd,
+            a,
+        })
     }
 
     /// The five errors of a state at t_k, against the formation and leader in force then.

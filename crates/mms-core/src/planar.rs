@@ -19,6 +19,7 @@
 //!
 //! No allocation, no branch on the data.
 
+use crate::kernels::{Forward, InlineDynamics, Inverse};
 use crate::lanes::Real;
 use crate::model::Manipulator;
 use crate::serial::{ArmError, Joint, SerialArm};
@@ -282,7 +283,44 @@ impl<T: Real, const M: usize> Manipulator<T, M> for PlanarArm<T, M> {
         tau
     }
 
+    /// One kernel per (number type, joint count): [`Inverse`], compiled for `T`'s
+    /// instruction set.
+    #[inline(always)]
     fn inverse_dynamics(
+        &self,
+        q: &Vector<T, M>,
+        qd: &Vector<T, M>,
+        qdd: &Vector<T, M>,
+    ) -> Vector<T, M> {
+        T::vectorize(Inverse {
+            arm: self,
+            q,
+            qd,
+            qdd,
+        })
+    }
+
+    /// One kernel per (number type, joint count): [`Forward`], compiled for `T`'s
+    /// instruction set.
+    #[inline(always)]
+    fn forward_dynamics(
+        &self,
+        q: &Vector<T, M>,
+        qd: &Vector<T, M>,
+        tau: &Vector<T, M>,
+    ) -> Vector<T, M> {
+        T::vectorize(Forward {
+            arm: self,
+            q,
+            qd,
+            tau,
+        })
+    }
+}
+
+impl<T: Real, const M: usize> InlineDynamics<T, M> for PlanarArm<T, M> {
+    #[inline(always)]
+    fn inverse_inline(
         &self,
         q: &Vector<T, M>,
         qd: &Vector<T, M>,
@@ -291,7 +329,8 @@ impl<T: Real, const M: usize> Manipulator<T, M> for PlanarArm<T, M> {
         self.newton_euler(&self.kinematics(q), qd, qdd)
     }
 
-    fn forward_dynamics(
+    #[inline(always)]
+    fn forward_inline(
         &self,
         q: &Vector<T, M>,
         qd: &Vector<T, M>,

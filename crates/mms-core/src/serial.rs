@@ -24,6 +24,7 @@
 //! link inertias are re-expressed accordingly; [`SerialArm::body_poses`] reports the link
 //! frames as they were given.
 
+use crate::kernels::{Forward, InlineDynamics, Inverse};
 use crate::lanes::{Real, vector_from_fn, zero_matrix, zero_vector};
 use crate::model::Manipulator;
 use crate::spatial::{
@@ -502,9 +503,45 @@ impl<T: Real, const M: usize> Manipulator<T, M> for SerialArm<T, M> {
         self.backward(&x, &mut forces)
     }
 
-    /// τ by one RNEA pass.
+    /// One kernel per (number type, joint count): [`Inverse`], compiled for `T`'s
+    /// instruction set.
     #[inline(always)]
     fn inverse_dynamics(
+        &self,
+        q: &Vector<T, M>,
+        qd: &Vector<T, M>,
+        qdd: &Vector<T, M>,
+    ) -> Vector<T, M> {
+        T::vectorize(Inverse {
+            arm: self,
+            q,
+            qd,
+            qdd,
+        })
+    }
+
+    /// One kernel per (number type, joint count): [`Forward`], compiled for `T`'s
+    /// instruction set.
+    #[inline(always)]
+    fn forward_dynamics(
+        &self,
+        q: &Vector<T, M>,
+        qd: &Vector<T, M>,
+        tau: &Vector<T, M>,
+    ) -> Vector<T, M> {
+        T::vectorize(Forward {
+            arm: self,
+            q,
+            qd,
+            tau,
+        })
+    }
+}
+
+impl<T: Real, const M: usize> InlineDynamics<T, M> for SerialArm<T, M> {
+    /// τ by one RNEA pass.
+    #[inline(always)]
+    fn inverse_inline(
         &self,
         q: &Vector<T, M>,
         qd: &Vector<T, M>,
@@ -517,7 +554,7 @@ impl<T: Real, const M: usize> Manipulator<T, M> for SerialArm<T, M> {
 
     /// q̈ by CRBA, RNEA at q̈ = 0 and an LDLᵀ solve, sharing the transforms.
     #[inline(always)]
-    fn forward_dynamics(
+    fn forward_inline(
         &self,
         q: &Vector<T, M>,
         qd: &Vector<T, M>,

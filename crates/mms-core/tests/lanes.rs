@@ -713,7 +713,7 @@ proptest! {
         lanewise(ma | mb, &|i| a[i] | b[i])?;
         lanewise(!ma, &|i| !a[i])?;
         lanewise(Mask8::splat(a[0]), &|_| a[0])?;
-        let (vx, vy) = (F64x8(x), F64x8(y));
+        let (vx, vy) = (<F64x8>::new(x), <F64x8>::new(y));
         lanewise(vx.lt(vy), &|i| x[i] < y[i])?;
         lanewise(vy.le(vx), &|i| y[i] <= x[i])?;
         lanewise(!vx.equal(vy), &|i| x[i] != y[i])?;

@@ -34,7 +34,7 @@ fn check_sin_cos(x: f64) -> Result<(), TestCaseError> {
     // The `Real` methods of f64 and of a lane vector.
     let (rs, rc) = Real::sin_cos(x);
     prop_assert_eq!((rs.to_bits(), rc.to_bits()), (s.to_bits(), c.to_bits()));
-    let (vs, vc) = Real::sin_cos(F64x4([x; 4]));
+    let (vs, vc) = Real::sin_cos(<F64x4>::new([x; 4]));
     prop_assert_eq!(
         (vs.0[3].to_bits(), vc.0[3].to_bits()),
         (s.to_bits(), c.to_bits())
@@ -109,7 +109,7 @@ proptest! {
     fn lanes_are_the_scalar_sin_cos(xs in prop::array::uniform8(sin_cos_argument())) {
         let (s8, c8) = sin_cos_lanes(&xs);
         let (s4, c4) = sin_cos_lanes(&[xs[0], xs[1], xs[2], xs[3]]);
-        let (r8, q8) = Real::sin_cos(F64x8(xs));
+        let (r8, q8) = Real::sin_cos(<F64x8>::new(xs));
         for (i, &x) in xs.iter().enumerate() {
             let (s, c) = libm::sincos(x);
             prop_assert_eq!(s8[i].to_bits(), s.to_bits(), "lane {} x {:e}", i, x);

@@ -105,8 +105,8 @@ proptest! {
         xs in prop::array::uniform8(base()),
         ys in prop::array::uniform8(exponent()),
     ) {
-        let p8 = Real::powf(F64x8(xs), F64x8(ys));
-        let p4 = Real::powf(F64x4([xs[0], xs[1], xs[2], xs[3]]), F64x4([ys[0], ys[1], ys[2], ys[3]]));
+        let p8 = Real::powf(<F64x8>::new(xs), <F64x8>::new(ys));
+        let p4 = Real::powf(<F64x4>::new([xs[0], xs[1], xs[2], xs[3]]), <F64x4>::new([ys[0], ys[1], ys[2], ys[3]]));
         for i in 0..8 {
             let s = pow(xs[i], ys[i]);
             prop_assert_eq!(p8.0[i].to_bits(), s.to_bits(), "lane {} pow({:e}, {:e})", i, xs[i], ys[i]);

@@ -15,7 +15,7 @@
 use crate::pack::{Lanes, filled};
 use crate::simulation::{AnySimulation, Var};
 use core::ops::Range;
-use mms_core::{Batch, Diverged, Errors, F64x4, F64x8, Leader, Manipulator, Mask, Real, Vector};
+use mms_core::{Batch, Diverged, Errors, Leader, Manipulator, Mask, Real, Vector};
 use mms_scenario::InitialState;
 use rayon::prelude::*;
 use std::fmt::Debug;
@@ -357,17 +357,18 @@ pub(crate) type PackTemplate<'a, T, A, L, const M: usize> =
 /// The packs of the runs starting from `initial`: `widest.count()` runs at a time, each
 /// group in the narrowest pack that holds it (1 run alone, 2 to 4 in 4 lanes, 5 to 8 in 8),
 /// so only the last pack may be partly used.
-pub(crate) fn lane_units<A1, A4, A8, L, const M: usize>(
+#[allow(clippy::type_complexity)]
+pub(crate) fn lane_units<T4: Real, T8: Real, A1, A4, A8, L, const M: usize>(
     one: PackTemplate<'_, f64, A1, L, M>,
-    four: PackTemplate<'_, F64x4, A4, L, M>,
-    eight: PackTemplate<'_, F64x8, A8, L, M>,
+    four: PackTemplate<'_, T4, A4, L, M>,
+    eight: PackTemplate<'_, T8, A8, L, M>,
     widest: Lanes,
     initial: &[InitialState],
 ) -> Vec<Box<dyn Unit>>
 where
     A1: Manipulator<f64, M> + Clone + Send + Sync + Debug + 'static,
-    A4: Manipulator<F64x4, M> + Clone + Send + Sync + Debug + 'static,
-    A8: Manipulator<F64x8, M> + Clone + Send + Sync + Debug + 'static,
+    A4: Manipulator<T4, M> + Clone + Send + Sync + Debug + 'static,
+    A8: Manipulator<T8, M> + Clone + Send + Sync + Debug + 'static,
     L: Leader<f64, M> + Clone + Send + Sync + Debug + 'static,
 {
     let mut units: Vec<Box<dyn Unit>> = Vec::new();

@@ -10,8 +10,9 @@ use crate::simulation::AnySimulation;
 use core::ops::Range;
 use core::sync::atomic::AtomicBool;
 use mms_core::{
-    Batch, Disturbance, Errors, F64x4, F64x8, Imperfections, InitialStream, Isa, Manipulator,
-    Planar2, Real, Simulation, StandardLeader, initial_rng, with_joints,
+    Avx2, Avx512, Batch, Disturbance, Errors, F64x4, F64x8, Imperfections, InitialStream, Isa,
+    Manipulator, Planar2, Portable, Real, Simd, Simulation, StandardLeader, initial_rng,
+    with_joints,
 };
 use mms_scenario::{ArmSpec, InitialState, Scenario, TeamArm, vectors};
 use std::fmt::Debug;
@@ -47,6 +48,9 @@ pub trait Runner: Send + Sync + Debug {
         cancel: &AtomicBool,
     ) -> Option<Vec<RunOutcome>>;
 
+    /// Whether runs go in SIMD lane packs (an ideal plant and network), not one by one.
+    fn in_lanes(&self) -> bool;
+
     // Batches: R runs stepped together (`mms.Batch`).
     /// Runs `runs` of seed `seed` at t = 0, stepped together in packs no wider than
     /// `lanes`: run r as [`Runner::start`] starts it from `scenario.initial_state(seed, r)`.
@@ -78,11 +82,6 @@ trait PlantArm<const M: usize>: Manipulator<f64, M> + Clone + Send + Sync + Debu
     fn from_spec(spec: &ArmSpec) -> Option<Self>;
     /// The arm with each mass, centre-of-mass coordinate and inertia times its own 1 + δ.
     fn perturbed(&self, r: f64, rng: &mut rand_chacha::ChaCha20Rng) -> Self;
-    /// One period of a pack of runs: [`Batch::step`] (the same bits whatever the build).
-    #[inline(always)]
-    fn step_pack<T: Real>(batch: &mut LaneBatch<Self::Lanes<T>, T, M>) -> (Errors<T>, T::Mask) {
-        batch.step()
-    }
 }
 
 impl<const M: usize> PlantArm<M> for TeamArm<M> {
@@ -95,17 +94,6 @@ impl<const M: usize> PlantArm<M> for TeamArm<M> {
     }
     fn perturbed(&self, r: f64, rng: &mut rand_chacha::ChaCha20Rng) -> Self {
         TeamArm::perturbed(self, r, rng)
-    }
-    /// Packs of 8 in the best instruction set of this CPU (the whole period compiled per
-    /// instruction set, as the paper's arm's); the tail packs of 4 and single runs in the
-    /// portable build, which keeps the build's size and time in bounds.
-    #[inline(always)]
-    fn step_pack<T: Real>(batch: &mut LaneBatch<TeamArm<M, T>, T, M>) -> (Errors<T>, T::Mask) {
-        if T::LANES == 8 {
-            batch.step_in(Isa::detect())
-        } else {
-            batch.step()
-        }
     }
 }
 
@@ -126,31 +114,47 @@ impl PlantArm<2> for Planar2<f64> {
             _ => *self,
         }
     }
-    /// The paper's arm, in the best instruction set of this CPU: its whole period compiled
-    /// per instruction set, for every width.
-    #[inline(always)]
-    fn step_pack<T: Real>(batch: &mut LaneBatch<Planar2<T>, T, 2>) -> (Errors<T>, T::Mask) {
-        batch.step_in(Isa::detect())
-    }
+}
+
+/// The lane vector types of an instruction set: a pack of 4 and one of 8 runs. (AVX-512's
+/// packs of 4 run AVX2's kernels: 4 lanes fill one AVX2 register.)
+pub(crate) trait Widths: Simd {
+    /// 4 lanes.
+    type Four: Real;
+    /// 8 lanes.
+    type Eight: Real;
+}
+impl Widths for Portable {
+    type Four = F64x4<Portable>;
+    type Eight = F64x8<Portable>;
+}
+impl Widths for Avx2 {
+    type Four = F64x4<Avx2>;
+    type Eight = F64x8<Avx2>;
+}
+impl Widths for Avx512 {
+    type Four = F64x4<Avx2>;
+    type Eight = F64x8<Avx512>;
 }
 
 /// A scenario's simulation template (set-up done, state zero, imperfections sized) for arm
-/// type `A` and `M` joints; cloned per run.
+/// type `A` and `M` joints, its packs in instruction set `S`; cloned per run.
 #[derive(Clone, Debug)]
-struct Typed<A: PlantArm<M>, const M: usize> {
+struct Typed<A: PlantArm<M>, const M: usize, S: Widths> {
     template: Simulation<f64, A, StandardLeader<f64, M>, M>,
     /// Model mismatch r > 0 and the arms it perturbs (the true arms given, or the nominal).
     mismatch: Option<(f64, Vec<A>)>,
     /// The lane templates of an ideal plant and network (`None`: runs go one by one).
-    packs: Option<Box<Packs<A, M>>>,
+    packs: Option<Box<Packs<A, M, S>>>,
 }
 
-/// A batch of 4 and one of 8 runs at t = 0: the templates the lane packs are cloned from.
+/// A batch of 1, one of 4 and one of 8 runs at t = 0 (the wider ones in instruction set
+/// `S`): the templates the lane packs are cloned from.
 #[derive(Clone, Debug)]
-struct Packs<A: PlantArm<M>, const M: usize> {
+struct Packs<A: PlantArm<M>, const M: usize, S: Widths> {
     one: LaneBatch<A::Lanes<f64>, f64, M>,
-    four: LaneBatch<A::Lanes<F64x4>, F64x4, M>,
-    eight: LaneBatch<A::Lanes<F64x8>, F64x8, M>,
+    four: LaneBatch<A::Lanes<S::Four>, S::Four, M>,
+    eight: LaneBatch<A::Lanes<S::Eight>, S::Eight, M>,
 }
 
 /// A batch of the scenario's leader over lane type `T`.
@@ -171,7 +175,7 @@ fn lane_batch<A: PlantArm<M>, T: Real, const M: usize>(
     )
 }
 
-impl<A: PlantArm<M>, const M: usize> Typed<A, M> {
+impl<A: PlantArm<M>, const M: usize, S: Widths> Typed<A, M, S> {
     fn new(scenario: &Scenario, arms: Vec<A>) -> Self {
         let mut template = Simulation::new(
             arms.clone(),
@@ -186,8 +190,8 @@ impl<A: PlantArm<M>, const M: usize> Typed<A, M> {
         let packs = imperfect.is_none().then(|| {
             Box::new(Packs {
                 one: lane_batch::<A, f64, M>(scenario, &arms),
-                four: lane_batch::<A, F64x4, M>(scenario, &arms),
-                eight: lane_batch::<A, F64x8, M>(scenario, &arms),
+                four: lane_batch::<A, S::Four, M>(scenario, &arms),
+                eight: lane_batch::<A, S::Eight, M>(scenario, &arms),
             })
         });
         if let Some(spec) = imperfect {
@@ -256,7 +260,7 @@ impl<A: PlantArm<M>, const M: usize> Typed<A, M> {
     }
 }
 
-impl<A: PlantArm<M>, const M: usize> Typed<A, M> {
+impl<A: PlantArm<M>, const M: usize, S: Widths> Typed<A, M, S> {
     /// The outcome of run `run` of an ideal pack from `initial`.
     fn outcome(
         &self,
@@ -276,7 +280,7 @@ impl<A: PlantArm<M>, const M: usize> Typed<A, M> {
     }
 }
 
-impl<A: PlantArm<M>, const M: usize> Runner for Typed<A, M> {
+impl<A: PlantArm<M>, const M: usize, S: Widths> Runner for Typed<A, M, S> {
     fn start(&self, initial: &InitialState, seed: u64, run: u64) -> Box<dyn AnySimulation> {
         Box::new(self.started(initial, seed, run))
     }
@@ -356,15 +360,19 @@ impl<A: PlantArm<M>, const M: usize> Runner for Typed<A, M> {
             .map(|run| scenario.initial_state(seed, run))
             .collect();
         let settled = if lanes == Lanes::Four {
-            in_packs(&packs.four, setup, &initial, cancel, A::step_pack::<F64x4>)?
+            in_packs(&packs.four, setup, &initial, cancel, LaneBatch::step)?
         } else {
-            in_packs(&packs.eight, setup, &initial, cancel, A::step_pack::<F64x8>)?
+            in_packs(&packs.eight, setup, &initial, cancel, LaneBatch::step)?
         };
         Some(
             runs.zip(initial.iter().zip(settled))
                 .map(|(run, (init, out))| self.outcome(setup, run, init, out))
                 .collect(),
         )
+    }
+
+    fn in_lanes(&self) -> bool {
+        self.packs.is_some()
     }
 
     // Batches: R runs stepped together (`mms.Batch`).
@@ -382,9 +390,9 @@ impl<A: PlantArm<M>, const M: usize> Runner for Typed<A, M> {
             .collect();
         let units: Vec<Box<dyn Unit>> = match &self.packs {
             Some(p) => lane_units(
-                (&p.one, A::step_pack::<f64>),
-                (&p.four, A::step_pack::<F64x4>),
-                (&p.eight, A::step_pack::<F64x8>),
+                (&p.one, LaneBatch::step),
+                (&p.four, LaneBatch::step),
+                (&p.eight, LaneBatch::step),
                 lanes,
                 &initial,
             ),
@@ -449,13 +457,23 @@ fn team_arms<const M: usize>(scenario: &Scenario) -> Vec<TeamArm<M>> {
         .collect()
 }
 
-/// The runner of a validated scenario.
-pub(crate) fn runner(scenario: &Scenario) -> Box<dyn Runner> {
+/// The runner of a validated scenario, its packs in instruction set `isa` (which this CPU
+/// must have; the portable build where it does not).
+pub(crate) fn runner(scenario: &Scenario, isa: Isa) -> Box<dyn Runner> {
+    match isa {
+        Isa::Avx512 => runner_in::<Avx512>(scenario),
+        Isa::Avx2 => runner_in::<Avx2>(scenario),
+        Isa::Portable => runner_in::<Portable>(scenario),
+    }
+}
+
+/// [`runner`] with its packs in instruction set `S`.
+fn runner_in<S: Widths>(scenario: &Scenario) -> Box<dyn Runner> {
     match arm_set(scenario) {
-        ArmSet::Planar2(arms) => Box::new(Typed::<Planar2<f64>, 2>::new(scenario, arms)),
+        ArmSet::Planar2(arms) => Box::new(Typed::<Planar2<f64>, 2, S>::new(scenario, arms)),
         ArmSet::Any => with_joints!(
             scenario.joints(),
-            M => Box::new(Typed::<TeamArm<M>, M>::new(scenario, team_arms::<M>(scenario))),
+            M => Box::new(Typed::<TeamArm<M>, M, S>::new(scenario, team_arms::<M>(scenario))),
             otherwise => unreachable!("validation keeps m in 1..=MAX_JOINTS")
         ),
     }

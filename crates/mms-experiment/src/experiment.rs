@@ -9,7 +9,7 @@ use crate::setup::Setup;
 use crate::simulation::AnySimulation;
 use crate::ultimate::UltimateBound;
 use core::sync::atomic::AtomicBool;
-use mms_core::{ControlLaw, Diverged, Stepping};
+use mms_core::{ControlLaw, Diverged, Isa, Stepping};
 use mms_scenario::{InitialState, Scenario};
 
 /// A scenario, built once: the set-up every run shares and the dispatch to its arm type.
@@ -18,6 +18,8 @@ pub struct Experiment {
     scenario: Scenario,
     setup: Setup,
     runner: Box<dyn Runner>,
+    /// The instruction set its lane packs run in.
+    isa: Isa,
 }
 
 /// A single run to the end of the horizon with its recorded trajectory.
@@ -51,14 +53,38 @@ pub struct FinalState {
 
 impl Experiment {
     /// Builds the experiment of a validated scenario: the set-up and the simulation
-    /// template, once.
+    /// template, once. Its lane packs run in the instruction set of this process
+    /// ([`Isa::chosen`]: the best this CPU has, or the one `MMS_ISA` names).
     pub fn new(scenario: Scenario) -> Experiment {
+        Experiment::new_in(scenario, Isa::chosen())
+    }
+
+    /// [`Experiment::new`] with its lane packs in instruction set `isa` (the portable build
+    /// where this CPU lacks it). Every instruction set gives the same bits.
+    pub fn new_in(scenario: Scenario, isa: Isa) -> Experiment {
+        let isa = if isa.is_supported() {
+            isa
+        } else {
+            Isa::Portable
+        };
         let setup = Setup::new(&scenario);
-        let runner = runner(&scenario);
+        let runner = runner(&scenario, isa);
         Experiment {
             scenario,
             setup,
             runner,
+            isa,
+        }
+    }
+
+    /// What runs of a sweep asked for `lanes` lanes run in: that width and the instruction
+    /// set of the packs where the scenario goes in lanes, else one run at a time in the
+    /// portable build (an imperfect scenario's runs, or one lane).
+    pub fn runs_in(&self, lanes: crate::Lanes) -> (crate::Lanes, Isa) {
+        if self.runner.in_lanes() && lanes != crate::Lanes::One {
+            (lanes, self.isa)
+        } else {
+            (crate::Lanes::One, Isa::Portable)
         }
     }
 

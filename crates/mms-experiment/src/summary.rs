@@ -209,13 +209,14 @@ pub struct Summary {
 
 impl Timing {
     /// The figures of `runs` runs of the experiment with `setup` in `wall_seconds` on
-    /// `threads` threads.
+    /// `threads` threads, run `lanes` at a time in instruction set `isa`
+    /// ([`Experiment::runs_in`](crate::Experiment::runs_in)).
     pub fn new(
         setup: &Setup,
         runs: u64,
         wall_seconds: f64,
         threads: usize,
-        lanes: crate::Lanes,
+        (lanes, isa): (crate::Lanes, crate::Isa),
     ) -> Timing {
         let agent_steps = runs as f64 * setup.periods as f64 * setup.agents as f64;
         Timing {
@@ -224,7 +225,7 @@ impl Timing {
             ns_per_agent_step: wall_seconds * 1e9 / agent_steps.max(1.0),
             threads,
             lanes: lanes.count(),
-            isa: crate::Isa::detect().name(),
+            isa: isa.name(),
         }
     }
 }

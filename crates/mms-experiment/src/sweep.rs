@@ -100,7 +100,8 @@ impl Experiment {
             progress,
             cancel,
         )?;
-        let timing = Timing::new(setup, runs, start.elapsed().as_secs_f64(), threads, lanes);
+        let wall = start.elapsed().as_secs_f64();
+        let timing = Timing::new(setup, runs, wall, threads, self.runs_in(lanes));
         self.summarize([chunk], timing)
     }
 }

@@ -64,7 +64,13 @@ fn chunked(
 }
 
 fn timing(experiment: &Experiment, runs: u64) -> Timing {
-    Timing::new(experiment.setup(), runs, 1.0, 1, Lanes::One)
+    Timing::new(
+        experiment.setup(),
+        runs,
+        1.0,
+        1,
+        experiment.runs_in(Lanes::One),
+    )
 }
 
 fn merged(experiment: &Experiment, chunks: Vec<SweepChunk>, runs: u64) -> String {

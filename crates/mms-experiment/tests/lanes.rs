@@ -1,9 +1,9 @@
 //! Runs in SIMD lanes compute what each run computes alone: a sweep's summary (everything
-//! but its timing) is the same for 1, 4 and 8 lanes and any thread count, on the paper's
-//! team under both discretisations, a switching team, a serial-arm (URDF) team, and a team
-//! in which some runs diverge next to healthy ones.
+//! but its timing) is the same for 1, 4 and 8 lanes, any thread count and every instruction
+//! set this CPU runs, on the paper's team under both discretisations, a switching team, a
+//! serial-arm (URDF) team, and a team in which some runs diverge next to healthy ones.
 
-use mms_experiment::{Experiment, Lanes, SweepOptions};
+use mms_experiment::{Experiment, Isa, Lanes, SweepOptions};
 use mms_scenario::Scenario;
 use std::num::NonZeroUsize;
 use std::path::Path;
@@ -34,21 +34,46 @@ fn summary(experiment: &Experiment, runs: u64, lanes: Lanes, threads: usize) -> 
     v
 }
 
-/// Every width and thread count gives the summary of one run at a time on one thread.
+/// Every width, thread count and instruction set gives the summary of one run at a time on
+/// one thread; the timing says which width and instruction set ran.
 fn same_for_every_width(experiment: &Experiment, runs: u64) -> serde_json::Value {
     let reference = summary(experiment, runs, Lanes::One, 1);
-    for lanes in [Lanes::One, Lanes::Four, Lanes::Eight] {
-        for threads in [1, 2] {
-            let got = summary(experiment, runs, lanes, threads);
-            assert!(
-                got == reference,
-                "{}: {lanes:?} × {threads} threads differs: {:?}",
-                experiment.scenario().name,
-                mms_experiment::first_difference(&got, &reference, "")
+    let scenario = experiment.scenario();
+    for isa in Isa::ALL.into_iter().filter(|i| i.is_supported()) {
+        let experiment = Experiment::new_in(scenario.clone(), isa);
+        for lanes in [Lanes::One, Lanes::Four, Lanes::Eight] {
+            for threads in [1, 2] {
+                let got = summary(&experiment, runs, lanes, threads);
+                assert!(
+                    got == reference,
+                    "{}: {lanes:?} × {threads} threads in {} differs: {:?}",
+                    scenario.name,
+                    isa.name(),
+                    mms_experiment::first_difference(&got, &reference, "")
+                );
+            }
+            assert_eq!(
+                experiment.runs_in(lanes),
+                expected_run(&experiment, lanes, isa)
             );
         }
     }
     reference
+}
+
+/// What a sweep of `lanes` lanes runs in: that width in `isa` where the scenario goes in
+/// lanes (an ideal one), one run at a time in the portable build otherwise.
+fn expected_run(experiment: &Experiment, lanes: Lanes, isa: Isa) -> (Lanes, Isa) {
+    let ideal = experiment
+        .scenario()
+        .imperfections
+        .as_ref()
+        .is_none_or(|i| i.is_neutral());
+    if ideal && lanes != Lanes::One {
+        (lanes, isa)
+    } else {
+        (Lanes::One, Isa::Portable)
+    }
 }
 
 #[test]
@@ -103,4 +128,39 @@ fn a_large_team_run_split_over_threads_is_the_same() {
     same_for_every_width(&e, 1);
     // And two runs: a pack of two on two threads splits too.
     same_for_every_width(&e, 2);
+}
+
+#[test]
+fn an_imperfect_team_runs_one_at_a_time_and_says_so() {
+    let e = Experiment::new(scenario("robust-delay.json", &["simulation.duration=2"]));
+    same_for_every_width(&e, 3);
+    assert_eq!(e.runs_in(Lanes::Eight), (Lanes::One, Isa::Portable));
+    let s = summary_with_timing(&e, 2, Lanes::Eight);
+    assert_eq!(s["timing"]["lanes"], 1);
+    assert_eq!(s["timing"]["isa"], "portable");
+}
+
+#[test]
+fn the_timing_names_the_instruction_set_that_ran() {
+    let sc = scenario("paper.json", &["simulation.duration=1"]);
+    for isa in Isa::ALL.into_iter().filter(|i| i.is_supported()) {
+        let e = Experiment::new_in(sc.clone(), isa);
+        let s = summary_with_timing(&e, 8, Lanes::Eight);
+        assert_eq!(s["timing"]["lanes"], 8);
+        assert_eq!(s["timing"]["isa"], isa.name());
+    }
+}
+
+/// The whole summary of a sweep, its timing included.
+fn summary_with_timing(experiment: &Experiment, runs: u64, lanes: Lanes) -> serde_json::Value {
+    let options = SweepOptions {
+        runs: Some(runs),
+        seed: Some(7),
+        threads: NonZeroUsize::new(1),
+        lanes: Some(lanes),
+    };
+    let s = experiment
+        .sweep(options, &|| {}, &AtomicBool::new(false))
+        .unwrap();
+    serde_json::to_value(&s).unwrap()
 }

@@ -131,7 +131,7 @@ impl PyBatch {
             None => 0..1,
         };
         let lanes = lanes_of(lanes)?.unwrap_or_else(Lanes::default_for_this_machine);
-        let experiment = scenario.get().experiment();
+        let experiment = scenario.get().experiment_to_run()?;
         let seed = seed.unwrap_or(experiment.scenario().sweep.seed);
         let batch = py.detach(|| experiment.start_batch_in(seed, runs, lanes));
         Ok(PyBatch {

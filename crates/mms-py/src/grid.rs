@@ -216,6 +216,7 @@ pub(crate) fn grid(
     seed: Option<u64>,
     threads: Option<usize>,
 ) -> PyResult<GridResult> {
+    crate::check_isa()?;
     let grid = Grid::new(self::axes(axes)?).map_err(Error::Grid)?;
     let options = SweepOptions {
         runs,

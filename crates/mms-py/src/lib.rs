@@ -192,6 +192,14 @@ impl From<Error> for PyErr {
     }
 }
 
+/// `Ok` unless `MMS_ISA` names no instruction set this CPU runs (then a `ValueError` that
+/// says which it runs): what the front ends check before they run anything.
+pub(crate) fn check_isa() -> PyResult<()> {
+    mms_core::Isa::from_env()
+        .map(|_| ())
+        .map_err(|e| PyValueError::new_err(e.to_string()))
+}
+
 /// The extension module `mms._mms` (re-exported by the `mms` package).
 #[pymodule]
 fn _mms(m: &Bound<'_, PyModule>) -> PyResult<()> {

@@ -46,6 +46,13 @@ impl PyScenario {
     }
 
     /// The experiment of this scenario, built on first use.
+    /// [`PyScenario::experiment`] for a front end about to run it: a `ValueError` where
+    /// `MMS_ISA` names no instruction set this CPU runs.
+    pub(crate) fn experiment_to_run(&self) -> PyResult<Arc<Experiment>> {
+        crate::check_isa()?;
+        Ok(self.experiment())
+    }
+
     pub(crate) fn experiment(&self) -> Arc<Experiment> {
         self.experiment
             .get_or_init(|| Arc::new(Experiment::new(self.inner.clone())))

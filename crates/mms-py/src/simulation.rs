@@ -211,7 +211,7 @@ impl PySimulation {
         run: u64,
         initial: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let experiment = scenario.get().experiment();
+        let experiment = scenario.get().experiment_to_run()?;
         let sc = experiment.scenario();
         let mut sim = experiment.start_run(seed.unwrap_or(sc.sweep.seed), run);
         if let Some(initial) = initial {

@@ -212,7 +212,7 @@ pub(crate) fn sweep(
         threads: thread_count(threads)?,
         lanes,
     };
-    let experiment = scenario.get().experiment();
+    let experiment = scenario.get().experiment_to_run()?;
     let summary = run_interruptible(py, |cancel| experiment.sweep(options, &|| {}, cancel))?
         .map_err(Error::from)?;
     SweepResult::from_json(py, &summary.to_json(&python_set))
@@ -240,7 +240,7 @@ pub(crate) fn sweep_chunk<'py>(
         );
     }
     let threads = thread_count(threads)?;
-    let experiment = scenario.get().experiment();
+    let experiment = scenario.get().experiment_to_run()?;
     let seed = seed.unwrap_or(experiment.setup().default_seed);
     let chunk = run_interruptible(py, |cancel| {
         experiment.sweep_chunk(seed, start..stop, threads, None, &|| {}, cancel)
@@ -261,7 +261,7 @@ pub(crate) fn merge_chunks(
     wall_seconds: f64,
     threads: usize,
 ) -> PyResult<SweepResult> {
-    let experiment = scenario.get().experiment();
+    let experiment = scenario.get().experiment_to_run()?;
     let chunks = chunks
         .iter()
         .enumerate()
@@ -276,7 +276,7 @@ pub(crate) fn merge_chunks(
         runs,
         wall_seconds,
         threads,
-        Lanes::default_for_this_machine(),
+        experiment.runs_in(Lanes::default_for_this_machine()),
     );
     let summary = experiment.summarize(chunks, timing).map_err(Error::from)?;
     SweepResult::from_json(py, &summary.to_json(&python_set))
