@@ -57,7 +57,7 @@ def test_chunks_that_are_not_one_sweep_are_refused():
         mms.merge_chunks(sc, [c(0, 1), c(0, 2)], 1.0)
     with pytest.raises(ValueError, match="seed 2 instead of 1"):
         mms.merge_chunks(sc, [c(0, 1), c(1, 2, seed=2)], 1.0)
-    with pytest.raises(ValueError, match="periods 200 instead of 300"):
+    with pytest.raises(ValueError, match="another scenario.*it has 200 periods instead of 300"):
         mms.merge_chunks(short(**{"simulation.duration": 3}), [c(0, 1)], 1.0)
     with pytest.raises(ValueError, match=r"chunks\[1\]: not a sweep chunk"):
         mms.merge_chunks(sc, [c(0, 1), b"junk"], 1.0)

@@ -6,6 +6,32 @@
 //! (seed, k) alone, a sweep cut into chunks and merged gives the summary of the sweep run
 //! in one piece (all but `timing`), bit for bit; [`Experiment::sweep`] is one chunk of
 //! every run, merged.
+//!
+//! A chunk carries the fingerprint of what determined its runs: the format version, the
+//! seed and the scenario ([`Scenario::fingerprint`](mms_scenario::Scenario::fingerprint),
+//! a digest of its canonical JSON with URDF files by their content). Reading a chunk of
+//! another format version is a [`ChunkError::Format`]; summarising chunks of another seed
+//! or scenario than the first chunk's and the experiment's is a
+//! [`SweepError::ForeignChunk`] that names the part that differs.
+//!
+//! # The bytes (format version 2)
+//!
+//! Little-endian throughout; an optional value is a tag byte (0: none, 1: some) followed,
+//! if some, by the value.
+//!
+//! | bytes | what |
+//! | --- | --- |
+//! | 8 | the magic `mms-runs` |
+//! | 2 | the format version, u16 (2; version 1 had no scenario fingerprint) |
+//! | 8 | the seed, u64 |
+//! | 16 | the scenario's fingerprint, u128 |
+//! | 8 × 3 | the scenario's periods, agents and dwell intervals I, u64 each |
+//! | 8 | the number of runs, u64, then each run: |
+//! | 8 | its index k, u64 |
+//! | 1 + 8 | T_f, optional f64 |
+//! | 1 + 8 | the fraction of clipped torques, optional f64 |
+//! | 1 + 16 | where it diverged, optional (time f64, agent u64) |
+//! | I × 5 × (1 + 8) then I × 5 × (1 + 16) | per dwell interval, interleaved: the five settle times (optional f64, metrics in the order of `mms_core::Metric::ALL`), then the five ultimate bounds (optional (max f64, RMS f64 as its bits)) |
 
 use crate::experiment::Experiment;
 use crate::pack::Lanes;
@@ -19,12 +45,13 @@ use rayon::prelude::*;
 use std::num::NonZeroUsize;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-/// The outcomes of the runs `[start, stop)` of one seed, with the shape of the experiment
-/// that computed them (periods, agents, dwell intervals), so that chunks of another
-/// scenario are refused when merged.
+/// The outcomes of the runs `[start, stop)` of one seed, with the fingerprint of the
+/// scenario that computed them and its shape (periods, agents, dwell intervals), so that
+/// chunks of another scenario or seed are refused when merged.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SweepChunk {
     seed: u64,
+    scenario: u128,
     shape: Shape,
     outcomes: Vec<RunOutcome>,
 }
@@ -56,7 +83,9 @@ pub enum ChunkError {
     #[error("not a sweep chunk of mms (no `mms-runs` header)")]
     NotAChunk,
     /// Written by a version of mms with another format.
-    #[error("sweep chunk format {found}, this mms reads format {FORMAT}")]
+    #[error(
+        "sweep chunk format version {found}, this mms reads version {CHUNK_FORMAT}: the chunk was written by another version of mms (compute it again with this one)"
+    )]
     Format {
         /// The format found.
         found: u16,
@@ -84,12 +113,21 @@ pub enum ChunkError {
 }
 
 const MAGIC: &[u8; 8] = b"mms-runs";
-const FORMAT: u16 = 1;
+
+/// The version of the chunks' byte format that this mms writes and reads (see the module's
+/// docs).
+pub const CHUNK_FORMAT: u16 = 2;
 
 impl SweepChunk {
     /// The seed of the runs.
     pub fn seed(&self) -> u64 {
         self.seed
+    }
+
+    /// The [`Scenario::fingerprint`](mms_scenario::Scenario::fingerprint) of the scenario
+    /// that computed the runs.
+    pub fn scenario_fingerprint(&self) -> u128 {
+        self.scenario
     }
 
     /// The runs' outcomes, in run order.
@@ -100,16 +138,18 @@ impl SweepChunk {
     /// The chunk as bytes (little-endian; every value exactly).
     pub fn to_bytes(&self) -> Vec<u8> {
         let per_run = 8 + 9 + 9 + 17 + self.shape.intervals as usize * 5 * (9 + 17);
-        let mut w = Vec::with_capacity(60 + self.outcomes.len() * per_run);
+        let mut w = Vec::with_capacity(76 + self.outcomes.len() * per_run);
         w.extend_from_slice(MAGIC);
-        w.extend_from_slice(&FORMAT.to_le_bytes());
+        w.extend_from_slice(&CHUNK_FORMAT.to_le_bytes());
+        w.extend_from_slice(&self.seed.to_le_bytes());
+        w.extend_from_slice(&self.scenario.to_le_bytes());
         let Shape {
             periods,
             agents,
             intervals,
         } = self.shape;
         let count = self.outcomes.len() as u64;
-        for v in [self.seed, periods, agents, intervals, count] {
+        for v in [periods, agents, intervals, count] {
             w.extend_from_slice(&v.to_le_bytes());
         }
         for o in &self.outcomes {
@@ -134,10 +174,11 @@ impl SweepChunk {
             return Err(ChunkError::NotAChunk);
         }
         let format = u16::from_le_bytes(r.array()?);
-        if format != FORMAT {
+        if format != CHUNK_FORMAT {
             return Err(ChunkError::Format { found: format });
         }
         let seed = r.u64()?;
+        let scenario = u128::from_le_bytes(r.array()?);
         let shape = Shape {
             periods: r.u64()?,
             agents: r.u64()?,
@@ -187,6 +228,7 @@ impl SweepChunk {
         }
         Ok(SweepChunk {
             seed,
+            scenario,
             shape,
             outcomes,
         })
@@ -324,38 +366,43 @@ impl Experiment {
         let outcomes = outcomes.ok_or(SweepError::Cancelled)?;
         Ok(SweepChunk {
             seed,
+            scenario: self.scenario().fingerprint(),
             shape: Shape::of(self),
             outcomes,
         })
     }
 
     /// The summary of a sweep from its chunks, of any sizes and in any order: together they
-    /// must hold the runs 0..N of one seed, each once, computed by an experiment of this
-    /// scenario's shape (periods, agents, dwell intervals). `timing` is the caller's wall
-    /// clock (see [`Timing::new`]).
+    /// must hold the runs 0..N of one seed, each once, computed for this scenario (the same
+    /// [`Scenario::fingerprint`](mms_scenario::Scenario::fingerprint)); a chunk of another
+    /// scenario or seed is a [`SweepError::ForeignChunk`] naming which. `timing` is the
+    /// caller's wall clock (see [`Timing::new`]).
     pub fn summarize(
         &self,
         chunks: impl IntoIterator<Item = SweepChunk>,
         timing: Timing,
     ) -> Result<Summary, SweepError> {
         let expected = Shape::of(self);
+        let fingerprint = self.scenario().fingerprint();
         let mut seed = None;
         let mut outcomes = Vec::new();
         for chunk in chunks {
-            let foreign = |what, found, want| SweepError::ForeignChunk { what, found, want };
-            let s = chunk.shape;
-            for (what, found, want) in [
-                ("periods", s.periods, expected.periods),
-                ("agents", s.agents, expected.agents),
-                ("dwell intervals", s.intervals, expected.intervals),
-            ] {
-                if found != want {
-                    return Err(foreign(what, found, want));
-                }
+            if chunk.scenario != fingerprint {
+                return Err(SweepError::ForeignChunk {
+                    what: "scenario fingerprint",
+                    found: format!("{:032x}", chunk.scenario),
+                    want: format!("{fingerprint:032x}"),
+                    note: foreign_scenario_note(chunk.shape, expected),
+                });
             }
             match seed {
                 Some(first) if first != chunk.seed => {
-                    return Err(foreign("seed", chunk.seed, first));
+                    return Err(SweepError::ForeignChunk {
+                        what: "seed",
+                        found: chunk.seed.to_string(),
+                        want: format!("{first}"),
+                        note: String::new(),
+                    });
                 }
                 _ => seed = Some(chunk.seed),
             }
@@ -364,6 +411,26 @@ impl Experiment {
         let seed = seed.ok_or(SweepError::NoRuns)?;
         Summary::from_outcomes(self.setup(), seed, outcomes, timing)
     }
+}
+
+/// What a chunk of another scenario says about it: how its shape differs, if it does.
+fn foreign_scenario_note(found: Shape, want: Shape) -> String {
+    let differences: Vec<String> = [
+        ("periods", found.periods, want.periods),
+        ("agents", found.agents, want.agents),
+        ("dwell intervals", found.intervals, want.intervals),
+    ]
+    .into_iter()
+    .filter(|(_, f, w)| f != w)
+    .map(|(what, f, w)| format!("{f} {what} instead of {w}"))
+    .collect();
+    let mut note =
+        " (the chunk was computed for another scenario, or for this one with other values"
+            .to_owned();
+    if !differences.is_empty() {
+        note += &format!(": it has {}", differences.join(", "));
+    }
+    note + ")"
 }
 
 /// `threads`, or the machine's available parallelism (1 if unknown).
@@ -400,6 +467,7 @@ mod tests {
     fn chunk(runs: Range<u64>) -> SweepChunk {
         SweepChunk {
             seed: 9,
+            scenario: 0x0123_4567_89ab_cdef_fedc_ba98_7654_3210,
             shape: Shape {
                 periods: 100,
                 agents: 6,
@@ -447,7 +515,7 @@ mod tests {
             Err(ChunkError::Format { found: 7 })
         );
         let mut tag = bytes;
-        let first_tag = 8 + 2 + 5 * 8 + 8;
+        let first_tag = 8 + 2 + 8 + 16 + 4 * 8 + 8;
         tag[first_tag] = 2;
         assert_eq!(
             SweepChunk::from_bytes(&tag),

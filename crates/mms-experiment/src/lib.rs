@@ -59,7 +59,7 @@ mod sweep;
 mod ultimate;
 
 pub use batch::{AnyBatch, ERRORS_PER_RUN, RunDiverged};
-pub use chunk::{ChunkError, SweepChunk};
+pub use chunk::{CHUNK_FORMAT, ChunkError, SweepChunk};
 pub use dispatch::Runner;
 pub use experiment::{Experiment, FinalState, RecordedRun};
 pub use grid::{

@@ -58,15 +58,18 @@ pub enum SweepError {
         /// The run index.
         run: u64,
     },
-    /// A chunk computed with another seed or for a scenario of another shape.
-    #[error("a chunk of another sweep: {what} {found} instead of {want}")]
+    /// A chunk computed with another seed or for another scenario.
+    #[error("a chunk of another sweep: {what} {found} instead of {want}{note}")]
     ForeignChunk {
-        /// What differs (`seed`, `periods`, `agents`, `dwell intervals`).
+        /// What differs: `seed`, or `scenario fingerprint`
+        /// ([`Scenario::fingerprint`](mms_scenario::Scenario::fingerprint)).
         what: &'static str,
         /// The chunk's.
-        found: u64,
+        found: String,
         /// This sweep's.
-        want: u64,
+        want: String,
+        /// More on the difference (empty, or starting with a space).
+        note: String,
     },
 }
 

@@ -122,11 +122,7 @@ fn a_sweep_with_diverged_runs_merges_too() {
 #[test]
 fn chunks_must_make_up_one_sweep() {
     let experiment = short_paper(&[]);
-    let chunk = |seed, runs| {
-        experiment
-            .sweep_chunk(seed, runs, NonZeroUsize::new(1), None, &|| {}, &NEVER)
-            .unwrap()
-    };
+    let chunk = |seed, runs| one_chunk(&experiment, seed, runs);
     let summarize = |chunks: Vec<SweepChunk>| experiment.summarize(chunks, timing(&experiment, 3));
     assert!(matches!(
         summarize(vec![chunk(1, 0..1), chunk(1, 2..3)]),
@@ -136,40 +132,170 @@ fn chunks_must_make_up_one_sweep() {
         summarize(vec![chunk(1, 0..2), chunk(1, 1..2)]),
         Err(SweepError::DuplicateRun { run: 1 })
     ));
+    let seeds = summarize(vec![chunk(1, 0..1), chunk(2, 1..2)]).unwrap_err();
     assert!(matches!(
-        summarize(vec![chunk(1, 0..1), chunk(2, 1..2)]),
-        Err(SweepError::ForeignChunk {
-            what: "seed",
-            found: 2,
-            want: 1
-        })
+        seeds,
+        SweepError::ForeignChunk { what: "seed", .. }
     ));
+    assert_eq!(
+        seeds.to_string(),
+        "a chunk of another sweep: seed 2 instead of 1"
+    );
     assert!(matches!(summarize(vec![]), Err(SweepError::NoRuns)));
     assert!(matches!(
         summarize(vec![chunk(1, 0..0)]),
         Err(SweepError::NoRuns)
     ));
     let longer = short_paper(&["simulation.duration=3"]);
-    let other = longer
-        .sweep_chunk(1, 0..1, NonZeroUsize::new(1), None, &|| {}, &NEVER)
-        .unwrap();
+    let other = one_chunk(&longer, 1, 0..1);
+    let e = summarize(vec![other]).unwrap_err();
     assert!(matches!(
-        summarize(vec![other]),
-        Err(SweepError::ForeignChunk {
-            what: "periods",
-            found: 300,
-            want: 200
-        })
+        e,
+        SweepError::ForeignChunk {
+            what: "scenario fingerprint",
+            ..
+        }
     ));
+    assert!(
+        e.to_string()
+            .ends_with("it has 300 periods instead of 200)"),
+        "{e}"
+    );
+}
+
+fn root() -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+/// Runs `runs` of seed `seed` as one chunk on one thread.
+fn one_chunk(experiment: &Experiment, seed: u64, runs: std::ops::Range<u64>) -> SweepChunk {
+    experiment
+        .sweep_chunk(seed, runs, NonZeroUsize::new(1), None, &|| {}, &NEVER)
+        .unwrap()
+}
+
+/// The summary of `experiment` from one chunk's bytes.
+fn summarize_bytes(
+    experiment: &Experiment,
+    bytes: &[u8],
+) -> Result<mms_experiment::Summary, SweepError> {
+    let chunk = SweepChunk::from_bytes(bytes).unwrap();
+    let runs = chunk.outcomes().len() as u64;
+    experiment.summarize(vec![chunk], timing(experiment, runs))
+}
+
+/// Issue 23, item 1: a chunk of another scenario of the same shape (another β; the paper's
+/// chunks under the UR5 team's) is refused, naming the scenario as what differs, and the
+/// chunks of the scenario itself still merge.
+#[test]
+fn chunks_of_another_scenario_are_refused() {
+    let paper = short_paper(&[]);
+    let bytes = one_chunk(&paper, 1, 0..2).to_bytes();
+    let beta = short_paper(&["controller.beta=0.5"]);
+    let message = summarize_bytes(&beta, &bytes).unwrap_err().to_string();
+    assert!(
+        message.starts_with("a chunk of another sweep: scenario fingerprint "),
+        "{message}"
+    );
+    assert!(
+        message.ends_with(
+            "(the chunk was computed for another scenario, or for this one with other values)"
+        ),
+        "{message}"
+    );
+    let want = format!("{:032x}", beta.scenario().fingerprint());
+    assert!(message.contains(&format!("instead of {want}")), "{message}");
+    let ur5 =
+        Experiment::new(Scenario::from_path(&root().join("scenarios/ur5-team.json")).unwrap());
+    let e = summarize_bytes(&ur5, &bytes).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            SweepError::ForeignChunk {
+                what: "scenario fingerprint",
+                ..
+            }
+        ),
+        "{e}"
+    );
+    assert!(summarize_bytes(&paper, &bytes).is_ok());
+}
+
+/// The chunk's bytes carry the format version 2 and the scenario's fingerprint; bytes of
+/// format 1 (no fingerprint) are refused, saying that the version differs.
+#[test]
+fn chunks_carry_the_format_version_and_the_scenario_fingerprint() {
+    let paper = short_paper(&[]);
+    let chunk = one_chunk(&paper, 4, 0..1);
+    assert_eq!(chunk.seed(), 4);
+    assert_eq!(chunk.scenario_fingerprint(), paper.scenario().fingerprint());
+    let mut bytes = chunk.to_bytes();
+    assert_eq!(&bytes[8..10], &mms_experiment::CHUNK_FORMAT.to_le_bytes());
+    assert_eq!(mms_experiment::CHUNK_FORMAT, 2);
+    assert_eq!(&bytes[10..18], &4u64.to_le_bytes());
+    assert_eq!(
+        &bytes[18..34],
+        &paper.scenario().fingerprint().to_le_bytes()
+    );
+    bytes[8..10].copy_from_slice(&1u16.to_le_bytes());
+    let e = SweepChunk::from_bytes(&bytes).unwrap_err().to_string();
+    assert!(
+        e.starts_with("sweep chunk format version 1, this mms reads version 2"),
+        "{e}"
+    );
+}
+
+/// The fingerprint is of what determines the runs: the same after the canonical JSON's
+/// round trip (a pickled scenario), and for a URDF team read from a copy of its files in
+/// another folder (a cluster's worker); another value anywhere changes it.
+#[test]
+fn the_fingerprint_is_of_what_determines_the_runs() {
+    let paper = Scenario::paper();
+    let again = Scenario::from_value(paper.to_value()).unwrap();
+    assert_eq!(again.fingerprint(), paper.fingerprint());
+    for set in [
+        "controller.beta=0.5",
+        "sweep.seed=2",
+        "simulation.duration=3",
+    ] {
+        let other = Scenario::from_json_with_overrides(mms_scenario::PAPER_JSON, &[set.to_owned()])
+            .unwrap();
+        assert_ne!(other.fingerprint(), paper.fingerprint(), "{set}");
+    }
+
+    let scenarios = root().join("scenarios");
+    let ur5 = Scenario::from_path(&scenarios.join("ur5-team.json")).unwrap();
+    let copy = tempfile::tempdir().unwrap();
+    std::fs::create_dir(copy.path().join("robots")).unwrap();
+    std::fs::copy(
+        scenarios.join("robots/ur5.urdf"),
+        copy.path().join("robots/ur5.urdf"),
+    )
+    .unwrap();
+    std::fs::copy(
+        scenarios.join("ur5-team.json"),
+        copy.path().join("ur5-team.json"),
+    )
+    .unwrap();
+    let moved = Scenario::from_path(&copy.path().join("ur5-team.json")).unwrap();
+    assert_ne!(moved.to_value(), ur5.to_value(), "the paths differ");
+    assert_eq!(moved.fingerprint(), ur5.fingerprint());
+    // Another robot under the same name is another scenario.
+    let text = std::fs::read_to_string(scenarios.join("robots/ur5.urdf")).unwrap();
+    let edited = text.replacen("<mass value=\"", "<mass value=\"1", 1);
+    assert_ne!(edited, text);
+    std::fs::write(copy.path().join("robots/ur5.urdf"), edited).unwrap();
+    let heavier = Scenario::from_path(&copy.path().join("ur5-team.json")).unwrap();
+    assert_eq!(heavier.to_value(), moved.to_value());
+    assert_ne!(heavier.fingerprint(), ur5.fingerprint());
 }
 
 /// The pinned paper sweep (100 runs of seed 1), in four chunks merged backwards, is the
 /// fixture of the first release.
 #[test]
 fn chunked_paper_sweep_is_the_fixture() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let scenario = Scenario::from_path(&root.join("scenarios/paper.json")).unwrap();
-    let fixture = root.join("tests/fixtures/sweep-paper-100.json");
+    let scenario = Scenario::from_path(&root().join("scenarios/paper.json")).unwrap();
+    let fixture = root().join("tests/fixtures/sweep-paper-100.json");
     let mut want: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&fixture).unwrap()).unwrap();
     want.as_object_mut().unwrap().remove("notes");

@@ -252,6 +252,8 @@ pub(crate) fn sweep_chunk<'py>(
 /// The `SweepResult` of a sweep of `scenario` from the bytes of `sweep_chunk` calls that
 /// together ran runs 0..N of one seed, each once, in any sizes and order: the result
 /// `sweep` gives (all but `summary["timing"]`, which reports `wall_seconds` on `threads`).
+/// A chunk computed for another scenario (its fingerprint differs), with another seed or
+/// in another chunk format version raises `ValueError` naming which.
 #[pyfunction]
 #[pyo3(signature = (scenario, chunks, wall_seconds, threads = 1))]
 pub(crate) fn merge_chunks(

@@ -36,6 +36,7 @@ mod arm;
 mod build;
 mod error;
 mod facts;
+mod fingerprint;
 mod generated;
 pub mod generators;
 mod imperfections;

@@ -437,4 +437,6 @@ def merge_chunks(
     threads: int = 1,
 ) -> SweepResult:
     """The result of the sweep whose runs 0..N (one seed, each once) the chunks hold, in any
-    sizes and order: :func:`sweep`'s, all but ``summary["timing"]``."""
+    sizes and order: :func:`sweep`'s, all but ``summary["timing"]``. A chunk of another
+    scenario (its fingerprint differs), another seed or another chunk format version raises
+    ``ValueError`` naming which."""
