@@ -102,9 +102,11 @@ pub struct SweepArgs {
     /// compare run for run. PATH is a dotted scenario path as in --set; the values are a
     /// comma-separated list (each JSON, a bare word a string: `controller.beta=2,4,8`,
     /// `simulation.discretization=explicit,implicit-local`) or START:STOP:COUNT, COUNT ≥ 1
-    /// evenly spaced numbers with both ends included (`simulation.dt=0.002:0.01:5`).
-    /// Repeatable; applied after --set. Every cell is validated before any runs: a bad
-    /// value exits 2 naming the cell and the field. With --grid, stdout has one line per
+    /// evenly spaced numbers with both ends included (`simulation.dt=0.002:0.01:5`, at
+    /// most 10000 values). Repeatable; applied after --set. A grid has at most 1000000
+    /// cells (the product of the axes' value counts; more exits 2 before anything runs).
+    /// Every cell is validated before any runs: a bad value exits 2 naming the cell and the
+    /// field. With --grid, stdout has one line per
     /// cell (settled runs and median settle time of each metric in one dwell interval, the
     /// ultimate bound's median of formation and tracking, diverged runs), --out the grid
     /// (axes, and per cell its values, its overrides and the plain sweep's whole summary),

@@ -1088,3 +1088,31 @@ fn bad_grids_exit_2_name_the_cell_and_write_nothing() {
         .assert()
         .code(2);
 }
+
+/// Issue 23, item 2: a grid of too many cells (10000 × 10000 aborted allocating 9.6 GB)
+/// exits 2 at once, with one message that names the count, writing nothing.
+#[test]
+fn too_large_grids_exit_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("grid.json");
+    for (grid, want) in [(
+        [
+            "controller.beta=1:2:10000",
+            "controller.alpha1=0.1:0.9:10000",
+        ],
+        "grid: 100000000 cells (10000 × 10000), more than the 1000000 a grid may have",
+    )] {
+        let assert = mms()
+            .arg("sweep")
+            .arg(scenario("paper-implicit.json"))
+            .args(["--runs", "1", "--out"])
+            .arg(&out)
+            .args(["--grid", grid[0], "--grid", grid[1]])
+            .assert()
+            .code(2);
+        let stderr = String::from_utf8(assert.get_output().stderr.clone()).unwrap();
+        assert!(stderr.contains(want), "{grid:?}: {stderr}");
+        assert_eq!(stderr.trim().lines().count(), 1, "one message: {stderr}");
+        assert!(!out.exists());
+    }
+}

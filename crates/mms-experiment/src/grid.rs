@@ -46,6 +46,18 @@ pub enum GridError {
         /// The repeated path.
         path: String,
     },
+    /// More cells than [`MAX_GRID_CELLS`] (the product of the axes' value counts).
+    #[error(
+        "grid: {} cells ({}), more than the {MAX_GRID_CELLS} a grid may have; use fewer values per axis or fewer axes",
+        cells.map_or_else(|| "more than 2^64".to_owned(), |c| c.to_string()),
+        shape.iter().map(ToString::to_string).collect::<Vec<_>>().join(" × ")
+    )]
+    TooManyCells {
+        /// The number of cells (`None`: too many to count in 64 bits).
+        cells: Option<u64>,
+        /// The number of values on each axis.
+        shape: Vec<usize>,
+    },
     /// A cell whose scenario the loader rejects (unknown path, wrong type, out of range).
     #[error("grid cell {cell}: {source}")]
     Cell {
@@ -74,6 +86,11 @@ pub enum GridError {
     #[error("grid summary: {0}")]
     Json(String),
 }
+
+/// The most cells a grid may have (the product of its axes' value counts): every cell's
+/// scenario is built and validated before the first run, and every cell's summary is held
+/// until the last, so a larger grid is refused before anything is allocated for it.
+pub const MAX_GRID_CELLS: u64 = 1_000_000;
 
 impl GridError {
     /// The loader's error of a [`GridError::Cell`].
@@ -230,7 +247,7 @@ pub struct Grid {
 }
 
 impl Grid {
-    /// A grid of at least one axis, no path twice.
+    /// A grid of at least one axis, no path twice, at most [`MAX_GRID_CELLS`] cells.
     pub fn new(axes: Vec<Axis>) -> Result<Grid, GridError> {
         if axes.is_empty() {
             return Err(GridError::NoAxes);
@@ -241,6 +258,13 @@ impl Grid {
                     path: a.path.clone(),
                 });
             }
+        }
+        let shape: Vec<usize> = axes.iter().map(|a| a.values.len()).collect();
+        let cells = shape
+            .iter()
+            .try_fold(1u64, |n, &len| n.checked_mul(len as u64));
+        if cells.is_none_or(|c| c > MAX_GRID_CELLS) {
+            return Err(GridError::TooManyCells { cells, shape });
         }
         Ok(Grid { axes })
     }

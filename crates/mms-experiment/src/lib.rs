@@ -64,7 +64,7 @@ pub use dispatch::Runner;
 pub use experiment::{Experiment, FinalState, RecordedRun};
 pub use grid::{
     Axis, Cell, CellSummary, CellSummaryView, CellView, Grid, GridError, GridPlan, GridRow,
-    GridSummary, GridView, StatKind, Statistic, show_value,
+    GridSummary, GridView, MAX_GRID_CELLS, StatKind, Statistic, show_value,
 };
 pub use mms_core::Isa;
 pub use pack::Lanes;

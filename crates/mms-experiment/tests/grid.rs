@@ -1,7 +1,9 @@
 //! Grid studies: every cell is the plain sweep with the same overrides, byte for byte but
 //! the timing; bad cells are errors naming the cell and the field.
 
-use mms_experiment::{Experiment, Grid, GridView, Statistic, SweepOptions};
+use mms_experiment::{
+    Axis, Experiment, Grid, GridError, GridView, MAX_GRID_CELLS, Statistic, SweepOptions,
+};
 use mms_scenario::{PAPER_JSON, Scenario, ScenarioError};
 use std::num::NonZeroUsize;
 use std::sync::atomic::AtomicBool;
@@ -107,4 +109,51 @@ fn bad_cells_name_the_cell_and_the_field() {
         "{e}"
     );
     assert!(plan(&["controller.beta="]).contains("empty value list"));
+}
+
+/// Issue 23, item 2: the product of the axes' value counts is checked before any cell is
+/// made: 10000 × 10000 cells (what allocated 9.6 GB and aborted) is an error at once, and
+/// so is a product that does not fit in 64 bits; the limit itself is allowed.
+#[test]
+fn the_cell_count_is_bounded_before_anything_is_allocated() {
+    let e = Grid::parse(&[
+        "controller.beta=1:2:10000",
+        "controller.alpha1=0.1:0.9:10000",
+    ])
+    .unwrap_err();
+    assert!(matches!(
+        e,
+        GridError::TooManyCells {
+            cells: Some(100_000_000),
+            ..
+        }
+    ));
+    assert_eq!(
+        e.to_string(),
+        "grid: 100000000 cells (10000 × 10000), more than the 1000000 a grid may have; use fewer values per axis or fewer axes"
+    );
+    let axes = ["a.a", "a.b", "a.c", "a.d", "a.e"].map(|p| format!("{p}=0:1:10000"));
+    let e = Grid::parse(&axes).unwrap_err();
+    assert!(
+        matches!(e, GridError::TooManyCells { cells: None, .. }),
+        "{e}"
+    );
+    assert!(
+        e.to_string()
+            .starts_with("grid: more than 2^64 cells (10000 × 10000 × 10000 × 10000 × 10000)"),
+        "{e}"
+    );
+    // Axes of given values (Python's) are counted the same way.
+    let values = |n: usize| (0..n).map(serde_json::Value::from).collect::<Vec<_>>();
+    let axis = |p: &str, n| Axis::new(p, values(n)).unwrap();
+    let grid = Grid::new(vec![axis("a.b", 1000), axis("c.d", 1000)]).unwrap();
+    assert_eq!(grid.shape(), [1000, 1000]);
+    assert_eq!(MAX_GRID_CELLS, 1_000_000);
+    assert!(matches!(
+        Grid::new(vec![axis("a.b", 1000), axis("c.d", 1001)]),
+        Err(GridError::TooManyCells {
+            cells: Some(1_001_000),
+            ..
+        })
+    ));
 }

@@ -204,8 +204,9 @@ fn axes(spec: &Bound<'_, PyAny>) -> PyResult<Vec<Axis>> {
 /// Runs a grid study of `scenario`: one full sweep per combination of the `axes`' values
 /// (`{"controller.beta": [2, 4, 8], "simulation.dt": [0.01, 0.005]}`; dotted paths as in
 /// `Scenario.with_overrides`), every cell over the same seeds and runs, exactly as
-/// `mms-cli sweep --grid`. Every cell is validated first. Releases the GIL; Ctrl-C cancels
-/// it with `KeyboardInterrupt`.
+/// `mms-cli sweep --grid`. At most 1000000 cells (the product of the axes' value counts):
+/// more raises `ValueError`, before anything runs. Every cell is validated first. Releases
+/// the GIL; Ctrl-C cancels it with `KeyboardInterrupt`.
 #[pyfunction]
 #[pyo3(signature = (scenario, axes, runs = None, seed = None, threads = None))]
 pub(crate) fn grid(

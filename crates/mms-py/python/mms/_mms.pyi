@@ -420,7 +420,9 @@ def grid(
     """One full sweep per combination of the axes' values (dotted paths as in
     ``Scenario.with_overrides``; values a sequence, or a ``"start:stop:count"`` /
     ``"v1,v2"`` string as ``mms-cli sweep --grid`` reads it), every cell over the same
-    seeds; GIL released, Ctrl-C raises ``KeyboardInterrupt``."""
+    seeds; GIL released, Ctrl-C raises ``KeyboardInterrupt``. At most 1000000 cells (the
+    product of the axes' value counts): more raises ``ValueError``, before anything
+    runs."""
 def sweep_chunk(
     scenario: Scenario,
     start: int,
