@@ -1051,6 +1051,16 @@ fn bad_grids_exit_2_name_the_cell_and_write_nothing() {
             "grid cell controller.beta=two: controller.beta: expected a number",
         ),
         (
+            vec!["formations.0.until=10", "formations[0].until=12"],
+            vec![],
+            "grid formations[0].until: the path is on two axes",
+        ),
+        (
+            vec!["simulation.dt=1e400"],
+            vec![],
+            "grid simulation.dt=1e400: value 1: the value 1e400 is a number out of range",
+        ),
+        (
             vec!["controller.beta=2,4"],
             vec!["--heatmap", "formation.mean", "--heatmap-out"],
             "statistic formation.mean: unknown statistic \"mean\"",
@@ -1095,24 +1105,44 @@ fn bad_grids_exit_2_name_the_cell_and_write_nothing() {
 fn too_large_grids_exit_2() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("grid.json");
-    for (grid, want) in [(
-        [
-            "controller.beta=1:2:10000",
-            "controller.alpha1=0.1:0.9:10000",
-        ],
-        "grid: 100000000 cells (10000 × 10000), more than the 1000000 a grid may have",
-    )] {
+    let assert = mms()
+        .arg("sweep")
+        .arg(scenario("paper-implicit.json"))
+        .args(["--runs", "1", "--out"])
+        .arg(&out)
+        .args(["--grid", "controller.beta=1:2:10000"])
+        .args(["--grid", "controller.alpha1=0.1:0.9:10000"])
+        .assert()
+        .code(2);
+    let stderr = String::from_utf8(assert.get_output().stderr.clone()).unwrap();
+    let want = "grid: 100000000 cells (10000 × 10000), more than the 1000000 a grid may have";
+    assert!(stderr.contains(want), "{stderr}");
+    assert_eq!(stderr.trim().lines().count(), 1, "one message: {stderr}");
+    assert!(!out.exists());
+}
+
+/// Issue 23, item 10: `--set` with a value that is not valid JSON, or a number out of range,
+/// says so (it used to say "got a string").
+#[test]
+fn set_values_that_are_not_json_are_named_as_such() {
+    for (set, want) in [
+        (
+            "simulation.dt=1e400",
+            "override simulation.dt: the value 1e400 is a number out of range",
+        ),
+        (
+            "leader={\"type\":",
+            "override leader: the value {\"type\": is not valid JSON",
+        ),
+    ] {
         let assert = mms()
-            .arg("sweep")
-            .arg(scenario("paper-implicit.json"))
-            .args(["--runs", "1", "--out"])
-            .arg(&out)
-            .args(["--grid", grid[0], "--grid", grid[1]])
+            .arg("validate")
+            .arg(paper())
+            .args(["--set", set])
             .assert()
             .code(2);
         let stderr = String::from_utf8(assert.get_output().stderr.clone()).unwrap();
-        assert!(stderr.contains(want), "{grid:?}: {stderr}");
-        assert_eq!(stderr.trim().lines().count(), 1, "one message: {stderr}");
-        assert!(!out.exists());
+        assert!(stderr.contains(want), "{set}: {stderr}");
+        assert!(!stderr.contains("got a string"), "{set}: {stderr}");
     }
 }

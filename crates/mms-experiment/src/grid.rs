@@ -105,7 +105,7 @@ impl GridError {
 /// One axis: a dotted scenario path and its values (JSON, as `--set` reads them).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Axis {
-    /// The dotted path (`controller.beta`, `formations[0].until`).
+    /// The dotted path in its canonical spelling (`controller.beta`, `formations[0].until`).
     pub path: String,
     /// The values, in order.
     pub values: Vec<Value>,
@@ -129,7 +129,10 @@ pub fn show_value(value: &Value) -> String {
 }
 
 impl Axis {
-    /// An axis of given values (Python's `{"controller.beta": [2, 4, 8]}`).
+    /// An axis of given values (Python's `{"controller.beta": [2, 4, 8]}`). The path is
+    /// kept in its canonical spelling ([`mms_scenario::canonical_path`]:
+    /// `formations.0.until` is `formations[0].until`), so that one field cannot be on two
+    /// axes under two spellings.
     pub fn new(path: &str, values: Vec<Value>) -> Result<Axis, GridError> {
         let path = path.trim();
         if path.is_empty() {
@@ -139,6 +142,12 @@ impl Axis {
                     .to_owned(),
             });
         }
+        let Some(canonical) = mms_scenario::canonical_path(path) else {
+            return Err(GridError::Spec {
+                spec: path.to_owned(),
+                message: "not a path: expected keys and indices like formations.0.until or formations[0].until".to_owned(),
+            });
+        };
         if values.is_empty() {
             return Err(GridError::Spec {
                 spec: path.to_owned(),
@@ -146,7 +155,7 @@ impl Axis {
             });
         }
         Ok(Axis {
-            path: path.to_owned(),
+            path: canonical,
             values,
         })
     }
@@ -178,8 +187,8 @@ impl Axis {
                     if item.is_empty() {
                         return Err(fail(format!("value {} is empty", i + 1)));
                     }
-                    Ok(serde_json::from_str::<Value>(item)
-                        .unwrap_or_else(|_| Value::String(item.to_owned())))
+                    mms_scenario::override_value(item)
+                        .map_err(|e| fail(format!("value {}: {e}", i + 1)))
                 })
                 .collect::<Result<Vec<_>, _>>()?
         };
@@ -799,6 +808,24 @@ mod tests {
         let e = Grid::parse(&["a.b=1,2", "a.b=3"]).unwrap_err().to_string();
         assert_eq!(e, "grid a.b: the path is on two axes");
         assert!(Grid::parse::<&str>(&[]).is_err());
+        // Issue 23, item 3: one field under two spellings is one path (it was a 1 × 1 grid
+        // in which the last value won).
+        let e = Grid::parse(&["formations.0.until=10", "formations[0].until=12"])
+            .unwrap_err()
+            .to_string();
+        assert_eq!(e, "grid formations[0].until: the path is on two axes");
+        let e = Axis::parse("a[x]=1").unwrap_err().to_string();
+        assert!(e.contains("grid a[x]=1: not a path"), "{e}");
+        // Issue 23, item 10: values are read as --set reads them.
+        let e = Axis::parse("simulation.dt=0.01,1e400")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with(
+                "grid simulation.dt=0.01,1e400: value 2: the value 1e400 is a number out of range"
+            ),
+            "{e}"
+        );
     }
 
     #[test]

@@ -52,6 +52,49 @@ fn segments(key: &str) -> Option<Vec<Segment>> {
     if out.is_empty() { None } else { Some(out) }
 }
 
+/// The one spelling of an override path: keys joined by `.`, indices in brackets, so that
+/// `formations.0.until` and `formations[0].until` are both `formations[0].until`; `None`
+/// if `key` is not a path.
+pub fn canonical_path(key: &str) -> Option<String> {
+    let mut shown = String::new();
+    for seg in segments(key.trim())? {
+        shown = match seg {
+            Segment::Key(k) => crate::reader::key_path(&shown, &k),
+            Segment::Index(i) => crate::reader::index_path(&shown, i),
+        };
+    }
+    Some(shown)
+}
+
+/// An override's VALUE as `--set` and grid axes read it: JSON, or else a bare word taken as
+/// a string (`implicit-local`). Text that begins as JSON does (a digit, `-`, `[`, `{`,
+/// `"`) but is not valid JSON, or a number out of range (`1e400`), is an error saying so,
+/// rather than a string that the field would then refuse for its type.
+pub fn override_value(raw: &str) -> Result<Value, String> {
+    match serde_json::from_str::<Value>(raw) {
+        Ok(value) => Ok(value),
+        Err(e) => {
+            let text = raw.trim();
+            let json_like = text
+                .chars()
+                .next()
+                .is_some_and(|c| c.is_ascii_digit() || "-[{\"".contains(c));
+            if json_like {
+                let what = if e.to_string().contains("number out of range") {
+                    "a number out of range (beyond ±1.8e308)".to_owned()
+                } else {
+                    format!("not valid JSON ({e})")
+                };
+                Err(format!(
+                    "the value {text} is {what}; a string that starts like JSON must be quoted, \"…\""
+                ))
+            } else {
+                Ok(Value::String(raw.to_owned()))
+            }
+        }
+    }
+}
+
 /// Applies every override in order.
 pub(crate) fn apply(root: &mut Value, overrides: &[String]) -> Result<(), ScenarioError> {
     for o in overrides {
@@ -78,8 +121,7 @@ fn apply_one(root: &mut Value, text: &str) -> Result<(), ScenarioError> {
                 .to_owned(),
         )
     })?;
-    let value =
-        serde_json::from_str::<Value>(raw).unwrap_or_else(|_| Value::String(raw.to_owned()));
+    let value = override_value(raw).map_err(fail)?;
 
     let mut here = root;
     // The path so far with indices as `#`, for the format's keys at each place.

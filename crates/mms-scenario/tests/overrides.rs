@@ -176,3 +176,52 @@ fn overrides_of_a_file() {
     // Graph 0 still satisfies A1: the estimator bound at t0 = 0 exists.
     assert!(s.facts().worst_estimator_bound.is_some());
 }
+
+/// Issue 23, item 10: a VALUE that begins as JSON does but is not valid JSON, or a number
+/// out of range, is said to be so; it used to be taken as a string, and the field then said
+/// "got a string".
+#[test]
+fn values_that_are_not_valid_json_are_named_as_such() {
+    let (key, message) = override_error(&["simulation.dt=1e400"]);
+    assert_eq!(key, "simulation.dt");
+    assert!(
+        message.starts_with("the value 1e400 is a number out of range (beyond ±1.8e308)"),
+        "{message}"
+    );
+    let (key, message) = override_error(&["leader={\"type\":"]);
+    assert_eq!(key, "leader");
+    assert!(
+        message.starts_with("the value {\"type\": is not valid JSON (EOF while parsing"),
+        "{message}"
+    );
+    for bad in ["[1, 2", "-", "0.01.2", "\"open"] {
+        let (_, message) = override_error(&[&format!("simulation.dt={bad}")]);
+        assert!(message.contains("not valid JSON"), "{bad}: {message}");
+    }
+    // Bare words are strings, as before; a quoted string is a string too.
+    assert!(load(&["simulation.discretization=implicit-local"]).is_ok());
+    assert!(load(&["simulation.discretization=\"implicit-local\""]).is_ok());
+    assert_eq!(
+        mms_scenario::override_value("a word").unwrap(),
+        serde_json::json!("a word")
+    );
+}
+
+/// Issue 23, item 3: both spellings of an index have one canonical form, so that a grid can
+/// tell that `formations.0.until` and `formations[0].until` are one field.
+#[test]
+fn paths_have_one_canonical_spelling() {
+    use mms_scenario::canonical_path;
+    for (path, want) in [
+        ("formations.0.until", "formations[0].until"),
+        ("formations[0].until", "formations[0].until"),
+        (" graph[1].pinning.5 ", "graph[1].pinning[5]"),
+        ("controller.beta", "controller.beta"),
+        ("agents.arms.2[1]", "agents.arms[2][1]"),
+    ] {
+        assert_eq!(canonical_path(path).as_deref(), Some(want), "{path}");
+    }
+    for bad in ["", "a..b", "a[x]", "a[0"] {
+        assert_eq!(canonical_path(bad), None, "{bad:?}");
+    }
+}
