@@ -11,7 +11,7 @@
 //! The crate only converts and calls the library: NumPy arrays are borrowed and read in
 //! place, the GIL is released while the library works (in chunks, so that Ctrl-C raises
 //! `KeyboardInterrupt`), results are converted back. Every simulation number comes from
-//! `mms-core`, `mms-scenario` and `mms-sweep`, exactly as the CLI computes it.
+//! `mms-core`, `mms-scenario` and `mms-experiment`, exactly as the CLI computes it.
 //!
 //! Errors: one `Error` type, mapped to Python by one `From<Error> for PyErr` —
 //! `mms.ScenarioError` (a `ValueError`, with the field path), `mms.SimulationError` (a
