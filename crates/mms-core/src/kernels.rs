@@ -1,19 +1,21 @@
 //! The period's pieces as kernels ([`Kernel`]): every agent's law over a range of agents,
-//! every arm's plant over a range, and the errors of a state. Each runs through
-//! [`Real::vectorize`], so it is one function per (number type, arm type, leader, joint
-//! count), compiled for the number type's instruction set; [`Batch`](crate::Batch), the
-//! one-run [`Simulation`](crate::Simulation) and a caller's split of the agents over
-//! threads all call these same functions.
+//! every arm's plant over a range, the errors of a state, and a serial or planar arm's
+//! forward and inverse dynamics. Each runs through [`Real::vectorize`], so it is one
+//! function compiled for the number type's instruction set: the laws, plants and errors one
+//! per (number type, arm type, leader, joint count), the dynamics one per (arm model,
+//! number type) whatever the joint count, their joint vectors at the capacity
+//! [`MAX_JOINTS`]. [`Batch`](crate::Batch), the one-run [`Simulation`](crate::Simulation)
+//! and a caller's split of the agents over threads all call these same functions.
 
-use crate::Vector;
 use crate::controller::AgentCommand;
 use crate::isa::Kernel;
-use crate::lanes::Real;
+use crate::lanes::{Real, vector_from_fn};
 use crate::leader::{Leader, LeaderState};
 #[cfg(feature = "alloc")]
 use crate::metrics::Errors;
 use crate::model::Manipulator;
 use crate::network::Network;
+use crate::{MAX_JOINTS, Vector};
 
 /// The laws of agents `first .. first + out.len()` at t_k (`x0` the leader's state then).
 pub(crate) struct Commands<'a, T: Real, A, L, const M: usize> {
@@ -115,53 +117,93 @@ where
     }
 }
 
-/// An arm whose dynamics run as kernels of their own: the algorithm, always inlined, that
-/// its [`Manipulator`] methods call through [`Forward`] and [`Inverse`].
-pub(crate) trait InlineDynamics<T: Real, const M: usize> {
+/// A joint vector at the capacity [`MAX_JOINTS`]: an arm of n joints uses entries 0..n, the
+/// rest are zero.
+pub(crate) type Joints<T> = Vector<T, MAX_JOINTS>;
+
+/// `v` at the capacity, the entries past M zero.
+#[inline(always)]
+pub(crate) fn padded<T: Real, const M: usize>(v: &Vector<T, M>) -> Joints<T> {
+    vector_from_fn(|k| if k < M { v[k] } else { T::zero() })
+}
+
+/// The first M entries of `v`.
+#[inline(always)]
+pub(crate) fn unpadded<T: Real, const M: usize>(v: &Joints<T>) -> Vector<T, M> {
+    vector_from_fn(|k| v[k])
+}
+
+/// An arm model whose dynamics run as kernels of their own, at the capacity
+/// [`MAX_JOINTS`] with its joint count known at run time: one compiled kernel per (model,
+/// number type) serves every joint count. The algorithm, always inlined; the arm's
+/// [`Manipulator`] methods reach it through [`forward_dynamics`] and [`inverse_dynamics`].
+pub(crate) trait InlineDynamics<T: Real> {
     /// q̈ = H⁻¹ (τ − C q̇ − g), inlined.
-    fn forward_inline(
-        &self,
-        q: &Vector<T, M>,
-        qd: &Vector<T, M>,
-        tau: &Vector<T, M>,
-    ) -> Vector<T, M>;
+    fn forward_inline(&self, q: &Joints<T>, qd: &Joints<T>, tau: &Joints<T>) -> Joints<T>;
     /// τ = H q̈ + C q̇ + g, inlined.
-    fn inverse_inline(
-        &self,
-        q: &Vector<T, M>,
-        qd: &Vector<T, M>,
-        qdd: &Vector<T, M>,
-    ) -> Vector<T, M>;
+    fn inverse_inline(&self, q: &Joints<T>, qd: &Joints<T>, qdd: &Joints<T>) -> Joints<T>;
 }
 
 /// One arm's forward dynamics.
-pub(crate) struct Forward<'a, A, T: Real, const M: usize> {
-    pub(crate) arm: &'a A,
-    pub(crate) q: &'a Vector<T, M>,
-    pub(crate) qd: &'a Vector<T, M>,
-    pub(crate) tau: &'a Vector<T, M>,
+struct Forward<'a, A, T: Real> {
+    arm: &'a A,
+    q: Joints<T>,
+    qd: Joints<T>,
+    tau: Joints<T>,
 }
 
-impl<A: InlineDynamics<T, M>, T: Real, const M: usize> Kernel for Forward<'_, A, T, M> {
-    type Output = Vector<T, M>;
+impl<A: InlineDynamics<T>, T: Real> Kernel for Forward<'_, A, T> {
+    type Output = Joints<T>;
     #[inline(always)]
-    fn run(self) -> Vector<T, M> {
-        self.arm.forward_inline(self.q, self.qd, self.tau)
+    fn run(self) -> Joints<T> {
+        self.arm.forward_inline(&self.q, &self.qd, &self.tau)
     }
 }
 
 /// One arm's inverse dynamics.
-pub(crate) struct Inverse<'a, A, T: Real, const M: usize> {
-    pub(crate) arm: &'a A,
-    pub(crate) q: &'a Vector<T, M>,
-    pub(crate) qd: &'a Vector<T, M>,
-    pub(crate) qdd: &'a Vector<T, M>,
+struct Inverse<'a, A, T: Real> {
+    arm: &'a A,
+    q: Joints<T>,
+    qd: Joints<T>,
+    qdd: Joints<T>,
 }
 
-impl<A: InlineDynamics<T, M>, T: Real, const M: usize> Kernel for Inverse<'_, A, T, M> {
-    type Output = Vector<T, M>;
+impl<A: InlineDynamics<T>, T: Real> Kernel for Inverse<'_, A, T> {
+    type Output = Joints<T>;
     #[inline(always)]
-    fn run(self) -> Vector<T, M> {
-        self.arm.inverse_inline(self.q, self.qd, self.qdd)
+    fn run(self) -> Joints<T> {
+        self.arm.inverse_inline(&self.q, &self.qd, &self.qdd)
     }
+}
+
+/// q̈ of an M-joint arm whose model is `arm`, through its one [`Forward`] kernel.
+#[inline(always)]
+pub(crate) fn forward_dynamics<A: InlineDynamics<T>, T: Real, const M: usize>(
+    arm: &A,
+    q: &Vector<T, M>,
+    qd: &Vector<T, M>,
+    tau: &Vector<T, M>,
+) -> Vector<T, M> {
+    unpadded(&T::vectorize(Forward {
+        arm,
+        q: padded(q),
+        qd: padded(qd),
+        tau: padded(tau),
+    }))
+}
+
+/// τ of an M-joint arm whose model is `arm`, through its one [`Inverse`] kernel.
+#[inline(always)]
+pub(crate) fn inverse_dynamics<A: InlineDynamics<T>, T: Real, const M: usize>(
+    arm: &A,
+    q: &Vector<T, M>,
+    qd: &Vector<T, M>,
+    qdd: &Vector<T, M>,
+) -> Vector<T, M> {
+    unpadded(&T::vectorize(Inverse {
+        arm,
+        q: padded(q),
+        qd: padded(qd),
+        qdd: padded(qdd),
+    }))
 }

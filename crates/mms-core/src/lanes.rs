@@ -650,6 +650,24 @@ pub(crate) fn zero_vector<T: Real, const M: usize>() -> crate::Vector<T, M> {
     vector_from_fn(|_| T::zero())
 }
 
+/// The sine and cosine of `xs[k]` for k < `n`, (0, 1) past it: [`Real::sin_cos_each`] two
+/// at a time, for a count known at run time (an arm's joints at the capacity
+/// [`MAX_JOINTS`](crate::MAX_JOINTS)). Every lane's result is the same as alone.
+#[inline(always)]
+pub(crate) fn sin_cos_first<T: Real, const C: usize>(n: usize, xs: &[T; C]) -> [(T, T); C] {
+    let mut out = [(T::zero(), T::one()); C];
+    let mut k = 0;
+    while k + 1 < n {
+        let [a, b] = T::sin_cos_each([xs[k], xs[k + 1]]);
+        (out[k], out[k + 1]) = (a, b);
+        k += 2;
+    }
+    if k < n {
+        out[k] = xs[k].sin_cos();
+    }
+    out
+}
+
 /// The M × M zero matrix, built as an array (as [`vector_from_fn`]).
 #[inline(always)]
 pub(crate) fn zero_matrix<T: Real, const M: usize>() -> crate::Matrix<T, M> {

@@ -17,14 +17,15 @@
 //!   inwards, τ_k = N_k;
 //! - forward dynamics by an LDLᵀ solve of H.
 //!
-//! No allocation, no branch on the data.
+//! No allocation, no branch on the data; as for [`SerialArm`], the algorithms run at the
+//! capacity [`MAX_JOINTS`](crate::MAX_JOINTS) with the link count known at run time.
 
-use crate::kernels::{Forward, InlineDynamics, Inverse};
-use crate::lanes::Real;
+use crate::kernels::{self, InlineDynamics, Joints, padded, unpadded};
+use crate::lanes::{Real, sin_cos_first, vector_from_fn, zero_matrix, zero_vector};
 use crate::model::Manipulator;
 use crate::serial::{ArmError, Joint, SerialArm};
-use crate::spatial::{Pose, RigidInertia, solve_spd};
-use crate::{Matrix, Planar2, Vector};
+use crate::spatial::{Pose, RigidInertia, solve_spd_in_place};
+use crate::{MAX_JOINTS, Matrix, Planar2, Vector};
 use nalgebra::{Matrix3, Vector2, Vector3};
 
 /// One link of a [`PlanarArm`].
@@ -56,13 +57,38 @@ impl<T: Real> PlanarLink<T> {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PlanarArm<T, const M: usize> {
     links: [PlanarLink<T>; M],
+    chain: PlanarChain<T>,
+}
+
+/// What the algorithms read of an arm: its n links and g, kept at the capacity
+/// [`MAX_JOINTS`] so that one compiled kernel per number type serves every link count
+/// (the links past n are zero and never read).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct PlanarChain<T> {
+    n: usize,
+    links: [PlanarLink<T>; MAX_JOINTS],
     g: T,
 }
 
+impl<T: Real> PlanarChain<T> {
+    /// The chain of `links`.
+    fn new<const M: usize>(links: &[PlanarLink<T>; M], g: T) -> Self {
+        const { assert!(M <= MAX_JOINTS, "a planar arm has at most MAX_JOINTS links") };
+        let zero = T::zero();
+        let mut all = [PlanarLink::new(zero, zero, zero, zero); MAX_JOINTS];
+        all[..M].copy_from_slice(links);
+        PlanarChain {
+            n: M,
+            links: all,
+            g,
+        }
+    }
+}
+
 /// Per-configuration kinematics: u_k and d_k = l_k u_k, e_k = c_k u_k.
-struct Kinematics<T, const M: usize> {
-    u: [Vector2<T>; M],
-    d: [Vector2<T>; M],
+struct Kinematics<T> {
+    u: [Vector2<T>; MAX_JOINTS],
+    d: [Vector2<T>; MAX_JOINTS],
 }
 
 /// a × b for plane vectors.
@@ -111,7 +137,10 @@ impl<const M: usize> PlanarArm<f64, M> {
                 });
             }
         }
-        Ok(PlanarArm { links, g })
+        Ok(PlanarArm {
+            links,
+            chain: PlanarChain::new(&links, g),
+        })
     }
 
     /// The links, from the base out.
@@ -121,7 +150,7 @@ impl<const M: usize> PlanarArm<f64, M> {
 
     /// Gravity g (m/s², along −y).
     pub fn g(&self) -> f64 {
-        self.g
+        self.chain.g
     }
 
     /// The equivalent [`SerialArm`]: joint axes along z, each link along its frame's x axis
@@ -148,32 +177,36 @@ impl<const M: usize> PlanarArm<f64, M> {
                 Matrix3::identity() * link.inertia,
             )
         });
-        SerialArm::new(joints, links, Vector3::new(0.0, -self.g, 0.0))
+        SerialArm::new(joints, links, Vector3::new(0.0, -self.chain.g, 0.0))
             .expect("a valid planar arm is a valid serial arm")
     }
 
     /// The same arm over another number type: each parameter in every lane of `L`.
     pub fn to_lanes<L: Real>(&self) -> PlanarArm<L, M> {
+        let links = self.links.map(|l| PlanarLink {
+            length: L::splat(l.length),
+            mass: L::splat(l.mass),
+            com: L::splat(l.com),
+            inertia: L::splat(l.inertia),
+        });
         PlanarArm {
-            links: self.links.map(|l| PlanarLink {
-                length: L::splat(l.length),
-                mass: L::splat(l.mass),
-                com: L::splat(l.com),
-                inertia: L::splat(l.inertia),
-            }),
-            g: L::splat(self.g),
+            links,
+            chain: PlanarChain::new(&links, L::splat(self.chain.g)),
         }
     }
 }
 
-impl<T: Real, const M: usize> PlanarArm<T, M> {
+impl<T: Real> PlanarChain<T> {
     #[inline(always)]
-    fn kinematics(&self, q: &Vector<T, M>) -> Kinematics<T, M> {
+    fn kinematics(&self, q: &Joints<T>) -> Kinematics<T> {
         // Loops, not `array::from_fn`, which is not inlined into the vectorised period.
-        let (mut u, mut d) = ([Vector2::zeros(); M], [Vector2::zeros(); M]);
+        let (mut u, mut d) = (
+            [zero_vector::<T, 2>(); MAX_JOINTS],
+            [zero_vector::<T, 2>(); MAX_JOINTS],
+        );
         let (mut s, mut c) = (T::zero(), T::one());
-        let angles = T::sin_cos_each::<M>(q.data.0[0]);
-        for (k, &(sk, ck)) in angles.iter().enumerate() {
+        let angles = sin_cos_first(self.n, &q.data.0[0]);
+        for (k, &(sk, ck)) in angles.iter().enumerate().take(self.n) {
             (s, c) = (s * ck + c * sk, c * ck - s * sk);
             u[k] = Vector2::new(c, s);
             d[k] = u[k] * self.links[k].length;
@@ -183,10 +216,10 @@ impl<T: Real, const M: usize> PlanarArm<T, M> {
 
     /// H by composite bodies.
     #[inline(always)]
-    fn composite(&self, kin: &Kinematics<T, M>) -> Matrix<T, M> {
-        let mut h = Matrix::<T, M>::zeros();
+    fn composite(&self, kin: &Kinematics<T>) -> Matrix<T, MAX_JOINTS> {
+        let mut h = zero_matrix::<T, MAX_JOINTS>();
         let (mut mass, mut moment, mut inertia) = (T::zero(), Vector2::zeros(), T::zero());
-        for j in (0..M).rev() {
+        for j in (0..self.n).rev() {
             let link = &self.links[j];
             let (l, dj) = (link.length, kin.d[j]);
             // Move the composite of the links > j from joint j + 1 to joint j, add link j.
@@ -211,17 +244,12 @@ impl<T: Real, const M: usize> PlanarArm<T, M> {
 
     /// Newton-Euler: τ for (q̇, q̈) with gravity.
     #[inline(always)]
-    fn newton_euler(
-        &self,
-        kin: &Kinematics<T, M>,
-        qd: &Vector<T, M>,
-        qdd: &Vector<T, M>,
-    ) -> Vector<T, M> {
-        let mut com_acceleration = [Vector2::zeros(); M];
-        let mut alpha = [T::zero(); M];
+    fn newton_euler(&self, kin: &Kinematics<T>, qd: &Joints<T>, qdd: &Joints<T>) -> Joints<T> {
+        let mut com_acceleration = [zero_vector::<T, 2>(); MAX_JOINTS];
+        let mut alpha = [T::zero(); MAX_JOINTS];
         let (mut w, mut dw) = (T::zero(), T::zero());
         let mut joint = Vector2::new(T::zero(), self.g);
-        for k in 0..M {
+        for k in 0..self.n {
             w += qd[k];
             dw += qdd[k];
             let u = kin.u[k];
@@ -231,9 +259,9 @@ impl<T: Real, const M: usize> PlanarArm<T, M> {
             joint += unit * self.links[k].length;
             alpha[k] = dw;
         }
-        let mut tau = Vector::<T, M>::zeros();
+        let mut tau = zero_vector::<T, MAX_JOINTS>();
         let (mut force, mut moment) = (Vector2::zeros(), T::zero());
-        for k in (0..M).rev() {
+        for k in (0..self.n).rev() {
             let link = &self.links[k];
             let ma = com_acceleration[k] * link.mass;
             moment = moment
@@ -242,6 +270,21 @@ impl<T: Real, const M: usize> PlanarArm<T, M> {
                 + cross2(&kin.d[k], &force);
             force += ma;
             tau[k] = moment;
+        }
+        tau
+    }
+
+    /// g_j = g · (h_j)_x.
+    #[inline(always)]
+    fn gravity_torques(&self, q: &Joints<T>) -> Joints<T> {
+        let kin = self.kinematics(q);
+        let mut tau = zero_vector::<T, MAX_JOINTS>();
+        let (mut mass, mut moment) = (T::zero(), Vector2::zeros());
+        for j in (0..self.n).rev() {
+            let link = &self.links[j];
+            moment = moment + kin.d[j] * mass + kin.u[j] * (link.mass * link.com);
+            mass += link.mass;
+            tau[j] = self.g * moment.x;
         }
         tau
     }
@@ -262,29 +305,22 @@ impl PlanarArm<f64, 2> {
 
 impl<T: Real, const M: usize> Manipulator<T, M> for PlanarArm<T, M> {
     fn mass_matrix(&self, q: &Vector<T, M>) -> Matrix<T, M> {
-        self.composite(&self.kinematics(q))
+        let h = self.chain.composite(&self.chain.kinematics(&padded(q)));
+        Matrix::from_fn(|i, j| h[(i, j)])
     }
 
     fn bias(&self, q: &Vector<T, M>, qd: &Vector<T, M>) -> Vector<T, M> {
-        self.newton_euler(&self.kinematics(q), qd, &Vector::<T, M>::zeros())
+        let kin = self.chain.kinematics(&padded(q));
+        unpadded(&self.chain.newton_euler(&kin, &padded(qd), &zero_vector()))
     }
 
     /// g_j = g · (h_j)_x.
     fn gravity(&self, q: &Vector<T, M>) -> Vector<T, M> {
-        let kin = self.kinematics(q);
-        let mut tau = Vector::<T, M>::zeros();
-        let (mut mass, mut moment) = (T::zero(), Vector2::zeros());
-        for j in (0..M).rev() {
-            let link = &self.links[j];
-            moment = moment + kin.d[j] * mass + kin.u[j] * (link.mass * link.com);
-            mass += link.mass;
-            tau[j] = self.g * moment.x;
-        }
-        tau
+        unpadded(&self.chain.gravity_torques(&padded(q)))
     }
 
-    /// One kernel per (number type, joint count): [`Inverse`], compiled for `T`'s
-    /// instruction set.
+    /// One kernel per number type, whatever M: the chain's inverse dynamics, compiled for
+    /// `T`'s instruction set.
     #[inline(always)]
     fn inverse_dynamics(
         &self,
@@ -292,16 +328,11 @@ impl<T: Real, const M: usize> Manipulator<T, M> for PlanarArm<T, M> {
         qd: &Vector<T, M>,
         qdd: &Vector<T, M>,
     ) -> Vector<T, M> {
-        T::vectorize(Inverse {
-            arm: self,
-            q,
-            qd,
-            qdd,
-        })
+        kernels::inverse_dynamics(&self.chain, q, qd, qdd)
     }
 
-    /// One kernel per (number type, joint count): [`Forward`], compiled for `T`'s
-    /// instruction set.
+    /// One kernel per number type, whatever M: the chain's forward dynamics, compiled for
+    /// `T`'s instruction set.
     #[inline(always)]
     fn forward_dynamics(
         &self,
@@ -309,36 +340,24 @@ impl<T: Real, const M: usize> Manipulator<T, M> for PlanarArm<T, M> {
         qd: &Vector<T, M>,
         tau: &Vector<T, M>,
     ) -> Vector<T, M> {
-        T::vectorize(Forward {
-            arm: self,
-            q,
-            qd,
-            tau,
-        })
+        kernels::forward_dynamics(&self.chain, q, qd, tau)
     }
 }
 
-impl<T: Real, const M: usize> InlineDynamics<T, M> for PlanarArm<T, M> {
+impl<T: Real> InlineDynamics<T> for PlanarChain<T> {
     #[inline(always)]
-    fn inverse_inline(
-        &self,
-        q: &Vector<T, M>,
-        qd: &Vector<T, M>,
-        qdd: &Vector<T, M>,
-    ) -> Vector<T, M> {
+    fn inverse_inline(&self, q: &Joints<T>, qd: &Joints<T>, qdd: &Joints<T>) -> Joints<T> {
         self.newton_euler(&self.kinematics(q), qd, qdd)
     }
 
+    /// q̈ by an LDLᵀ solve of the first n rows.
     #[inline(always)]
-    fn forward_inline(
-        &self,
-        q: &Vector<T, M>,
-        qd: &Vector<T, M>,
-        tau: &Vector<T, M>,
-    ) -> Vector<T, M> {
+    fn forward_inline(&self, q: &Joints<T>, qd: &Joints<T>, tau: &Joints<T>) -> Joints<T> {
         let kin = self.kinematics(q);
-        let h = self.composite(&kin);
-        let bias = self.newton_euler(&kin, qd, &Vector::<T, M>::zeros());
-        solve_spd(&h, &(tau - bias))
+        let mut h = self.composite(&kin);
+        let bias = self.newton_euler(&kin, qd, &zero_vector());
+        let mut qdd = vector_from_fn(|k| tau[k] - bias[k]);
+        solve_spd_in_place(self.n, &mut h, &mut qdd);
+        qdd
     }
 }

@@ -14,8 +14,10 @@
 //!   forward-kinematics pass.
 //!
 //! The model is constant and the workspace lives on the stack of each call: nothing is
-//! allocated and no branch depends on the data (fixed loop counts, a Cholesky-type solve
-//! without pivoting), so the same code can step several runs in SIMD lanes.
+//! allocated and no branch depends on the data (loop counts fixed by the model, a
+//! Cholesky-type solve without pivoting), so the same code can step several runs in SIMD
+//! lanes. The algorithms read the model at the capacity [`MAX_JOINTS`], the joint count
+//! known at run time, so that one compiled kernel per number type serves every arm.
 //!
 //! Frames. Joint k (1-based, as the error messages count) has its `origin` pose in the frame
 //! of link k − 1 (link 0 is the fixed base) and rotates link k about its unit `axis`, given
@@ -24,14 +26,14 @@
 //! link inertias are re-expressed accordingly; [`SerialArm::body_poses`] reports the link
 //! frames as they were given.
 
-use crate::kernels::{Forward, InlineDynamics, Inverse};
-use crate::lanes::{Real, vector_from_fn, zero_matrix, zero_vector};
+use crate::kernels::{self, InlineDynamics, Joints, padded, unpadded};
+use crate::lanes::{Real, sin_cos_first, vector_from_fn, zero_matrix, zero_vector};
 use crate::model::Manipulator;
 use crate::spatial::{
     Pose, RigidInertia, SpatialInertia, cross_force, force_to_parent, motion_to_child,
     solve_spd_in_place,
 };
-use crate::{Matrix, Vector};
+use crate::{MAX_JOINTS, Matrix, Vector};
 use core::fmt;
 use nalgebra::{Matrix3, Vector3};
 
@@ -147,24 +149,45 @@ struct JointModel<T> {
     align: Matrix3<T>,
 }
 
+impl<T: Real> JointModel<T> {
+    /// The entry of an unused joint past the chain's n.
+    fn unused() -> Self {
+        JointModel {
+            e_tree: zero_matrix(),
+            r_tree: zero_vector(),
+            align: zero_matrix(),
+        }
+    }
+}
+
+/// What the algorithms read of an arm (Pinocchio's `Model`): its n joints' constant data
+/// and gravity, kept at the capacity [`MAX_JOINTS`] so that one compiled kernel per number
+/// type serves every joint count. The workspace (transforms, forces, H) lives on the stack
+/// of each call, at the same capacity; entries past n are never read.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Chain<T> {
+    n: usize,
+    gravity: Vector3<T>,
+    model: [JointModel<T>; MAX_JOINTS],
+    /// Spatial inertia of each link in its aligned joint frame.
+    bodies: [SpatialInertia<T>; MAX_JOINTS],
+}
+
 /// A fixed-base serial arm of `M` revolute joints; see the module docs for the algorithms.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SerialArm<T, const M: usize> {
     joints: [Joint<T>; M],
     links: [RigidInertia<T>; M],
-    gravity: Vector3<T>,
-    model: [JointModel<T>; M],
-    /// Spatial inertia of each link in its aligned joint frame.
-    bodies: [SpatialInertia<T>; M],
+    chain: Chain<T>,
 }
 
 /// The coordinate transforms ⁱX_λ(i) = (E_i, r_i) of one configuration.
-type Transforms<T, const M: usize> = [(Matrix3<T>, Vector3<T>); M];
+type Transforms<T> = [(Matrix3<T>, Vector3<T>); MAX_JOINTS];
 
-/// Zero transforms, to be filled by [`SerialArm::transforms`].
+/// Zero transforms, to be filled by [`Chain::transforms`].
 #[inline(always)]
-fn no_transforms<T: Real, const M: usize>() -> Transforms<T, M> {
-    [(zero_matrix::<T, 3>(), zero_vector::<T, 3>()); M]
+fn no_transforms<T: Real>() -> Transforms<T> {
+    [(zero_matrix::<T, 3>(), zero_vector::<T, 3>()); MAX_JOINTS]
 }
 
 /// A rotation Q with Q e_z = `axis` (unit); the identity for the z axis itself.
@@ -251,8 +274,21 @@ impl<const M: usize> SerialArm<f64, M> {
                 return Err(ArmError::InertiaNotPositiveDefinite { link: number });
             }
         }
+        const {
+            assert!(
+                M <= MAX_JOINTS,
+                "a serial arm has at most MAX_JOINTS joints"
+            )
+        };
         let align: [Matrix3<f64>; M] = core::array::from_fn(|k| aligning_rotation(&joints[k].axis));
-        let model = core::array::from_fn(|k| {
+        let mut model = [JointModel::unused(); MAX_JOINTS];
+        let unused_body = SpatialInertia {
+            m: 0.0,
+            h: Vector3::zeros(),
+            i: Matrix3::zeros(),
+        };
+        let mut bodies = [unused_body; MAX_JOINTS];
+        for k in 0..M {
             let parent = if k == 0 {
                 Matrix3::identity()
             } else {
@@ -261,27 +297,28 @@ impl<const M: usize> SerialArm<f64, M> {
             let origin = &joints[k].origin;
             // The aligned frame k' in the aligned parent frame: (Qᵀ_λ R Q_k, Qᵀ_λ p).
             let rotation = parent.transpose() * origin.rotation * align[k];
-            JointModel {
+            model[k] = JointModel {
                 e_tree: rotation.transpose(),
                 r_tree: parent.transpose() * origin.translation,
                 align: align[k],
-            }
-        });
-        let bodies = core::array::from_fn(|k| {
+            };
             let q = align[k];
             let aligned = RigidInertia::new(
                 links[k].mass,
                 q.transpose() * links[k].com,
                 q.transpose() * links[k].inertia * q,
             );
-            aligned.spatial()
-        });
+            bodies[k] = aligned.spatial();
+        }
         Ok(SerialArm {
             joints,
             links,
-            gravity,
-            model,
-            bodies,
+            chain: Chain {
+                n: M,
+                gravity,
+                model,
+                bodies,
+            },
         })
     }
 
@@ -297,7 +334,7 @@ impl<const M: usize> SerialArm<f64, M> {
 
     /// The gravitational acceleration in the base frame.
     pub fn gravity_vector(&self) -> Vector3<f64> {
-        self.gravity
+        self.chain.gravity
     }
 
     /// The same arm under another gravity vector.
@@ -313,7 +350,7 @@ impl<const M: usize> SerialArm<f64, M> {
         }
         let mut links = self.links;
         links[link - 1] = inertia;
-        Self::new(self.joints, links, self.gravity)
+        Self::new(self.joints, links, self.chain.gravity)
     }
 
     /// The same arm over another number type: each parameter in every lane of `L` (or
@@ -329,30 +366,33 @@ impl<const M: usize> SerialArm<f64, M> {
             links: self
                 .links
                 .map(|l| RigidInertia::new(L::splat(l.mass), v(&l.com), m(&l.inertia))),
-            gravity: v(&self.gravity),
-            model: self.model.map(|j| JointModel {
-                e_tree: m(&j.e_tree),
-                r_tree: v(&j.r_tree),
-                align: m(&j.align),
-            }),
-            bodies: self.bodies.map(|b| SpatialInertia {
-                m: L::splat(b.m),
-                h: v(&b.h),
-                i: m(&b.i),
-            }),
+            chain: Chain {
+                n: self.chain.n,
+                gravity: v(&self.chain.gravity),
+                model: self.chain.model.map(|j| JointModel {
+                    e_tree: m(&j.e_tree),
+                    r_tree: v(&j.r_tree),
+                    align: m(&j.align),
+                }),
+                bodies: self.chain.bodies.map(|b| SpatialInertia {
+                    m: L::splat(b.m),
+                    h: v(&b.h),
+                    i: m(&b.i),
+                }),
+            },
         }
     }
 }
 
-impl<T: Real, const M: usize> SerialArm<T, M> {
+impl<T: Real> Chain<T> {
     /// The transforms ⁱX_λ(i) = X_J(q_i) X_T,i: E_i = Rz(q_i)ᵀ E_T,i, r_i = r_T,i, into `x`
     /// (the caller's array: returned from the loop that fills it, an array of lane vectors
     /// was built apart and copied).
     #[inline(always)]
-    fn transforms(&self, q: &Vector<T, M>, x: &mut Transforms<T, M>) {
-        let angles = T::sin_cos_each::<M>(q.data.0[0]);
+    fn transforms(&self, q: &Joints<T>, x: &mut Transforms<T>) {
+        let angles = sin_cos_first(self.n, &q.data.0[0]);
         // A loop, not `array::from_fn`, which is not inlined into the vectorised period.
-        for (i, (xi, model)) in x.iter_mut().zip(&self.model).enumerate() {
+        for (i, (xi, model)) in x.iter_mut().zip(&self.model).enumerate().take(self.n) {
             let (s, c) = angles[i];
             let e = &model.e_tree;
             let mut rotated = *e;
@@ -367,14 +407,14 @@ impl<T: Real, const M: usize> SerialArm<T, M> {
 
     /// CRBA over given transforms, into `h` (every entry written).
     #[inline(always)]
-    fn crba(&self, x: &Transforms<T, M>, h: &mut Matrix<T, M>) {
+    fn crba(&self, x: &Transforms<T>, h: &mut Matrix<T, MAX_JOINTS>) {
         // Iᶜ_i, from the tip down: body i − 1's own inertia plus Iᶜ_i in its frame is
         // Iᶜ_(i−1) (a chain: link i's only child is i + 1).
-        let Some(&tip) = self.bodies.last() else {
+        let Some(&tip) = self.bodies[..self.n].last() else {
             return;
         };
         let mut composite = tip;
-        for i in (0..M).rev() {
+        for i in (0..self.n).rev() {
             let ic = composite;
             if i > 0 {
                 composite = self.bodies[i - 1].add(&ic.in_parent(&x[i].0, &x[i].1));
@@ -395,12 +435,12 @@ impl<T: Real, const M: usize> SerialArm<T, M> {
 
     /// RNEA over given transforms: τ for (q̇, q̈) with gravity.
     #[inline(always)]
-    fn rnea(&self, x: &Transforms<T, M>, qd: &Vector<T, M>, qdd: &Vector<T, M>) -> Vector<T, M> {
+    fn rnea(&self, x: &Transforms<T>, qd: &Joints<T>, qdd: &Joints<T>) -> Joints<T> {
         let zero = zero_vector::<T, 3>();
-        let mut forces = [(zero, zero); M];
+        let mut forces = [(zero, zero); MAX_JOINTS];
         let (mut w, mut v) = (zero, zero);
         let (mut dw, mut dv) = (zero, -self.gravity);
-        for i in 0..M {
+        for i in 0..self.n {
             let (e, r) = (&x[i].0, &x[i].1);
             (w, v) = motion_to_child(e, r, &w, &v);
             w.z += qd[i];
@@ -423,11 +463,11 @@ impl<T: Real, const M: usize> SerialArm<T, M> {
     #[inline(always)]
     fn backward(
         &self,
-        x: &Transforms<T, M>,
-        forces: &mut [(Vector3<T>, Vector3<T>); M],
-    ) -> Vector<T, M> {
-        let mut tau = zero_vector::<T, M>();
-        for i in (0..M).rev() {
+        x: &Transforms<T>,
+        forces: &mut [(Vector3<T>, Vector3<T>); MAX_JOINTS],
+    ) -> Joints<T> {
+        let mut tau = zero_vector::<T, MAX_JOINTS>();
+        for i in (0..self.n).rev() {
             let (n, f) = forces[i];
             tau[i] = n.z;
             if i > 0 {
@@ -439,12 +479,30 @@ impl<T: Real, const M: usize> SerialArm<T, M> {
         tau
     }
 
+    /// g(q) by the RNEA at q̇ = q̈ = 0 (the velocity terms dropped).
+    #[inline(always)]
+    fn gravity_torques(&self, q: &Joints<T>) -> Joints<T> {
+        let mut x = no_transforms();
+        self.transforms(q, &mut x);
+        let zero = zero_vector::<T, 3>();
+        let mut forces = [(zero, zero); MAX_JOINTS];
+        let (mut dw, mut dv) = (zero, -self.gravity);
+        for i in 0..self.n {
+            (dw, dv) = motion_to_child(&x[i].0, &x[i].1, &dw, &dv);
+            forces[i] = self.bodies[i].mul_motion(&dw, &dv);
+        }
+        self.backward(&x, &mut forces)
+    }
+}
+
+impl<T: Real, const M: usize> SerialArm<T, M> {
     /// The pose of every link frame (as given, not the aligned frames) in the base frame.
     pub fn body_poses(&self, q: &Vector<T, M>) -> [Pose<T>; M] {
         let mut poses = [Pose::identity(); M];
         let mut aligned = Pose::identity();
         for i in 0..M {
-            let joint = Pose::new(self.model[i].e_tree.transpose(), self.model[i].r_tree);
+            let model = &self.chain.model[i];
+            let joint = Pose::new(model.e_tree.transpose(), model.r_tree);
             let (s, c) = q[i].sin_cos();
             #[rustfmt::skip]
             let rz = Matrix3::new(
@@ -456,7 +514,7 @@ impl<T: Real, const M: usize> SerialArm<T, M> {
                 .compose(&joint)
                 .compose(&Pose::new(rz, Vector3::zeros()));
             poses[i] = Pose::new(
-                aligned.rotation * self.model[i].align.transpose(),
+                aligned.rotation * model.align.transpose(),
                 aligned.translation,
             );
         }
@@ -475,36 +533,27 @@ impl<T: Real, const M: usize> Manipulator<T, M> for SerialArm<T, M> {
     #[inline(always)]
     fn mass_matrix(&self, q: &Vector<T, M>) -> Matrix<T, M> {
         let mut x = no_transforms();
-        self.transforms(q, &mut x);
-        let mut h = zero_matrix();
-        self.crba(&x, &mut h);
-        h
+        self.chain.transforms(&padded(q), &mut x);
+        let mut h = zero_matrix::<T, MAX_JOINTS>();
+        self.chain.crba(&x, &mut h);
+        Matrix::from_fn(|i, j| h[(i, j)])
     }
 
     /// C(q, q̇) q̇ + g(q) by the RNEA at q̈ = 0.
     #[inline(always)]
     fn bias(&self, q: &Vector<T, M>, qd: &Vector<T, M>) -> Vector<T, M> {
         let mut x = no_transforms();
-        self.transforms(q, &mut x);
-        self.rnea(&x, qd, &zero_vector())
+        self.chain.transforms(&padded(q), &mut x);
+        unpadded(&self.chain.rnea(&x, &padded(qd), &zero_vector()))
     }
 
     /// g(q) by the RNEA at q̇ = q̈ = 0 (the velocity terms dropped).
     fn gravity(&self, q: &Vector<T, M>) -> Vector<T, M> {
-        let mut x = no_transforms();
-        self.transforms(q, &mut x);
-        let zero = zero_vector::<T, 3>();
-        let mut forces = [(zero, zero); M];
-        let (mut dw, mut dv) = (zero, -self.gravity);
-        for i in 0..M {
-            (dw, dv) = motion_to_child(&x[i].0, &x[i].1, &dw, &dv);
-            forces[i] = self.bodies[i].mul_motion(&dw, &dv);
-        }
-        self.backward(&x, &mut forces)
+        unpadded(&self.chain.gravity_torques(&padded(q)))
     }
 
-    /// One kernel per (number type, joint count): [`Inverse`], compiled for `T`'s
-    /// instruction set.
+    /// One kernel per number type, whatever M: the chain's inverse dynamics, compiled for
+    /// `T`'s instruction set.
     #[inline(always)]
     fn inverse_dynamics(
         &self,
@@ -512,16 +561,11 @@ impl<T: Real, const M: usize> Manipulator<T, M> for SerialArm<T, M> {
         qd: &Vector<T, M>,
         qdd: &Vector<T, M>,
     ) -> Vector<T, M> {
-        T::vectorize(Inverse {
-            arm: self,
-            q,
-            qd,
-            qdd,
-        })
+        kernels::inverse_dynamics(&self.chain, q, qd, qdd)
     }
 
-    /// One kernel per (number type, joint count): [`Forward`], compiled for `T`'s
-    /// instruction set.
+    /// One kernel per number type, whatever M: the chain's forward dynamics, compiled for
+    /// `T`'s instruction set.
     #[inline(always)]
     fn forward_dynamics(
         &self,
@@ -529,44 +573,30 @@ impl<T: Real, const M: usize> Manipulator<T, M> for SerialArm<T, M> {
         qd: &Vector<T, M>,
         tau: &Vector<T, M>,
     ) -> Vector<T, M> {
-        T::vectorize(Forward {
-            arm: self,
-            q,
-            qd,
-            tau,
-        })
+        kernels::forward_dynamics(&self.chain, q, qd, tau)
     }
 }
 
-impl<T: Real, const M: usize> InlineDynamics<T, M> for SerialArm<T, M> {
+impl<T: Real> InlineDynamics<T> for Chain<T> {
     /// τ by one RNEA pass.
     #[inline(always)]
-    fn inverse_inline(
-        &self,
-        q: &Vector<T, M>,
-        qd: &Vector<T, M>,
-        qdd: &Vector<T, M>,
-    ) -> Vector<T, M> {
+    fn inverse_inline(&self, q: &Joints<T>, qd: &Joints<T>, qdd: &Joints<T>) -> Joints<T> {
         let mut x = no_transforms();
         self.transforms(q, &mut x);
         self.rnea(&x, qd, qdd)
     }
 
-    /// q̈ by CRBA, RNEA at q̈ = 0 and an LDLᵀ solve, sharing the transforms.
+    /// q̈ by CRBA, RNEA at q̈ = 0 and an LDLᵀ solve of the first n rows, sharing the
+    /// transforms.
     #[inline(always)]
-    fn forward_inline(
-        &self,
-        q: &Vector<T, M>,
-        qd: &Vector<T, M>,
-        tau: &Vector<T, M>,
-    ) -> Vector<T, M> {
+    fn forward_inline(&self, q: &Joints<T>, qd: &Joints<T>, tau: &Joints<T>) -> Joints<T> {
         let mut x = no_transforms();
         self.transforms(q, &mut x);
         let mut h = zero_matrix();
         self.crba(&x, &mut h);
         let bias = self.rnea(&x, qd, &zero_vector());
         let mut qdd = vector_from_fn(|k| tau[k] - bias[k]);
-        solve_spd_in_place(&mut h, &mut qdd);
+        solve_spd_in_place(self.n, &mut h, &mut qdd);
         qdd
     }
 }

@@ -379,29 +379,31 @@ pub(crate) fn solve_spd<T: Real, const M: usize>(
     b: &nalgebra::SVector<T, M>,
 ) -> nalgebra::SVector<T, M> {
     let (mut l, mut x) = (*a, *b);
-    solve_spd_in_place(&mut l, &mut x);
+    solve_spd_in_place(M, &mut l, &mut x);
     x
 }
 
-/// [`solve_spd`] in place: `l` holds A on entry, and its diagonal and strict lower
+/// [`solve_spd`] of the leading `n` × `n` block in place (the rest of `l` and `x` is
+/// neither read nor written): `l` holds A on entry, and its diagonal and strict lower
 /// triangle are overwritten by the factors (the upper triangle is left as it was); `x`
 /// holds b on entry and the solution on return. For a caller that has no more use for A:
 /// in lanes the copy of an M × M matrix is a call to `memcpy`.
 #[inline(always)]
 pub(crate) fn solve_spd_in_place<T: Real, const M: usize>(
+    n: usize,
     l: &mut nalgebra::SMatrix<T, M, M>,
     x: &mut nalgebra::SVector<T, M>,
 ) {
     // `dinv` holds 1 / D.
     let mut dinv = [T::zero(); M];
-    for j in 0..M {
+    for j in 0..n {
         let mut d = l[(j, j)];
         for k in 0..j {
             d -= l[(j, k)] * l[(j, k)] * l[(k, k)];
         }
         l[(j, j)] = d;
         dinv[j] = T::one() / d;
-        for i in j + 1..M {
+        for i in j + 1..n {
             let mut s = l[(i, j)];
             for k in 0..j {
                 s -= l[(i, k)] * l[(j, k)] * l[(k, k)];
@@ -409,16 +411,16 @@ pub(crate) fn solve_spd_in_place<T: Real, const M: usize>(
             l[(i, j)] = s * dinv[j];
         }
     }
-    for i in 0..M {
+    for i in 0..n {
         for k in 0..i {
             x[i] = x[i] - l[(i, k)] * x[k];
         }
     }
-    for i in 0..M {
+    for i in 0..n {
         x[i] *= dinv[i];
     }
-    for i in (0..M).rev() {
-        for k in i + 1..M {
+    for i in (0..n).rev() {
+        for k in i + 1..n {
             x[i] = x[i] - l[(k, i)] * x[k];
         }
     }
