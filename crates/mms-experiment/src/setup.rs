@@ -2,7 +2,7 @@
 //! intervals, the settle tolerances and window, the estimator bound's inputs (the extremes of
 //! L + diag P in graph 0, the leader's jerk bound), and what the notes of a summary need.
 
-use mms_scenario::{Assumption, BoundSetup, DwellInterval, Scenario};
+use mms_scenario::{Assumption, BoundSetup, DwellInterval, Scenario, Warning};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// How many [`Setup`]s this process has built (a diagnostic: a sweep builds exactly one,
@@ -40,8 +40,8 @@ pub struct Setup {
     pub bound: BoundSetup,
     /// The scenario uses the explicit discretisation.
     pub explicit: bool,
-    /// Broken assumptions (A1, A2, the ideal plant and network), as text, for the notes.
-    pub broken_assumptions: Vec<String>,
+    /// Broken assumptions (A1, A2, the ideal plant and network), for the notes.
+    pub broken_assumptions: Vec<Warning>,
     /// The sweep block's default run count and seed.
     pub default_runs: u64,
     /// The sweep block's default seed.
@@ -56,7 +56,7 @@ impl Setup {
             .warnings()
             .iter()
             .filter(|w| !matches!(w.assumption, Assumption::Alpha1 | Assumption::Alpha2))
-            .map(ToString::to_string)
+            .cloned()
             .collect();
         Setup {
             name: scenario.name.clone(),

@@ -11,6 +11,7 @@ use crate::stats::settle_stats;
 use crate::sweep::SweepError;
 use crate::ultimate::UltimateBound;
 use mms_core::Metric;
+use mms_scenario::{Assumption, Warning};
 use serde::{Deserialize, Serialize};
 
 /// One value per metric, in the order of [`Metric::ALL`].
@@ -384,7 +385,7 @@ pub enum Note {
         /// The metrics that did not settle in every run and interval.
         unsettled: Vec<&'static str>,
         /// The broken assumptions, as their warnings say.
-        broken: Vec<String>,
+        broken: Vec<Warning>,
     },
     /// Metrics did not settle under the explicit discretisation, which chatters.
     Chattering {
@@ -421,10 +422,14 @@ impl Note {
         match self {
             Note::BrokenAssumptions { unsettled, broken } => format!(
                 "{} did not settle in every run and interval, and the scenario breaks the paper's assumptions \
-                 ({}): without them nothing promises convergence (Corollary 1: an agent the leader cannot reach \
-                 does not track it).",
+                 ({}): {}.",
                 unsettled.join(", "),
-                broken.join("; ")
+                broken
+                    .iter()
+                    .map(ToString::to_string)
+                    .collect::<Vec<_>>()
+                    .join("; "),
+                consequences(broken).join("; ")
             ),
             Note::Chattering { unsettled, dt } => format!(
                 "{} did not settle in every run and interval: the explicit discretisation chatters at dt = {dt} \
@@ -443,6 +448,39 @@ impl Note {
             ),
         }
     }
+}
+
+/// What breaking each of `broken` costs, in the paper's terms, each once.
+fn consequences(broken: &[Warning]) -> Vec<&'static str> {
+    let mut out = Vec::new();
+    for w in broken {
+        let what = match w.assumption {
+            Assumption::A1 => {
+                "without A1 an agent the leader cannot reach does not track it (Corollary 1)"
+            }
+            Assumption::A2 => {
+                "without A2 (β > sup‖ȧ0‖) nothing promises that the estimators reach the leader's \
+                 state, and the agents track the estimates (Theorem 1)"
+            }
+            Assumption::Alpha1 | Assumption::Alpha2 => {
+                "Theorem 1's finite-time result needs 0 < α1 < 1 and α2 = 2α1/(α1 + 1)"
+            }
+            Assumption::ExactModel
+            | Assumption::UnlimitedTorque
+            | Assumption::NoDisturbance
+            | Assumption::ExactMeasurement
+            | Assumption::IdealCommunication => {
+                "Theorem 1 assumes an exact model, unlimited torque, no disturbance, exact \
+                 measurements and ideal communication: with imperfections the errors end in a band \
+                 (the ultimate bound, `UB`) rather than at 0, and settle only where the band lies \
+                 inside the tolerance"
+            }
+        };
+        if !out.contains(&what) {
+            out.push(what);
+        }
+    }
+    out
 }
 
 impl core::fmt::Display for Note {

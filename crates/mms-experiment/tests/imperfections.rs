@@ -230,3 +230,43 @@ fn a_delayed_run_restarted_later_hears_its_neighbours() {
     ideal.control();
     assert!(delayed == ideal.tau());
 }
+
+/// Issue 23, item 8: the note on an unsettled sweep names what the broken assumption costs,
+/// Corollary 1 only where A1 is broken (it cited Corollary 1 for a delayed network, where A1
+/// holds).
+#[test]
+fn notes_cite_the_assumption_that_is_broken() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios");
+    let notes = |file: &str| {
+        let scenario = Scenario::from_path_with_overrides(
+            &root.join(file),
+            &["simulation.duration=2".to_owned()],
+        )
+        .unwrap();
+        let s = summary(scenario, 2);
+        let notes: Vec<String> = s["notes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|n| n.as_str().unwrap().to_owned())
+            .collect();
+        notes
+            .into_iter()
+            .find(|n| n.contains("breaks the paper's assumptions"))
+            .unwrap_or_else(|| panic!("{file}: no note on broken assumptions"))
+    };
+    let delay = notes("robust-delay.json");
+    assert!(!delay.contains("Corollary 1"), "{delay}");
+    assert!(
+        delay.contains("with imperfections the errors end in a band"),
+        "{delay}"
+    );
+    let unpinned = notes("corollary1-unpinned.json");
+    assert!(
+        unpinned.contains(
+            "without A1 an agent the leader cannot reach does not track it (Corollary 1)"
+        ),
+        "{unpinned}"
+    );
+    assert!(!unpinned.contains("imperfections"), "{unpinned}");
+}
