@@ -165,13 +165,16 @@ pub fn sweep_report(summary: &Summary, name: &str, dt: f64) -> String {
     }
 
     let t = &summary.timing;
+    let packs = if t.lanes == 1 {
+        format!("one run at a time, {}", t.isa)
+    } else {
+        format!("{} lanes, {}", t.lanes, t.isa)
+    };
     let _ = writeln!(
         out,
-        "\ntiming: {:.3} s wall on {} threads ({} lanes, {}), {:.1} runs/s, {:.1} ns per agent-step (wall; {:.1} ns of one thread)",
+        "\ntiming: {:.3} s wall on {} ({packs}), {:.1} runs/s, {:.1} ns per agent-step (wall; {:.1} ns of one thread)",
         t.wall_seconds,
-        t.threads,
-        t.lanes,
-        t.isa,
+        threads(t.threads),
         t.runs_per_second,
         t.ns_per_agent_step,
         t.ns_per_agent_step * t.threads as f64
@@ -293,9 +296,9 @@ pub fn grid_report(
     let t = &json["timing"];
     let _ = writeln!(
         out,
-        "\ntiming: {:.3} s wall on {} threads, {:.1} runs/s",
+        "\ntiming: {:.3} s wall on {}, {:.1} runs/s",
         t["wall_seconds"].as_f64().unwrap_or(f64::NAN),
-        t["threads"],
+        threads(t["threads"].as_u64().unwrap_or(0) as usize),
         t["runs_per_second"].as_f64().unwrap_or(f64::NAN),
     );
     out
@@ -313,6 +316,15 @@ pub fn notes(summary: &Summary) -> Vec<String> {
         .iter()
         .map(|n| n.describe(&set_flag))
         .collect()
+}
+
+/// `1 thread`, `2 threads`.
+fn threads(n: usize) -> String {
+    if n == 1 {
+        "1 thread".to_owned()
+    } else {
+        format!("{n} threads")
+    }
 }
 
 #[cfg(test)]

@@ -27,8 +27,18 @@ pub fn run(args: &ValidateArgs) -> Result<ExitCode> {
 }
 
 fn list(v: &[f64]) -> String {
-    let parts: Vec<String> = v.iter().map(|x| format!("{x:.4}")).collect();
+    let parts: Vec<String> = v.iter().map(|&x| fixed(x, 4)).collect();
     format!("{{{}}}", parts.join(", "))
+}
+
+/// `x` with `decimals` decimals, without the sign of a value that rounds to zero (an
+/// eigenvalue 0 computed as -1e-17 is `0.0000`, not `-0.0000`).
+fn fixed(x: f64, decimals: usize) -> String {
+    let text = format!("{x:.decimals$}");
+    match text.strip_prefix('-') {
+        Some(rest) if rest.bytes().all(|b| b == b'0' || b == b'.') => rest.to_owned(),
+        _ => text,
+    }
 }
 
 /// The facts as text.
@@ -94,18 +104,18 @@ fn describe(f: &Facts, description: &str) -> String {
             };
             let _ = writeln!(
                 out,
-                "     L + diag P: λmin {:.6} ({how_min}), λmax {} {:.4} ({how_max})",
-                g.lambda_min,
+                "     L + diag P: λmin {} ({how_min}), λmax {} {} ({how_max})",
+                fixed(g.lambda_min, 6),
                 if g.lambda_max_is_bound { "≤" } else { "=" },
-                g.lambda_max
+                fixed(g.lambda_max, 4)
             );
         } else {
             let _ = writeln!(
                 out,
-                "     eig(L + diag P) = {} (λmin {:.4}, λmax {:.4})",
+                "     eig(L + diag P) = {} (λmin {}, λmax {})",
                 list(&g.eigenvalues),
-                g.lambda_min,
-                g.lambda_max
+                fixed(g.lambda_min, 4),
+                fixed(g.lambda_max, 4)
             );
         }
     }
@@ -144,4 +154,18 @@ fn describe(f: &Facts, description: &str) -> String {
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::fixed;
+
+    #[test]
+    fn values_that_round_to_zero_have_no_sign() {
+        assert_eq!(fixed(-1e-17, 4), "0.0000");
+        assert_eq!(fixed(-0.0, 4), "0.0000");
+        assert_eq!(fixed(-0.00005, 4), "-0.0001");
+        assert_eq!(fixed(-0.5, 2), "-0.50");
+        assert_eq!(fixed(2.26, 1), "2.3");
+    }
 }

@@ -1146,3 +1146,46 @@ fn set_values_that_are_not_json_are_named_as_such() {
         assert!(!stderr.contains("got a string"), "{set}: {stderr}");
     }
 }
+
+/// Issue 23, items 9 and 12: the timing line says what ran, one run at a time for an
+/// imperfect scenario (it claimed 8 lanes), and counts threads in English ("1 threads").
+#[test]
+fn the_timing_line_says_what_ran() {
+    let timing = |name: &str| {
+        let out = String::from_utf8(
+            mms()
+                .arg("sweep")
+                .arg(scenario(name))
+                .args(["--runs", "2", "--threads", "1"])
+                .args(SHORT)
+                .stdout_ok(),
+        )
+        .unwrap();
+        out.lines()
+            .find(|l| l.starts_with("timing: "))
+            .unwrap_or_else(|| panic!("{name}: no timing line in {out}"))
+            .to_owned()
+    };
+    let robust = timing("robust-delay.json");
+    assert!(
+        robust.contains(" s wall on 1 thread (one run at a time, portable), "),
+        "{robust}"
+    );
+    let paper = timing("paper.json");
+    assert!(paper.contains(" s wall on 1 thread (8 lanes, "), "{paper}");
+}
+
+/// Issue 23, item 12: an eigenvalue 0 computed as a tiny negative number is `0.0000`, not
+/// `-0.0000` (the unpinned agent of Corollary 1's scenario).
+#[test]
+fn validate_writes_no_negative_zero() {
+    let out = String::from_utf8(
+        mms()
+            .arg("validate")
+            .arg(scenario("corollary1-unpinned.json"))
+            .stdout_ok(),
+    )
+    .unwrap();
+    assert!(out.contains("eig(L + diag P) = {0.0000, "), "{out}");
+    assert!(!out.contains("-0.0000"), "{out}");
+}
