@@ -11,8 +11,9 @@ use crate::spec::EdgeSpec;
 
 type Result<T> = core::result::Result<T, ScenarioError>;
 
-/// The most edges a generated graph may have (a complete graph of 3163 agents; a dense
-/// graph of 10⁴ agents is not what the sparse set-up is for).
+/// The most edges a `complete`, `random` or `nearest` graph may make (a complete graph of
+/// 3163 agents; a dense graph of 10⁴ agents is not what the sparse set-up is for). `ring`,
+/// `path`, `star` and `grid` make fewer than 2n edges and are bounded by the agent count.
 pub const MAX_GENERATED_EDGES: u64 = 5_000_000;
 
 /// Which of `explicit` (the written list) or the generators `names` `obj` gives: exactly
