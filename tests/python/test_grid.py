@@ -78,6 +78,16 @@ def test_bad_axes_name_the_cell_and_field(short: mms.Scenario) -> None:
         mms.grid(short, {"controller.beta": ["two"]}, runs=1)
     with pytest.raises(ValueError, match=r"no axes"):
         mms.grid(short, {}, runs=1)
+    # One field under two spellings is one path (issue 23, item 3); values too large for
+    # a float are said to be so (item 10).
+    with pytest.raises(ValueError, match=r"grid formations\[0\]\.until: the path is on two axes"):
+        mms.grid(short, {"formations.0.until": [10], "formations[0].until": [12]}, runs=1)
+    with pytest.raises(ValueError, match=r"the value 1e400 is a number out of range"):
+        mms.grid(short, {"controller.beta": "2,1e400"}, runs=1)
+    with pytest.raises(mms.ScenarioError, match=r"override controller.beta: the value \[2 is not valid JSON"):
+        short.with_overrides(["controller.beta=[2"])
+    with pytest.raises(ValueError, match=r"more than the 1000000 a grid may have"):
+        mms.grid(short, {"controller.beta": "1:2:1001", "controller.alpha1": "0.1:0.9:1000"}, runs=1)
     with pytest.raises(ValueError, match=r'unknown statistic "mean"'):
         mms.grid(short, {"controller.beta": [2]}, runs=1).statistic("formation.mean")
     with pytest.raises(ValueError, match=r"interval 3: out of range"):
