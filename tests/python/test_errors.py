@@ -107,20 +107,20 @@ def test_bad_initial_states(paper):
 
 def test_other_bad_arguments(paper):
     sim = mms.Simulation(paper)
-    with pytest.raises(ValueError, match="every: must be >= 1"):
+    with pytest.raises(ValueError, match="every: expected an integer >= 1, got 0"):
         sim.run(every=0)
     sim.step(10)
     with pytest.raises(ValueError, match="until: 0.05 is before the current time 0.1"):
         sim.run(until=0.05)
     with pytest.raises(ValueError, match="until"):
         sim.run(until=float("nan"))
-    with pytest.raises(OverflowError):
+    with pytest.raises(ValueError, match="seed: expected an integer >= 0, got -1"):
         mms.Simulation(paper, seed=-1)
     with pytest.raises(TypeError):
         mms.Simulation("paper")
-    with pytest.raises(ValueError, match="threads: must be >= 1"):
+    with pytest.raises(ValueError, match="threads: expected an integer >= 1, got 0"):
         mms.sweep(paper, runs=1, threads=0)
-    with pytest.raises(ValueError, match="runs: must be >= 1"):
+    with pytest.raises(ValueError, match="runs: expected an integer >= 1, got 0"):
         mms.sweep(paper, runs=0)
 
 
@@ -176,3 +176,48 @@ print("ok")
         env=env, capture_output=True, text=True)
     assert ok.returncode == 0, ok.stderr
     assert ok.stdout.strip() == "portable"
+
+
+@pytest.mark.parametrize(
+    "call, name, least",
+    [
+        (lambda sc: mms.sweep(sc, runs=-5), "runs", 1),
+        (lambda sc: mms.sweep(sc, runs=1, seed=-1), "seed", 0),
+        (lambda sc: mms.sweep(sc, runs=1, threads=-2), "threads", 1),
+        (lambda sc: mms.grid(sc, {"controller.beta": [2]}, runs=-1), "runs", 1),
+        (lambda sc: mms.Simulation(sc, run=-1), "run", 0),
+        (lambda sc: mms.Simulation(sc).step(-1), "n", 0),
+        (lambda sc: mms.Simulation(sc).set_state(k=-1), "k", 0),
+        (lambda sc: mms.Simulation(sc).run(every=0), "every", 1),
+        (lambda sc: mms.Batch(sc, seed=-1), "seed", 0),
+        (lambda sc: mms.Batch(sc).step(-3), "n", 0),
+        (lambda sc: mms.Batch(sc).set_state(k=-1), "k", 0),
+        (lambda sc: sc.initial_state(run=-1), "run", 0),
+        (lambda sc: mms.sweep_chunk(sc, -1, 2), "start", 0),
+        (lambda sc: mms.merge_chunks(sc, [], 1.0, threads=0), "threads", 1),
+    ],
+)
+def test_negative_integers_name_the_argument(short, call, name, least):
+    """Issue 23, item 11: a negative integer raised a bare OverflowError."""
+    with pytest.raises(ValueError, match=rf"^{name}: expected an integer >= {least}, got -?\d+"):
+        call(short)
+
+
+def test_bools_are_not_counts(short):
+    """Issue 23, item 11: mms.sweep(runs=True) ran one run."""
+    with pytest.raises(TypeError, match=r"^runs: expected an integer >= 1, got a bool"):
+        mms.sweep(short, runs=True)
+    with pytest.raises(TypeError, match=r"^seed: expected an integer >= 0, got a str"):
+        mms.Simulation(short, seed="1")
+    # NumPy integers are integers.
+    assert mms.Simulation(short, seed=np.uint64(3), run=np.int64(1)).t == 0.0
+
+
+def test_one_override_string_is_accepted(short):
+    """Issue 23, item 11: with_overrides("a=b") said "Can't extract str to Vec"."""
+    assert short.with_overrides("controller.beta=3").to_dict()["controller"]["beta"] == 3
+    assert short.with_overrides("controller.beta=3").to_dict() == short.with_overrides(
+        ["controller.beta=3"]
+    ).to_dict()
+    with pytest.raises(TypeError, match=r"^overrides: expected a string \"path=value\" or a list of them, got a int"):
+        short.with_overrides(3)

@@ -2,6 +2,7 @@
 //! arrays — for controllers written in Python that drive many runs at once.
 
 use crate::Error;
+use crate::args::{K, Natural, Periods, Seed, opt};
 use crate::convert::{borrow_shaped, check_finite, lanes_of, metric_names};
 use crate::scenario::PyScenario;
 use crate::simulation::{CHUNK_AGENT_PERIODS, check_override};
@@ -122,7 +123,7 @@ impl PyBatch {
     fn new(
         py: Python<'_>,
         scenario: Bound<'_, PyScenario>,
-        seed: Option<u64>,
+        seed: Option<Natural<Seed>>,
         runs: Option<&Bound<'_, PyAny>>,
         lanes: Option<i64>,
     ) -> PyResult<Self> {
@@ -132,7 +133,7 @@ impl PyBatch {
         };
         let lanes = lanes_of(lanes)?.unwrap_or_else(Lanes::default_for_this_machine);
         let experiment = scenario.get().experiment_to_run()?;
-        let seed = seed.unwrap_or(experiment.scenario().sweep.seed);
+        let seed = opt(seed).unwrap_or(experiment.scenario().sweep.seed);
         let batch = py.detach(|| experiment.start_batch_in(seed, runs, lanes));
         Ok(PyBatch {
             batch,
@@ -251,12 +252,13 @@ impl PyBatch {
     /// those torques held instead of the built-in law's (an all-NaN row leaves that agent of
     /// that run to the law; the estimators advance by their law). A run that diverges
     /// raises `SimulationError` (with `.run`) after every run has taken the step.
-    #[pyo3(signature = (n = 1, *, torque = None))]
+    #[pyo3(signature = (n = Natural::ONE, *, torque = None), text_signature = "($self, n=1, *, torque=None)")]
     fn step<'py>(
         mut slf: PyRefMut<'py, Self>,
-        n: u64,
+        n: Natural<Periods>,
         torque: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let n = n.get();
         let py = slf.py();
         let shape = slf.shape();
         let mut errors = vec![0.0; shape[0] * ERRORS_PER_RUN];
@@ -317,8 +319,9 @@ impl PyBatch {
         q: Option<&Bound<'_, PyAny>>,
         qd: Option<&Bound<'_, PyAny>>,
         a: Option<&Bound<'_, PyAny>>,
-        k: Option<u64>,
+        k: Option<Natural<K>>,
     ) -> PyResult<()> {
+        let k = opt(k);
         let shape = self.shape();
         let mut given = Vec::with_capacity(3);
         for (name, var, obj) in [("q", Var::Q, q), ("qd", Var::Qd, qd), ("a", Var::A, a)] {

@@ -3,6 +3,7 @@
 //! statistic per cell as an array shaped like the grid.
 
 use crate::Error;
+use crate::args::{Interval, Natural, Runs, Seed, Threads, opt};
 use crate::convert::{py_to_value, value_to_py};
 use crate::scenario::PyScenario;
 use crate::sweep::{SweepResult, python_set, run_interruptible, thread_count};
@@ -70,13 +71,17 @@ impl GridResult {
     /// `"tracking.p95"`, `"estimator.settled"`, `"formation.ub_median"`), in dwell interval
     /// `interval`, as a float64 array of the grid's shape; NaN where there is none (no run
     /// settled).
-    #[pyo3(signature = (stat, interval = 0))]
+    #[pyo3(
+        signature = (stat, interval = Natural::ZERO),
+        text_signature = "($self, stat, interval=0)"
+    )]
     fn statistic<'py>(
         &self,
         py: Python<'py>,
         stat: &str,
-        interval: usize,
+        interval: Natural<Interval>,
     ) -> PyResult<Bound<'py, PyAny>> {
+        let interval = usize::try_from(interval.get()).unwrap_or(usize::MAX);
         let stat = Statistic::parse(stat).map_err(Error::Grid)?;
         let values = self.view.statistic(stat, interval).map_err(Error::Grid)?;
         let flat = values.into_iter().map(|v| v.unwrap_or(f64::NAN));
@@ -86,13 +91,16 @@ impl GridResult {
     }
 
     /// `statistic(f"{metric}.{stat}", interval)`: by default the median settle time.
-    #[pyo3(signature = (metric, stat = "median", interval = 0))]
+    #[pyo3(
+        signature = (metric, stat = "median", interval = Natural::ZERO),
+        text_signature = "($self, metric, stat=\"median\", interval=0)"
+    )]
     fn settle<'py>(
         &self,
         py: Python<'py>,
         metric: &str,
         stat: &str,
-        interval: usize,
+        interval: Natural<Interval>,
     ) -> PyResult<Bound<'py, PyAny>> {
         self.statistic(py, &format!("{metric}.{stat}"), interval)
     }
@@ -213,16 +221,17 @@ pub(crate) fn grid(
     py: Python<'_>,
     scenario: &Bound<'_, PyScenario>,
     axes: &Bound<'_, PyAny>,
-    runs: Option<u64>,
-    seed: Option<u64>,
-    threads: Option<usize>,
+    runs: Option<Natural<Runs>>,
+    seed: Option<Natural<Seed>>,
+    threads: Option<Natural<Threads>>,
 ) -> PyResult<GridResult> {
+    let (runs, seed) = (opt(runs), opt(seed));
     crate::check_isa()?;
     let grid = Grid::new(self::axes(axes)?).map_err(Error::Grid)?;
     let options = SweepOptions {
         runs,
         seed,
-        threads: thread_count(threads)?,
+        threads: thread_count(threads),
         lanes: None,
     };
     let base = scenario.get().inner.to_value().to_string();

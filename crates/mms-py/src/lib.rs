@@ -22,6 +22,7 @@
 //! while writing `OSError`.
 #![warn(missing_docs)]
 
+mod args;
 mod arm;
 mod batch;
 mod convert;

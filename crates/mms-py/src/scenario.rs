@@ -3,6 +3,7 @@
 //! and shared by every `Simulation` and `sweep` of it.
 
 use crate::Error;
+use crate::args::{Natural, Overrides, Run, Seed, opt};
 use crate::arm::PyArm;
 use crate::convert::{borrow_rows, flat, flat_to_array, metric_names, py_to_value, value_to_py};
 use mms_experiment::Experiment;
@@ -65,23 +66,26 @@ impl PyScenario {
     /// Reads and validates a scenario file, after `overrides` (`"simulation.dt=0.001"`, as
     /// the CLI's `--set`).
     #[staticmethod]
-    #[pyo3(signature = (path, overrides = Vec::new()))]
-    fn from_file(py: Python<'_>, path: PathBuf, overrides: Vec<String>) -> PyResult<Self> {
+    #[pyo3(signature = (path, overrides = Overrides::NONE))]
+    fn from_file(py: Python<'_>, path: PathBuf, overrides: Overrides) -> PyResult<Self> {
+        let overrides = overrides.0;
         Self::wrap(py.detach(|| Scenario::from_path_with_overrides(&path, &overrides)))
     }
 
     /// Parses and validates JSON text, after `overrides`.
     #[staticmethod]
-    #[pyo3(signature = (text, overrides = Vec::new()))]
-    fn from_json(text: &str, overrides: Vec<String>) -> PyResult<Self> {
+    #[pyo3(signature = (text, overrides = Overrides::NONE))]
+    fn from_json(text: &str, overrides: Overrides) -> PyResult<Self> {
+        let overrides = overrides.0;
         Self::wrap(Scenario::from_json_with_overrides(text, &overrides))
     }
 
     /// Validates a scenario given as a dict (the JSON format's structure; NumPy arrays
     /// allowed where the format has arrays), after `overrides`.
     #[staticmethod]
-    #[pyo3(signature = (d, overrides = Vec::new()))]
-    fn from_dict(d: &Bound<'_, PyAny>, overrides: Vec<String>) -> PyResult<Self> {
+    #[pyo3(signature = (d, overrides = Overrides::NONE))]
+    fn from_dict(d: &Bound<'_, PyAny>, overrides: Overrides) -> PyResult<Self> {
+        let overrides = overrides.0;
         let value = py_to_value(d, "")?;
         if overrides.is_empty() {
             Self::wrap(Scenario::from_value(value))
@@ -100,7 +104,8 @@ impl PyScenario {
     }
 
     /// This scenario with `overrides` applied (`["simulation.duration=2"]`).
-    fn with_overrides(&self, overrides: Vec<String>) -> PyResult<Self> {
+    fn with_overrides(&self, overrides: Overrides) -> PyResult<Self> {
+        let overrides = overrides.0;
         Self::wrap(Scenario::from_json_with_overrides(
             &self.inner.to_value().to_string(),
             &overrides,
@@ -228,13 +233,17 @@ impl PyScenario {
 
     /// The initial state of run `run` of a sweep with `seed` (default `sweep.seed`), as
     /// `{"q", "qd", "a"}` arrays of shape (n, m).
-    #[pyo3(signature = (seed = None, run = 0))]
+    #[pyo3(
+        signature = (seed = None, run = Natural::ZERO),
+        text_signature = "($self, seed=None, run=0)"
+    )]
     fn initial_state<'py>(
         &self,
         py: Python<'py>,
-        seed: Option<u64>,
-        run: u64,
+        seed: Option<Natural<Seed>>,
+        run: Natural<Run>,
     ) -> PyResult<Bound<'py, PyDict>> {
+        let (seed, run) = (opt(seed), run.get());
         let s = self
             .inner
             .initial_state(seed.unwrap_or(self.inner.sweep.seed), run);

@@ -3,6 +3,7 @@
 //! estimates, then the plant), the state as NumPy arrays.
 
 use crate::Error;
+use crate::args::{Every, K, Natural, Periods, Run, Seed, opt};
 use crate::convert::{borrow_rows, check_finite, errors_to_dict, flat_to_array, metric_names, row};
 use crate::scenario::PyScenario;
 use mms_core::{Errors, Shaping};
@@ -204,13 +205,17 @@ impl PySimulation {
     /// (`{"q": (n, m), "qd": (n, m), "a": (n, m)}`; keys left out are drawn from
     /// (seed, run)).
     #[new]
-    #[pyo3(signature = (scenario, seed = None, run = 0, initial = None))]
+    #[pyo3(
+        signature = (scenario, seed = None, run = Natural::ZERO, initial = None),
+        text_signature = "(scenario, seed=None, run=0, initial=None)"
+    )]
     fn new(
         scenario: Bound<'_, PyScenario>,
-        seed: Option<u64>,
-        run: u64,
+        seed: Option<Natural<Seed>>,
+        run: Natural<Run>,
         initial: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
+        let (seed, run) = (opt(seed), run.get());
         let experiment = scenario.get().experiment_to_run()?;
         let sc = experiment.scenario();
         let mut sim = experiment.start_run(seed.unwrap_or(sc.sweep.seed), run);
@@ -387,13 +392,17 @@ impl PySimulation {
     /// of the built-in estimator's update. An all-NaN row leaves that agent to the built-in
     /// law. Without `estimate`, the estimators advance by the built-in estimator law (they
     /// depend only on the a_j, not on the torques).
-    #[pyo3(signature = (n = 1, *, torque = None, estimate = None))]
+    #[pyo3(
+        signature = (n = Natural::ONE, *, torque = None, estimate = None),
+        text_signature = "($self, n=1, *, torque=None, estimate=None)"
+    )]
     fn step<'py>(
         mut slf: PyRefMut<'py, Self>,
-        n: u64,
+        n: Natural<Periods>,
         torque: Option<&Bound<'py, PyAny>>,
         estimate: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyDict>> {
+        let n = n.get();
         let py = slf.py();
         let sim = slf.sim.as_mut();
         let (agents, m) = (sim.agents(), sim.joints());
@@ -442,8 +451,16 @@ impl PySimulation {
     /// horizon), with the GIL released, and returns the trajectory recorded at the current
     /// instant, every `every` periods after it, and at the last instant. Ctrl-C stops it
     /// with `KeyboardInterrupt`, leaving the simulation at the period it reached.
-    #[pyo3(signature = (until = None, every = 1))]
-    fn run(mut slf: PyRefMut<'_, Self>, until: Option<f64>, every: u64) -> PyResult<Trajectory> {
+    #[pyo3(
+        signature = (until = None, every = Natural::ONE),
+        text_signature = "($self, until=None, every=1)"
+    )]
+    fn run(
+        mut slf: PyRefMut<'_, Self>,
+        until: Option<f64>,
+        every: Natural<Every>,
+    ) -> PyResult<Trajectory> {
+        let every = every.get();
         let py = slf.py();
         let periods = slf.experiment.setup().periods;
         let dt = slf.experiment.setup().dt;
@@ -483,8 +500,9 @@ impl PySimulation {
         q: Option<&Bound<'_, PyAny>>,
         qd: Option<&Bound<'_, PyAny>>,
         a: Option<&Bound<'_, PyAny>>,
-        k: Option<u64>,
+        k: Option<Natural<K>>,
     ) -> PyResult<()> {
+        let k = opt(k);
         Self::fill_state(self.sim.as_mut(), q, qd, a, "")?;
         if let Some(k) = k {
             self.sim.set_period(k);

@@ -3,6 +3,7 @@
 //! sweep in pieces (`sweep_chunk`, `merge_chunks`: how `mms.dask` spreads it over a cluster).
 
 use crate::Error;
+use crate::args::{Natural, Runs, Seed, Start, Stop, Threads, opt};
 use crate::convert::{lanes_of, metric_names, py_to_value, value_to_py};
 use crate::scenario::PyScenario;
 use core::num::NonZeroUsize;
@@ -103,13 +104,11 @@ pub(crate) fn python_set(key: &str, value: &str) -> String {
 }
 
 /// `threads` as the sweep takes it: `None` for the default, 0 is an error.
-pub(crate) fn thread_count(threads: Option<usize>) -> PyResult<Option<NonZeroUsize>> {
-    match threads {
-        None => Ok(None),
-        Some(t) => Ok(Some(NonZeroUsize::new(t).ok_or_else(|| {
-            Error::Argument("threads: must be >= 1, got 0".into())
-        })?)),
-    }
+pub(crate) fn thread_count(threads: Option<Natural<Threads>>) -> Option<NonZeroUsize> {
+    threads.map(|t| {
+        NonZeroUsize::new(usize::try_from(t.get()).unwrap_or(usize::MAX))
+            .unwrap_or(NonZeroUsize::MIN)
+    })
 }
 
 /// Runs `work` (a sweep, or a grid of them) on a scoped thread; this thread waits with the
@@ -200,16 +199,17 @@ fn per_run_arrays<'py>(
 pub(crate) fn sweep(
     py: Python<'_>,
     scenario: &Bound<'_, PyScenario>,
-    runs: Option<u64>,
-    seed: Option<u64>,
-    threads: Option<usize>,
+    runs: Option<Natural<Runs>>,
+    seed: Option<Natural<Seed>>,
+    threads: Option<Natural<Threads>>,
     lanes: Option<i64>,
 ) -> PyResult<SweepResult> {
+    let (runs, seed) = (opt(runs), opt(seed));
     let lanes = lanes_of(lanes)?;
     let options = SweepOptions {
         runs,
         seed,
-        threads: thread_count(threads)?,
+        threads: thread_count(threads),
         lanes,
     };
     let experiment = scenario.get().experiment_to_run()?;
@@ -223,23 +223,24 @@ pub(crate) fn sweep(
 /// their outcomes as bytes (small, exact, picklable) for `merge_chunks`.
 #[pyfunction]
 #[pyo3(
-    signature = (scenario, start, stop, seed = None, threads = Some(1)),
+    signature = (scenario, start, stop, seed = None, threads = Some(Natural::ONE)),
     text_signature = "(scenario, start, stop, seed=None, threads=1)"
 )]
 pub(crate) fn sweep_chunk<'py>(
     py: Python<'py>,
     scenario: &Bound<'py, PyScenario>,
-    start: u64,
-    stop: u64,
-    seed: Option<u64>,
-    threads: Option<usize>,
+    start: Natural<Start>,
+    stop: Natural<Stop>,
+    seed: Option<Natural<Seed>>,
+    threads: Option<Natural<Threads>>,
 ) -> PyResult<Bound<'py, PyBytes>> {
+    let (start, stop, seed) = (start.get(), stop.get(), opt(seed));
     if stop < start {
         return Err(
             Error::Argument(format!("stop: must be >= start ({start}), got {stop}")).into(),
         );
     }
-    let threads = thread_count(threads)?;
+    let threads = thread_count(threads);
     let experiment = scenario.get().experiment_to_run()?;
     let seed = seed.unwrap_or(experiment.setup().default_seed);
     let chunk = run_interruptible(py, |cancel| {
@@ -255,14 +256,18 @@ pub(crate) fn sweep_chunk<'py>(
 /// A chunk computed for another scenario (its fingerprint differs), with another seed or
 /// in another chunk format version raises `ValueError` naming which.
 #[pyfunction]
-#[pyo3(signature = (scenario, chunks, wall_seconds, threads = 1))]
+#[pyo3(
+    signature = (scenario, chunks, wall_seconds, threads = Natural::ONE),
+    text_signature = "(scenario, chunks, wall_seconds, threads=1)"
+)]
 pub(crate) fn merge_chunks(
     py: Python<'_>,
     scenario: &Bound<'_, PyScenario>,
     chunks: Vec<Bound<'_, PyBytes>>,
     wall_seconds: f64,
-    threads: usize,
+    threads: Natural<Threads>,
 ) -> PyResult<SweepResult> {
+    let threads = usize::try_from(threads.get()).unwrap_or(usize::MAX);
     let experiment = scenario.get().experiment_to_run()?;
     let chunks = chunks
         .iter()
