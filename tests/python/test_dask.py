@@ -60,6 +60,11 @@ def test_bad_arguments_are_refused_before_submitting(client):
         mms.dask.sweep(short(), runs=0, client=client)
     with pytest.raises(mms.ScenarioError):
         mms.dask.grid(short(), {"controller.beta": [-1]}, runs=2, client=client)
+    # Issue 23, item 11: a negative seed failed on a worker as "Compute Failed".
+    with pytest.raises(ValueError, match="seed: must be an integer >= 0, got -1"):
+        mms.dask.sweep(short(), runs=2, seed=-1, client=client)
+    with pytest.raises(ValueError, match="seed: must be an integer >= 0, got True"):
+        mms.dask.grid(short(), {"controller.beta": [2]}, runs=2, seed=True, client=client)
 
 
 def test_a_killed_worker_costs_nothing_but_time():

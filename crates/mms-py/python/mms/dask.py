@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import itertools
 import json
+import numbers
 import time
 import uuid
 from collections.abc import Mapping, Sequence
@@ -53,10 +54,16 @@ def _run_chunk(scenario: Scenario, start: int, stop: int, seed: int, threads: in
     return sweep_chunk(scenario, start, stop, seed=seed, threads=threads)
 
 
+def _integer(name: str, value: int, least: int) -> int:
+    """``value`` if it is an integer (not a bool) >= ``least``: checked here, before anything
+    is submitted, so that a bad value is not a task that fails on a worker."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < least:
+        raise ValueError(f"{name}: must be an integer >= {least}, got {value!r}")
+    return int(value)
+
+
 def _positive(name: str, value: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-        raise ValueError(f"{name}: must be an integer >= 1, got {value!r}")
-    return value
+    return _integer(name, value, 1)
 
 
 class _Sweep:
@@ -65,7 +72,7 @@ class _Sweep:
     def __init__(self, scenario: Scenario, runs: int | None, seed: int | None, chunk: int):
         self.scenario = scenario
         self.runs = _positive("runs", scenario.runs if runs is None else runs)
-        self.seed = scenario.seed if seed is None else seed
+        self.seed = scenario.seed if seed is None else _integer("seed", seed, 0)
         step = _positive("chunk", chunk)
         self.ranges = [(a, min(a + step, self.runs)) for a in range(0, self.runs, step)]
 
