@@ -304,7 +304,7 @@ where
 
     /// [`Network::advance_plant`] for the agents `first .. first + q.len()` only (the
     /// slices hold theirs): disjoint ranges can be integrated on different threads, with
-    /// the same results. One kernel ([`Plant`]), compiled for `T`'s instruction set.
+    /// the same results. One kernel (the plant), compiled for `T`'s instruction set.
     #[inline(always)]
     pub fn advance_plant_of(
         &self,

@@ -18,7 +18,7 @@
 //! - forward dynamics by an LDLᵀ solve of H.
 //!
 //! No allocation, no branch on the data; as for [`SerialArm`], the algorithms run at the
-//! capacity [`MAX_JOINTS`](crate::MAX_JOINTS) with the link count known at run time.
+//! capacity [`MAX_JOINTS`] with the link count known at run time.
 
 use crate::kernels::{self, InlineDynamics, Joints, padded, unpadded};
 use crate::lanes::{Real, sin_cos_first, vector_from_fn, zero_matrix, zero_vector};
