@@ -174,6 +174,7 @@ fn pow_outside<const N: usize, const K: usize>(
 /// same operations as [`pow_loop`], the lookups done by the caller's means.
 #[inline(always)]
 #[allow(clippy::needless_range_loop)]
+#[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
 fn pow_loop_staged<const N: usize, const K: usize>(
     x: &[[f64; N]; K],
     y: &[[f64; N]; K],
