@@ -275,7 +275,6 @@ impl<T: Real> PlanarChain<T> {
     }
 
     /// g_j = g · (h_j)_x.
-    #[inline(always)]
     fn gravity_torques(&self, q: &Joints<T>) -> Joints<T> {
         let kin = self.kinematics(q);
         let mut tau = zero_vector::<T, MAX_JOINTS>();

@@ -480,7 +480,6 @@ impl<T: Real> Chain<T> {
     }
 
     /// g(q) by the RNEA at q̇ = q̈ = 0 (the velocity terms dropped).
-    #[inline(always)]
     fn gravity_torques(&self, q: &Joints<T>) -> Joints<T> {
         let mut x = no_transforms();
         self.transforms(q, &mut x);

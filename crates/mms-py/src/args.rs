@@ -32,6 +32,12 @@ impl<A> Natural<A> {
     pub(crate) fn get(&self) -> u64 {
         self.0
     }
+
+    /// The value as a count or index in memory (saturating on a 32-bit machine, where
+    /// anything that large is out of range anyway).
+    pub(crate) fn count(&self) -> usize {
+        usize::try_from(self.0).unwrap_or(usize::MAX)
+    }
 }
 
 /// The value of an optional [`Natural`] argument.

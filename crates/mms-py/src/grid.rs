@@ -81,7 +81,7 @@ impl GridResult {
         stat: &str,
         interval: Natural<Interval>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let interval = usize::try_from(interval.get()).unwrap_or(usize::MAX);
+        let interval = interval.count();
         let stat = Statistic::parse(stat).map_err(Error::Grid)?;
         let values = self.view.statistic(stat, interval).map_err(Error::Grid)?;
         let flat = values.into_iter().map(|v| v.unwrap_or(f64::NAN));

@@ -465,9 +465,6 @@ impl PySimulation {
         let periods = slf.experiment.setup().periods;
         let dt = slf.experiment.setup().dt;
         let sim = slf.sim.as_mut();
-        if every == 0 {
-            return Err(Error::Argument("every: must be >= 1, got 0".into()).into());
-        }
         let k0 = sim.period();
         let end = match until {
             None => periods.max(k0),

@@ -103,12 +103,9 @@ pub(crate) fn python_set(key: &str, value: &str) -> String {
     format!("scenario.with_overrides([\"{key}={value}\"])")
 }
 
-/// `threads` as the sweep takes it: `None` for the default, 0 is an error.
+/// `threads` as the sweep takes it: `None` for the default (a `Natural<Threads>` is >= 1).
 pub(crate) fn thread_count(threads: Option<Natural<Threads>>) -> Option<NonZeroUsize> {
-    threads.map(|t| {
-        NonZeroUsize::new(usize::try_from(t.get()).unwrap_or(usize::MAX))
-            .unwrap_or(NonZeroUsize::MIN)
-    })
+    threads.and_then(|t| NonZeroUsize::new(t.count()))
 }
 
 /// Runs `work` (a sweep, or a grid of them) on a scoped thread; this thread waits with the
@@ -267,7 +264,7 @@ pub(crate) fn merge_chunks(
     wall_seconds: f64,
     threads: Natural<Threads>,
 ) -> PyResult<SweepResult> {
-    let threads = usize::try_from(threads.get()).unwrap_or(usize::MAX);
+    let threads = threads.count();
     let experiment = scenario.get().experiment_to_run()?;
     let chunks = chunks
         .iter()
