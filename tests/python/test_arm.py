@@ -12,13 +12,14 @@ from __future__ import annotations
 import copy
 import pickle
 import re
+import warnings
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 import mms
-from urdf_gen import random_chain_urdf
+from urdf_gen import check_inertia, random_chain_urdf
 
 REPO = Path(__file__).resolve().parents[2]
 ROBOTS = REPO / "scenarios" / "robots"
@@ -436,3 +437,29 @@ def test_arms_of_different_numbers_differ():
     assert mms.Arm.planar2() != mms.Arm.planar2(m2=2.0)
     assert mms.Arm.from_urdf(UR5) != mms.Arm.from_urdf(UR5, gravity=[0, 0, -9.8])
     assert mms.Arm.planar2() != "planar2"
+
+
+def test_inertia_no_rigid_body_has_is_read_with_a_warning(tmp_path):
+    # The first moving link gets moments (0.01, 0.01, 0.05): positive definite, but the
+    # largest exceeds the sum of the others, which urdf_gen's own check refuses.
+    text = random_chain_urdf(3, 0)
+    start = text.index("<inertia ", text.index('<link name="link_1"'))
+    end = text.index("/>", start) + 2
+    bad = np.diag([0.01, 0.01, 0.05])
+    with pytest.raises(ValueError, match="triangle inequality"):
+        check_inertia(bad)
+    text = (
+        text[:start]
+        + '<inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.05"/>'
+        + text[end:]
+    )
+    path = tmp_path / "implausible.urdf"
+    path.write_text(text)
+    with pytest.warns(UserWarning, match='implausible.urdf: link "link_1": principal moments'):
+        arm = mms.Arm.from_urdf(path)
+    assert arm.joints == 3
+    good = tmp_path / "good.urdf"
+    good.write_text(random_chain_urdf(3, 0))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        mms.Arm.from_urdf(good)

@@ -55,7 +55,12 @@ impl Setup {
         let broken_assumptions = scenario
             .warnings()
             .iter()
-            .filter(|w| !matches!(w.assumption, Assumption::Alpha1 | Assumption::Alpha2))
+            .filter(|w| {
+                !matches!(
+                    w.assumption,
+                    Assumption::Alpha1 | Assumption::Alpha2 | Assumption::PhysicalInertia
+                )
+            })
             .cloned()
             .collect();
         Setup {

@@ -475,6 +475,10 @@ fn consequences(broken: &[Warning]) -> Vec<&'static str> {
                  (the ultimate bound, `UB`) rather than at 0, and settle only where the band lies \
                  inside the tolerance"
             }
+            Assumption::PhysicalInertia => {
+                "an inertia that no rigid body has still gives a positive definite H, so Theorem 1 \
+                 holds for the model, but the model is no real robot"
+            }
         };
         if !out.contains(&what) {
             out.push(what);

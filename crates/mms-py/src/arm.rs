@@ -11,6 +11,7 @@ use mms_scenario::{AnyArm, ArmSpec, LoadedUrdf, PayloadSpec, Planar2Spec, Planar
 use mms_urdf::UrdfChain;
 use numpy::prelude::*;
 use numpy::{PyArray1, PyArray2, PyUntypedArray};
+use pyo3::exceptions::PyUserWarning;
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyBytes, PyDict, PyMapping, PyString, PyTuple};
 use std::path::PathBuf;
@@ -223,10 +224,16 @@ impl PyArm {
     /// A serial chain of revolute joints read from a URDF file, under `gravity` (m/s², in the
     /// base frame; default (0, 0, -9.81)). A missing file is `FileNotFoundError`; a file
     /// that is not such a chain (malformed XML, a prismatic or floating joint, a branching
-    /// tree, a bad inertia, more than 7 joints, ...) a `ValueError` naming the element.
+    /// tree, a bad inertia, more than 7 joints, ...) a `ValueError` naming the element. A
+    /// link whose principal moments break the triangle inequality (no rigid body has them)
+    /// is read, with a `UserWarning` naming it.
     #[staticmethod]
     #[pyo3(signature = (path, gravity = None))]
-    fn from_urdf(path: PathBuf, gravity: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+    fn from_urdf(
+        py: Python<'_>,
+        path: PathBuf,
+        gravity: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
         let gravity = match gravity {
             Some(g) if !g.is_none() => {
                 let v = vector(g, "gravity", 3)?;
@@ -236,6 +243,11 @@ impl PyArm {
         };
         let path = std::path::absolute(&path).unwrap_or(path);
         let chain = UrdfChain::from_file(&path).map_err(|e| Error::Urdf(path.clone(), e))?;
+        for bad in &chain.implausible_inertias {
+            let message =
+                std::ffi::CString::new(format!("{}: {bad}", path.display())).unwrap_or_default();
+            PyErr::warn(py, &py.get_type::<PyUserWarning>(), &message, 1)?;
+        }
         Ok(Self::from_spec(ArmSpec::Urdf {
             path,
             gravity,

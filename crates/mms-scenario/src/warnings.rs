@@ -2,7 +2,7 @@
 //! drops A1 on purpose), so the loader accepts the scenario and says what is broken.
 
 use crate::reader::num;
-use crate::spec::Scenario;
+use crate::spec::{ArmSpec, Scenario};
 use core::fmt;
 use mms_core::unreachable_agents;
 use serde::Serialize;
@@ -28,6 +28,10 @@ pub enum Assumption {
     ExactMeasurement,
     /// Neighbours' values arrive at once and always.
     IdealCommunication,
+    /// Every arm is a physical rigid-body chain (a URDF link's principal moments satisfy the
+    /// triangle inequality). Not one of Theorem 1's assumptions: an implausible inertia still
+    /// gives a positive definite H, but the model is no real robot.
+    PhysicalInertia,
 }
 
 impl fmt::Display for Assumption {
@@ -42,6 +46,7 @@ impl fmt::Display for Assumption {
             Assumption::NoDisturbance => "no disturbance",
             Assumption::ExactMeasurement => "exact measurement",
             Assumption::IdealCommunication => "ideal communication",
+            Assumption::PhysicalInertia => "physical inertia",
         })
     }
 }
@@ -117,6 +122,33 @@ impl Scenario {
         }
         if let Some(imp) = &self.imperfections {
             out.extend(imperfection_warnings(imp));
+        }
+        out.extend(self.inertia_warnings());
+        out
+    }
+
+    /// One warning per URDF link, in the team's and the plant's arms, whose inertia no rigid
+    /// body has (each file once, however many agents carry it).
+    fn inertia_warnings(&self) -> Vec<Warning> {
+        let n = self.agents();
+        let plant = self.imperfections.as_ref();
+        let arms = (0..n)
+            .map(|i| self.agents.arm(i))
+            .chain((0..n).filter_map(|i| plant.and_then(|p| p.plant_arm(i))));
+        let mut seen: Vec<&std::path::Path> = Vec::new();
+        let mut out = Vec::new();
+        for arm in arms {
+            let ArmSpec::Urdf { path, chain, .. } = arm else {
+                continue;
+            };
+            if seen.contains(&path.as_path()) {
+                continue;
+            }
+            seen.push(path);
+            out.extend(chain.0.implausible_inertias.iter().map(|bad| Warning {
+                assumption: Assumption::PhysicalInertia,
+                message: format!("{}: {bad}", path.display()),
+            }));
         }
         out
     }

@@ -209,3 +209,40 @@ fn everything_in_joint_space_has_m_coordinates() {
         "{e}"
     );
 }
+
+#[test]
+fn a_urdf_inertia_no_rigid_body_has_is_a_warning_naming_file_and_link() {
+    let dir = tempfile::tempdir().unwrap();
+    let link = |name: &str, i: [f64; 3]| {
+        format!(
+            r#"<link name="{name}"><inertial><origin xyz="0.5 0 0"/><mass value="1"/>
+               <inertia ixx="{}" ixy="0" ixz="0" iyy="{}" iyz="0" izz="{}"/></inertial></link>"#,
+            i[0], i[1], i[2]
+        )
+    };
+    let joint = |name: &str, parent: &str, child: &str, x: f64| {
+        format!(
+            r#"<joint name="{name}" type="revolute"><origin xyz="{x} 0 0"/><parent link="{parent}"/>
+               <child link="{child}"/><axis xyz="0 0 1"/></joint>"#
+        )
+    };
+    let text = |forearm: [f64; 3]| {
+        format!(
+            r#"<robot name="r"><link name="base"/>{}{}{}{}</robot>"#,
+            link("upper", [0.01, 0.01, 0.01]),
+            link("forearm", forearm),
+            joint("shoulder", "base", "upper", 0.0),
+            joint("elbow", "upper", "forearm", 1.0),
+        )
+    };
+    let bad = write(dir.path(), "bad.urdf", &text([0.01, 0.01, 0.03]));
+    let good = write(dir.path(), "good.urdf", &text([0.01, 0.01, 0.02]));
+    let s = Scenario::from_value(with_arm(json!({"type": "urdf", "path": bad}), 2)).unwrap();
+    let w: Vec<String> = s.warnings().iter().map(ToString::to_string).collect();
+    // One warning for the file, not one per agent.
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert!(w[0].starts_with("physical inertia: "), "{w:?}");
+    assert!(w[0].contains("bad.urdf: link \"forearm\""), "{w:?}");
+    let s = Scenario::from_value(with_arm(json!({"type": "urdf", "path": good}), 2)).unwrap();
+    assert!(s.warnings().is_empty(), "{:?}", s.warnings());
+}

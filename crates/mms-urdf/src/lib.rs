@@ -22,6 +22,10 @@
 //!   total mass > 0 and a positive definite rotational inertia. A link without `<inertial>`
 //!   (urdf-rs reads it as mass 0, inertia 0) is allowed when it is welded to a body with mass;
 //!   a link with a mass > 0 needs a positive definite inertia of its own.
+//! - A link's principal moments of inertia (about its centre of mass) that break the
+//!   triangle inequality (one larger than the sum of the other two) belong to no rigid body,
+//!   even when the tensor is positive definite. Such a chain is still read, and
+//!   [`UrdfChain::implausible_inertias`] lists those links so that the loader can warn.
 //! - Gravity is (0, 0, −9.81) m/s² in the base frame unless [`UrdfChain::with_gravity`] says
 //!   otherwise.
 //!
@@ -220,6 +224,45 @@ pub struct UrdfChain {
     pub links: Vec<ChainLink>,
     /// The gravitational acceleration in the base frame (m/s²).
     pub gravity: Vector3<f64>,
+    /// The links, welded or moving, whose own inertia no rigid body has, in file order.
+    pub implausible_inertias: Vec<ImplausibleInertia>,
+}
+
+/// A link whose principal moments of inertia break the triangle inequality
+/// `I₁ + I₂ ≥ I₃` that every rigid body's moments satisfy (`I₃` the largest): the tensor may be
+/// positive definite, but no distribution of mass has it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ImplausibleInertia {
+    /// The URDF link name.
+    pub link: String,
+    /// The principal moments about the centre of mass (kg·m²), ascending.
+    pub moments: [f64; 3],
+}
+
+impl core::fmt::Display for ImplausibleInertia {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        let [a, b, c] = self.moments;
+        write!(
+            f,
+            "link \"{}\": principal moments {a:.3e}, {b:.3e}, {c:.3e} kg·m² break the triangle \
+             inequality (the largest exceeds the sum of the others): no rigid body has this inertia",
+            self.link
+        )
+    }
+}
+
+/// Relative slack of the triangle-inequality check, for moments rounded in the file: a thin
+/// rod (I₁ = 0, I₂ = I₃) or a flat plate (I₁ + I₂ = I₃) is on the boundary, and is accepted.
+const TRIANGLE_SLACK: f64 = 1e-6;
+
+/// The principal moments of a rotational inertia tensor, ascending; `Some` only when they
+/// break the triangle inequality by more than [`TRIANGLE_SLACK`] of the largest.
+fn triangle_violation(tensor: &nalgebra::Matrix3<f64>) -> Option<[f64; 3]> {
+    let eigen = tensor.symmetric_eigenvalues();
+    let mut moments = [eigen[0], eigen[1], eigen[2]];
+    moments.sort_by(f64::total_cmp);
+    let [a, b, c] = moments;
+    (a + b < c - TRIANGLE_SLACK * c.abs()).then_some(moments)
 }
 
 /// Standard gravity along −z.
@@ -253,9 +296,11 @@ struct Body {
 
 /// A link's own inertia in the body frame, given the link frame's pose in the body frame;
 /// `None` for a link without inertial (mass 0, tensor 0).
+/// A link whose moments break the triangle inequality is added to `implausible`.
 fn link_inertia(
     link: &urdf_rs::Link,
     in_body: &Pose<f64>,
+    implausible: &mut Vec<ImplausibleInertia>,
 ) -> Result<Option<RigidInertia<f64>>, UrdfError> {
     let name = || link.name.clone();
     let inertial = &link.inertial;
@@ -290,6 +335,12 @@ fn link_inertia(
     let own = RigidInertia::new(mass, Vector3::zeros(), tensor);
     if !own.inertia_is_positive_definite() {
         return Err(UrdfError::InertiaNotPositiveDefinite { link: name() });
+    }
+    if let Some(moments) = triangle_violation(&tensor) {
+        implausible.push(ImplausibleInertia {
+            link: name(),
+            moments,
+        });
     }
     let in_link = RigidInertia::from_inertial(&pose(&inertial.origin), mass, tensor);
     Ok(Some(in_link.expressed_in_parent(in_body)))
@@ -418,6 +469,7 @@ impl UrdfChain {
         // The body being assembled (None: the fixed base, whose inertia is ignored), the
         // current link and its pose in that body's frame.
         let mut body: Option<Body> = None;
+        let mut implausible = Vec::new();
         let mut link = root;
         let mut in_body = Pose::<f64>::identity();
         loop {
@@ -433,7 +485,7 @@ impl UrdfChain {
             if let Some(body) = body.as_mut() {
                 // This link, then every subtree welded to it (fixed joints only, by the
                 // partition above), each link at its pose in the body frame.
-                if let Some(inertia) = link_inertia(links[link], &in_body)? {
+                if let Some(inertia) = link_inertia(links[link], &in_body, &mut implausible)? {
                     body.inertia = body.inertia.merged(&inertia);
                 }
                 let mut stack = Vec::new();
@@ -443,7 +495,7 @@ impl UrdfChain {
                 }
                 while let Some((name, at)) = stack.pop() {
                     body.merged.push(name.to_string());
-                    if let Some(inertia) = link_inertia(links[name], &at)? {
+                    if let Some(inertia) = link_inertia(links[name], &at, &mut implausible)? {
                         body.inertia = body.inertia.merged(&inertia);
                     }
                     for j in children_of(name) {
@@ -503,6 +555,7 @@ impl UrdfChain {
             joints,
             links: bodies,
             gravity: Vector3::from(DEFAULT_GRAVITY),
+            implausible_inertias: implausible,
         })
     }
 

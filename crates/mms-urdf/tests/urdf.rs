@@ -519,3 +519,65 @@ fn malformed_input_is_an_error_not_a_panic() {
         "{err}"
     );
 }
+
+#[test]
+fn moments_that_no_rigid_body_has_are_listed_and_the_chain_still_reads() {
+    // 0.01 + 0.01 < 0.05: positive definite, but the largest moment exceeds the sum of the
+    // other two. A flat plate (0.01 + 0.01 = 0.02) sits on the boundary and is physical.
+    let impossible = link(
+        "camera",
+        &inertial("0 0 0", "0 0 0", 0.2, [0.01, 0.0, 0.0, 0.01, 0.0, 0.05]),
+    );
+    let plate = link(
+        "plate",
+        &inertial("0 0 0", "0 0 0", 0.2, [0.01, 0.0, 0.0, 0.01, 0.0, 0.02]),
+    );
+    let parts = two_links(&[
+        impossible,
+        plate,
+        joint(
+            "mount", "fixed", "forearm", "camera", "0 0 0", "0 0 0", "0 0 1",
+        ),
+        joint(
+            "flange", "fixed", "upper", "plate", "0 0 0", "0 0 0", "0 0 1",
+        ),
+    ]);
+    let chain = UrdfChain::parse(&robot(&parts)).expect("positive definite: read");
+    assert_eq!(chain.implausible_inertias.len(), 1, "{chain:?}");
+    let bad = &chain.implausible_inertias[0];
+    assert_eq!(bad.link, "camera");
+    assert!((bad.moments[2] - 0.05).abs() < 1e-15, "{:?}", bad.moments);
+    let text = bad.to_string();
+    assert!(
+        text.starts_with("link \"camera\": principal moments"),
+        "{text}"
+    );
+    assert!(text.contains("5.000e-2"), "{text}");
+    // A rotated tensor with the same moments is judged by its principal moments.
+    let (c, s) = (0.6f64, 0.8f64);
+    let rotated = |d: [f64; 3]| {
+        // R diag(d) Rᵀ for a rotation about z by atan2(s, c).
+        let xx = c * c * d[0] + s * s * d[1];
+        let yy = s * s * d[0] + c * c * d[1];
+        let xy = c * s * (d[0] - d[1]);
+        [xx, xy, 0.0, yy, 0.0, d[2]]
+    };
+    let tilted = two_links(&[
+        link(
+            "wrist",
+            &inertial("0 0 0", "0 0 0", 0.2, rotated([0.05, 0.01, 0.01])),
+        ),
+        joint(
+            "mount", "fixed", "forearm", "wrist", "0 0 0", "0 0 0", "0 0 1",
+        ),
+    ]);
+    let chain = UrdfChain::parse(&robot(&tilted)).unwrap();
+    assert_eq!(chain.implausible_inertias.len(), 1);
+    assert_eq!(chain.implausible_inertias[0].link, "wrist");
+    assert!(
+        UrdfChain::parse(&robot(&two_links(&[])))
+            .unwrap()
+            .implausible_inertias
+            .is_empty()
+    );
+}
