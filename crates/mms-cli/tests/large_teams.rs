@@ -20,7 +20,11 @@ fn validate_prints_what_the_generators_made() {
     for (file, needles) in [
         (
             "ring-1000.json",
-            &["n = 1000", "1000 edges, degree 2..2, 20 pinned", "A1 holds"][..],
+            &[
+                "n = 1000",
+                "1000 edges, degree 2..2, 200 pinned",
+                "A1 holds",
+            ][..],
         ),
         (
             "ring-10000.json",

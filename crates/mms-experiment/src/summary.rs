@@ -341,7 +341,8 @@ impl Summary {
             })
             .collect();
         let runs = outcomes.len() as u64;
-        let notes = notes(setup, runs, &interval_summaries, &diverged);
+        let late = late_estimators(outcomes, intervals.first().map(|iv| iv.end));
+        let notes = notes(setup, runs, &interval_summaries, &diverged, late);
         Summary {
             scenario: setup.name.clone(),
             runs,
@@ -394,6 +395,22 @@ pub enum Note {
         /// The sampling period.
         dt: f64,
     },
+    /// The estimator did not settle in runs whose own T_f lies beyond the first dwell
+    /// interval: the theorem promised nothing within it.
+    BoundBeyondHorizon {
+        /// The metrics that did not settle in every run and interval.
+        unsettled: Vec<&'static str>,
+        /// Runs whose estimator did not settle in the first interval, with T_f past its end.
+        runs: usize,
+        /// Of how many finite runs.
+        of: usize,
+        /// The shortest T_f among them (s).
+        shortest: f64,
+        /// The first dwell interval's end (s).
+        end: f64,
+        /// λmin(L + diag P) of graph 0.
+        lambda_min: f64,
+    },
     /// Metrics did not settle for no reason the summary can name.
     Unsettled {
         /// The metrics that did not settle in every run and interval.
@@ -437,6 +454,25 @@ impl Note {
                  or a smaller simulation.dt.",
                 unsettled.join(", "),
                 set("simulation.discretization", "implicit-local")
+            ),
+            Note::BoundBeyondHorizon {
+                unsettled,
+                runs,
+                of,
+                shortest,
+                end,
+                lambda_min,
+            } => format!(
+                "{} did not settle in every run and interval: in {runs} of {of} runs the \
+                 estimator did not settle in the first dwell interval, and their own estimator \
+                 bound T_f (shortest {}) lies beyond its end ({}), so Theorem 1 promised nothing \
+                 within it, and the agents track the estimates. T_f shrinks as λmin(L + diag P) \
+                 = {} grows: pin more agents (graph.pinning), or run longer \
+                 (simulation.duration).",
+                unsettled.join(", "),
+                seconds(*shortest),
+                seconds(*end),
+                mms_scenario::num(*lambda_min),
             ),
             Note::Unsettled { unsettled } => format!(
                 "{} did not settle in every run and interval: check the tolerances against the dwell \
@@ -497,13 +533,41 @@ fn serialize_notes<S: serde::Serializer>(notes: &[Note], s: S) -> Result<S::Ok, 
     s.collect_seq(notes.iter().map(ToString::to_string))
 }
 
-/// Explains unsettled metrics: the explicit scheme's chattering and its remedy, or otherwise
-/// the usual suspects.
+/// A time for a note: `12.5 s`, or `1.08e5 s` where it spans decades.
+fn seconds(t: f64) -> String {
+    if t.abs() >= 1e4 {
+        format!("{t:.2e} s")
+    } else {
+        format!("{} s", mms_scenario::num(t))
+    }
+}
+
+/// The runs whose estimator did not settle in the first dwell interval (ending at `end`)
+/// while their own T_f lies past that end: how many, and the shortest such T_f.
+fn late_estimators(outcomes: &[RunOutcome], end: Option<f64>) -> Option<(usize, f64)> {
+    let end = end?;
+    let late: Vec<f64> = outcomes
+        .iter()
+        .filter(|o| o.diverged.is_none())
+        .filter(|o| {
+            o.settle
+                .first()
+                .is_some_and(|s| s[mms_core::Metric::Estimator as usize].is_none())
+        })
+        .filter_map(|o| o.bound.filter(|&tf| tf > end))
+        .collect();
+    let shortest = late.iter().copied().reduce(f64::min)?;
+    Some((late.len(), shortest))
+}
+
+/// Explains unsettled metrics: the explicit scheme's chattering and its remedy, a T_f beyond
+/// the first interval, or otherwise the usual suspects.
 fn notes(
     setup: &Setup,
     runs: u64,
     intervals: &[IntervalSummary],
     diverged: &[DivergedRun],
+    late: Option<(usize, f64)>,
 ) -> Vec<Note> {
     let finite_runs = runs as usize - diverged.len();
     let mut notes = Vec::new();
@@ -530,7 +594,17 @@ fn notes(
                 dt: setup.dt,
             });
         } else if broken.is_empty() {
-            notes.push(Note::Unsettled { unsettled });
+            notes.push(match late {
+                Some((late_runs, shortest)) => Note::BoundBeyondHorizon {
+                    unsettled,
+                    runs: late_runs,
+                    of: finite_runs,
+                    shortest,
+                    end: intervals[0].end,
+                    lambda_min: setup.bound.lambda_min,
+                },
+                None => Note::Unsettled { unsettled },
+            });
         }
     }
     if !diverged.is_empty() {

@@ -56,3 +56,49 @@ fn a_ring_of_ten_thousand_validates_and_sweeps_a_short_horizon() {
         "load and facts {loaded:?}, sweep {swept:?}"
     );
 }
+
+fn ring_1000(overrides: &[&str], runs: u64) -> mms_experiment::Summary {
+    let text = include_str!("../../../scenarios/ring-1000.json");
+    let overrides: Vec<String> = overrides.iter().map(|s| (*s).to_owned()).collect();
+    let scenario = Scenario::from_json_with_overrides(text, &overrides).expect("ring-1000 loads");
+    let opts = SweepOptions {
+        runs: Some(runs),
+        seed: Some(1),
+        threads: NonZeroUsize::new(2),
+        lanes: None,
+    };
+    Experiment::new(scenario)
+        .sweep(opts, &|| {}, &AtomicBool::new(false))
+        .expect("sweep")
+}
+
+/// Issue 23, item 7: the shipped ring settles in every metric within its horizon.
+#[test]
+fn the_shipped_ring_of_a_thousand_settles_every_metric() {
+    let summary = ring_1000(&[], 2);
+    let v = summary.to_json_without_timing();
+    for (metric, m) in v["intervals"][0]["metrics"].as_object().unwrap() {
+        assert_eq!(m["settled"], 2, "{metric}: {m}");
+    }
+    assert!(summary.notes.is_empty(), "{:?}", summary.notes);
+}
+
+/// Issue 23, item 7: where T_f lies beyond the horizon, the note says that this is why, and
+/// does not offer a smaller dt.
+#[test]
+fn an_unsettled_ring_whose_bound_lies_past_the_horizon_says_so() {
+    let summary = ring_1000(&["graph.pinning.every=50", "simulation.duration=2"], 2);
+    let notes: Vec<String> = summary.notes.iter().map(ToString::to_string).collect();
+    assert_eq!(notes.len(), 1, "{notes:?}");
+    let note = &notes[0];
+    for needle in [
+        "estimator",
+        "in 2 of 2 runs the estimator did not settle in the first dwell interval",
+        "lies beyond its end (2 s)",
+        "λmin(L + diag P) = 0.003386",
+        "graph.pinning",
+    ] {
+        assert!(note.contains(needle), "lacks {needle}: {note}");
+    }
+    assert!(!note.contains("smaller simulation.dt"), "{note}");
+}

@@ -63,6 +63,7 @@ pub use imperfections::{
 pub use initial::{InitialState, flatten, vectors};
 pub use names::{name_of, variants};
 pub use overrides::{canonical_path, override_value};
+pub use reader::num;
 pub use spec::{
     AgentsSpec, ControllerSpec, DEFAULT_SETTLE_WINDOW, EdgeSpec, FormationSpec, GraphPieceSpec,
     InitialSpec, InitialValueSpec, LeaderSpec, Planar2Spec, Scenario, SettleSpec, SimulationSpec,

@@ -142,7 +142,7 @@ pub(crate) fn kind(value: &Value) -> &'static str {
 
 /// Formats a number for a message: 4 significant digits, no trailing zeros (0.1163, 4,
 /// -0.01), scientific below 1e-4 and from 1e15 on (1e-7, 2.5e20); integers as they are.
-pub(crate) fn num(x: f64) -> String {
+pub fn num(x: f64) -> String {
     if !x.is_finite() {
         return format!("{x}");
     }

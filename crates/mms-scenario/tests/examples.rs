@@ -113,7 +113,7 @@ fn the_paper_implicit_example_differs_from_the_paper_only_in_name_and_discretiza
 #[test]
 fn the_large_ring_examples_are_generated_as_described() {
     for (file, n, pinned) in [
-        ("ring-1000.json", 1000, 20),
+        ("ring-1000.json", 1000, 200),
         ("ring-10000.json", 10_000, 100),
     ] {
         let s = Scenario::from_path(&scenarios_dir().join(file)).expect("loads");
