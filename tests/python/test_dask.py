@@ -9,6 +9,7 @@ import signal
 import threading
 import time
 
+import numpy as np
 import pytest
 
 import mms
@@ -37,20 +38,41 @@ def test_dask_sweep_is_the_local_sweep(client):
     assert_same(got, mms.sweep(sc, runs=5))
 
 
-def test_dask_grid_cells_are_local_sweeps(client):
+def test_dask_grid_is_the_local_grid(client):
     sc = short()
     axes = {"controller.beta": [2, 8], "simulation.dt": [0.01, 0.005]}
-    out = mms.dask.grid(sc, axes, runs=6, seed=2, client=client, chunk=4)
-    assert out["axes"] == axes
-    assert [c["values"] for c in out["cells"]] == [
-        {"controller.beta": b, "simulation.dt": dt} for b in [2, 8] for dt in [0.01, 0.005]
+    got = mms.dask.grid(sc, axes, runs=6, seed=2, client=client, chunk=4)
+    assert isinstance(got, mms.GridResult)
+    local = mms.grid(sc, axes, runs=6, seed=2, threads=2)
+    assert got.shape == local.shape == [2, 2]
+    assert got.axes == local.axes
+    for g, w in zip(got.cells, local.cells):
+        assert_same(g, w)
+    strip = lambda cell: {k: v for k, v in cell.items() if k != "summary"}  # noqa: E731
+    assert [strip(c) for c in got.summary["cells"]] == [
+        strip(c) for c in local.summary["cells"]
     ]
-    for cell in out["cells"]:
-        local = sc.with_overrides(cell["overrides"])
-        assert cell["scenario"] == local
-        assert local.beta == cell["values"]["controller.beta"]
-        assert local.dt == cell["values"]["simulation.dt"]
-        assert_same(cell["result"], mms.sweep(local, runs=6, seed=2, threads=2))
+    np.testing.assert_array_equal(
+        got.statistic("estimator.median"), local.statistic("estimator.median")
+    )
+
+
+def test_dask_grid_takes_what_mms_grid_takes(client):
+    """Issue 23, item 11: a "start:stop:count" or "v1,v2" string was iterated character by
+    character, and the result was a dict."""
+    sc = short()
+    got = mms.dask.grid(sc, {"controller.beta": "2:8:3"}, runs=3, client=client)
+    assert got.axes == mms.grid(sc, {"controller.beta": "2:8:3"}, runs=1).axes
+    assert [v for _, values in got.axes for v in values] == [2, 5, 8]
+    got = mms.dask.grid(sc, {"controller.beta": "2,8"}, runs=3, client=client, chunk=2)
+    assert got.axes == [("controller.beta", [2, 8])]
+    for g, w in zip(got.cells, mms.grid(sc, {"controller.beta": [2, 8]}, runs=3).cells):
+        assert_same(g, w)
+    with pytest.raises(ValueError, match="cells"):
+        mms.dask.grid(
+            sc, {"controller.beta": "1:2:10000", "controller.alpha1": "0.1:0.9:10000"},
+            client=client,
+        )
 
 
 def test_bad_arguments_are_refused_before_submitting(client):

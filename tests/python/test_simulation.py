@@ -201,3 +201,17 @@ def test_warnings_name_the_assumption(repo):
     sc = mms.Scenario.from_file(repo / "scenarios" / "corollary1-unpinned.json")
     assert any(w.startswith("A1:") for w in sc.warnings)
     assert sc.facts["warnings"] == sc.warnings
+
+
+def test_stepping_past_the_horizon_goes_on_as_a_longer_run_would():
+    """Issue 23, item 11: step() past the horizon is documented: it is the longer run's
+    step, formation switches included (the paper's first switch is at 15 s)."""
+    short = mms.Simulation(mms.Scenario.paper().with_overrides(["simulation.duration=14"]), run=0)
+    long = mms.Simulation(mms.Scenario.paper(), run=0)
+    e_short, e_long = short.step(1700), long.step(1700)
+    assert short.t == long.t == pytest.approx(17.0)
+    assert np.array_equal(short.q, long.q) and np.array_equal(short.a, long.a)
+    assert e_short == e_long
+    np.testing.assert_array_equal(short.formation, long.formation)
+    # run() stops at the horizon: past it, it records the current instant only.
+    assert short.run().t.tolist() == [short.t]

@@ -371,6 +371,11 @@ pub struct GridPlan {
 }
 
 impl GridPlan {
+    /// The axes.
+    pub fn axes(&self) -> &[Axis] {
+        &self.axes
+    }
+
     /// The cells and their scenarios, row-major.
     pub fn cells(&self) -> &[(Cell, Scenario)] {
         &self.cells

@@ -6,14 +6,17 @@ use crate::Error;
 use crate::args::{Interval, Natural, Runs, Seed, Threads, opt};
 use crate::convert::{py_to_value, value_to_py};
 use crate::scenario::PyScenario;
-use crate::sweep::{SweepResult, python_set, run_interruptible, thread_count};
-use mms_experiment::{Axis, Grid, GridView, StatKind, Statistic, SweepOptions};
+use crate::sweep::{SweepResult, python_set, run_interruptible, summarize_chunks, thread_count};
+use mms_experiment::{
+    Axis, CellSummary, Experiment, Grid, GridPlan, GridSummary, GridView, StatKind, Statistic,
+    SweepOptions,
+};
 use mms_scenario::Scenario;
 use numpy::PyArray1;
 use numpy::prelude::*;
 use pyo3::exceptions::PyImportError;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList, PyString, PyTuple};
+use pyo3::types::{PyBytes, PyDict, PyList, PyString, PyTuple};
 use serde_json::Value;
 
 /// A grid study's result.
@@ -227,18 +230,96 @@ pub(crate) fn grid(
 ) -> PyResult<GridResult> {
     let (runs, seed) = (opt(runs), opt(seed));
     crate::check_isa()?;
-    let grid = Grid::new(self::axes(axes)?).map_err(Error::Grid)?;
     let options = SweepOptions {
         runs,
         seed,
         threads: thread_count(threads),
         lanes: None,
     };
-    let base = scenario.get().inner.to_value().to_string();
-    let plan = py
-        .detach(|| grid.plan(|cell| Scenario::from_json_with_overrides(&base, cell)))
-        .map_err(Error::Grid)?;
+    let plan = plan(py, scenario, axes)?;
     let summary = run_interruptible(py, |cancel| plan.sweep(options, &|| {}, cancel))?
         .map_err(Error::from)?;
+    GridResult::from_json(py, summary.to_json(&python_set))
+}
+
+/// Every cell of the grid of `scenario` over `axes`, validated (what `grid` runs).
+fn plan(
+    py: Python<'_>,
+    scenario: &Bound<'_, PyScenario>,
+    axes: &Bound<'_, PyAny>,
+) -> PyResult<GridPlan> {
+    let grid = Grid::new(self::axes(axes)?).map_err(Error::Grid)?;
+    let base = scenario.get().inner.to_value().to_string();
+    Ok(py
+        .detach(|| grid.plan(|cell| Scenario::from_json_with_overrides(&base, cell)))
+        .map_err(Error::Grid)?)
+}
+
+/// `mms.dask.grid`'s first half: per cell of `grid(scenario, axes)` (row-major), its
+/// overrides and its scenario, every cell validated, nothing run.
+#[pyfunction]
+pub(crate) fn _grid_cells(
+    py: Python<'_>,
+    scenario: &Bound<'_, PyScenario>,
+    axes: &Bound<'_, PyAny>,
+) -> PyResult<Vec<(Vec<String>, PyScenario)>> {
+    let plan = plan(py, scenario, axes)?;
+    Ok(plan
+        .cells()
+        .iter()
+        .map(|(cell, s)| (cell.overrides.clone(), PyScenario::new(s.clone())))
+        .collect())
+}
+
+/// `mms.dask.grid`'s second half: the `GridResult` of `grid(scenario, axes)` from each
+/// cell's `sweep_chunk` bytes (`chunks[c]` for cell c, row-major), every cell's timing the
+/// whole grid's `wall_seconds` on `threads`.
+#[pyfunction]
+#[pyo3(
+    signature = (scenario, axes, chunks, wall_seconds, threads = Natural::ONE),
+    text_signature = "(scenario, axes, chunks, wall_seconds, threads=1)"
+)]
+pub(crate) fn _merge_grid(
+    py: Python<'_>,
+    scenario: &Bound<'_, PyScenario>,
+    axes: &Bound<'_, PyAny>,
+    chunks: Vec<Vec<Bound<'_, PyBytes>>>,
+    wall_seconds: f64,
+    threads: Natural<Threads>,
+) -> PyResult<GridResult> {
+    let plan = plan(py, scenario, axes)?;
+    if chunks.len() != plan.cells().len() {
+        return Err(Error::Argument(format!(
+            "chunks: expected one list of chunks per cell ({}), got {}",
+            plan.cells().len(),
+            chunks.len()
+        ))
+        .into());
+    }
+    let cells = plan
+        .cells()
+        .iter()
+        .zip(&chunks)
+        .enumerate()
+        .map(|(c, ((cell, scenario), chunks))| {
+            let experiment = Experiment::new(scenario.clone());
+            let name = format!("chunks[{c}]");
+            Ok(CellSummary {
+                cell: cell.clone(),
+                summary: summarize_chunks(
+                    &experiment,
+                    &name,
+                    chunks,
+                    wall_seconds,
+                    threads.count(),
+                )?,
+            })
+        })
+        .collect::<PyResult<Vec<_>>>()?;
+    let summary = GridSummary {
+        axes: plan.axes().to_vec(),
+        cells,
+        wall_seconds,
+    };
     GridResult::from_json(py, summary.to_json(&python_set))
 }

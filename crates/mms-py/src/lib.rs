@@ -216,6 +216,8 @@ fn _mms(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sweep::sweep, m)?)?;
     m.add_class::<grid::GridResult>()?;
     m.add_function(wrap_pyfunction!(grid::grid, m)?)?;
+    m.add_function(wrap_pyfunction!(grid::_grid_cells, m)?)?;
+    m.add_function(wrap_pyfunction!(grid::_merge_grid, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::sweep_chunk, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::merge_chunks, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

@@ -24,7 +24,7 @@ pub(crate) struct PyScenario {
 }
 
 impl PyScenario {
-    fn new(inner: Scenario) -> Self {
+    pub(crate) fn new(inner: Scenario) -> Self {
         PyScenario {
             inner,
             experiment: OnceLock::new(),

@@ -391,7 +391,8 @@ impl PySimulation {
     /// law's; with `estimate` (n_agents, m), a_i at the end of the period set to it instead
     /// of the built-in estimator's update. An all-NaN row leaves that agent to the built-in
     /// law. Without `estimate`, the estimators advance by the built-in estimator law (they
-    /// depend only on the a_j, not on the torques).
+    /// depend only on the a_j, not on the torques). Stepping past the scenario's horizon
+    /// is allowed, and goes on as a run with a longer horizon would.
     #[pyo3(
         signature = (n = Natural::ONE, *, torque = None, estimate = None),
         text_signature = "($self, n=1, *, torque=None, estimate=None)"

@@ -247,6 +247,35 @@ pub(crate) fn sweep_chunk<'py>(
     Ok(PyBytes::new(py, &chunk.to_bytes()))
 }
 
+/// The summary of `experiment`'s sweep from the bytes of `sweep_chunk` calls (each checked
+/// against the experiment's fingerprint; errors name the argument `name`), timed as
+/// `wall_seconds` on `threads`.
+pub(crate) fn summarize_chunks(
+    experiment: &mms_experiment::Experiment,
+    name: &str,
+    chunks: &[Bound<'_, PyBytes>],
+    wall_seconds: f64,
+    threads: usize,
+) -> PyResult<mms_experiment::Summary> {
+    let chunks = chunks
+        .iter()
+        .enumerate()
+        .map(|(i, b)| {
+            SweepChunk::from_bytes(b.as_bytes())
+                .map_err(|e| Error::Argument(format!("{name}[{i}]: {e}")))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let runs = chunks.iter().map(|c| c.outcomes().len() as u64).sum();
+    let timing = Timing::new(
+        experiment.setup(),
+        runs,
+        wall_seconds,
+        threads,
+        experiment.runs_in(Lanes::default_for_this_machine()),
+    );
+    Ok(experiment.summarize(chunks, timing).map_err(Error::from)?)
+}
+
 /// The `SweepResult` of a sweep of `scenario` from the bytes of `sweep_chunk` calls that
 /// together ran runs 0..N of one seed, each once, in any sizes and order: the result
 /// `sweep` gives (all but `summary["timing"]`, which reports `wall_seconds` on `threads`).
@@ -264,24 +293,13 @@ pub(crate) fn merge_chunks(
     wall_seconds: f64,
     threads: Natural<Threads>,
 ) -> PyResult<SweepResult> {
-    let threads = threads.count();
     let experiment = scenario.get().experiment_to_run()?;
-    let chunks = chunks
-        .iter()
-        .enumerate()
-        .map(|(i, b)| {
-            SweepChunk::from_bytes(b.as_bytes())
-                .map_err(|e| Error::Argument(format!("chunks[{i}]: {e}")))
-        })
-        .collect::<Result<Vec<_>, _>>()?;
-    let runs = chunks.iter().map(|c| c.outcomes().len() as u64).sum();
-    let timing = Timing::new(
-        experiment.setup(),
-        runs,
+    let summary = summarize_chunks(
+        &experiment,
+        "chunks",
+        &chunks,
         wall_seconds,
-        threads,
-        experiment.runs_in(Lanes::default_for_this_machine()),
-    );
-    let summary = experiment.summarize(chunks, timing).map_err(Error::from)?;
+        threads.count(),
+    )?;
     SweepResult::from_json(py, &summary.to_json(&python_set))
 }

@@ -20,6 +20,8 @@ __all__ = [
     "sweep",
     "GridResult",
     "grid",
+    "_grid_cells",
+    "_merge_grid",
     "sweep_chunk",
     "merge_chunks",
     "__version__",
@@ -443,3 +445,15 @@ def merge_chunks(
     sizes and order: :func:`sweep`'s, all but ``summary["timing"]``. A chunk of another
     scenario (its fingerprint differs), another seed or another chunk format version raises
     ``ValueError`` naming which."""
+def _grid_cells(scenario: Scenario, axes: Mapping[str, Sequence[Any] | str]) -> list[tuple[list[str], Scenario]]:
+    """``mms.dask.grid``'s first half: per cell of ``grid(scenario, axes)`` (row-major), its
+    overrides and its scenario, every cell validated, nothing run."""
+def _merge_grid(
+    scenario: Scenario,
+    axes: Mapping[str, Sequence[Any] | str],
+    chunks: Sequence[Sequence[bytes]],
+    wall_seconds: float,
+    threads: int = 1,
+) -> GridResult:
+    """``mms.dask.grid``'s second half: the ``GridResult`` of ``grid(scenario, axes)`` from
+    each cell's ``sweep_chunk`` bytes."""

@@ -24,8 +24,6 @@ overhead is a few milliseconds per task: keep chunks at hundreds of runs.
 
 from __future__ import annotations
 
-import itertools
-import json
 import numbers
 import time
 import uuid
@@ -40,7 +38,15 @@ except ImportError as error:  # pragma: no cover - exercised without dask instal
         "install it with `pip install 'mms[dask]'` (or `pip install 'dask[distributed]'`)"
     ) from error
 
-from mms._mms import Scenario, SweepResult, merge_chunks, sweep_chunk
+from mms._mms import (
+    GridResult,
+    Scenario,
+    SweepResult,
+    _grid_cells,
+    _merge_grid,
+    merge_chunks,
+    sweep_chunk,
+)
 
 __all__ = ["DEFAULT_CHUNK", "grid", "sweep"]
 
@@ -136,62 +142,30 @@ def sweep(
     return job.merge(chunks, time.perf_counter() - start, _slots(client, threads))
 
 
-def _override(key: str, value: Any) -> str:
-    """``key=VALUE`` with VALUE as JSON, as ``Scenario.with_overrides`` reads it (NumPy
-    scalars and arrays through ``tolist()``)."""
-    return f"{key}={json.dumps(value, default=lambda o: o.tolist())}"
-
-
 def grid(
     scenario: Scenario,
-    axes: Mapping[str, Sequence[Any]],
+    axes: Mapping[str, Sequence[Any] | str],
     runs: int | None = None,
     seed: int | None = None,
     *,
     client: distributed.Client | None = None,
     chunk: int = DEFAULT_CHUNK,
     threads: int = 1,
-) -> dict[str, Any]:
-    """A sweep per cell of the cartesian product of ``axes`` (``{"controller.beta": [2, 4,
-    8], "simulation.dt": [0.01, 0.005]}``: dotted keys of the scenario format, as
-    ``Scenario.with_overrides``), every cell's chunks tasks of one flat graph on ``client``'s
-    cluster. Every cell is validated before anything is submitted. Returns::
-
-        {
-            "axes": {key: [values...]},          # as given, in order
-            "wall_seconds": float,               # the whole grid, submit to merge
-            "cells": [                           # itertools.product order: last axis fastest
-                {
-                    "values": {key: value},      # this cell's point
-                    "overrides": ["key=VALUE"],  # what made its scenario
-                    "scenario": Scenario,        # scenario.with_overrides(overrides)
-                    "result": SweepResult,       # == mms.sweep(that scenario, runs, seed)
-                },
-                ...
-            ],
-        }
-
-    Each cell's ``result`` is the local sweep's but for ``summary["timing"]``, which holds
-    the whole grid's wall time (the cells run side by side)."""
+) -> GridResult:
+    """:func:`mms.grid` on ``client``'s cluster (default: the current client): the same
+    ``axes`` (dotted paths to a sequence of values, or to a ``"start:stop:count"`` /
+    ``"v1,v2"`` string as ``mms-cli sweep --grid`` reads it) and the same
+    :class:`mms.GridResult`, every cell's chunks tasks of one flat graph. Every cell is
+    validated, and the grid's size checked, before anything is submitted. Each cell's
+    result is the local one's but for its ``timing``, which holds the whole grid's wall time
+    (the cells run side by side) on the cluster's threads."""
     client = _client(client)
     threads = _positive("threads", threads)
-    keys = list(axes)
-    values = {k: list(axes[k]) for k in keys}
-    cells: list[dict[str, Any]] = []
-    jobs: list[_Sweep] = []
-    for point in itertools.product(*(values[k] for k in keys)):
-        overrides = [_override(k, v) for k, v in zip(keys, point)]
-        cell_scenario = scenario.with_overrides(overrides)
-        cells.append(
-            {"values": dict(zip(keys, point)), "overrides": overrides, "scenario": cell_scenario}
-        )
-        jobs.append(_Sweep(cell_scenario, runs, seed, chunk))
+    cells = _grid_cells(scenario, axes)
+    jobs = [_Sweep(cell_scenario, runs, seed, chunk) for _, cell_scenario in cells]
     label = f"grid-{uuid.uuid4().hex[:12]}"
     start = time.perf_counter()
     futures = [job.submit(client, threads, f"{label}-{i}") for i, job in enumerate(jobs)]
     gathered = client.gather(futures)
     wall = time.perf_counter() - start
-    slots = _slots(client, threads)
-    for cell, job, chunks in zip(cells, jobs, gathered):
-        cell["result"] = job.merge(chunks, wall, slots)
-    return {"axes": values, "wall_seconds": wall, "cells": cells}
+    return _merge_grid(scenario, axes, gathered, wall, _slots(client, threads))
