@@ -120,8 +120,11 @@ pub struct SweepArgs {
     /// formation, centroid, velocity, estimator, tracking; statistics tol, settled, min,
     /// median, p95, max, ub_median, ub_p95, rms_median, rms_p95; e.g. formation.median,
     /// tracking.p95, formation.settled), the first axis down and the second across (one
-    /// axis: a single row; at most two axes), a colour bar and the value in every cell;
-    /// cells without a value (no run settled) are grey and marked "none".
+    /// axis: a single row; at most two axes), a colour bar and the value in every cell with
+    /// the runs that settled in the metric (`4/20 settled`: settle-time statistics are over
+    /// those runs only; METRIC.settled shows `4/20` itself); cells without a value (no run
+    /// settled) are grey and marked "none". The colour scale is logarithmic where the values
+    /// are positive and span two decades or more (ultimate bounds, typically).
     #[arg(long, value_name = "METRIC.STAT", requires_all = ["grid", "heatmap_out"])]
     pub heatmap: Option<String>,
 

@@ -107,10 +107,22 @@ pub fn run(args: &SweepArgs) -> Result<ExitCode> {
             table::instant(iv.end),
             view.cells[0].summary.runs,
         );
+        let counts = Statistic {
+            kind: StatKind::Settled,
+            ..stat
+        };
+        let settled: Vec<(usize, u64)> = view
+            .statistic(counts, interval)?
+            .into_iter()
+            .zip(&view.cells)
+            .map(|(k, cell)| (k.unwrap_or(0.0) as usize, cell.summary.runs))
+            .collect();
         let map = Heatmap {
             title: &title,
             axes: &view.axes,
             values: &values,
+            settled: &settled,
+            counts: stat.kind == StatKind::Settled,
             label: &stat.to_string(),
         };
         heatmap::write(path, format, &map)?;

@@ -1,6 +1,9 @@
 //! The grid's heat map: one statistic per cell over one or two axes (the first down, the
-//! second across), the value written in every cell, a colour bar (viridis), cells without a
-//! value (no run settled) grey and marked "none". SVG or PNG by the file's extension.
+//! second across), the value written in every cell with how many of its runs settled under it
+//! (`4/20 settled`: settle-time statistics are over those runs only), a colour bar (viridis;
+//! logarithmic where the values are positive and span two decades or more, such as ultimate
+//! bounds), cells without a value (no run settled) grey and marked "none". SVG or PNG by the
+//! file's extension.
 
 use crate::exit_codes::BadInput;
 use crate::plot::{Draw, DrawResult, write_png, write_svg};
@@ -45,9 +48,44 @@ pub struct Heatmap<'a> {
     pub axes: &'a [Axis],
     /// One value per cell, row-major.
     pub values: &'a [Option<f64>],
+    /// Per cell, row-major: how many runs settled in the metric, of how many.
+    pub settled: &'a [(usize, u64)],
+    /// The values are the settled counts themselves (`METRIC.settled`): a cell shows
+    /// `k/N`, without a second line.
+    pub counts: bool,
     /// The colour bar's label.
     pub label: &'a str,
 }
+
+/// How values map to colours.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Scale {
+    /// Linear over [lo, hi].
+    Linear(f64, f64),
+    /// Linear in log10 over [lo, hi] (both > 0).
+    Log(f64, f64),
+}
+
+impl Scale {
+    /// Where `x` lies, 0 at the low end and 1 at the high end.
+    fn position(self, x: f64) -> f64 {
+        match self {
+            Scale::Linear(lo, hi) => (x - lo) / (hi - lo),
+            Scale::Log(lo, hi) => (x.log10() - lo.log10()) / (hi.log10() - lo.log10()),
+        }
+    }
+
+    /// The value at position `p` ∈ [0, 1].
+    fn value(self, p: f64) -> f64 {
+        match self {
+            Scale::Linear(lo, hi) => lo + (hi - lo) * p,
+            Scale::Log(lo, hi) => 10f64.powf(lo.log10() + (hi.log10() - lo.log10()) * p),
+        }
+    }
+}
+
+/// Values spanning at least this ratio (two decades), all positive, get a log scale.
+const LOG_SPAN: f64 = 100.0;
 
 const CELL_W: i32 = 120;
 const CELL_H: i32 = 64;
@@ -76,8 +114,9 @@ impl Heatmap<'_> {
         (w.max(560) as u32, h.max(260) as u32)
     }
 
-    /// The range of the values (a width-1 range around a single value).
-    fn range(&self) -> Option<(f64, f64)> {
+    /// The colour scale over the values (a width-1 range around a single value); log10 where
+    /// they are positive and span [`LOG_SPAN`] or more.
+    fn scale(&self) -> Option<Scale> {
         let present = self.values.iter().flatten().copied();
         let (lo, hi) = present.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| {
             (lo.min(x), hi.max(x))
@@ -85,11 +124,23 @@ impl Heatmap<'_> {
         if !lo.is_finite() {
             return None;
         }
-        Some(if hi > lo {
-            (lo, hi)
+        Some(if !self.counts && lo > 0.0 && hi >= LOG_SPAN * lo {
+            Scale::Log(lo, hi)
+        } else if hi > lo {
+            Scale::Linear(lo, hi)
         } else {
-            (lo - 0.5, hi + 0.5)
+            Scale::Linear(lo - 0.5, hi + 0.5)
         })
+    }
+
+    /// The text in cell `i`: the value (`k/N` for counts), then the settled fraction.
+    fn cell_text(&self, i: usize, value: f64) -> (String, Option<String>) {
+        let (settled, runs) = self.settled.get(i).copied().unwrap_or((0, 0));
+        if self.counts {
+            (format!("{settled}/{runs}"), None)
+        } else {
+            (number(value), Some(format!("{settled}/{runs} settled")))
+        }
     }
 }
 
@@ -145,11 +196,9 @@ impl Draw for Heatmap<'_> {
         root.fill(&WHITE)?;
         let (width, _) = self.size();
         let (rows, cols) = self.dims();
-        let range = self.range();
-        let colour = |x: f64| -> RGBColor {
-            let (lo, hi) = range.unwrap_or((0.0, 1.0));
-            viridis((x - lo) / (hi - lo))
-        };
+        let scale = self.scale();
+        let colour =
+            |x: f64| -> RGBColor { viridis(scale.unwrap_or(Scale::Linear(0.0, 1.0)).position(x)) };
         root.draw(&Text::new(
             self.title.to_owned(),
             (width as i32 / 2, 28),
@@ -174,21 +223,41 @@ impl Draw for Heatmap<'_> {
                     [(x0, y0), (x0 + CELL_W, y0 + CELL_H)],
                     WHITE.stroke_width(2),
                 ))?;
-                let (text, ink) = match value {
+                let cell = r * cols + c;
+                let ((text, fraction), ink) = match value {
                     Some(v) => {
                         let (r, g, b) = fill.rgb();
                         let light =
                             0.299 * f64::from(r) + 0.587 * f64::from(g) + 0.114 * f64::from(b)
                                 > 140.0;
-                        (number(v), if light { &BLACK } else { &WHITE })
+                        (self.cell_text(cell, v), if light { &BLACK } else { &WHITE })
                     }
-                    None => ("none".to_owned(), &GREY),
+                    None => {
+                        let (_, runs) = self.settled.get(cell).copied().unwrap_or((0, 0));
+                        (
+                            ("none".to_owned(), Some(format!("0/{runs} settled"))),
+                            &GREY,
+                        )
+                    }
+                };
+                let centre = y0 + CELL_H / 2;
+                let value_y = if fraction.is_some() {
+                    centre - 9
+                } else {
+                    centre
                 };
                 root.draw(&Text::new(
                     text,
-                    (x0 + CELL_W / 2, y0 + CELL_H / 2),
+                    (x0 + CELL_W / 2, value_y),
                     text_style(17, HPos::Center, VPos::Center, ink),
                 ))?;
+                if let Some(fraction) = fraction {
+                    root.draw(&Text::new(
+                        fraction,
+                        (x0 + CELL_W / 2, centre + 13),
+                        text_style(12, HPos::Center, VPos::Center, ink),
+                    ))?;
+                }
             }
         }
         // Tick labels: the second axis (or the only one) under the columns, the first left
@@ -227,18 +296,18 @@ impl Draw for Heatmap<'_> {
         let bar_x = LEFT + CELL_W * cols as i32 + 40;
         let bar_h = (CELL_H * rows as i32).max(120);
         let steps = 64;
-        if let Some((lo, hi)) = range {
+        if let Some(scale) = scale {
             for k in 0..steps {
                 let y1 = TOP + bar_h - bar_h * k / steps;
                 let y0 = TOP + bar_h - bar_h * (k + 1) / steps;
-                let x = lo + (hi - lo) * (f64::from(k) + 0.5) / f64::from(steps);
+                let x = scale.value((f64::from(k) + 0.5) / f64::from(steps));
                 root.draw(&Rectangle::new(
                     [(bar_x, y0), (bar_x + 22, y1)],
                     colour(x).filled(),
                 ))?;
             }
             for k in 0..=4 {
-                let x = lo + (hi - lo) * f64::from(k) / 4.0;
+                let x = scale.value(f64::from(k) / 4.0);
                 let y = TOP + bar_h - bar_h * k / 4;
                 root.draw(&PathElement::new([(bar_x + 22, y), (bar_x + 28, y)], BLACK))?;
                 root.draw(&Text::new(
@@ -252,8 +321,13 @@ impl Draw for Heatmap<'_> {
                 BLACK.stroke_width(1),
             ))?;
         }
+        let label = if matches!(scale, Some(Scale::Log(..))) {
+            format!("{} (log scale)", self.label)
+        } else {
+            self.label.to_owned()
+        };
         root.draw(&Text::new(
-            self.label.to_owned(),
+            label,
             (bar_x, TOP + bar_h + 14),
             text_style(14, HPos::Left, VPos::Top, &BLACK),
         ))?;
@@ -297,5 +371,58 @@ mod tests {
         assert_eq!(viridis(0.0), RGBColor(68, 1, 84));
         assert_eq!(viridis(1.0), RGBColor(253, 231, 37));
         assert_eq!(viridis(f64::NAN), RGBColor(68, 1, 84));
+    }
+
+    fn map<'a>(
+        values: &'a [Option<f64>],
+        settled: &'a [(usize, u64)],
+        counts: bool,
+    ) -> Heatmap<'a> {
+        Heatmap {
+            title: "t",
+            axes: &[],
+            values,
+            settled,
+            counts,
+            label: "x",
+        }
+    }
+
+    /// Issue 23, item 6: every cell says how many runs its settle statistics are over, and
+    /// values spanning decades are coloured on a log scale.
+    #[test]
+    fn cells_show_the_settled_fraction() {
+        let values = [Some(14.98), None, Some(3.0)];
+        let settled = [(4, 20), (0, 20), (20, 20)];
+        let m = map(&values, &settled, false);
+        assert_eq!(
+            m.cell_text(0, 14.98),
+            ("14.98".to_owned(), Some("4/20 settled".to_owned()))
+        );
+        assert_eq!(m.cell_text(2, 3.0).1.as_deref(), Some("20/20 settled"));
+        let counts = [Some(4.0), Some(20.0)];
+        let m = map(&counts, &settled, true);
+        assert_eq!(m.cell_text(0, 4.0), ("4/20".to_owned(), None));
+        assert_eq!(m.scale(), Some(Scale::Linear(4.0, 20.0)));
+    }
+
+    #[test]
+    fn values_spanning_decades_get_a_log_scale() {
+        let ub = [Some(1e-4), Some(1e-3), Some(2e-2)];
+        let s = map(&ub, &[], false).scale().unwrap();
+        assert_eq!(s, Scale::Log(1e-4, 2e-2));
+        assert!((s.position(1e-3) - (1.0 / (1.0 + 2f64.log10() + 1.0))).abs() < 1e-12);
+        assert!((s.value(0.0) - 1e-4).abs() < 1e-18 && (s.value(1.0) - 2e-2).abs() < 1e-15);
+        // Within two decades, or touching 0: linear.
+        let near = [Some(1.0), Some(50.0)];
+        assert_eq!(
+            map(&near, &[], false).scale(),
+            Some(Scale::Linear(1.0, 50.0))
+        );
+        let zero = [Some(0.0), Some(1e3)];
+        assert_eq!(
+            map(&zero, &[], false).scale(),
+            Some(Scale::Linear(0.0, 1e3))
+        );
     }
 }

@@ -1189,3 +1189,41 @@ fn validate_writes_no_negative_zero() {
     assert!(out.contains("eig(L + diag P) = {0.0000, "), "{out}");
     assert!(!out.contains("-0.0000"), "{out}");
 }
+
+/// Issue 23, item 12: settle times are multiples of the sample time after the interval's
+/// start, written as their shortest decimals (9.37, not 9.370000000000001), in the CSV and
+/// the JSON alike. The switching scenario's intervals start at 15 and 35 s.
+#[test]
+fn settle_times_are_written_as_the_decimals_they_are() {
+    let dir = tempfile::tempdir().unwrap();
+    let (csv, json) = (dir.path().join("s.csv"), dir.path().join("s.json"));
+    mms()
+        .arg("sweep")
+        .arg(scenario("switching.json"))
+        .args(["--runs", "8", "--quiet", "--csv"])
+        .arg(&csv)
+        .arg("--out")
+        .arg(&json)
+        .assert()
+        .success();
+    // h = 0.01: at most two decimals in every settle-time field.
+    let short = |text: &str| text.split_once('.').is_none_or(|(_, f)| f.len() <= 2);
+    let csv = std::fs::read_to_string(&csv).unwrap();
+    let mut seen = 0;
+    for line in csv.lines().skip(1) {
+        for field in line.split(',').skip(4).take(5).filter(|f| !f.is_empty()) {
+            assert!(short(field), "settle time {field} in {line}");
+            seen += 1;
+        }
+    }
+    let v = read_json(&json);
+    for run in v["per_run"].as_array().unwrap() {
+        for times in run["settle"].as_object().unwrap().values() {
+            for t in times.as_array().unwrap().iter().filter_map(Value::as_f64) {
+                assert!(short(&t.to_string()), "settle time {t}");
+                seen += 1;
+            }
+        }
+    }
+    assert!(seen > 100, "only {seen} settle times");
+}

@@ -14,7 +14,7 @@
 //! or scenario than the first chunk's and the experiment's is a
 //! [`SweepError::ForeignChunk`] that names the part that differs.
 //!
-//! # The bytes (format version 2)
+//! # The bytes (format version 3)
 //!
 //! Little-endian throughout; an optional value is a tag byte (0: none, 1: some) followed,
 //! if some, by the value.
@@ -115,8 +115,8 @@ pub enum ChunkError {
 const MAGIC: &[u8; 8] = b"mms-runs";
 
 /// The version of the chunks' byte format that this mms writes and reads (see the module's
-/// docs).
-pub const CHUNK_FORMAT: u16 = 2;
+/// docs). 3: settle times are the decimals k·h − t_s (they were binary k·h − t_s).
+pub const CHUNK_FORMAT: u16 = 3;
 
 impl SweepChunk {
     /// The seed of the runs.

@@ -45,6 +45,7 @@
 
 mod batch;
 mod chunk;
+mod decimal;
 mod dispatch;
 mod experiment;
 mod grid;

@@ -2,6 +2,7 @@
 //! ultimate bounds: the one run loop of mms, used by sweeps (monomorphised per arm type and
 //! joint count), by the CLI's `simulate` and by Python (through [`AnySimulation`]).
 
+use crate::decimal::exact_settle_time;
 use crate::setup::Setup;
 use crate::simulation::AnySimulation;
 use crate::ultimate::{UltimateBound, UltimateDetector};
@@ -118,6 +119,16 @@ impl<'s> RunMonitor<'s> {
         } else {
             self.detector.finish(&mut self.settle);
             self.bounds.finish(&mut self.ultimate);
+            let (hold, dt) = (self.setup.hold, self.setup.dt);
+            for (times, iv) in self.settle.iter_mut().zip(&self.setup.dwell_intervals) {
+                for slot in times.iter_mut() {
+                    // Under tolerance from start + t to the interval's end: at least `hold`
+                    // (to a millionth of a period, for hold and the interval in decimal).
+                    *slot = slot
+                        .map(|t| exact_settle_time(t, iv.start, dt))
+                        .filter(|&t| iv.end - (iv.start + t) >= hold - 1e-6 * dt);
+                }
+            }
         }
         RunSettle {
             settle: self.settle,

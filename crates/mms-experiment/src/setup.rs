@@ -36,6 +36,9 @@ pub struct Setup {
     pub tolerances: [f64; 5],
     /// The ultimate bound's window `settle.window` (s).
     pub window: f64,
+    /// `settle.hold` (s): the least time under tolerance before a dwell interval's end for a
+    /// run to count as settled in it.
+    pub hold: f64,
     /// What T_f needs.
     pub bound: BoundSetup,
     /// The scenario uses the explicit discretisation.
@@ -73,6 +76,7 @@ impl Setup {
             formation_untils: scenario.formations.iter().filter_map(|f| f.until).collect(),
             tolerances: scenario.tolerances(),
             window: scenario.settle_window(),
+            hold: scenario.settle.hold,
             bound: scenario.bound_setup(),
             explicit: scenario.simulation.discretization == mms_core::Discretization::Explicit,
             broken_assumptions,

@@ -78,6 +78,7 @@ fn summary_has_the_documented_keys() {
 #[test]
 fn streaming_settle_matches_stored_trajectory() {
     let sc = short_paper("implicit-local", 20.0);
+    assert_eq!(sc.simulation.dt, 0.01);
     let tol = sc.tolerances();
     let experiment = Experiment::new(sc.clone());
     let mut sim = experiment.start_run(3, 1);
@@ -102,7 +103,11 @@ fn streaming_settle_matches_stored_trajectory() {
                     .iter()
                     .rposition(|x| x.2[m] > tol[m])
                     .map_or(0, |i| i + 1);
-                Some(inside[first_ok].1 - iv.start)
+                // t_k − t_s as the decimal it is (docs/model.md, "settle times as
+                // decimals"): h = 0.01 and t_s on the grid, so (k − k_s)·10⁻².
+                let k = (inside[first_ok].1 / 0.01).round() as i64;
+                let ks = (iv.start / 0.01).round() as i64;
+                Some(format!("{}e-2", k - ks).parse::<f64>().unwrap())
             };
             assert_eq!(settle[s][m], expected, "interval {s} metric {m}");
         }
@@ -445,4 +450,54 @@ fn a_recorded_trajectory_has_the_runs_ultimate_bounds() {
         recorded.trajectory.ultimate(experiment.setup()),
         outcome.ultimate
     );
+}
+
+/// Issue 23, item 6: `settle.hold` counts a run as settled in an interval only if it stays
+/// under tolerance for at least the hold before the interval's end; the settle times of the
+/// runs that still count are those without a hold.
+#[test]
+fn a_hold_keeps_only_runs_under_tolerance_long_enough() {
+    let free = run_sweep(&short_paper("implicit-local", 20.0), 8, 2);
+    for hold in [0.5, 5.0, 5.6, 10.0] {
+        let mut sc = short_paper("implicit-local", 20.0);
+        sc.settle.hold = hold;
+        let held = run_sweep(&sc, 8, 2);
+        let intervals = sc.dwell_intervals();
+        let mut dropped = 0;
+        for (a, b) in free.per_run.iter().zip(&held.per_run) {
+            for m in Metric::ALL {
+                let (a, b) = (a.settle.get(m), b.settle.get(m));
+                for (s, iv) in intervals.iter().enumerate() {
+                    let keep = a[s].filter(|&t| iv.start + t <= iv.end - hold + 1e-12);
+                    assert_eq!(b[s], keep, "hold {hold}, interval {s}, {}", m.name());
+                    dropped += usize::from(a[s].is_some() && keep.is_none());
+                }
+            }
+        }
+        let settled = |s: &mms_experiment::Summary| -> usize {
+            s.intervals
+                .iter()
+                .map(|iv| {
+                    Metric::ALL
+                        .iter()
+                        .map(|&m| iv.metrics.get(m).settled)
+                        .sum::<usize>()
+                })
+                .sum()
+        };
+        assert_eq!(settled(&free) - settled(&held), dropped, "hold {hold}");
+        if hold >= 5.0 {
+            // The second interval is 5 s long: nothing stays under tolerance for 5 s in it
+            // unless it settled at once.
+            assert!(dropped > 0, "hold {hold} dropped nothing");
+        }
+    }
+    // The file format: optional, ≥ 0, written only when not 0.
+    let text = include_str!("../../../scenarios/paper.json");
+    let sc = Scenario::from_json_with_overrides(text, &["settle.hold=2".to_owned()]).unwrap();
+    assert_eq!(sc.settle.hold, 2.0);
+    assert_eq!(sc.to_value()["settle"]["hold"], 2.0);
+    assert!(Scenario::paper().to_value()["settle"].get("hold").is_none());
+    let e = Scenario::from_json_with_overrides(text, &["settle.hold=-1".to_owned()]).unwrap_err();
+    assert!(e.to_string().starts_with("settle.hold:"), "{e}");
 }

@@ -139,7 +139,8 @@ pub(crate) const SIMULATION: &[&str] =
 pub(crate) const INITIAL: &[&str] = &["q", "qd", "a"];
 /// `initial.q` as a distribution.
 pub(crate) const UNIFORM: &[&str] = &["uniform"];
-/// `settle`: the tolerances in the order of `mms_core::Metric::ALL`, then the window.
+/// `settle`: the tolerances in the order of `mms_core::Metric::ALL`, then the window and the
+/// hold.
 pub(crate) const SETTLE: &[&str] = &[
     "formation",
     "centroid",
@@ -147,6 +148,7 @@ pub(crate) const SETTLE: &[&str] = &[
     "estimator",
     "tracking",
     "window",
+    "hold",
 ];
 /// `sweep`.
 pub(crate) const SWEEP: &[&str] = &["runs", "seed"];

@@ -271,6 +271,16 @@ pub struct SettleSpec {
     /// `window` seconds of each dwell interval. Optional in the file, default
     /// [`DEFAULT_SETTLE_WINDOW`]; the canonical form always writes it.
     pub window: f64,
+    /// The hold (s, ≥ 0): a run counts as settled in a dwell interval only if its error stays
+    /// under tolerance for at least `hold` seconds before the interval's end. Optional,
+    /// default 0 (under tolerance at the interval's last instant); the canonical form
+    /// writes it only when it is not 0.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub hold: f64,
+}
+
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
 }
 
 /// `settle.window` when the file leaves it out (s).

@@ -572,6 +572,10 @@ fn settle(node: &Node<'_>) -> Result<SettleSpec> {
             Some(w) => w.positive()?,
             None => DEFAULT_SETTLE_WINDOW,
         },
+        hold: match obj.opt("hold") {
+            Some(h) => h.non_negative()?,
+            None => 0.0,
+        },
     })
 }
 

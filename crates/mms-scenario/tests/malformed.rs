@@ -140,7 +140,7 @@ fn cases() -> Vec<(Value, &'static str, &'static str)> {
         (remove("/initial/a"), "initial", "initial: missing field \"a\""),
         (set("/settle/velocity", json!(0)), "settle.velocity", "settle.velocity: must be > 0, got 0"),
         (remove("/settle/tracking"), "settle", "settle: missing field \"tracking\""),
-        (set("/settle/position", json!(0.1)), "settle", "settle: unknown field \"position\", expected one of formation, centroid, velocity, estimator, tracking, window"),
+        (set("/settle/position", json!(0.1)), "settle", "settle: unknown field \"position\", expected one of formation, centroid, velocity, estimator, tracking, window, hold"),
         (set("/settle/window", json!(0)), "settle.window", "settle.window: must be > 0, got 0"),
         (set("/settle/window", json!(-1.5)), "settle.window", "settle.window: must be > 0, got -1.5"),
         (set("/settle/window", json!("1s")), "settle.window", "settle.window: expected a number, got a string"),
