@@ -91,11 +91,23 @@ fn describe(f: &Facts, description: &str) -> String {
         );
         if g.eigenvalues.is_empty() {
             let how_min = if !g.unreachable.is_empty() {
-                "A1 fails: exactly 0"
+                "A1 fails: exactly 0".to_owned()
             } else if g.lambda_min_is_exact {
-                "Lanczos on the inverse"
+                format!(
+                    "{} with certified shifts, {} solves, {} Cholesky factors; \
+                     λmin ∈ ({:.9e}, {:.9e}], relative width {:.1e}",
+                    g.lambda_min_method,
+                    g.lambda_min_solves,
+                    g.lambda_min_factorizations,
+                    g.lambda_min_lower,
+                    g.lambda_min,
+                    (g.lambda_min - g.lambda_min_lower) / g.lambda_min
+                )
             } else {
-                "approximate: Lanczos, the factor did not fit"
+                format!(
+                    "approximate from above: {}, {} products, the factor did not fit",
+                    g.lambda_min_method, g.lambda_min_solves
+                )
             };
             let how_max = if g.lambda_max_is_bound {
                 "Gershgorin bound"

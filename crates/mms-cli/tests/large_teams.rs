@@ -35,7 +35,8 @@ fn validate_prints_what_the_generators_made() {
         let text = String::from_utf8(out.get_output().stdout.clone()).unwrap();
         for needle in needles.iter().chain(&[
             "λmin",
-            "(Lanczos on the inverse)",
+            "(shift-invert Lanczos with certified shifts, ",
+            "Cholesky factors; λmin ∈ (",
             "λmax ≤ 5.0000 (Gershgorin bound)",
         ]) {
             assert!(

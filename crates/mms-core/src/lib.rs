@@ -92,7 +92,7 @@ pub use simulation::{Simulation, StateMut};
 pub use spatial::{Pose, RigidInertia};
 #[cfg(feature = "alloc")]
 pub use spectrum::{
-    DENSE_MAX_AGENTS, Extremes, laplacian_extremes, pinned_laplacian_eigenvalues,
+    DENSE_MAX_AGENTS, Extremes, MinMethod, laplacian_extremes, pinned_laplacian_eigenvalues,
     pinned_laplacian_extremes, pinned_laplacian_matrix, sparse_pinned_laplacian_extremes,
 };
 pub use switching::{Switching, piece_at};

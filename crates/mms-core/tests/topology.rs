@@ -395,3 +395,114 @@ fn sparse_extremes_of_large_rings() {
     assert!(e.min_is_exact && e.max_is_bound);
     assert!(e.min > 0.0 && e.min < 1e-6, "λmin = {}", e.min);
 }
+
+/// A ring of n agents (weights 1) pinned at every k-th agent (gain 1): 0, k, 2k, …
+fn periodically_pinned_ring(n: usize, k: usize) -> TopologyBuf<f64> {
+    let edges: Vec<(usize, usize, f64)> = (0..n).map(|i| (i, (i + 1) % n, 1.0)).collect();
+    let pinning = (0..n)
+        .map(|i| if i.is_multiple_of(k) { 1.0 } else { 0.0 })
+        .collect();
+    TopologyBuf::new(
+        n,
+        &[TopologyPiece {
+            until: None,
+            edges,
+            pinning,
+        }],
+    )
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+    /// Rings pinned every k-th agent, k dividing n or not (then one segment between pins is
+    /// longer than the rest and λmin sits just below a cluster of nearly equal eigenvalues,
+    /// where Lanczos without shifts stalls): the sparse method against a dense solve of the
+    /// matrix built from the edge list, and its certified bracket holds the dense value.
+    #[test]
+    fn sparse_extremes_of_periodically_pinned_rings(n in 20usize..300, k in 1usize..80) {
+        let k = k.min(n);
+        let buf = periodically_pinned_ring(n, k);
+        let topo = buf.view().piece(0);
+        let edges: Vec<(usize, usize, f64)> = (0..n).map(|i| (i, (i + 1) % n, 1.0)).collect();
+        let mut eig: Vec<f64> = dense_pinned_laplacian(n, &edges, topo.pinning)
+            .symmetric_eigenvalues()
+            .iter()
+            .copied()
+            .collect();
+        eig.sort_by(f64::total_cmp);
+        let e = sparse_pinned_laplacian_extremes(&topo);
+        prop_assert_eq!(e.method, MinMethod::ShiftInvertLanczos);
+        prop_assert!(e.min_is_exact);
+        prop_assert!((e.min - eig[0]).abs() <= 1e-9 * eig[0], "{} vs {}", e.min, eig[0]);
+        let slack = 1e-13 * eig[n - 1];
+        prop_assert!(e.min_lower <= eig[0] + slack && e.min >= eig[0] - slack,
+            "({}, {}] vs {}", e.min_lower, e.min, eig[0]);
+        prop_assert!(e.min - e.min_lower <= 1e-9 * e.min + 1e-12);
+        prop_assert!(e.max >= eig[n - 1] * (1.0 - 1e-12));
+    }
+}
+
+/// The eigenvalues below σ of a ring of n agents (weights 1) pinned every k-th agent (gain
+/// 1): the negative pivots of LDLᵀ of the cyclic tridiagonal M − σI in natural order
+/// (Sylvester), eliminating agent i into agent i + 1 and into the last agent (the corner).
+fn ring_eigenvalues_below(n: usize, k: usize, sigma: f64) -> usize {
+    let diagonal = |i: usize| 2.0 + if i.is_multiple_of(k) { 1.0 } else { 0.0 } - sigma;
+    let (mut negative, mut d, mut corner, mut last) = (0, diagonal(0), -1.0, diagonal(n - 1));
+    for i in 0..n - 2 {
+        negative += usize::from(d < 0.0);
+        let next_corner = if i + 1 == n - 2 { -1.0 } else { 0.0 } + corner / d;
+        last -= corner * corner / d;
+        (d, corner) = (diagonal(i + 1) - 1.0 / d, next_corner);
+    }
+    negative += usize::from(d < 0.0);
+    last -= corner * corner / d;
+    negative + usize::from(last < 0.0)
+}
+
+/// λmin of that ring by bisection on [`ring_eigenvalues_below`], independent of the
+/// envelope factor and of Lanczos.
+fn ring_lambda_min_by_bisection(n: usize, k: usize) -> f64 {
+    let (mut lo, mut hi) = (0.0, 3.0);
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if ring_eigenvalues_below(n, k, mid) > 0 {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// Regression for issue 23 (item 4): n = 100001 pinned every 50th agent (one segment of 50
+/// free agents among 1999 of 49) took 120 Lanczos steps on the inverse, the cap, with full
+/// reorthogonalisation: 3.4 s in validate, 45 s at 10⁶ + 1. The work must stay bounded,
+/// whatever the pinning, and λmin agrees with bisection on the inertia of the cyclic
+/// tridiagonal matrix.
+#[test]
+fn shift_invert_work_stays_bounded_when_the_period_does_not_divide_n() {
+    for (n, k) in [(100_000, 50), (100_001, 50), (100_001, 7), (100_003, 1000)] {
+        let buf = periodically_pinned_ring(n, k);
+        let e = pinned_laplacian_extremes(&buf.view().piece(0));
+        let reference = ring_lambda_min_by_bisection(n, k);
+        assert_eq!(e.method, MinMethod::ShiftInvertLanczos, "n = {n}, k = {k}");
+        assert!(
+            (e.min - reference).abs() <= 1e-11 * reference + 1e-15,
+            "n = {n}, k = {k}: {} vs bisection {reference}",
+            e.min
+        );
+        // The bracket: 1e-10 relative, or 64 ulps of the largest degree (3) when wider.
+        assert!(
+            e.min_lower <= reference + 1e-15 && e.min - e.min_lower <= 1e-9 * e.min + 1e-13,
+            "n = {n}, k = {k}: ({}, {}] vs bisection {reference}",
+            e.min_lower,
+            e.min
+        );
+        assert!(
+            e.solves <= 40 && e.factorizations <= 20,
+            "n = {n}, k = {k}: {} solves, {} factorisations",
+            e.solves,
+            e.factorizations
+        );
+    }
+}

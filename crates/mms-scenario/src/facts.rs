@@ -6,8 +6,9 @@ use crate::initial::vectors;
 use crate::spec::{InitialValueSpec, Scenario};
 use crate::warnings::Warning;
 use mms_core::{
-    DENSE_MAX_AGENTS, Leader, Topology, Vector, estimator_lyapunov, pinned_laplacian_eigenvalues,
-    pinned_laplacian_extremes, pinned_laplacian_matrix, unreachable_agents, with_joints,
+    DENSE_MAX_AGENTS, Leader, MinMethod, Topology, Vector, estimator_lyapunov,
+    pinned_laplacian_eigenvalues, pinned_laplacian_extremes, pinned_laplacian_matrix,
+    unreachable_agents, with_joints,
 };
 use nalgebra::DMatrix;
 use serde::Serialize;
@@ -49,9 +50,21 @@ pub struct GraphFacts {
     /// `lambda_max` is the Gershgorin upper bound, not the eigenvalue (beyond
     /// `mms_core::DENSE_MAX_AGENTS` agents).
     pub lambda_max_is_bound: bool,
-    /// `lambda_min` is a converged eigenvalue (dense, or Lanczos on the inverse), not an
+    /// `lambda_min` is a converged eigenvalue (dense, or shift-invert Lanczos), not an
     /// approximation from above.
     pub lambda_min_is_exact: bool,
+    /// A proven lower bound of λmin: `lambda_min` itself when dense or where A1 fails; for
+    /// shift-invert Lanczos a shift σ at which the Cholesky factorisation of
+    /// L + diag P − σI succeeded, so λmin ∈ (σ, `lambda_min`]; 0 for plain Lanczos.
+    pub lambda_min_lower: f64,
+    /// How `lambda_min` was obtained: `"dense"`, `"unreachable"`,
+    /// `"shift-invert Lanczos"` or `"plain Lanczos"` (`mms_core::MinMethod`).
+    pub lambda_min_method: &'static str,
+    /// Sparse solves (or products, for plain Lanczos) and Cholesky factorisations spent on
+    /// λmin (0 and 0 when dense).
+    pub lambda_min_solves: usize,
+    /// See `lambda_min_solves`.
+    pub lambda_min_factorizations: usize,
 }
 
 /// What the estimator bound T_f needs of a scenario, computed once: the extremes of
@@ -223,6 +236,15 @@ impl Scenario {
                 lambda_max: extremes.max,
                 lambda_max_is_bound: extremes.max_is_bound,
                 lambda_min_is_exact: extremes.min_is_exact,
+                lambda_min_lower: extremes.min_lower,
+                lambda_min_method: match extremes.method {
+                    MinMethod::Dense => "dense",
+                    MinMethod::Unreachable => "unreachable",
+                    MinMethod::ShiftInvertLanczos => "shift-invert Lanczos",
+                    MinMethod::PlainLanczos => "plain Lanczos",
+                },
+                lambda_min_solves: extremes.solves,
+                lambda_min_factorizations: extremes.factorizations,
                 eigenvalues,
             });
             start = piece.until.unwrap_or(start);
