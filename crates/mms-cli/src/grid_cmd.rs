@@ -6,7 +6,7 @@ use crate::cli::SweepArgs;
 use crate::exit_codes::{BadInput, ExitCode};
 use crate::heatmap::{self, Heatmap};
 use crate::load;
-use crate::output::{cell, check_output_file, write_atomic, write_json};
+use crate::output::{cell, check_output_file, write_atomic};
 use crate::sweep_cmd::{cancel_on_ctrl_c, interrupted, progress_bar};
 use crate::table;
 use anyhow::Result;
@@ -87,11 +87,15 @@ pub fn run(args: &SweepArgs) -> Result<ExitCode> {
     };
     bar.finish_and_clear();
 
-    let json = summary.to_json(&table::set_flag);
-    let view = GridView::from_json(&json)?;
-    // Files first, so that a failure to write them is not hidden behind a long table.
+    let view = summary.view();
+    // Files first, so that a failure to write them is not hidden behind a long table. The
+    // JSON is streamed a cell at a time: as a whole it is some 100 kB per cell.
     if let Some(out) = &args.out {
-        write_json(out, &json)?;
+        write_atomic(out, |w| {
+            summary.write_json(&table::set_flag, &mut *w)?;
+            w.write_all(b"\n")?;
+            Ok(())
+        })?;
     }
     if let Some(csv) = &args.csv {
         write_csv(csv, &view)?;
@@ -128,7 +132,7 @@ pub fn run(args: &SweepArgs) -> Result<ExitCode> {
         heatmap::write(path, format, &map)?;
     }
     if !args.quiet {
-        let text = table::grid_report(&view, &json, &base.name, base.simulation.dt, interval);
+        let text = table::grid_report(&summary, &view, &base.name, base.simulation.dt, interval);
         let mut stdout = std::io::stdout().lock();
         stdout.write_all(text.as_bytes())?;
         stdout.flush()?;

@@ -1,7 +1,7 @@
 //! Human-readable text: the sweep's table, the single run's summary. Presentation only.
 
 use mms_core::Metric;
-use mms_experiment::{GridView, Summary, show_value};
+use mms_experiment::{GridSummary, GridView, Summary, show_value};
 use std::fmt::Write;
 
 /// Diverged runs listed one by one up to this many; the rest are counted (all are in
@@ -186,8 +186,8 @@ pub fn sweep_report(summary: &Summary, name: &str, dt: f64) -> String {
 /// metric the settled runs and the median settle time in dwell interval `interval`, the
 /// ultimate bound's median of formation and tracking there, and the diverged runs.
 pub fn grid_report(
+    grid: &GridSummary,
     view: &GridView,
-    json: &serde_json::Value,
     name: &str,
     dt: f64,
     interval: usize,
@@ -202,7 +202,7 @@ pub fn grid_report(
         view.cells.len(),
         shape.join(" × "),
         first.map_or(0, |s| s.runs),
-        json["seed"],
+        grid.cells.first().map_or(0, |c| c.summary.seed),
     );
     if let Some(iv) = first.and_then(|s| s.intervals.get(interval)) {
         let _ = writeln!(
@@ -276,15 +276,10 @@ pub fn grid_report(
         );
         out.push_str(&line);
     }
-    let notes = view
+    let notes = grid
         .cells
         .iter()
-        .zip(json["cells"].as_array().into_iter().flatten())
-        .filter(|(_, j)| {
-            j["summary"]["notes"]
-                .as_array()
-                .is_some_and(|n| !n.is_empty())
-        })
+        .filter(|c| !c.summary.notes.is_empty())
         .count();
     if notes > 0 {
         let _ = writeln!(
@@ -293,13 +288,12 @@ pub fn grid_report(
             view.cells.len()
         );
     }
-    let t = &json["timing"];
     let _ = writeln!(
         out,
         "\ntiming: {:.3} s wall on {}, {:.1} runs/s",
-        t["wall_seconds"].as_f64().unwrap_or(f64::NAN),
-        threads(t["threads"].as_u64().unwrap_or(0) as usize),
-        t["runs_per_second"].as_f64().unwrap_or(f64::NAN),
+        grid.wall_seconds,
+        threads(grid.threads()),
+        grid.runs_per_second(),
     );
     out
 }

@@ -11,9 +11,10 @@
 //! compare run for run), and a cell's [`Summary`] is exactly the plain sweep's with the
 //! same overrides.
 //!
-//! The grid's JSON ([`GridSummary::to_json`]) holds every cell's full summary with its
-//! values; [`GridView`] reads it back for the front ends' tables, CSV rows, heat maps and
-//! arrays, picking one [`Statistic`] (`formation.median`, `tracking.settled`, …) per cell.
+//! The grid's JSON ([`GridSummary::to_json`], streamed by [`GridSummary::write_json`])
+//! holds every cell's full summary with its values; a [`GridView`] (of the summary, or read
+//! back from that JSON) is what the front ends' tables, CSV rows, heat maps and arrays
+//! show, picking one [`Statistic`] (`formation.median`, `tracking.settled`, …) per cell.
 
 use crate::experiment::Experiment;
 use crate::summary::{DivergedRun, IntervalSummary, MetricSummary, SetSyntax, Summary};
@@ -444,41 +445,115 @@ impl GridSummary {
     /// cell (row-major) its `index`, `values` (path → value), `set` (its overrides) and
     /// `summary`, the plain sweep's JSON with notes worded by `set`; `timing` of the whole
     /// grid. Everything but the `timing` objects is identical between identical grids.
+    /// [`GridSummary::write_json`] writes the same text without holding it.
     pub fn to_json(&self, set: SetSyntax<'_>) -> Value {
-        let first = self.cells.first().map(|c| &c.summary);
+        serde_json::to_value(GridJson { grid: self, set }).unwrap_or(Value::Null)
+    }
+
+    /// [`GridSummary::to_json`], pretty-printed to `writer` one cell at a time: only one
+    /// cell's JSON is in memory at once (a grid's JSON is some 100 kB per cell as a
+    /// `Value`, its typed summary a few kB).
+    pub fn write_json(
+        &self,
+        set: SetSyntax<'_>,
+        writer: impl std::io::Write,
+    ) -> Result<(), serde_json::Error> {
+        serde_json::to_writer_pretty(writer, &GridJson { grid: self, set })
+    }
+
+    /// Runs of all cells per second of the grid's wall time.
+    pub fn runs_per_second(&self) -> f64 {
         let runs: u64 = self.cells.iter().map(|c| c.summary.runs).sum();
-        let threads = first.map_or(1, |s| s.timing.threads);
-        let cells: Vec<Value> = self
-            .cells
-            .iter()
-            .map(|c| {
-                let values: serde_json::Map<String, Value> = self
-                    .axes
-                    .iter()
-                    .zip(&c.cell.values)
-                    .map(|(a, v)| (a.path.clone(), v.clone()))
-                    .collect();
-                serde_json::json!({
-                    "index": c.cell.index,
-                    "values": values,
-                    "set": c.cell.overrides,
-                    "summary": c.summary.to_json(set),
+        runs as f64 / self.wall_seconds.max(1e-12)
+    }
+
+    /// Worker threads of the cells' sweeps (each cell runs on all of them).
+    pub fn threads(&self) -> usize {
+        self.cells.first().map_or(1, |c| c.summary.timing.threads)
+    }
+
+    /// What the front ends show, read straight from the typed summaries.
+    pub fn view(&self) -> GridView {
+        GridView {
+            axes: self.axes.clone(),
+            cells: self
+                .cells
+                .iter()
+                .map(|c| CellView {
+                    index: c.cell.index.clone(),
+                    set: c.cell.overrides.clone(),
+                    summary: CellSummaryView {
+                        runs: c.summary.runs,
+                        intervals: c.summary.intervals.clone(),
+                        diverged: c.summary.diverged.clone(),
+                    },
                 })
-            })
-            .collect();
-        serde_json::json!({
-            "scenario": first.map(|s| s.scenario.clone()),
-            "axes": self.axes,
-            "shape": self.axes.iter().map(|a| a.values.len()).collect::<Vec<_>>(),
-            "runs": first.map(|s| s.runs),
-            "seed": first.map(|s| s.seed),
-            "cells": cells,
-            "timing": {
-                "wall_seconds": self.wall_seconds,
-                "runs_per_second": runs as f64 / self.wall_seconds.max(1e-12),
-                "threads": threads,
+                .collect(),
+        }
+    }
+}
+
+/// The serialisation of [`GridSummary::to_json`]: its keys in sorted order, as a
+/// `serde_json::Value` map holds them, so the streamed file and the value agree byte for
+/// byte; each cell becomes a `Value` only while it is written.
+struct GridJson<'a, 'b> {
+    grid: &'a GridSummary,
+    set: SetSyntax<'b>,
+}
+
+impl Serialize for GridJson<'_, '_> {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let grid = self.grid;
+        let first = grid.cells.first().map(|c| &c.summary);
+        let shape: Vec<usize> = grid.axes.iter().map(|a| a.values.len()).collect();
+        let mut map = serializer.serialize_map(Some(7))?;
+        map.serialize_entry("axes", &grid.axes)?;
+        map.serialize_entry(
+            "cells",
+            &CellsJson {
+                grid,
+                set: self.set,
             },
-        })
+        )?;
+        map.serialize_entry("runs", &first.map(|s| s.runs))?;
+        map.serialize_entry("scenario", &first.map(|s| &s.scenario))?;
+        map.serialize_entry("seed", &first.map(|s| s.seed))?;
+        map.serialize_entry("shape", &shape)?;
+        map.serialize_entry(
+            "timing",
+            &serde_json::json!({
+                "wall_seconds": grid.wall_seconds,
+                "runs_per_second": grid.runs_per_second(),
+                "threads": grid.threads(),
+            }),
+        )?;
+        map.end()
+    }
+}
+
+/// The `cells` array of [`GridJson`].
+struct CellsJson<'a, 'b> {
+    grid: &'a GridSummary,
+    set: SetSyntax<'b>,
+}
+
+impl Serialize for CellsJson<'_, '_> {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        let axes = &self.grid.axes;
+        serializer.collect_seq(self.grid.cells.iter().map(|c| {
+            let values: serde_json::Map<String, Value> = axes
+                .iter()
+                .zip(&c.cell.values)
+                .map(|(a, v)| (a.path.clone(), v.clone()))
+                .collect();
+            serde_json::json!({
+                "index": c.cell.index,
+                "values": values,
+                "set": c.cell.overrides,
+                "summary": c.summary.to_json(self.set),
+            })
+        }))
     }
 }
 

@@ -63,8 +63,19 @@ fn every_cell_is_the_plain_sweep_with_its_overrides() {
     assert_eq!(json["cells"][1]["values"]["simulation.dt"], 0.005);
     assert_eq!(json["shape"], serde_json::json!([2, 2]));
 
-    // The view reads the JSON back: one value per cell, rows per cell × interval × metric.
-    let view = GridView::from_json(&json).unwrap();
+    // The streamed file is the value's pretty text, byte for byte, and the view of the typed
+    // summary is the view read back from the JSON.
+    let mut streamed = Vec::new();
+    summary.write_json(&set, &mut streamed).unwrap();
+    assert_eq!(
+        String::from_utf8(streamed).unwrap(),
+        serde_json::to_string_pretty(&json).unwrap()
+    );
+    assert_eq!(summary.view(), GridView::from_json(&json).unwrap());
+    assert_eq!(json["timing"]["threads"], summary.threads());
+
+    // The view: one value per cell, rows per cell × interval × metric.
+    let view = summary.view();
     let settled = view
         .statistic(Statistic::parse("formation.settled").unwrap(), 0)
         .unwrap();
