@@ -3,6 +3,7 @@
 //! or an MP4 ([`crate::encode`]).
 
 use crate::encode::{Sink, find_ffmpeg, parent_dir, temporary_beside};
+use crate::stroke::RoundJoins;
 use crate::style::{FAMILY, color, extremes, padded, register_font};
 use mms_experiment::{Experiment, Trajectory};
 use mms_scenario::AnyArm;
@@ -585,6 +586,12 @@ impl Animation {
         &self.arms[start..start + self.points]
     }
 
+    /// The pixel of agent i's base (its links are drawn from there through
+    /// [`Animation::arm_pixels`]).
+    pub fn base_pixel(&self, i: usize) -> (i32, i32) {
+        self.bases[i]
+    }
+
     /// Draws frame `f` into `rgb` (width × height × 3 bytes, rows top to bottom).
     pub fn render(&self, f: usize, rgb: &mut [u8]) -> Result<(), AnimationError> {
         let fail = |e: &dyn std::fmt::Display| AnimationError::Draw {
@@ -592,7 +599,8 @@ impl Animation {
             message: e.to_string(),
         };
         register_font().map_err(|e| fail(&e))?;
-        let root = BitMapBackend::with_buffer(rgb, self.size).into_drawing_area();
+        // Wide lines with round joins: plotters' own spike where a link folds back sharply.
+        let root = RoundJoins(BitMapBackend::with_buffer(rgb, self.size)).into_drawing_area();
         self.draw(&root, f).map_err(|e| fail(&e))?;
         root.present().map_err(|e| fail(&e))?;
         Ok(())

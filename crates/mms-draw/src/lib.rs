@@ -12,13 +12,18 @@
 //! view of the formation (each agent's q_i and its target x0 + η_i in the plane of two
 //! joints, with the leader's path); above, the time stamp, the dwell interval and the graph
 //! in force, and a red frame with a label when the formation or the graph switches.
+//!
+//! The animation draws its wide lines through [`RoundJoins`] (round joins: plotters' own
+//! leave a spike where a line folds back sharply).
 #![warn(missing_docs)]
 
 mod animation;
 mod encode;
+mod stroke;
 mod style;
 
 pub use animation::{
     Animation, AnimationError, AnimationOptions, AnimationSummary, Format, animate, check_output,
 };
+pub use stroke::RoundJoins;
 pub use style::{COLORS, FAMILY, FontError, color, extremes, padded, register_font};

@@ -174,3 +174,65 @@ fn bad_requests_are_refused_before_any_work_and_leave_nothing() {
     );
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
 }
+
+/// The distance from (x, y) to the polyline `path`.
+fn distance_to(path: &[(i32, i32)], (x, y): (i32, i32)) -> f64 {
+    let p = (f64::from(x), f64::from(y));
+    path.windows(2)
+        .map(|w| {
+            let a = (f64::from(w[0].0), f64::from(w[0].1));
+            let b = (f64::from(w[1].0), f64::from(w[1].1));
+            let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+            let len2 = dx * dx + dy * dy;
+            let t = if len2 > 0.0 {
+                (((p.0 - a.0) * dx + (p.1 - a.1) * dy) / len2).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            ((p.0 - a.0 - t * dx).powi(2) + (p.1 - a.1 - t * dy).powi(2)).sqrt()
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// The UR5 team at 10 fps (issue 23: frames 96-99 showed a long thin spike from agent 5's
+/// sharply folded wrist, a miter join without a limit): every pixel in an agent's colour in
+/// the arms' panel lies within the links' half width (or the tip's disc) of its links.
+#[test]
+fn sharply_folded_links_paint_nothing_far_from_them() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/ur5-team.json");
+    let scenario = mms_scenario::Scenario::from_path_with_overrides(&path, &[]).unwrap();
+    let experiment = Experiment::new(scenario);
+    let seed = experiment.scenario().sweep.seed;
+    let initial = experiment.scenario().initial_state(seed, 0);
+    // As `mms-cli simulate --animate ur5.gif --fps 10` records it: 100 frames of 2000 periods.
+    let run = experiment.simulate(&initial, seed, 0, 20);
+    let options = AnimationOptions {
+        fps: 10,
+        ..AnimationOptions::default()
+    };
+    let animation = Animation::new(&experiment, &run.trajectory, &options).unwrap();
+    assert_eq!(animation.frames(), 100);
+    let (w, h) = animation.size();
+    let mut rgb = vec![0u8; w as usize * h as usize * 3];
+    let panel = (f64::from(w) * 0.6) as i32;
+    for f in 80..animation.frames() {
+        animation.render(f, &mut rgb).unwrap();
+        for i in 0..6 {
+            let c = color(i);
+            let mut links = vec![animation.base_pixel(i)];
+            links.extend_from_slice(animation.arm_pixels(f, i));
+            for y in 34..h as i32 {
+                for x in 0..panel {
+                    if pixel(&rgb, w, (x, y)) == [c.0, c.1, c.2] {
+                        let d = distance_to(&links, (x, y));
+                        // Links 4 px wide, the tip a disc of radius 4.
+                        assert!(
+                            d <= 5.0,
+                            "frame {f}, agent {i}: ({x}, {y}) is {d:.1} px off"
+                        );
+                    }
+                }
+            }
+        }
+    }
+}
