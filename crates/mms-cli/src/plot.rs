@@ -15,10 +15,12 @@ use crate::exit_codes::BadInput;
 use crate::output::write_atomic;
 use anyhow::{Context, Result, anyhow};
 use mms_core::Metric;
-use mms_draw::{FAMILY, color, extremes, padded, register_font};
+use mms_draw::{FAMILY, RoundJoins, color, extremes, padded, register_font, series, tick_format};
 use mms_experiment::{AnySimulation, Experiment, LeaderValues, Trajectory};
 use mms_scenario::Scenario;
 use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
+use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use std::path::Path;
 
@@ -365,7 +367,8 @@ pub(crate) fn write_png(path: &Path, size: (u32, u32), figure: &impl Draw) -> Re
         .map_or_else(Default::default, |n| n.to_string_lossy());
     let tmp = path.with_file_name(format!(".{name}.{}.tmp.png", std::process::id()));
     let drawn = (|| -> Result<()> {
-        let root = BitMapBackend::new(&tmp, size).into_drawing_area();
+        // Wide lines with round joins: plotters' own spike at sharp folds.
+        let root = RoundJoins(BitMapBackend::new(&tmp, size)).into_drawing_area();
         figure.draw(&root).map_err(|e| anyhow!("{e}"))?;
         root.present().map_err(|e| anyhow!("{e}"))?;
         Ok(())
@@ -423,43 +426,41 @@ fn tracking<DB: DrawingBackend>(
     let first = data.t.iter().position(|&t| t >= from).unwrap_or(0);
     for (p, panel) in panels.iter().enumerate() {
         // Which series (0: q̄, 1: q̄̇) and joint the panel shows.
-        let (series, joint) = if paper {
+        let (which, joint) = if paper {
             (p / 2, p % 2)
         } else {
             (p % 2, p / 2)
         };
-        let source = if series == 0 {
+        let source = if which == 0 {
             &data.qbar
         } else {
             &data.qbar_dot
         };
         let (lo, hi) = padded_range(data, source, joint, first);
-        let label = if series == 0 {
+        let label = if which == 0 {
             format!("joint {}: q_i − η_i − x0 (rad)", joint + 1)
         } else {
             format!("joint {}: dq_i/dt − v0 (rad/s)", joint + 1)
         };
+        let t_first = data.t[first].min(t1);
         let mut chart = ChartBuilder::on(panel)
             .margin(12)
             .x_label_area_size(40)
             .y_label_area_size(70)
             .caption(&label, (FAMILY, 20))
-            .build_cartesian_2d(data.t[first].min(t1)..t1, lo..hi)?;
+            .build_cartesian_2d(t_first..t1, lo..hi)?;
         chart
             .configure_mesh()
             .x_desc("t (s)")
+            .x_label_formatter(&tick_format(t_first, t1))
+            .y_label_formatter(&tick_format(lo, hi))
             .label_style((FAMILY, 14))
             .light_line_style(RGBColor(244, 244, 244))
             .draw()?;
         switch_lines(&mut chart, &data.switches, lo, hi)?;
         for i in 0..data.n {
             let pts = (first..data.rows()).map(|r| (data.t[r], data.at(source, r, i, joint)));
-            chart
-                .draw_series(LineSeries::new(pts, color(i).stroke_width(2)))?
-                .label(format!("agent {i}"))
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], color(i).stroke_width(2))
-                });
+            agent_series(&mut chart, i, pts, color(i).stroke_width(2))?;
         }
         if p == 0 {
             chart
@@ -483,25 +484,57 @@ fn padded_range(data: &PlotData, source: &[f64], joint: usize, first: usize) -> 
 }
 
 /// Dashed vertical lines at the switching instants.
-fn switch_lines<DB: DrawingBackend, X, Y>(
-    chart: &mut ChartContext<'_, DB, Cartesian2d<X, Y>>,
+fn switch_lines<'a, DB: DrawingBackend + 'a, X, Y>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<X, Y>>,
     switches: &[f64],
-    lo: Y::ValueType,
-    hi: Y::ValueType,
+    lo: f64,
+    hi: f64,
 ) -> DrawResult<DB>
 where
     X: Ranged<ValueType = f64>,
-    Y: Ranged,
-    Y::ValueType: Clone + 'static,
+    Y: Ranged<ValueType = f64>,
 {
     for &s in switches {
-        chart.draw_series(DashedLineSeries::new(
-            [(s, lo.clone()), (s, hi.clone())],
-            8,
-            6,
+        series(
+            chart,
+            [(s, lo), (s, hi)],
             BLACK.mix(0.6).stroke_width(1),
-        ))?;
+            Some((8, 6)),
+        )?;
     }
+    Ok(())
+}
+
+/// Agent i's curve through `points` in `style`, with its legend entry.
+fn agent_series<'a, DB: DrawingBackend + 'a, X, Y>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<X, Y>>,
+    i: usize,
+    points: impl Iterator<Item = (f64, f64)>,
+    style: ShapeStyle,
+) -> DrawResult<DB>
+where
+    X: Ranged<ValueType = f64>,
+    Y: Ranged<ValueType = f64>,
+{
+    series(chart, points, style, None)?
+        .label(format!("agent {i}"))
+        .legend(move |(x, y)| {
+            PathElement::new(vec![(x, y), (x + 20, y)], color(i).stroke_width(2))
+        });
+    Ok(())
+}
+
+/// The leader's path through `points` (fig. 5), dashed, with its legend entry.
+fn leader_series<'a, DB: DrawingBackend + 'a>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    points: impl Iterator<Item = (f64, f64)>,
+) -> DrawResult<DB> {
+    let (on, off) = (10, 6);
+    series(chart, points, BLACK.stroke_width(2), Some((on, off)))?
+        .label("leader x0")
+        .legend(move |(x, y)| {
+            DashedPathElement::new(vec![(x, y), (x + 20, y)], on, off, BLACK.stroke_width(2))
+        });
     Ok(())
 }
 
@@ -555,19 +588,14 @@ fn paths<DB: DrawingBackend>(
         .configure_mesh()
         .x_desc(format!("q_i,{} (rad)", a + 1))
         .y_desc(format!("q_i,{} (rad)", b + 1))
+        .x_label_formatter(&tick_format(cx - half, cx + half))
+        .y_label_formatter(&tick_format(cy - half, cy + half))
         .label_style((FAMILY, 15))
         .light_line_style(RGBColor(244, 244, 244))
         .draw()?;
     for i in 0..data.n {
-        chart
-            .draw_series(LineSeries::new(
-                (0..data.rows()).map(|r| agent(r, i)),
-                color(i).mix(0.9).stroke_width(2),
-            ))?
-            .label(format!("agent {i}"))
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], color(i).stroke_width(2))
-            });
+        let style = color(i).mix(0.9).stroke_width(2);
+        agent_series(&mut chart, i, (0..data.rows()).map(|r| agent(r, i)), style)?;
         // Where each agent starts.
         if data.rows() > 0 {
             chart.draw_series(std::iter::once(Circle::new(
@@ -577,24 +605,13 @@ fn paths<DB: DrawingBackend>(
             )))?;
         }
     }
-    chart
-        .draw_series(DashedLineSeries::new(
-            (0..data.rows()).map(leader),
-            10,
-            6,
-            BLACK.stroke_width(2),
-        ))?
-        .label("leader x0")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(2)));
+    leader_series(&mut chart, (0..data.rows()).map(leader))?;
     for &k in &data.snapshots {
         let mut ring: Vec<(f64, f64)> = (0..data.n).map(|i| agent(k, i)).collect();
         if let Some(&p) = ring.first() {
             ring.push(p);
         }
-        chart.draw_series(std::iter::once(PathElement::new(
-            ring,
-            BLACK.stroke_width(2),
-        )))?;
+        series(&mut chart, ring, BLACK.stroke_width(2), None)?;
         chart.draw_series((0..data.n).map(|i| Circle::new(agent(k, i), 5, color(i).filled())))?;
         let l = leader(k);
         chart.draw_series(std::iter::once(Cross::new(l, 6, BLACK.stroke_width(2))))?;
@@ -640,38 +657,30 @@ fn paths_in_time<DB: DrawingBackend>(
         .configure_mesh()
         .x_desc("t (s)")
         .y_desc("q_i,1 (rad)")
+        .x_label_formatter(&tick_format(t0, t1))
+        .y_label_formatter(&tick_format(lo, hi))
         .label_style((FAMILY, 15))
         .light_line_style(RGBColor(244, 244, 244))
         .draw()?;
     switch_lines(&mut chart, &data.switches, lo, hi)?;
     let agent = |r: usize, i: usize| (data.t[r], data.at(&data.q, r, i, 0));
     for i in 0..data.n {
-        chart
-            .draw_series(LineSeries::new(
-                (0..data.rows()).map(|r| agent(r, i)),
-                color(i).mix(0.9).stroke_width(2),
-            ))?
-            .label(format!("agent {i}"))
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], color(i).stroke_width(2))
-            });
+        let style = color(i).mix(0.9).stroke_width(2);
+        agent_series(&mut chart, i, (0..data.rows()).map(|r| agent(r, i)), style)?;
     }
-    chart
-        .draw_series(DashedLineSeries::new(
-            (0..data.rows()).map(|r| (data.t[r], data.leader_at(r, 0))),
-            10,
-            6,
-            BLACK.stroke_width(2),
-        ))?
-        .label("leader x0")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(2)));
+    leader_series(
+        &mut chart,
+        (0..data.rows()).map(|r| (data.t[r], data.leader_at(r, 0))),
+    )?;
     for &k in &data.snapshots {
         let (a, b) = extremes((0..data.n).map(|i| data.at(&data.q, k, i, 0)));
         if a.is_finite() {
-            chart.draw_series(std::iter::once(PathElement::new(
-                vec![(data.t[k], a), (data.t[k], b)],
+            series(
+                &mut chart,
+                [(data.t[k], a), (data.t[k], b)],
                 BLACK.stroke_width(2),
-            )))?;
+                None,
+            )?;
         }
         chart.draw_series((0..data.n).map(|i| Circle::new(agent(k, i), 5, color(i).filled())))?;
         let l = (data.t[k], data.leader_at(k, 0));
@@ -722,6 +731,7 @@ fn errors<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, data: &PlotData) ->
         .configure_mesh()
         .x_desc("t (s)")
         .y_desc("error")
+        .x_label_formatter(&tick_format(t0, t1))
         .y_label_formatter(&|y| format!("{y:.0e}"))
         .label_style((FAMILY, 15))
         .light_line_style(RGBColor(244, 244, 244))
@@ -741,8 +751,7 @@ fn errors<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, data: &PlotData) ->
             .iter()
             .zip(&data.errors)
             .map(|(&t, e)| (t, e[m as usize].max(floor)));
-        chart
-            .draw_series(LineSeries::new(pts, c.stroke_width(2)))?
+        series(&mut chart, pts, c.stroke_width(2), None)?
             .label(symbols[m as usize])
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
     }
@@ -750,15 +759,16 @@ fn errors<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, data: &PlotData) ->
     tols.sort_by(f64::total_cmp);
     tols.dedup();
     for tol in tols {
-        chart
-            .draw_series(DashedLineSeries::new(
-                [(t0, tol), (t1, tol)],
-                3,
-                5,
-                BLACK.stroke_width(1),
-            ))?
-            .label(format!("tolerance {tol}"))
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(1)));
+        series(
+            &mut chart,
+            [(t0, tol), (t1, tol)],
+            BLACK.stroke_width(1),
+            Some((3, 5)),
+        )?
+        .label(format!("tolerance {tol}"))
+        .legend(|(x, y)| {
+            DashedPathElement::new(vec![(x, y), (x + 20, y)], 3, 5, BLACK.stroke_width(1))
+        });
     }
     chart
         .configure_series_labels()
@@ -799,28 +809,26 @@ mod tests {
         }
     }
 
-    /// A recorded run of n agents with m joints that converges onto the fake's reference,
-    /// sampled every 0.1 s for 4 s.
-    fn synthetic(n: usize, m: usize) -> (Trajectory, Fake, Scene) {
-        let fake = Fake { n, m };
-        let samples = 41;
+    /// A recorded run of n agents with m joints at the instants `t`: at sample s, agent i's
+    /// joint j at `state(s, i, j)` (position, velocity), metric e at `error(s, e)`.
+    fn record(
+        n: usize,
+        m: usize,
+        t: impl IntoIterator<Item = f64>,
+        state: impl Fn(usize, usize, usize) -> (f64, f64),
+        error: impl Fn(usize, usize) -> f64,
+    ) -> Trajectory {
         let mut traj = Trajectory {
             agents: n,
             joints: m,
             ..Trajectory::default()
         };
-        let mut eta = vec![0.0; n * m];
-        for s in 0..samples {
-            let t = 0.1 * s as f64;
-            fake.formation_at(t, &mut eta);
-            let x0 = fake.leader_at(t);
-            let decay = (-2.0 * t).exp();
+        for (s, t) in t.into_iter().enumerate() {
             for i in 0..n {
                 for j in 0..m {
-                    let offset = 0.3 * ((i + 2 * j) as f64).sin();
-                    traj.q
-                        .push(x0.position[j] + eta[i * m + j] + offset * decay);
-                    traj.qd.push(x0.velocity[j] - 2.0 * offset * decay);
+                    let (q, qd) = state(s, i, j);
+                    traj.q.push(q);
+                    traj.qd.push(qd);
                     traj.a.push(0.0);
                     traj.tau.push(0.0);
                 }
@@ -828,9 +836,31 @@ mod tests {
             traj.k.push(s as u64);
             traj.t.push(t);
             for (e, buf) in traj.errors.iter_mut().enumerate() {
-                buf.push((e + 1) as f64 * decay);
+                buf.push(error(s, e));
             }
         }
+        traj
+    }
+
+    /// A recorded run of n agents with m joints that converges onto the fake's reference,
+    /// sampled every 0.1 s for 4 s.
+    fn synthetic(n: usize, m: usize) -> (Trajectory, Fake, Scene) {
+        let fake = Fake { n, m };
+        let time = |s: usize| 0.1 * s as f64;
+        let decay = |s: usize| (-2.0 * time(s)).exp();
+        let offset = |i: usize, j: usize| 0.3 * ((i + 2 * j) as f64).sin();
+        let state = |s: usize, i: usize, j: usize| {
+            let mut eta = vec![0.0; n * m];
+            fake.formation_at(time(s), &mut eta);
+            let x0 = fake.leader_at(time(s));
+            (
+                x0.position[j] + eta[i * m + j] + offset(i, j) * decay(s),
+                x0.velocity[j] - 2.0 * offset(i, j) * decay(s),
+            )
+        };
+        let traj = record(n, m, (0..41).map(time), state, |s, e| {
+            (e + 1) as f64 * decay(s)
+        });
         let scene = Scene {
             title: format!("synthetic {n} × {m}"),
             tolerances: [1e-3; 5],
@@ -840,23 +870,139 @@ mod tests {
         (traj, fake, scene)
     }
 
-    /// The width and height of a PNG file, decoded.
-    fn png_size(path: &Path) -> (u32, u32) {
+    /// A PNG file's RGB pixels, width and height.
+    fn png_rgb(path: &Path) -> (Vec<u8>, u32, u32) {
         let decoder = png::Decoder::new(std::fs::File::open(path).unwrap());
         let mut reader = decoder.read_info().unwrap();
         let mut buf = vec![0; reader.output_buffer_size()];
         let frame = reader.next_frame(&mut buf).unwrap();
-        (frame.width, frame.height)
+        assert_eq!(frame.color_type, png::ColorType::Rgb);
+        buf.truncate(frame.buffer_size());
+        (buf, frame.width, frame.height)
+    }
+
+    /// The width and height of a PNG file, decoded.
+    fn png_size(path: &Path) -> (u32, u32) {
+        let (_, w, h) = png_rgb(path);
+        (w, h)
+    }
+
+    /// Draws the figures of a run into a new directory.
+    fn draw_run(
+        traj: &Trajectory,
+        reference: &impl Reference,
+        scene: &Scene,
+        paths: Paths,
+    ) -> tempfile::TempDir {
+        let rows: Vec<usize> = (0..traj.len()).collect();
+        let data = PlotData::new(scene, reference, traj, &rows);
+        let dir = tempfile::tempdir().unwrap();
+        write_figures(dir.path(), &data, paths).unwrap();
+        dir
     }
 
     /// Draws the figures of the synthetic run into a new directory.
     fn draw(n: usize, m: usize, paths: Paths) -> tempfile::TempDir {
         let (traj, fake, scene) = synthetic(n, m);
-        let rows: Vec<usize> = (0..traj.len()).collect();
-        let data = PlotData::new(&scene, &fake, &traj, &rows);
-        let dir = tempfile::tempdir().unwrap();
-        write_figures(dir.path(), &data, paths).unwrap();
-        dir
+        draw_run(&traj, &fake, &scene, paths)
+    }
+
+    /// A leader that stands still at the origin, no formation offsets.
+    struct Still {
+        m: usize,
+    }
+
+    impl Reference for Still {
+        fn formation_at(&self, _t: f64, out: &mut [f64]) {
+            out.fill(0.0);
+        }
+        fn leader_at(&self, _t: f64) -> LeaderValues {
+            let zero = vec![0.0; self.m];
+            LeaderValues {
+                position: zero.clone(),
+                velocity: zero.clone(),
+                acceleration: zero.clone(),
+                jerk: zero,
+            }
+        }
+    }
+
+    /// A run of `samples` samples 0.01 s apart around a leader standing still, every joint
+    /// of every agent at `q(s, i, j)` (position and velocity), with dwell intervals [0, 1),
+    /// [1, 2), [2, 3) and a graph switch at 1.5 s.
+    fn still_run(
+        n: usize,
+        m: usize,
+        samples: usize,
+        q: impl Fn(usize, usize, usize) -> f64,
+    ) -> (Trajectory, Still, Scene) {
+        let times = (0..samples).map(|s| 0.01 * s as f64);
+        let traj = record(n, m, times, |s, i, j| (q(s, i, j), q(s, i, j)), |_, _| 1e-3);
+        let scene = Scene {
+            title: format!("still {n} × {m}"),
+            tolerances: [1e-3; 5],
+            intervals: vec![(0.0, 1.0), (1.0, 2.0), (2.0, 3.0)],
+            graph_switches: vec![1.5],
+        };
+        (traj, Still { m }, scene)
+    }
+
+    /// A pseudo-random value in [-1, 1) from a seed (splitmix64).
+    fn noise(seed: u64) -> f64 {
+        let mut z = seed.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        (z >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+    }
+
+    #[test]
+    fn tiny_tracking_errors_get_readable_ticks() {
+        // Tracking errors of ±2·10⁻⁵ (a URDF team's zoom): plotters printed 0.0 and -0.0.
+        let (traj, still, scene) = still_run(3, 2, 300, |s, i, j| {
+            2e-5 * ((s as f64 * 0.05 + i as f64 + j as f64).sin())
+        });
+        let dir = draw_run(&traj, &still, &scene, Paths::Plane(Plane::PAPER));
+        for stem in ["fig3-tracking", "fig3-tracking-zoom"] {
+            let svg = std::fs::read_to_string(dir.path().join(format!("{stem}.svg"))).unwrap();
+            let labels: Vec<&str> = svg.lines().map(str::trim).collect();
+            for bad in ["-0.0", "-0", "0.00002", "0.00001"] {
+                assert!(!labels.contains(&bad), "{stem}: a tick label {bad}");
+            }
+            assert!(labels.contains(&"1.0×10⁻⁵"), "{stem}");
+            assert!(labels.contains(&"-1.0×10⁻⁵"), "{stem}");
+            assert!(labels.contains(&"0"), "{stem}");
+        }
+    }
+
+    #[test]
+    fn chattering_curves_stay_in_their_panels() {
+        // Errors that jump at every sample, as a URDF team's at 10⁻⁵: every fold is sharp.
+        let (traj, still, scene) = still_run(4, 2, 1500, |s, i, j| {
+            1e-5 * noise((s * 8 + i * 2 + j) as u64)
+        });
+        let dir = draw_run(&traj, &still, &scene, Paths::Plane(Plane::PAPER));
+        let (rgb, w, h) = png_rgb(&dir.path().join("fig3-tracking-zoom.png"));
+        let (w, h) = (w as usize, h as usize);
+        let agent_colour = |x: usize, y: usize| {
+            let k = (y * w + x) * 3;
+            (0..4).any(|i| {
+                let c = color(i);
+                rgb[k..k + 3] == [c.0, c.1, c.2]
+            })
+        };
+        // The title's band, and the gutter between the columns of panels (the right
+        // panels' tick labels), hold no curve.
+        for y in 0..h {
+            let xs: Box<dyn Iterator<Item = usize>> = if y < 40 {
+                Box::new(0..w)
+            } else {
+                Box::new(w / 2 - 8..w / 2 + 80)
+            };
+            for x in xs {
+                assert!(!agent_colour(x, y), "a curve at ({x}, {y})");
+            }
+        }
     }
 
     #[test]

@@ -3,8 +3,10 @@
 //! or an MP4 ([`crate::encode`]).
 
 use crate::encode::{Sink, find_ffmpeg, parent_dir, temporary_beside};
+use crate::series::series;
 use crate::stroke::RoundJoins;
 use crate::style::{FAMILY, color, extremes, padded, register_font};
+use crate::ticks::tick_format;
 use mms_experiment::{Experiment, Trajectory};
 use mms_scenario::AnyArm;
 use plotters::coord::Shift;
@@ -678,20 +680,26 @@ impl Animation {
             .light_line_style(WHITE)
             .x_desc(self.labels.0.as_str())
             .y_desc(self.labels.1.as_str())
+            .x_label_formatter(&tick_format(self.x_range.0, self.x_range.1))
+            .y_label_formatter(&tick_format(self.y_range.0, self.y_range.1))
             .label_style((FAMILY, 12))
             .draw()?;
         let stride = 2 * self.n + 1;
         let at = |g: usize, k: usize| self.joint_points[g * stride + k];
-        chart.draw_series(LineSeries::new(
+        series(
+            &mut chart,
             (0..self.frames()).map(|g| at(g, 2 * self.n)),
             RGBColor(204, 204, 204).stroke_width(1),
-        ))?;
+            None,
+        )?;
         for i in 0..self.n {
             let from = f.saturating_sub(TRAIL);
-            chart.draw_series(LineSeries::new(
+            series(
+                &mut chart,
                 (from..=f).map(|g| at(g, i)),
                 color(i).stroke_width(1),
-            ))?;
+                None,
+            )?;
             chart.draw_series(std::iter::once(Circle::new(
                 at(f, self.n + i),
                 6,

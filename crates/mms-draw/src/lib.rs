@@ -13,17 +13,23 @@
 //! joints, with the leader's path); above, the time stamp, the dwell interval and the graph
 //! in force, and a red frame with a label when the formation or the graph switches.
 //!
-//! The animation draws its wide lines through [`RoundJoins`] (round joins: plotters' own
-//! leave a spike where a line folds back sharply).
+//! The animation and the figures of `mms-cli simulate --plot` draw their bitmaps' wide lines
+//! through [`RoundJoins`] (round joins: plotters' own leave a spike where a line folds back
+//! sharply), their series with [`series`] (clipped to the plot area) and their tick labels
+//! with [`tick_format`].
 #![warn(missing_docs)]
 
 mod animation;
 mod encode;
+mod series;
 mod stroke;
 mod style;
+mod ticks;
 
 pub use animation::{
     Animation, AnimationError, AnimationOptions, AnimationSummary, Format, animate, check_output,
 };
+pub use series::series;
 pub use stroke::RoundJoins;
 pub use style::{COLORS, FAMILY, FontError, color, extremes, padded, register_font};
+pub use ticks::tick_format;
