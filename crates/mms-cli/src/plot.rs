@@ -1,7 +1,8 @@
 //! The paper's figures for one run, each as SVG and PNG (plotters, with an embedded DejaVu
 //! Sans so no system font is needed), for arms with any number m of joints:
 //! - `fig3-tracking`: every component of q̄_i = q_i − η_i − x0 and q̄̇_i = q̇_i − v0 against
-//!   time, one panel per component, switching instants dashed (the paper's Fig. 3): for the
+//!   time, one panel per component, switching instants marked (formation switches dashed,
+//!   graph switches dotted, both in the legend; the paper's Fig. 3): for the
 //!   paper's m = 2 its 2 × 2 arrangement (q̄ on top, q̄̇ below), otherwise one row of two
 //!   panels (q̄_j, q̄̇_j) per joint j, the figure growing 450 px per joint; and
 //!   `fig3-tracking-zoom`, the same from just before the first switching instant with the y
@@ -15,7 +16,9 @@ use crate::exit_codes::BadInput;
 use crate::output::write_atomic;
 use anyhow::{Context, Result, anyhow};
 use mms_core::Metric;
-use mms_draw::{FAMILY, RoundJoins, color, extremes, padded, register_font, series, tick_format};
+use mms_draw::{
+    FAMILY, RoundJoins, color, extremes, padded, place_labels, register_font, series, tick_format,
+};
 use mms_experiment::{AnySimulation, Experiment, LeaderValues, Trajectory};
 use mms_scenario::Scenario;
 use plotters::coord::Shift;
@@ -162,6 +165,10 @@ struct PlotData {
     errors: Vec<[f64; 5]>,
     /// Switching instants of the formations and the graph inside the run.
     switches: Vec<f64>,
+    /// The formation's switching instants (each dwell interval's start but the first) ...
+    formation_switches: Vec<f64>,
+    /// ... and the graph's, inside the run.
+    graph_switches: Vec<f64>,
     /// Instants (row indices) at which fig. 5 draws the formation.
     snapshots: Vec<usize>,
     tolerances: [f64; 5],
@@ -190,6 +197,8 @@ impl PlotData {
             leader: Vec::with_capacity(rows.len() * m),
             errors: Vec::with_capacity(rows.len()),
             switches: Vec::new(),
+            formation_switches: Vec::new(),
+            graph_switches: Vec::new(),
             snapshots: Vec::new(),
             tolerances: scene.tolerances,
             title: scene.title.clone(),
@@ -212,14 +221,15 @@ impl PlotData {
             data.errors.push(traj.errors_at(s));
         }
         let end = data.t.last().copied().unwrap_or(0.0);
-        let mut switches: Vec<f64> = scene.intervals.iter().skip(1).map(|iv| iv.0).collect();
-        switches.extend(
-            scene
-                .graph_switches
-                .iter()
-                .copied()
-                .filter(|&u| u > 0.0 && u < end),
-        );
+        data.formation_switches = scene.intervals.iter().skip(1).map(|iv| iv.0).collect();
+        data.graph_switches = scene
+            .graph_switches
+            .iter()
+            .copied()
+            .filter(|&u| u > 0.0 && u < end)
+            .collect();
+        let mut switches = data.formation_switches.clone();
+        switches.extend(&data.graph_switches);
         switches.sort_by(f64::total_cmp);
         switches.dedup();
         data.switches = switches;
@@ -231,6 +241,14 @@ impl PlotData {
             }
         }
         data
+    }
+
+    /// Each kind of switching instant, as drawn, with its instants.
+    fn switch_kinds(&self) -> [(&'static SwitchStyle, &[f64]); 2] {
+        [
+            (&FORMATION_SWITCH, &self.formation_switches),
+            (&GRAPH_SWITCH, &self.graph_switches),
+        ]
     }
 
     /// Number of rows.
@@ -457,7 +475,7 @@ fn tracking<DB: DrawingBackend>(
             .label_style((FAMILY, 14))
             .light_line_style(RGBColor(244, 244, 244))
             .draw()?;
-        switch_lines(&mut chart, &data.switches, lo, hi)?;
+        switch_lines(&mut chart, data, lo, hi, p == 0)?;
         for i in 0..data.n {
             let pts = (first..data.rows()).map(|r| (data.t[r], data.at(source, r, i, joint)));
             agent_series(&mut chart, i, pts, color(i).stroke_width(2))?;
@@ -483,24 +501,100 @@ fn padded_range(data: &PlotData, source: &[f64], joint: usize, first: usize) -> 
     padded(lo, hi)
 }
 
-/// Dashed vertical lines at the switching instants.
+/// How the figures draw one kind of switching instant: against time a vertical line, in
+/// the plane (no time axis) a marker on the leader's path where the leader is at that
+/// instant; each named in the legend.
+struct SwitchStyle {
+    name: &'static str,
+    colour: RGBColor,
+    width: u32,
+    /// The line's dashes: pixels drawn, pixels left.
+    dash: (u32, u32),
+    /// The marker's outline, closed, in pixels around the leader.
+    marker: &'static [(i32, i32)],
+}
+
+/// A formation switch (the start of a dwell interval): a grey dashed line, a triangle.
+const FORMATION_SWITCH: SwitchStyle = SwitchStyle {
+    name: "formation switch",
+    colour: RGBColor(102, 102, 102),
+    width: 1,
+    dash: (8, 6),
+    marker: &[(0, -8), (7, 5), (-7, 5), (0, -8)],
+};
+
+/// A graph switch: a dark red dotted line, twice as wide, a square.
+const GRAPH_SWITCH: SwitchStyle = SwitchStyle {
+    name: "graph switch",
+    colour: RGBColor(170, 0, 0),
+    width: 2,
+    dash: (2, 4),
+    marker: &[(-6, -6), (6, -6), (6, 6), (-6, 6), (-6, -6)],
+};
+
+impl SwitchStyle {
+    fn line(&self) -> ShapeStyle {
+        self.colour.stroke_width(self.width)
+    }
+
+    /// The marker around the pixel `at`.
+    fn marker_at(&self, (x, y): (i32, i32)) -> PathElement<(i32, i32)> {
+        let outline: Vec<(i32, i32)> = self
+            .marker
+            .iter()
+            .map(|&(dx, dy)| (x + dx, y + dy))
+            .collect();
+        PathElement::new(outline, self.colour.stroke_width(2))
+    }
+}
+
+/// Vertical lines at the switching instants, each kind as [`SwitchStyle`] says; with
+/// `legend`, each kind that occurs gets a legend entry.
 fn switch_lines<'a, DB: DrawingBackend + 'a, X, Y>(
     chart: &mut ChartContext<'a, DB, Cartesian2d<X, Y>>,
-    switches: &[f64],
+    data: &PlotData,
     lo: f64,
     hi: f64,
+    legend: bool,
 ) -> DrawResult<DB>
 where
     X: Ranged<ValueType = f64>,
     Y: Ranged<ValueType = f64>,
 {
-    for &s in switches {
-        series(
-            chart,
-            [(s, lo), (s, hi)],
-            BLACK.mix(0.6).stroke_width(1),
-            Some((8, 6)),
-        )?;
+    for (style, instants) in data.switch_kinds() {
+        for (k, &s) in instants.iter().enumerate() {
+            let anno = series(chart, [(s, lo), (s, hi)], style.line(), Some(style.dash))?;
+            if legend && k == 0 {
+                let (on, off) = style.dash;
+                anno.label(style.name).legend(move |(x, y)| {
+                    DashedPathElement::new(vec![(x, y), (x + 20, y)], on, off, style.line())
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Markers on the leader's path (`leader` of a row) at the switching instants, each kind
+/// as [`SwitchStyle`] says and in the legend.
+fn switch_markers<'a, DB: DrawingBackend + 'a>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    data: &PlotData,
+    leader: impl Fn(usize) -> (f64, f64),
+) -> DrawResult<DB> {
+    let row_at = |s: f64| data.t.iter().position(|&t| t >= s);
+    for (style, instants) in data.switch_kinds() {
+        for (k, r) in instants.iter().filter_map(|&s| row_at(s)).enumerate() {
+            let marker = chart.draw_series(std::iter::once(
+                EmptyElement::at(leader(r)) + style.marker_at((0, 0)),
+            ))?;
+            if k == 0 {
+                // In the middle of where the legend's lines are.
+                marker
+                    .label(style.name)
+                    .legend(move |(x, y)| style.marker_at((x + 10, y)));
+            }
+        }
     }
     Ok(())
 }
@@ -606,6 +700,11 @@ fn paths<DB: DrawingBackend>(
         }
     }
     leader_series(&mut chart, (0..data.rows()).map(leader))?;
+    switch_markers(&mut chart, data, leader)?;
+    let font: TextStyle = (FAMILY, 16).into();
+    let mut anchors = Vec::new();
+    let mut sizes = Vec::new();
+    let mut texts = Vec::new();
     for &k in &data.snapshots {
         let mut ring: Vec<(f64, f64)> = (0..data.n).map(|i| agent(k, i)).collect();
         if let Some(&p) = ring.first() {
@@ -615,11 +714,31 @@ fn paths<DB: DrawingBackend>(
         chart.draw_series((0..data.n).map(|i| Circle::new(agent(k, i), 5, color(i).filled())))?;
         let l = leader(k);
         chart.draw_series(std::iter::once(Cross::new(l, 6, BLACK.stroke_width(2))))?;
-        chart.draw_series(std::iter::once(Text::new(
-            format!("t = {:.1} s", data.t[k]),
-            (l.0 + 0.04 * half, l.1 + 0.09 * half),
-            (FAMILY, 16),
-        )))?;
+        let text = format!("t = {:.1} s", data.t[k]);
+        sizes.push(root.estimate_text_size(&text, &font)?);
+        anchors.push(chart.backend_coord(&l));
+        texts.push(text);
+    }
+    // The labels up and to the right of the leader's cross, as far as the paper's figure
+    // has them; moved where they would overlap (a leader back where it was), or left out.
+    let (origin, shifted) = (
+        chart.backend_coord(&(cx, cy)),
+        chart.backend_coord(&(cx + 0.04 * half, cy + 0.09 * half)),
+    );
+    let offset = (shifted.0 - origin.0, shifted.1 - origin.1);
+    let (xs, ys) = chart.plotting_area().get_pixel_range();
+    let base = root.get_base_pixel();
+    for (text, place) in texts
+        .iter()
+        .zip(place_labels(&anchors, &sizes, offset, xs, ys))
+    {
+        if let Some(b) = place {
+            root.draw(&Text::new(
+                text.as_str(),
+                (b.x - base.0, b.y - base.1),
+                font.clone(),
+            ))?;
+        }
     }
     chart
         .configure_series_labels()
@@ -662,7 +781,7 @@ fn paths_in_time<DB: DrawingBackend>(
         .label_style((FAMILY, 15))
         .light_line_style(RGBColor(244, 244, 244))
         .draw()?;
-    switch_lines(&mut chart, &data.switches, lo, hi)?;
+    switch_lines(&mut chart, data, lo, hi, true)?;
     let agent = |r: usize, i: usize| (data.t[r], data.at(&data.q, r, i, 0));
     for i in 0..data.n {
         let style = color(i).mix(0.9).stroke_width(2);
@@ -736,7 +855,7 @@ fn errors<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, data: &PlotData) ->
         .label_style((FAMILY, 15))
         .light_line_style(RGBColor(244, 244, 244))
         .draw()?;
-    switch_lines(&mut chart, &data.switches, floor, ceil)?;
+    switch_lines(&mut chart, data, floor, ceil, true)?;
     let symbols = [
         "e_F formation",
         "e_C centroid",
@@ -1001,6 +1120,68 @@ mod tests {
             };
             for x in xs {
                 assert!(!agent_colour(x, y), "a curve at ({x}, {y})");
+            }
+        }
+    }
+
+    #[test]
+    fn graph_and_formation_switches_are_told_apart() {
+        let (traj, still, scene) =
+            still_run(3, 2, 300, |s, i, _| 0.1 * (s as f64 * 0.01 + i as f64));
+        for paths in [Paths::Plane(Plane::PAPER), Paths::Time] {
+            let dir = draw_run(&traj, &still, &scene, paths);
+            for stem in ["fig3-tracking", "fig5-paths", "errors"] {
+                let svg = std::fs::read_to_string(dir.path().join(format!("{stem}.svg"))).unwrap();
+                let lines: Vec<&str> = svg.lines().map(str::trim).collect();
+                for entry in ["formation switch", "graph switch"] {
+                    assert_eq!(
+                        lines.iter().filter(|l| **l == entry).count(),
+                        1,
+                        "{stem} ({paths:?}): legend entry {entry}"
+                    );
+                }
+                // Drawn in their own colours (lines, or the markers on the leader's path),
+                // not in one shared style.
+                let (formation, graph) = (FORMATION_SWITCH.colour, GRAPH_SWITCH.colour);
+                assert_ne!(formation, graph);
+                for c in [formation, graph] {
+                    let colour = format!("=\"#{:02X}{:02X}{:02X}\"", c.0, c.1, c.2);
+                    assert!(svg.contains(&colour), "{stem} ({paths:?}): {colour}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn snapshot_labels_do_not_overlap() {
+        // The leader stands still: every snapshot's label wants the same place.
+        let (traj, still, scene) = still_run(4, 2, 300, |s, i, j| {
+            0.2 * (i as f64 + j as f64) * (-(s as f64) * 0.01).exp()
+        });
+        let dir = draw_run(&traj, &still, &scene, Paths::Plane(Plane::PAPER));
+        let svg = std::fs::read_to_string(dir.path().join("fig5-paths.svg")).unwrap();
+        let lines: Vec<&str> = svg.lines().collect();
+        let attr = |line: &str, name: &str| -> f64 {
+            let from = line.find(&format!(" {name}=\"")).unwrap() + name.len() + 3;
+            line[from..].split('"').next().unwrap().parse().unwrap()
+        };
+        // (x, y, width, height): each label's top-left corner, its width some 0.6 em a
+        // character, its height the font's size.
+        let boxes: Vec<(f64, f64, f64, f64)> = lines
+            .windows(2)
+            .filter(|w| w[1].trim().starts_with("t = "))
+            .map(|w| {
+                let em = attr(w[0], "font-size");
+                let chars = w[1].trim().chars().count() as f64;
+                (attr(w[0], "x"), attr(w[0], "y"), 0.6 * em * chars, em)
+            })
+            .collect();
+        assert_eq!(boxes.len(), 3, "{boxes:?}");
+        for (k, a) in boxes.iter().enumerate() {
+            for b in &boxes[k + 1..] {
+                let apart =
+                    a.0 + a.2 <= b.0 || b.0 + b.2 <= a.0 || a.1 + a.3 <= b.1 || b.1 + b.3 <= a.1;
+                assert!(apart, "labels at {a:?} and {b:?} overlap");
             }
         }
     }

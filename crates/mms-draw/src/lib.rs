@@ -16,11 +16,12 @@
 //! The animation and the figures of `mms-cli simulate --plot` draw their bitmaps' wide lines
 //! through [`RoundJoins`] (round joins: plotters' own leave a spike where a line folds back
 //! sharply), their series with [`series`] (clipped to the plot area) and their tick labels
-//! with [`tick_format`].
+//! with [`tick_format`]; the figures place text beside points with [`place_labels`].
 #![warn(missing_docs)]
 
 mod animation;
 mod encode;
+mod labels;
 mod series;
 mod stroke;
 mod style;
@@ -29,6 +30,7 @@ mod ticks;
 pub use animation::{
     Animation, AnimationError, AnimationOptions, AnimationSummary, Format, animate, check_output,
 };
+pub use labels::{LabelBox, place_labels};
 pub use series::series;
 pub use stroke::RoundJoins;
 pub use style::{COLORS, FAMILY, FontError, color, extremes, padded, register_font};
