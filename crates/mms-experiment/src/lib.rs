@@ -71,7 +71,7 @@ pub use mms_core::Isa;
 pub use pack::Lanes;
 pub use record::{Recorder, Trajectory};
 pub use run::{RunOutcome, RunSettle, drive, step_until};
-pub use setup::{Setup, setups_built};
+pub use setup::Setup;
 pub use simulation::{AnySimulation, LeaderValues, Var};
 pub use stats::{SettleStats, settle_stats};
 pub use summary::{

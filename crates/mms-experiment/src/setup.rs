@@ -3,16 +3,6 @@
 //! L + diag P in graph 0, the leader's jerk bound), and what the notes of a summary need.
 
 use mms_scenario::{Assumption, BoundSetup, DwellInterval, Scenario, Warning};
-use std::sync::atomic::{AtomicUsize, Ordering};
-
-/// How many [`Setup`]s this process has built (a diagnostic: a sweep builds exactly one,
-/// whatever its run count).
-static SETUPS_BUILT: AtomicUsize = AtomicUsize::new(0);
-
-/// The number of [`Setup`]s built so far in this process.
-pub fn setups_built() -> usize {
-    SETUPS_BUILT.load(Ordering::Relaxed)
-}
 
 /// The per-scenario set-up, built once by [`crate::Experiment::new`].
 #[derive(Clone, Debug, PartialEq)]
@@ -54,7 +44,6 @@ pub struct Setup {
 impl Setup {
     /// Computes the set-up of a scenario (the only place that does).
     pub fn new(scenario: &Scenario) -> Setup {
-        SETUPS_BUILT.fetch_add(1, Ordering::Relaxed);
         let broken_assumptions = scenario
             .warnings()
             .iter()

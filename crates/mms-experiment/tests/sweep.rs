@@ -374,30 +374,11 @@ fn notes_name_the_cause() {
     assert!(clean.is_empty(), "{clean:?}");
 }
 
-/// A sweep builds its set-up once, whatever its run count; and the set-up of a 10⁴-agent
-/// ring (graph, the extremes of L + diag P by the sparse method, dwell intervals, bound
-/// inputs) is a one-off that runs then only borrow.
+/// The set-up of a 10⁴-agent ring (graph, the extremes of L + diag P by the sparse method,
+/// dwell intervals, bound inputs) is a one-off that runs then only borrow: `Setup::new` is
+/// called by `Experiment::new` alone, and sweeps take the experiment by reference.
 #[test]
-fn setup_is_built_once_per_sweep() {
-    let sc = short_paper("implicit-local", 0.05);
-    let before = mms_experiment::setups_built();
-    let experiment = Experiment::new(sc);
-    let opts = SweepOptions {
-        runs: Some(16),
-        seed: Some(1),
-        threads: NonZeroUsize::new(2),
-        lanes: None,
-    };
-    experiment
-        .sweep(opts, &|| {}, &AtomicBool::new(false))
-        .unwrap();
-    experiment
-        .sweep(opts, &|| {}, &AtomicBool::new(false))
-        .unwrap();
-    // Other tests in this binary may build their own experiments concurrently, but this
-    // one's 32 runs must not have added one each.
-    assert!(mms_experiment::setups_built() - before < 16);
-
+fn a_large_rings_setup_is_a_one_off() {
     let n = 10_000;
     let edges: Vec<[f64; 3]> = (0..n)
         .map(|i| [i as f64, ((i + 1) % n) as f64, 1.0])
