@@ -42,9 +42,10 @@ pub struct PayloadSpec {
 pub struct LoadedUrdf(pub Arc<UrdfChain>);
 
 impl PartialEq for LoadedUrdf {
-    /// The chain is a function of the file: arms compare by their path and keys.
-    fn eq(&self, _other: &Self) -> bool {
-        true
+    /// The same chain: one shared reading, or two readings with equal joints and links (a
+    /// file edited between two loads gives two different arms).
+    fn eq(&self, other: &Self) -> bool {
+        Arc::ptr_eq(&self.0, &other.0) || self.0 == other.0
     }
 }
 

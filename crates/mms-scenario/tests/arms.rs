@@ -210,9 +210,8 @@ fn everything_in_joint_space_has_m_coordinates() {
     );
 }
 
-#[test]
-fn a_urdf_inertia_no_rigid_body_has_is_a_warning_naming_file_and_link() {
-    let dir = tempfile::tempdir().unwrap();
+/// A two-link URDF arm whose forearm has the principal moments `forearm`.
+fn two_link_urdf(forearm: [f64; 3]) -> String {
     let link = |name: &str, i: [f64; 3]| {
         format!(
             r#"<link name="{name}"><inertial><origin xyz="0.5 0 0"/><mass value="1"/>
@@ -226,17 +225,20 @@ fn a_urdf_inertia_no_rigid_body_has_is_a_warning_naming_file_and_link() {
                <child link="{child}"/><axis xyz="0 0 1"/></joint>"#
         )
     };
-    let text = |forearm: [f64; 3]| {
-        format!(
-            r#"<robot name="r"><link name="base"/>{}{}{}{}</robot>"#,
-            link("upper", [0.01, 0.01, 0.01]),
-            link("forearm", forearm),
-            joint("shoulder", "base", "upper", 0.0),
-            joint("elbow", "upper", "forearm", 1.0),
-        )
-    };
-    let bad = write(dir.path(), "bad.urdf", &text([0.01, 0.01, 0.03]));
-    let good = write(dir.path(), "good.urdf", &text([0.01, 0.01, 0.02]));
+    format!(
+        r#"<robot name="r"><link name="base"/>{}{}{}{}</robot>"#,
+        link("upper", [0.01, 0.01, 0.01]),
+        link("forearm", forearm),
+        joint("shoulder", "base", "upper", 0.0),
+        joint("elbow", "upper", "forearm", 1.0),
+    )
+}
+
+#[test]
+fn a_urdf_inertia_no_rigid_body_has_is_a_warning_naming_file_and_link() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = write(dir.path(), "bad.urdf", &two_link_urdf([0.01, 0.01, 0.03]));
+    let good = write(dir.path(), "good.urdf", &two_link_urdf([0.01, 0.01, 0.02]));
     let s = Scenario::from_value(with_arm(json!({"type": "urdf", "path": bad}), 2)).unwrap();
     let w: Vec<String> = s.warnings().iter().map(ToString::to_string).collect();
     // One warning for the file, not one per agent.
@@ -245,4 +247,17 @@ fn a_urdf_inertia_no_rigid_body_has_is_a_warning_naming_file_and_link() {
     assert!(w[0].contains("bad.urdf: link \"forearm\""), "{w:?}");
     let s = Scenario::from_value(with_arm(json!({"type": "urdf", "path": good}), 2)).unwrap();
     assert!(s.warnings().is_empty(), "{:?}", s.warnings());
+}
+
+/// Two scenarios naming one URDF path are equal only if the file read the same both times:
+/// an arm is its chain, not its path.
+#[test]
+fn arms_read_from_an_edited_file_differ() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = write(dir.path(), "arm.urdf", &two_link_urdf([0.01, 0.01, 0.02]));
+    let arm = || Scenario::from_value(with_arm(json!({"type": "urdf", "path": path}), 2)).unwrap();
+    let first = arm();
+    assert_eq!(first, arm());
+    write(dir.path(), "arm.urdf", &two_link_urdf([0.01, 0.01, 0.015]));
+    assert_ne!(first, arm());
 }
