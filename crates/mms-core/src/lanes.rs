@@ -1,4 +1,4 @@
-//! The numbers the kernels compute with: [`Real`], implemented by `f64` (and `f32`) and by
+//! The numbers the kernels compute with: [`Real`], implemented by `f64` and by
 //! the lane vectors [`F64x4`] and [`F64x8`], where lane r of every value is run r of a pack
 //! of independent runs.
 //!
@@ -125,7 +125,7 @@ pub trait Real:
     /// atanh x.
     fn atanh(self) -> Self;
     /// Runs `kernel` as one out-of-line function compiled for this type's instruction set
-    /// ([`Simd::vectorize`]; `f64` and `f32` are portable).
+    /// ([`Simd::vectorize`]; `f64` is portable).
     #[inline(always)]
     fn vectorize<K: Kernel>(kernel: K) -> K::Output {
         Portable::vectorize(kernel)
@@ -251,76 +251,6 @@ impl Real for f64 {
     #[inline(always)]
     fn atanh(self) -> f64 {
         f64_fns::atanh(self)
-    }
-}
-
-impl Real for f32 {
-    type Mask = bool;
-    const LANES: usize = 1;
-
-    #[inline(always)]
-    fn splat(x: f64) -> f32 {
-        x as f32
-    }
-    #[inline(always)]
-    fn lane(self, _: usize) -> f64 {
-        f64::from(self)
-    }
-    #[inline(always)]
-    fn set_lane(&mut self, _: usize, x: f64) {
-        *self = x as f32;
-    }
-    #[inline(always)]
-    fn abs(self) -> f32 {
-        f32::abs(self)
-    }
-    #[inline(always)]
-    fn sqrt(self) -> f32 {
-        libm::sqrtf(self)
-    }
-    #[inline(always)]
-    fn max(self, other: f32) -> f32 {
-        f32::max(self, other)
-    }
-    #[inline(always)]
-    fn min(self, other: f32) -> f32 {
-        f32::min(self, other)
-    }
-    #[inline(always)]
-    fn lt(self, other: f32) -> bool {
-        self < other
-    }
-    #[inline(always)]
-    fn le(self, other: f32) -> bool {
-        self <= other
-    }
-    #[inline(always)]
-    fn equal(self, other: f32) -> bool {
-        self == other
-    }
-    #[inline(always)]
-    fn is_finite(self) -> bool {
-        f32::is_finite(self)
-    }
-    #[inline(always)]
-    fn select(mask: bool, yes: f32, no: f32) -> f32 {
-        if mask { yes } else { no }
-    }
-    #[inline(always)]
-    fn sin_cos(self) -> (f32, f32) {
-        libm::sincosf(self)
-    }
-    #[inline(always)]
-    fn powf(self, y: f32) -> f32 {
-        libm::powf(self, y)
-    }
-    #[inline(always)]
-    fn tanh(self) -> f32 {
-        libm::tanhf(self)
-    }
-    #[inline(always)]
-    fn atanh(self) -> f32 {
-        libm::atanhf(self)
     }
 }
 

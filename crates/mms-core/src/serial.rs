@@ -353,8 +353,7 @@ impl<const M: usize> SerialArm<f64, M> {
         Self::new(self.joints, links, self.chain.gravity)
     }
 
-    /// The same arm over another number type: each parameter in every lane of `L` (or
-    /// converted to `f32`).
+    /// The same arm over another number type: each parameter in every lane of `L`.
     pub fn to_lanes<L: Real>(&self) -> SerialArm<L, M> {
         let v = |x: &Vector3<f64>| x.map(L::splat);
         let m = |x: &Matrix3<f64>| x.map(L::splat);

@@ -435,25 +435,3 @@ fn rigid_inertias_merge_and_move_consistently() {
     assert!((identity.rotation - Matrix3::identity()).norm() < 1e-15);
     assert!(identity.translation.norm() < 1e-15);
 }
-
-/// The model is generic over the number type: in `f32` it follows the `f64` arm to f32
-/// accuracy.
-#[test]
-fn an_f32_arm_follows_the_f64_arm() {
-    let arm64 = random_arm::<3>(11, earth());
-    let arm32 = arm64.to_lanes::<f32>();
-    let mut draw = Draw::new(3);
-    let (q, qd, qdd) = (
-        draw.vector::<3>(3.0),
-        draw.vector::<3>(2.0),
-        draw.vector::<3>(5.0),
-    );
-    let tau64 = arm64.inverse_dynamics(&q, &qd, &qdd);
-    let tau32 = arm32.inverse_dynamics(&q.cast(), &qd.cast(), &qdd.cast());
-    assert!((tau32.cast::<f64>() - tau64).norm() <= 1e-4 * (1.0 + tau64.norm()));
-    let h64 = arm64.mass_matrix(&q);
-    let h32 = arm32.mass_matrix(&q.cast());
-    assert!((h32.cast::<f64>() - h64).norm() <= 1e-4 * (1.0 + h64.norm()));
-    let acc = arm32.forward_dynamics(&q.cast(), &qd.cast(), &tau32);
-    assert!((acc.cast::<f64>() - qdd).norm() <= 1e-2 * (1.0 + qdd.norm()));
-}
