@@ -14,24 +14,18 @@
 //! or scenario than the first chunk's and the experiment's is a
 //! [`SweepError::ForeignChunk`] that names the part that differs.
 //!
-//! # The bytes (format version 3)
+//! # The bytes (format version 4)
 //!
-//! Little-endian throughout; an optional value is a tag byte (0: none, 1: some) followed,
-//! if some, by the value.
-//!
-//! | bytes | what |
-//! | --- | --- |
-//! | 8 | the magic `mms-runs` |
-//! | 2 | the format version, u16 (2; version 1 had no scenario fingerprint) |
-//! | 8 | the seed, u64 |
-//! | 16 | the scenario's fingerprint, u128 |
-//! | 8 × 3 | the scenario's periods, agents and dwell intervals I, u64 each |
-//! | 8 | the number of runs, u64, then each run: |
-//! | 8 | its index k, u64 |
-//! | 1 + 8 | T_f, optional f64 |
-//! | 1 + 8 | the fraction of clipped torques, optional f64 |
-//! | 1 + 16 | where it diverged, optional (time f64, agent u64) |
-//! | I × 5 × (1 + 8) then I × 5 × (1 + 16) | per dwell interval, interleaved: the five settle times (optional f64, metrics in the order of `mms_core::Metric::ALL`), then the five ultimate bounds (optional (max f64, RMS f64 as its bits)) |
+//! The magic `mms-runs` (8 bytes) and the format version (u16, little-endian), then the
+//! chunk in [postcard](https://postcard.jamesmunns.com/wire-format)'s wire format (serde's
+//! data model: integers as varints, `f64` as its 8 bytes little-endian, so every value,
+//! -0.0 and NaN payloads included, comes back bit for bit; an option as a tag byte 0 or 1
+//! and then the value): the seed; the scenario's fingerprint (u128); the scenario's
+//! periods, agents and dwell intervals I; then the runs, each its index k, T_f, the fraction
+//! of clipped torques, where it diverged (time, agent), and per dwell interval the five
+//! settle times and the five ultimate bounds (max, RMS), metrics in the order of
+//! `mms_core::Metric::ALL`. Version 3 was the same fields hand-packed at fixed widths;
+//! version 2 had decimal-free settle times, version 1 no scenario fingerprint.
 
 use crate::experiment::Experiment;
 use crate::pack::Lanes;
@@ -42,6 +36,7 @@ use crate::ultimate::UltimateBound;
 use core::ops::Range;
 use mms_core::Diverged;
 use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
 use std::num::NonZeroUsize;
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -57,7 +52,7 @@ pub struct SweepChunk {
 }
 
 /// What a chunk must share with the experiment that summarises it.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 struct Shape {
     periods: u64,
     agents: u64,
@@ -90,19 +85,11 @@ pub enum ChunkError {
         /// The format found.
         found: u16,
     },
-    /// The bytes end before the chunk does.
-    #[error("sweep chunk truncated at byte {at}")]
-    Truncated {
-        /// Where the bytes ended.
-        at: usize,
-    },
-    /// A byte that must be 0 or 1 is not.
-    #[error("sweep chunk corrupt at byte {at}: tag {tag}")]
-    Tag {
-        /// Where.
-        at: usize,
-        /// The byte found.
-        tag: u8,
+    /// The bytes after the header are not a chunk of this format: cut short, or corrupt.
+    #[error("sweep chunk corrupt: {message}")]
+    Corrupt {
+        /// What the decoder found.
+        message: String,
     },
     /// Bytes after the chunk's end.
     #[error("sweep chunk has {extra} bytes after its end")]
@@ -115,8 +102,67 @@ pub enum ChunkError {
 const MAGIC: &[u8; 8] = b"mms-runs";
 
 /// The version of the chunks' byte format that this mms writes and reads (see the module's
-/// docs). 3: settle times are the decimals k·h − t_s (they were binary k·h − t_s).
-pub const CHUNK_FORMAT: u16 = 3;
+/// docs). 4: serde's data model in postcard's wire format (3 packed the same fields by
+/// hand).
+pub const CHUNK_FORMAT: u16 = 4;
+
+/// A chunk as it travels: [`SweepChunk`] with its runs as [`WireRun`]s.
+#[derive(Serialize, Deserialize)]
+struct WireChunk {
+    seed: u64,
+    scenario: u128,
+    shape: Shape,
+    runs: Vec<WireRun>,
+}
+
+/// A [`RunOutcome`] as it travels: a diverged run as (time, agent), a bound as (max, RMS).
+#[derive(Serialize, Deserialize)]
+struct WireRun {
+    run: u64,
+    bound: Option<f64>,
+    clip_fraction: Option<f64>,
+    diverged: Option<(f64, u64)>,
+    intervals: Vec<WireInterval>,
+}
+
+/// One dwell interval of a [`WireRun`]: the five settle times, the five (max, RMS) bounds.
+type WireInterval = ([Option<f64>; 5], [Option<(f64, f64)>; 5]);
+
+impl WireRun {
+    fn of(o: &RunOutcome) -> WireRun {
+        WireRun {
+            run: o.run,
+            bound: o.bound,
+            clip_fraction: o.clip_fraction,
+            diverged: o.diverged.map(|d| (d.time, d.agent as u64)),
+            intervals: o
+                .settle
+                .iter()
+                .zip(&o.ultimate)
+                .map(|(s, u)| (*s, u.map(|b| b.map(|b| (b.max, b.rms)))))
+                .collect(),
+        }
+    }
+
+    fn outcome(self) -> RunOutcome {
+        let (settle, ultimate) = self
+            .intervals
+            .into_iter()
+            .map(|(s, u)| (s, u.map(|b| b.map(|(max, rms)| UltimateBound { max, rms }))))
+            .unzip();
+        RunOutcome {
+            run: self.run,
+            settle,
+            ultimate,
+            bound: self.bound,
+            diverged: self.diverged.map(|(time, agent)| Diverged {
+                time,
+                agent: agent as usize,
+            }),
+            clip_fraction: self.clip_fraction,
+        }
+    }
+}
 
 impl SweepChunk {
     /// The seed of the runs.
@@ -135,182 +181,59 @@ impl SweepChunk {
         &self.outcomes
     }
 
-    /// The chunk as bytes (little-endian; every value exactly).
+    /// The chunk as bytes (every value exactly; see the module's docs).
     pub fn to_bytes(&self) -> Vec<u8> {
-        let per_run = 8 + 9 + 9 + 17 + self.shape.intervals as usize * 5 * (9 + 17);
-        let mut w = Vec::with_capacity(76 + self.outcomes.len() * per_run);
+        let mut w = Vec::with_capacity(64 + self.outcomes.len() * 32);
         w.extend_from_slice(MAGIC);
         w.extend_from_slice(&CHUNK_FORMAT.to_le_bytes());
-        w.extend_from_slice(&self.seed.to_le_bytes());
-        w.extend_from_slice(&self.scenario.to_le_bytes());
-        let Shape {
-            periods,
-            agents,
-            intervals,
-        } = self.shape;
-        let count = self.outcomes.len() as u64;
-        for v in [periods, agents, intervals, count] {
-            w.extend_from_slice(&v.to_le_bytes());
-        }
-        for o in &self.outcomes {
-            w.extend_from_slice(&o.run.to_le_bytes());
-            put_f64(&mut w, o.bound);
-            put_f64(&mut w, o.clip_fraction);
-            put_pair(&mut w, o.diverged.map(|d| (d.time, d.agent as u64)));
-            for (settle, ultimate) in o.settle.iter().zip(&o.ultimate) {
-                settle.iter().for_each(|&s| put_f64(&mut w, s));
-                for u in ultimate {
-                    put_pair(&mut w, u.map(|b| (b.max, b.rms.to_bits())));
-                }
-            }
-        }
-        w
+        let wire = WireChunk {
+            seed: self.seed,
+            scenario: self.scenario,
+            shape: self.shape,
+            runs: self.outcomes.iter().map(WireRun::of).collect(),
+        };
+        // Serialising plain integers, floats, options and sequences cannot fail.
+        postcard::to_extend(&wire, w).unwrap_or_default()
     }
 
     /// Reads a chunk written by [`SweepChunk::to_bytes`].
     pub fn from_bytes(bytes: &[u8]) -> Result<SweepChunk, ChunkError> {
-        let mut r = Reader { bytes, at: 0 };
-        if r.take(MAGIC.len()).ok() != Some(MAGIC.as_slice()) {
+        let Some(rest) = bytes.strip_prefix(MAGIC.as_slice()) else {
             return Err(ChunkError::NotAChunk);
-        }
-        let format = u16::from_le_bytes(r.array()?);
+        };
+        let Some((format, body)) = rest.split_first_chunk::<2>() else {
+            return Err(ChunkError::Corrupt {
+                message: "cut short in its format version".into(),
+            });
+        };
+        let format = u16::from_le_bytes(*format);
         if format != CHUNK_FORMAT {
             return Err(ChunkError::Format { found: format });
         }
-        let seed = r.u64()?;
-        let scenario = u128::from_le_bytes(r.array()?);
-        let shape = Shape {
-            periods: r.u64()?,
-            agents: r.u64()?,
-            intervals: r.u64()?,
-        };
-        let count = r.u64()?;
-        let intervals = usize::try_from(shape.intervals).map_err(|_| r.truncated())?;
-        let mut outcomes = Vec::new();
-        for _ in 0..count {
-            let run = r.u64()?;
-            let bound = r.f64()?;
-            let clip_fraction = r.f64()?;
-            let diverged = r.pair()?.map(|(time, agent)| Diverged {
-                time,
-                agent: agent as usize,
-            });
-            let mut settle = Vec::with_capacity(intervals.min(1 << 16));
-            let mut ultimate = Vec::with_capacity(intervals.min(1 << 16));
-            for _ in 0..intervals {
-                let mut s = [None; 5];
-                for x in &mut s {
-                    *x = r.f64()?;
-                }
-                let mut u = [None; 5];
-                for x in &mut u {
-                    *x = r.pair()?.map(|(max, rms)| UltimateBound {
-                        max,
-                        rms: f64::from_bits(rms),
-                    });
-                }
-                settle.push(s);
-                ultimate.push(u);
-            }
-            outcomes.push(RunOutcome {
-                run,
-                settle,
-                ultimate,
-                bound,
-                diverged,
-                clip_fraction,
-            });
+        let corrupt = |message: String| ChunkError::Corrupt { message };
+        let (wire, extra) =
+            postcard::take_from_bytes::<WireChunk>(body).map_err(|e| corrupt(format!("{e}")))?;
+        if !extra.is_empty() {
+            return Err(ChunkError::Trailing { extra: extra.len() });
         }
-        if r.at != bytes.len() {
-            return Err(ChunkError::Trailing {
-                extra: bytes.len() - r.at,
-            });
+        if let Some(r) = wire
+            .runs
+            .iter()
+            .find(|r| r.intervals.len() as u64 != wire.shape.intervals)
+        {
+            return Err(corrupt(format!(
+                "run {} has {} dwell intervals, the chunk's scenario {}",
+                r.run,
+                r.intervals.len(),
+                wire.shape.intervals
+            )));
         }
         Ok(SweepChunk {
-            seed,
-            scenario,
-            shape,
-            outcomes,
+            seed: wire.seed,
+            scenario: wire.scenario,
+            shape: wire.shape,
+            outcomes: wire.runs.into_iter().map(WireRun::outcome).collect(),
         })
-    }
-}
-
-fn put_f64(w: &mut Vec<u8>, v: Option<f64>) {
-    match v {
-        None => w.push(0),
-        Some(x) => {
-            w.push(1);
-            w.extend_from_slice(&x.to_le_bytes());
-        }
-    }
-}
-
-/// An optional (f64, 64 bits) pair: a diverged run's time and agent, a bound's max and RMS.
-fn put_pair(w: &mut Vec<u8>, v: Option<(f64, u64)>) {
-    match v {
-        None => w.push(0),
-        Some((x, y)) => {
-            w.push(1);
-            w.extend_from_slice(&x.to_le_bytes());
-            w.extend_from_slice(&y.to_le_bytes());
-        }
-    }
-}
-
-struct Reader<'a> {
-    bytes: &'a [u8],
-    at: usize,
-}
-
-impl<'a> Reader<'a> {
-    fn truncated(&self) -> ChunkError {
-        ChunkError::Truncated {
-            at: self.bytes.len(),
-        }
-    }
-
-    fn take(&mut self, n: usize) -> Result<&'a [u8], ChunkError> {
-        let end = self.at.checked_add(n).filter(|&e| e <= self.bytes.len());
-        let end = end.ok_or_else(|| self.truncated())?;
-        let out = &self.bytes[self.at..end];
-        self.at = end;
-        Ok(out)
-    }
-
-    fn array<const N: usize>(&mut self) -> Result<[u8; N], ChunkError> {
-        let mut a = [0; N];
-        a.copy_from_slice(self.take(N)?);
-        Ok(a)
-    }
-
-    fn u64(&mut self) -> Result<u64, ChunkError> {
-        self.array().map(u64::from_le_bytes)
-    }
-
-    fn present(&mut self) -> Result<bool, ChunkError> {
-        let at = self.at;
-        match self.array::<1>()? {
-            [0] => Ok(false),
-            [1] => Ok(true),
-            [tag] => Err(ChunkError::Tag { at, tag }),
-        }
-    }
-
-    fn f64(&mut self) -> Result<Option<f64>, ChunkError> {
-        if self.present()? {
-            self.array().map(|b| Some(f64::from_le_bytes(b)))
-        } else {
-            Ok(None)
-        }
-    }
-
-    fn pair(&mut self) -> Result<Option<(f64, u64)>, ChunkError> {
-        if self.present()? {
-            let x = f64::from_le_bytes(self.array()?);
-            Ok(Some((x, self.u64()?)))
-        } else {
-            Ok(None)
-        }
     }
 }
 
@@ -496,10 +419,19 @@ mod tests {
             SweepChunk::from_bytes(b"not a chunk"),
             Err(ChunkError::NotAChunk)
         );
+        for cut in [bytes.len() - 1, 11, 10, 9] {
+            assert!(
+                matches!(
+                    SweepChunk::from_bytes(&bytes[..cut]),
+                    Err(ChunkError::Corrupt { .. })
+                ),
+                "cut at {cut}"
+            );
+        }
         assert_eq!(
-            SweepChunk::from_bytes(&bytes[..bytes.len() - 1]),
-            Err(ChunkError::Truncated {
-                at: bytes.len() - 1
+            SweepChunk::from_bytes(&bytes[..9]),
+            Err(ChunkError::Corrupt {
+                message: "cut short in its format version".into()
             })
         );
         let mut longer = bytes.clone();
@@ -514,15 +446,23 @@ mod tests {
             SweepChunk::from_bytes(&format),
             Err(ChunkError::Format { found: 7 })
         );
-        let mut tag = bytes;
-        let first_tag = 8 + 2 + 8 + 16 + 4 * 8 + 8;
-        tag[first_tag] = 2;
+        // A run whose interval count is not the chunk's.
+        let mut short = chunk(0..2);
+        short.outcomes[1].settle.pop();
+        short.outcomes[1].ultimate.pop();
         assert_eq!(
-            SweepChunk::from_bytes(&tag),
-            Err(ChunkError::Tag {
-                at: first_tag,
-                tag: 2
+            SweepChunk::from_bytes(&short.to_bytes()),
+            Err(ChunkError::Corrupt {
+                message: "run 1 has 1 dwell intervals, the chunk's scenario 2".into()
             })
         );
+        // Every single-byte corruption of the body is an error or a chunk, never a panic.
+        for at in 10..bytes.len() {
+            for byte in [0u8, 1, 2, 0x7f, 0x80, 0xff] {
+                let mut bad = bytes.clone();
+                bad[at] = byte;
+                let _ = SweepChunk::from_bytes(&bad);
+            }
+        }
     }
 }
