@@ -50,7 +50,10 @@ impl Setup {
             .filter(|w| {
                 !matches!(
                     w.assumption,
-                    Assumption::Alpha1 | Assumption::Alpha2 | Assumption::PhysicalInertia
+                    Assumption::Alpha1
+                        | Assumption::Alpha2
+                        | Assumption::PhysicalInertia
+                        | Assumption::JointLimits
                 )
             })
             .cloned()

@@ -515,6 +515,10 @@ fn consequences(broken: &[Warning]) -> Vec<&'static str> {
                 "an inertia that no rigid body has still gives a positive definite H, so Theorem 1 \
                  holds for the model, but the model is no real robot"
             }
+            Assumption::JointLimits => {
+                "the reference leaves a joint's limits: runs ignore the limits (the paper's plant \
+                 has none), a real robot would stop there"
+            }
         };
         if !out.contains(&what) {
             out.push(what);

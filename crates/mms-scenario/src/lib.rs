@@ -41,6 +41,7 @@ mod generated;
 pub mod generators;
 mod imperfections;
 mod initial;
+mod limits;
 mod names;
 mod overrides;
 mod reader;

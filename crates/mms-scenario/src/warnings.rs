@@ -32,6 +32,10 @@ pub enum Assumption {
     /// triangle inequality). Not one of Theorem 1's assumptions: an implausible inertia still
     /// gives a positive definite H, but the model is no real robot.
     PhysicalInertia,
+    /// The reference x0 + η_i stays within the joint limits of each URDF arm (position and
+    /// velocity). Not one of Theorem 1's assumptions (its plant has no limits), but a real
+    /// robot would stop there.
+    JointLimits,
 }
 
 impl fmt::Display for Assumption {
@@ -47,6 +51,7 @@ impl fmt::Display for Assumption {
             Assumption::ExactMeasurement => "exact measurement",
             Assumption::IdealCommunication => "ideal communication",
             Assumption::PhysicalInertia => "physical inertia",
+            Assumption::JointLimits => "joint limits",
         })
     }
 }
@@ -124,6 +129,7 @@ impl Scenario {
             out.extend(imperfection_warnings(imp));
         }
         out.extend(self.inertia_warnings());
+        out.extend(self.joint_limit_warnings());
         out
     }
 

@@ -261,3 +261,59 @@ fn arms_read_from_an_edited_file_differ() {
     write(dir.path(), "arm.urdf", &two_link_urdf([0.01, 0.01, 0.015]));
     assert_ne!(first, arm());
 }
+
+/// Where the reference x0 + η leaves a URDF joint's position range, or the leader's speed a
+/// joint's velocity limit, the scenario warns once per file, joint and kind, with the worst
+/// agent, the instant and the amount; a continuous joint has no position range, and a file
+/// without `<limit>` none at all.
+#[test]
+fn joint_limits_the_reference_passes_are_warnings_naming_file_joint_and_agent() {
+    let dir = tempfile::tempdir().unwrap();
+    let limit = r#"<limit lower="-1" upper="1" effort="10" velocity="0.5"/>"#;
+    let warnings = |text: &str, radius: f64| -> Vec<String> {
+        let path = write(dir.path(), "limited.urdf", text);
+        let mut v = with_arm(json!({"type": "urdf", "path": path}), 2);
+        // A circle of `radius` in (q1, q2) at 0.5 rad/s (speed 0.5·radius), offsets ±0.2 in q2.
+        v["leader"] = json!({"type": "circle", "center": [0.0, 0.0], "radius": radius,
+                             "omega": 0.5, "joints": [0, 1]});
+        let offsets: Vec<Vec<f64>> = (0..6)
+            .map(|i| vec![0.0, if i % 2 == 0 { 0.2 } else { -0.2 }])
+            .collect();
+        v["formations"] = json!([{"offsets": offsets}]);
+        v["simulation"]["duration"] = json!(20.0);
+        Scenario::from_value(v)
+            .unwrap()
+            .warnings()
+            .iter()
+            .map(ToString::to_string)
+            .filter(|w| w.starts_with("joint limits: "))
+            .collect()
+    };
+    // The elbow (q2) carries the limit; the shoulder (q1) is revolute without one.
+    let plain = two_link_urdf([0.01, 0.01, 0.02]);
+    let (shoulder, elbow) = plain.split_at(plain.rfind("</joint>").unwrap());
+    let limited = format!("{shoulder}{limit}{elbow}");
+    // Within: radius 0.5 + offset 0.2 < 1, speed 0.25 < 0.5.
+    assert_eq!(warnings(&limited, 0.5), Vec::<String>::new());
+    // Beyond: radius 1.2 + 0.2 = 1.4 > 1 in q2 (upper and lower), speed 0.6 > 0.5.
+    let w = warnings(&limited, 1.2);
+    assert_eq!(w.len(), 2, "{w:?}");
+    assert!(
+        w[0].contains("limited.urdf: joint \"elbow\" (q2) position: agent 0's reference x0 + η reaches 1.4 rad"),
+        "{w:?}"
+    );
+    assert!(
+        w[0].contains("beyond the joint's upper limit 1 rad by 0.4"),
+        "{w:?}"
+    );
+    assert!(
+        w[1].contains("joint \"elbow\" (q2) velocity: the leader's |v0| reaches 0.6 rad/s"),
+        "{w:?}"
+    );
+    assert!(w[1].contains("above the joint's limit 0.5 rad/s"), "{w:?}");
+    // No <limit> at all: nothing to pass.
+    assert_eq!(
+        warnings(&two_link_urdf([0.01, 0.01, 0.02]), 1.2),
+        Vec::<String>::new()
+    );
+}

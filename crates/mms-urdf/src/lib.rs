@@ -10,9 +10,10 @@
 //! - The root is the one link that is no joint's child; the base is fixed, so the inertia of
 //!   the root link (and of anything fixed to it) is ignored.
 //! - `revolute` and `continuous` joints are the chain's joints, in order from the root;
-//!   `prismatic`, `floating`, `planar` and `spherical` joints are errors. Joint limits,
-//!   `dynamics` (damping, friction), `calibration`, `safety_controller` and `mimic` are
-//!   ignored (a mimic joint is an independent joint here).
+//!   `prismatic`, `floating`, `planar` and `spherical` joints are errors. Joint limits are
+//!   read ([`ChainJoint::limits`], ±∞ where the file gives none) for the loader's warnings,
+//!   not enforced; `dynamics` (damping, friction), `calibration`, `safety_controller` and
+//!   `mimic` are ignored (a mimic joint is an independent joint here).
 //! - A `fixed` joint welds its child to its parent: poses compose
 //!   (origin_parent ∘ origin_child) and the inertias add, expressed in the frame of the moving
 //!   joint before them. A subtree hanging from a link by fixed joints only (a tool flange, a
@@ -198,6 +199,63 @@ pub struct ChainJoint {
     pub origin: Pose<f64>,
     /// The unit rotation axis in the joint frame.
     pub axis: Vector3<f64>,
+    /// The file's `<limit>`, ±∞ where it gives none.
+    pub limits: JointLimits,
+}
+
+/// A joint's limits as the file gives them: ±∞ (or +∞) where it gives none.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct JointLimits {
+    /// Lowest position (rad); −∞ for a `continuous` joint or without `lower` < `upper`.
+    pub lower: f64,
+    /// Highest position (rad); +∞ likewise.
+    pub upper: f64,
+    /// Largest |q̇| (rad/s); +∞ without a `velocity` > 0.
+    pub velocity: f64,
+    /// Largest |τ| (N·m); +∞ without an `effort` > 0.
+    pub effort: f64,
+}
+
+impl JointLimits {
+    /// No limits at all.
+    pub const NONE: JointLimits = JointLimits {
+        lower: f64::NEG_INFINITY,
+        upper: f64::INFINITY,
+        velocity: f64::INFINITY,
+        effort: f64::INFINITY,
+    };
+
+    /// The limits of a moving joint of `kind` as urdf-rs read them. Without a `<limit>`
+    /// urdf-rs gives 0 for all four (before URDF 1.2) or infinities (1.2): a position range
+    /// counts only where `lower` < `upper`, and a rate or effort only where it is > 0.
+    fn of(kind: &urdf_rs::JointType, limit: &urdf_rs::JointLimit) -> JointLimits {
+        let ranged = *kind == urdf_rs::JointType::Revolute
+            && limit.lower.is_finite()
+            && limit.upper.is_finite()
+            && limit.lower < limit.upper;
+        let positive = |x: f64| {
+            if x > 0.0 && !x.is_nan() {
+                x
+            } else {
+                f64::INFINITY
+            }
+        };
+        JointLimits {
+            lower: if ranged {
+                limit.lower
+            } else {
+                f64::NEG_INFINITY
+            },
+            upper: if ranged { limit.upper } else { f64::INFINITY },
+            velocity: positive(limit.velocity),
+            effort: positive(limit.effort),
+        }
+    }
+
+    /// Whether the position range is bounded.
+    pub fn has_range(&self) -> bool {
+        self.lower.is_finite() && self.upper.is_finite()
+    }
 }
 
 /// One moving body of the chain: the link after a moving joint with every link welded to it.
@@ -535,6 +593,7 @@ impl UrdfChain {
                 name: joint.name.clone(),
                 origin,
                 axis: axis / norm,
+                limits: JointLimits::of(&joint.joint_type, &joint.limit),
             });
             if let Some(done) = body.take() {
                 bodies.push(finish(done)?);

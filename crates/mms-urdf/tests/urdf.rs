@@ -581,3 +581,31 @@ fn moments_that_no_rigid_body_has_are_listed_and_the_chain_still_reads() {
             .is_empty()
     );
 }
+
+/// A moving joint's `<limit>` is read as the file gives it; a continuous joint has no
+/// position range, and a joint without `<limit>` (urdf-rs reads zeros before URDF 1.2) has
+/// no limit at all.
+#[test]
+fn joint_limits_are_read_with_infinities_where_the_file_gives_none() {
+    let arm = Planar2::<f64>::uniform();
+    let text = planar2_urdf(&arm, &[]);
+    let chain: UrdfChain = text.parse().unwrap();
+    let l = chain.joints[0].limits;
+    assert_eq!(
+        (l.lower, l.upper, l.velocity, l.effort),
+        (-3.0, 3.0, 5.0, 10.0)
+    );
+    assert!(l.has_range());
+    let continuous: UrdfChain = text.replacen("revolute", "continuous", 1).parse().unwrap();
+    let l = continuous.joints[0].limits;
+    assert_eq!((l.lower, l.upper), (f64::NEG_INFINITY, f64::INFINITY));
+    assert!(!l.has_range() && l.velocity == 5.0);
+    let bare: UrdfChain = text
+        .replace(
+            r#"<limit lower="-3" upper="3" effort="10" velocity="5"/>"#,
+            "",
+        )
+        .parse()
+        .unwrap();
+    assert_eq!(bare.joints[1].limits, mms_urdf::JointLimits::NONE);
+}
