@@ -463,3 +463,23 @@ def test_inertia_no_rigid_body_has_is_read_with_a_warning(tmp_path):
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         mms.Arm.from_urdf(good)
+
+
+def test_joint_names_and_limits_are_the_files():
+    """A URDF arm's joints carry the file's names and <limit>s, parsed here independently
+    with the standard library's XML reader; a planar arm's joints are named and unlimited."""
+    import xml.etree.ElementTree as ET
+
+    arm = mms.Arm.from_urdf(PANDA)
+    root = ET.parse(PANDA).getroot()
+    moving = [j for j in root.iter("joint") if j.get("type") in ("revolute", "continuous")]
+    assert arm.joint_names == [j.get("name") for j in moving]
+    limits = arm.limits
+    assert set(limits) == {"lower", "upper", "velocity", "effort"}
+    for key in limits:
+        assert limits[key].dtype == np.float64 and limits[key].shape == (7,)
+        want = [float(j.find("limit").get(key)) for j in moving]
+        np.testing.assert_array_equal(limits[key], want)
+    planar = mms.Arm.planar2()
+    assert planar.joint_names == ["joint 1", "joint 2"]
+    assert np.all(np.isinf(planar.limits["upper"])) and np.all(planar.limits["lower"] < 0)

@@ -5,7 +5,7 @@ use crate::exit_codes::ExitCode;
 use crate::load;
 use crate::table::instant;
 use anyhow::Result;
-use mms_scenario::Facts;
+use mms_scenario::{Facts, JointFacts, agent_list, num};
 use std::fmt::Write as _;
 use std::io::Write;
 
@@ -41,6 +41,28 @@ fn fixed(x: f64, decimals: usize) -> String {
     }
 }
 
+/// A joint's limits as text: `[-2.9, 2.9] rad, |q̇| ≤ 2.175 rad/s, |τ| ≤ 87 N·m`, each
+/// part `no …` where the file gives none.
+fn limits(j: &JointFacts) -> String {
+    let range = if j.lower.is_finite() && j.upper.is_finite() {
+        format!("[{}, {}] rad", num(j.lower), num(j.upper))
+    } else {
+        "no position limits".to_owned()
+    };
+    let bound = |x: f64, what: &str, unit: &str| {
+        if x.is_finite() {
+            format!("{what} ≤ {} {unit}", num(x))
+        } else {
+            format!("no {what} limit")
+        }
+    };
+    format!(
+        "{range}, {}, {}",
+        bound(j.velocity, "|q̇|", "rad/s"),
+        bound(j.effort, "|τ|", "N·m")
+    )
+}
+
 /// The facts as text.
 fn describe(f: &Facts, description: &str) -> String {
     let mut out = String::new();
@@ -49,6 +71,18 @@ fn describe(f: &Facts, description: &str) -> String {
         let _ = writeln!(out, "  {description}");
     }
     let _ = writeln!(out, "agents n = {}, joints m = {}", f.n, f.m);
+    for arm in &f.urdf_arms {
+        let _ = writeln!(
+            out,
+            "arm of agents {}: {} (robot \"{}\"), joints from the base (limits from the file):",
+            agent_list(&arm.agents),
+            arm.path,
+            arm.robot
+        );
+        for (k, j) in arm.joints.iter().enumerate() {
+            let _ = writeln!(out, "  q{} {}: {}", k + 1, j.name, limits(j));
+        }
+    }
     let _ = writeln!(
         out,
         "controller: α1 = {}, α2 = {} (Theorem 1 wants 2α1/(α1+1) = {:.6}), β = {}",

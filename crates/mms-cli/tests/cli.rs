@@ -427,6 +427,30 @@ fn validate_prints_facts() {
     );
 }
 
+/// A URDF team's arm is listed with the file's joints and limits, in text and JSON (null
+/// where the file gives none); the paper's planar team lists none.
+#[test]
+fn validate_lists_the_urdf_joints_with_their_limits() {
+    let ur5 = paper().with_file_name("ur5-team.json");
+    let text = String::from_utf8(mms().arg("validate").arg(&ur5).stdout_ok()).unwrap();
+    for needle in [
+        "arm of agents [0, 1, 2, 3, 4, 5]: ",
+        "ur5.urdf (robot \"ur5\"), joints from the base",
+        "  q1 shoulder_pan_joint: [-6.283, 6.283] rad, |q̇| ≤ 3.15 rad/s, |τ| ≤ 150 N·m",
+        "  q6 wrist_3_joint: ",
+    ] {
+        assert!(text.contains(needle), "validate lacks {needle:?}:\n{text}");
+    }
+    let v: Value =
+        serde_json::from_slice(&mms().arg("validate").arg(&ur5).arg("--json").stdout_ok()).unwrap();
+    let joints = v["urdf_arms"][0]["joints"].as_array().unwrap();
+    assert_eq!(joints.len(), 6);
+    assert_eq!(joints[0]["name"], "shoulder_pan_joint");
+    assert_eq!(joints[0]["effort"], 150.0);
+    let paper = String::from_utf8(mms().arg("validate").arg(paper()).stdout_ok()).unwrap();
+    assert!(!paper.contains("arm of agents"), "{paper}");
+}
+
 #[test]
 fn validate_warns_but_succeeds() {
     // Corollary 1: agent 1 unpinned breaks A1, a warning, not an error.

@@ -340,6 +340,34 @@ impl PyArm {
         self.m()
     }
 
+    /// The joints' names from the base out: a URDF arm's from its file, a planar arm's
+    /// `"joint 1"` … `"joint m"`.
+    #[getter]
+    fn joint_names(&self) -> Vec<String> {
+        self.spec
+            .joint_table()
+            .into_iter()
+            .map(|(name, _)| name)
+            .collect()
+    }
+
+    /// The joints' limits as the URDF file gives them: a dict of float64 arrays of shape (m,),
+    /// `"lower"` and `"upper"` (rad), `"velocity"` (rad/s) and `"effort"` (N·m); ±inf where the
+    /// file gives none (always, for a planar arm). mms does not enforce them.
+    #[getter]
+    fn limits<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let table = self.spec.joint_table();
+        let column = |f: fn(&mms_scenario::JointLimits) -> f64| {
+            PyArray1::from_vec(py, table.iter().map(|(_, l)| f(l)).collect())
+        };
+        let out = PyDict::new(py);
+        out.set_item("lower", column(|l| l.lower))?;
+        out.set_item("upper", column(|l| l.upper))?;
+        out.set_item("velocity", column(|l| l.velocity))?;
+        out.set_item("effort", column(|l| l.effort))?;
+        Ok(out)
+    }
+
     /// `"planar2"`, `"planar"` or `"urdf"`.
     #[getter]
     fn kind(&self) -> &'static str {

@@ -6,7 +6,7 @@
 use mms_core::{
     Manipulator, Matrix, Planar2, PlanarArm, PlanarLink, Real, RigidInertia, SerialArm, Vector,
 };
-use mms_urdf::UrdfChain;
+use mms_urdf::{JointLimits, UrdfChain};
 use nalgebra::{Matrix3, Vector3};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -92,6 +92,22 @@ impl ArmSpec {
             ArmSpec::Planar2(_) => 2,
             ArmSpec::Planar { links, .. } => links.len(),
             ArmSpec::Urdf { chain, .. } => chain.0.dof(),
+        }
+    }
+
+    /// Each joint's name and limits, from the base out: a URDF arm's as its file gives them
+    /// (±∞ where it gives none); a planar arm's joints are `joint 1` … `joint m`, unlimited.
+    pub fn joint_table(&self) -> Vec<(String, JointLimits)> {
+        match self {
+            ArmSpec::Urdf { chain, .. } => chain
+                .0
+                .joints
+                .iter()
+                .map(|j| (j.name.clone(), j.limits))
+                .collect(),
+            _ => (1..=self.joints())
+                .map(|k| (format!("joint {k}"), JointLimits::NONE))
+                .collect(),
         }
     }
 

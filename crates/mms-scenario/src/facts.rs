@@ -2,6 +2,7 @@
 //! intervals with their unreachable agents and eig(L + diag P), sup‖ȧ0‖ against β, the
 //! dwell intervals, and the estimator's settling bound T_f of docs/model.md#estimator-bound.
 
+use crate::arm::ArmSpec;
 use crate::initial::vectors;
 use crate::spec::{InitialValueSpec, Scenario};
 use crate::warnings::Warning;
@@ -148,8 +149,39 @@ pub struct Facts {
     /// Whether `worst_estimator_bound` is exact (explicit `initial.a`, or the maximum of V0
     /// over all vertices of the box) or an upper bound (½ λmax Σ of the farthest corner).
     pub worst_estimator_bound_exact: bool,
+    /// The team's URDF arms, one entry per distinct arm: which agents carry it and its
+    /// joints with their limits (planar arms have none and are not listed).
+    pub urdf_arms: Vec<UrdfArmFacts>,
     /// The assumption warnings, as text.
     pub warnings: Vec<String>,
+}
+
+/// One URDF arm of the team.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct UrdfArmFacts {
+    /// The agents carrying it, ascending.
+    pub agents: Vec<usize>,
+    /// The file (absolute).
+    pub path: String,
+    /// The robot's name in the file.
+    pub robot: String,
+    /// Its moving joints from the base out.
+    pub joints: Vec<JointFacts>,
+}
+
+/// A joint's name and limits (`null` in JSON, ±∞ in Rust, where the file gives none).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct JointFacts {
+    /// The URDF joint name.
+    pub name: String,
+    /// Lowest position (rad).
+    pub lower: f64,
+    /// Highest position (rad).
+    pub upper: f64,
+    /// Largest |q̇| (rad/s).
+    pub velocity: f64,
+    /// Largest |τ| (N·m).
+    pub effort: f64,
 }
 
 /// Exact vertex enumeration of the box when n is at most this (2^n vertices per joint).
@@ -345,8 +377,49 @@ impl Scenario {
             dwell_intervals: self.dwell_intervals(),
             worst_estimator_bound,
             worst_estimator_bound_exact,
+            urdf_arms: self.urdf_arms(),
             warnings: self.warnings().iter().map(Warning::to_string).collect(),
         }
+    }
+
+    /// The distinct URDF arms of the team and who carries them, in order of first agent.
+    fn urdf_arms(&self) -> Vec<UrdfArmFacts> {
+        let mut groups: Vec<(&ArmSpec, Vec<usize>)> = Vec::new();
+        for i in 0..self.agents() {
+            let arm = self.agents.arm(i);
+            if !matches!(arm, ArmSpec::Urdf { .. }) {
+                continue;
+            }
+            match groups.iter_mut().find(|(a, _)| *a == arm) {
+                Some((_, agents)) => agents.push(i),
+                None => groups.push((arm, vec![i])),
+            }
+        }
+        groups
+            .into_iter()
+            .filter_map(|(arm, agents)| {
+                let ArmSpec::Urdf { path, chain, .. } = arm else {
+                    return None;
+                };
+                let joints = arm
+                    .joint_table()
+                    .into_iter()
+                    .map(|(name, l)| JointFacts {
+                        name,
+                        lower: l.lower,
+                        upper: l.upper,
+                        velocity: l.velocity,
+                        effort: l.effort,
+                    })
+                    .collect();
+                Some(UrdfArmFacts {
+                    agents,
+                    path: path.display().to_string(),
+                    robot: chain.0.name.clone(),
+                    joints,
+                })
+            })
+            .collect()
     }
 }
 

@@ -55,13 +55,14 @@ pub use arm::{
 };
 pub use build::vector;
 pub use error::ScenarioError;
-pub use facts::{BoundSetup, DwellInterval, Facts, GraphFacts};
+pub use facts::{BoundSetup, DwellInterval, Facts, GraphFacts, JointFacts, UrdfArmFacts};
 pub use generated::MAX_GENERATED_EDGES;
 pub use imperfections::{
     DisturbanceKind, DisturbanceSpec, ImperfectionsSpec, MismatchSpec, NoiseSpec, PlantSpec,
     TorqueLimitSpec,
 };
 pub use initial::{InitialState, flatten, vectors};
+pub use mms_urdf::JointLimits;
 pub use names::{name_of, variants};
 pub use overrides::{canonical_path, override_value};
 pub use reader::num;
