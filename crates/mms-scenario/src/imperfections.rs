@@ -49,13 +49,25 @@ pub struct MismatchSpec {
 }
 
 /// `imperfections.torque_limit`.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-#[serde(untagged)]
+#[derive(Clone, Debug, PartialEq)]
 pub enum TorqueLimitSpec {
     /// One τmax per joint for every agent.
     Same(Vec<f64>),
     /// Per agent, one τmax per joint.
     PerAgent(Vec<Vec<f64>>),
+    /// `"urdf"`: per agent, the effort limits of its true arm's URDF file (the plant's arm
+    /// where `imperfections.plant` gives one, else the agent's), read at load time.
+    Urdf(Vec<Vec<f64>>),
+}
+
+impl Serialize for TorqueLimitSpec {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            TorqueLimitSpec::Same(v) => v.serialize(s),
+            TorqueLimitSpec::PerAgent(rows) => rows.serialize(s),
+            TorqueLimitSpec::Urdf(_) => s.serialize_str("urdf"),
+        }
+    }
 }
 
 impl TorqueLimitSpec {
@@ -63,7 +75,9 @@ impl TorqueLimitSpec {
     pub fn of(&self, i: usize) -> Option<&[f64]> {
         match self {
             TorqueLimitSpec::Same(v) => Some(v),
-            TorqueLimitSpec::PerAgent(rows) => rows.get(i).map(Vec::as_slice),
+            TorqueLimitSpec::PerAgent(rows) | TorqueLimitSpec::Urdf(rows) => {
+                rows.get(i).map(Vec::as_slice)
+            }
         }
     }
 }

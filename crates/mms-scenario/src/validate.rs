@@ -38,7 +38,7 @@ pub(crate) fn scenario(value: &Value, base: &Path) -> Result<Scenario> {
     let sweep = sweep(&top.req("sweep")?)?;
     let imperfections = top
         .opt("imperfections")
-        .map(|node| imperfections(&node, n, m, base))
+        .map(|node| imperfections(&node, &agents, base))
         .transpose()?;
     Ok(Scenario {
         name,
@@ -596,7 +596,45 @@ fn unhandled(node: &Node<'_>, name: &str) -> ScenarioError {
 }
 
 /// `imperfections` (docs/scenario.md#imperfections): every key optional; vectors in R^m.
-fn imperfections(node: &Node<'_>, n: usize, m: usize, base: &Path) -> Result<ImperfectionsSpec> {
+/// `torque_limit: "urdf"`: per agent, the `effort` limits of its true arm's URDF file (the
+/// plant's arm if `plant` gives one, else the agent's); an error naming the agent, or the
+/// file and joint, where there is no such limit.
+fn urdf_effort_limits(
+    node: &Node<'_>,
+    agents: &AgentsSpec,
+    plant: Option<&PlantSpec>,
+) -> Result<Vec<Vec<f64>>> {
+    (0..agents.count)
+        .map(|i| {
+            let arm = match plant.and_then(|p| p.team.as_ref()) {
+                Some(Team::Same(a)) => a,
+                Some(Team::PerAgent(arms)) => &arms[i],
+                None => agents.arm(i),
+            };
+            let ArmSpec::Urdf { path, .. } = arm else {
+                return Err(node.inconsistent(format!(
+                    "\"urdf\" takes the effort limits of URDF files, and agent {i}'s arm is not a urdf arm"
+                )));
+            };
+            arm.joint_table()
+                .into_iter()
+                .map(|(name, l)| {
+                    if l.effort.is_finite() {
+                        Ok(l.effort)
+                    } else {
+                        Err(node.inconsistent(format!(
+                            "\"urdf\": {}: joint \"{name}\" has no effort limit (<limit effort> > 0)",
+                            path.display()
+                        )))
+                    }
+                })
+                .collect()
+        })
+        .collect()
+}
+
+fn imperfections(node: &Node<'_>, agents: &AgentsSpec, base: &Path) -> Result<ImperfectionsSpec> {
+    let (n, m) = (agents.count, agents.joints());
     let obj = node.object(schema::IMPERFECTIONS)?;
     let plant = match obj.opt("plant") {
         None => None,
@@ -640,6 +678,19 @@ fn imperfections(node: &Node<'_>, n: usize, m: usize, base: &Path) -> Result<Imp
     };
     let torque_limit = match obj.opt("torque_limit") {
         None => None,
+        Some(t) if matches!(t.value, Value::String(_)) => {
+            if t.string()? != "urdf" {
+                return Err(t.range_error(format!(
+                    "expected \"urdf\" (the files' effort limits), {m} numbers or {n} rows, got \"{}\"",
+                    t.string()?
+                )));
+            }
+            Some(TorqueLimitSpec::Urdf(urdf_effort_limits(
+                &t,
+                agents,
+                plant.as_ref(),
+            )?))
+        }
         Some(t) => {
             let items = t.array()?;
             if items

@@ -101,3 +101,35 @@ fn each_imperfection_names_the_assumption_it_breaks() {
     assert!(neutral.warnings().is_empty());
     assert!(neutral.imperfections.unwrap().is_neutral());
 }
+
+/// `torque_limit: "urdf"` clips each agent's torques at its URDF file's effort limits, keeps
+/// its short form in the canonical JSON, and is an error naming the agent or the joint where
+/// an arm has no such limit.
+#[test]
+fn torque_limit_urdf_takes_the_files_effort_limits() {
+    let ur5 =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/ur5-team.json");
+    let set = ["imperfections={\"torque_limit\": \"urdf\"}".to_owned()];
+    let s = Scenario::from_path_with_overrides(&ur5, &set).unwrap();
+    let limit = s
+        .imperfections
+        .as_ref()
+        .unwrap()
+        .torque_limit
+        .as_ref()
+        .unwrap();
+    for i in 0..6 {
+        assert_eq!(
+            limit.of(i).unwrap(),
+            [150.0, 150.0, 150.0, 28.0, 28.0, 28.0]
+        );
+    }
+    assert_eq!(s.to_value()["imperfections"]["torque_limit"], "urdf");
+    assert_eq!(Scenario::from_value(s.to_value()).unwrap(), s);
+    // The paper's planar arms have no file to take limits from.
+    let e = error("imperfections={\"torque_limit\": \"urdf\"}");
+    assert!(e.contains("imperfections.torque_limit"), "{e}");
+    assert!(e.contains("agent 0's arm is not a urdf arm"), "{e}");
+    let e = error("imperfections={\"torque_limit\": \"file\"}");
+    assert!(e.contains("expected \"urdf\""), "{e}");
+}
