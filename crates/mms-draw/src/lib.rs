@@ -15,7 +15,7 @@
 //!
 //! The animation and the figures of `mms-cli simulate --plot` draw their bitmaps' wide lines
 //! through [`RoundJoins`] (round joins: plotters' own leave a spike where a line folds back
-//! sharply), their series with [`series`] (clipped to the plot area) and their tick labels
+//! sharply), their series with [`series()`] (clipped to the plot area) and their tick labels
 //! with [`tick_format`]; the figures place text beside points with [`place_labels`].
 #![warn(missing_docs)]
 
