@@ -14,10 +14,39 @@ pub struct RoundJoins<B>(pub B);
 /// The pixels whose centres (at integer coordinates) lie within (`width` + 1) / 2 of the
 /// polyline `path` (a line as heavy as plotters' own: a horizontal line of width w is
 /// w + 1 rows), with round joins and butt ends (as plotters' and SVG's), each once, sorted
-/// by row. A path of one point, or of one point repeated, has no pixels.
-fn stroke_pixels(path: &[BackendCoord], width: u32) -> Vec<(i32, i32)> {
+/// by row, within the image of `size` (the others could not be drawn). A path of one point,
+/// or of one point repeated, has no pixels.
+fn stroke_pixels(path: &[BackendCoord], width: u32, size: (u32, u32)) -> Vec<(i32, i32)> {
     let r = (f64::from(width) + 1.0) / 2.0;
-    let mut out: Vec<(i32, i32)> = Vec::new();
+    let mut path = path.to_vec();
+    path.dedup();
+    let Some(&first) = path.first() else {
+        return Vec::new();
+    };
+    if size.0 == 0 || size.1 == 0 {
+        return Vec::new();
+    }
+    // One bit per pixel of the path's bounding box widened by r, so that each pixel is
+    // marked once however many segments and joins cover it, and read back row by row (a
+    // long series has millions of candidate pixels: sorting them cost 4× the drawing).
+    let reach = r.ceil() as i32 + 1;
+    let (mut lo, mut hi) = (first, first);
+    for p in &path {
+        lo = (lo.0.min(p.0), lo.1.min(p.1));
+        hi = (hi.0.max(p.0), hi.1.max(p.1));
+    }
+    let clamp = |v: i32, end: u32| i64::from(v).clamp(0, i64::from(end) - 1);
+    let (x_min, y_min) = (
+        clamp(lo.0.saturating_sub(reach), size.0),
+        clamp(lo.1.saturating_sub(reach), size.1),
+    );
+    let (x_max, y_max) = (
+        clamp(hi.0.saturating_add(reach), size.0),
+        clamp(hi.1.saturating_add(reach), size.1),
+    );
+    let columns = (x_max - x_min + 1) as usize;
+    let rows = (y_max - y_min + 1) as usize;
+    let mut marked = vec![0u64; (columns * rows).div_ceil(64)];
     let point = |p: BackendCoord| (f64::from(p.0), f64::from(p.1));
     // The pixels within r of the segment a–b; with `butt`, only those beside it (not
     // beyond its ends). a == b: the disc around a.
@@ -45,8 +74,11 @@ fn stroke_pixels(path: &[BackendCoord], width: u32) -> Vec<(i32, i32)> {
                 if !butt || (0.0..=1.0).contains(&t) {
                     let t = t.clamp(0.0, 1.0);
                     let (ex, ey) = (x - (a.0 + t * dx), y - (a.1 + t * dy));
-                    if ex * ex + ey * ey <= r * r {
-                        out.push((y as i32, x as i32));
+                    let (px, py) = (x as i64, y as i64);
+                    let inside = (x_min..=x_max).contains(&px) && (y_min..=y_max).contains(&py);
+                    if inside && ex * ex + ey * ey <= r * r {
+                        let at = (py - y_min) as usize * columns + (px - x_min) as usize;
+                        marked[at / 64] |= 1 << (at % 64);
                     }
                 }
                 x += 1.0;
@@ -54,8 +86,6 @@ fn stroke_pixels(path: &[BackendCoord], width: u32) -> Vec<(i32, i32)> {
             y += 1.0;
         }
     };
-    let mut path = path.to_vec();
-    path.dedup();
     for w in path.windows(2) {
         mark(point(w[0]), point(w[1]), true);
     }
@@ -63,9 +93,20 @@ fn stroke_pixels(path: &[BackendCoord], width: u32) -> Vec<(i32, i32)> {
     for &c in path.iter().skip(1).take(path.len().saturating_sub(2)) {
         mark(point(c), point(c), false);
     }
-    out.sort_unstable();
-    out.dedup();
-    out.into_iter().map(|(y, x)| (x, y)).collect()
+    let mut out = Vec::new();
+    for (word, bits) in marked.iter().enumerate() {
+        let mut bits = *bits;
+        while bits != 0 {
+            let at = word * 64 + bits.trailing_zeros() as usize;
+            bits &= bits - 1;
+            let (row, column) = (at / columns, at % columns);
+            out.push((
+                (x_min as usize + column) as i32,
+                (y_min as usize + row) as i32,
+            ));
+        }
+    }
+    out
 }
 
 impl<B: DrawingBackend> DrawingBackend for RoundJoins<B> {
@@ -123,7 +164,7 @@ impl<B: DrawingBackend> DrawingBackend for RoundJoins<B> {
             return Ok(());
         }
         let path: Vec<BackendCoord> = path.into_iter().collect();
-        for p in stroke_pixels(&path, style.stroke_width()) {
+        for p in stroke_pixels(&path, style.stroke_width(), self.0.get_size()) {
             self.0.draw_pixel(p, color)?;
         }
         Ok(())
@@ -211,7 +252,21 @@ mod tests {
         }
         assert!(painted > 150, "{painted}");
         // Each pixel once, within (width + 1) / 2 of the path.
-        let pixels = stroke_pixels(&path, width);
+        let pixels = stroke_pixels(&path, width, (w, h));
         assert_eq!(pixels.len(), painted);
+    }
+
+    /// Pixels beyond the image are not marked (nor allocated for): a horizontal line from
+    /// far outside across a 100 × 100 image is its 100 columns × 3 rows (width 2).
+    #[test]
+    fn pixels_beyond_the_image_are_left_out() {
+        let pixels = stroke_pixels(&[(-50_000, 10), (500_000, 10)], 2, (100, 100));
+        assert_eq!(pixels.len(), 100 * 3);
+        assert!(
+            pixels
+                .iter()
+                .all(|&(x, y)| (0..100).contains(&x) && (9..=11).contains(&y))
+        );
+        assert!(stroke_pixels(&[(0, 0), (5, 5)], 3, (0, 0)).is_empty());
     }
 }
