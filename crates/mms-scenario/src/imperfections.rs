@@ -124,10 +124,7 @@ impl ImperfectionsSpec {
 
     /// The true arm of agent i as given (before any mismatch): `plant.arm(s)`, if given.
     pub fn plant_arm(&self, i: usize) -> Option<&ArmSpec> {
-        match self.plant.as_ref()?.team.as_ref()? {
-            Team::Same(a) => Some(a),
-            Team::PerAgent(arms) => arms.get(i),
-        }
+        self.plant.as_ref()?.team.as_ref()?.arm(i)
     }
 
     /// The plant differs from the nominal arms (true arms given, or r > 0).

@@ -68,6 +68,16 @@ pub enum Team {
     PerAgent(Vec<ArmSpec>),
 }
 
+impl Team {
+    /// Agent i's arm (`None` past the end of a per-agent list).
+    pub fn arm(&self, i: usize) -> Option<&ArmSpec> {
+        match self {
+            Team::Same(a) => Some(a),
+            Team::PerAgent(arms) => arms.get(i),
+        }
+    }
+}
+
 impl AgentsSpec {
     /// Agent i's arm.
     pub fn arm(&self, i: usize) -> &ArmSpec {

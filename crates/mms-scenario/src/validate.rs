@@ -606,11 +606,8 @@ fn urdf_effort_limits(
 ) -> Result<Vec<Vec<f64>>> {
     (0..agents.count)
         .map(|i| {
-            let arm = match plant.and_then(|p| p.team.as_ref()) {
-                Some(Team::Same(a)) => a,
-                Some(Team::PerAgent(arms)) => &arms[i],
-                None => agents.arm(i),
-            };
+            let true_arm = plant.and_then(|p| p.team.as_ref()?.arm(i));
+            let arm = true_arm.unwrap_or_else(|| agents.arm(i));
             let ArmSpec::Urdf { path, .. } = arm else {
                 return Err(node.inconsistent(format!(
                     "\"urdf\" takes the effort limits of URDF files, and agent {i}'s arm is not a urdf arm"
@@ -641,17 +638,13 @@ fn imperfections(node: &Node<'_>, agents: &AgentsSpec, base: &Path) -> Result<Im
         Some(p) => {
             let o = p.object(schema::PLANT)?;
             let team = team(&o, &p, n, &["arm", "arms"], base)?;
-            if let Some(t) = &team {
-                let first = match t {
-                    Team::Same(a) => a,
-                    Team::PerAgent(arms) => &arms[0],
-                };
-                if first.joints() != m {
-                    return Err(p.inconsistent(format!(
-                        "the true arm has {} joints, the nominal arms {m}",
-                        first.joints()
-                    )));
-                }
+            if let Some(first) = team.as_ref().and_then(|t| t.arm(0))
+                && first.joints() != m
+            {
+                return Err(p.inconsistent(format!(
+                    "the true arm has {} joints, the nominal arms {m}",
+                    first.joints()
+                )));
             }
             let mismatch = match o.opt("mismatch") {
                 None => None,
