@@ -117,16 +117,36 @@ impl PlantArm<2> for Planar2<f64> {
 }
 
 /// The lane vector types of an instruction set: a pack of 4 and one of 8 runs. (AVX-512's
-/// packs of 4 run AVX2's kernels: 4 lanes fill one AVX2 register.)
+/// packs of 4 run AVX2's kernels: 4 lanes fill one AVX2 register.) An instruction set
+/// without packs has plain `f64` for both, and its runs go one at a time.
 pub(crate) trait Widths: Simd {
     /// 4 lanes.
     type Four: Real;
     /// 8 lanes.
     type Eight: Real;
 }
+/// On x86-64 the portable baseline (SSE2) runs one run at a time: every x86-64 CPU with
+/// packs worth having has AVX2, and lanes of two `f64` would cost every arm and joint
+/// count two more compiled periods for no user.
+#[cfg(target_arch = "x86_64")]
+impl Widths for Portable {
+    type Four = f64;
+    type Eight = f64;
+}
+/// Elsewhere (aarch64's NEON, say) the portable lanes are the only packs there are.
+#[cfg(not(target_arch = "x86_64"))]
 impl Widths for Portable {
     type Four = F64x4<Portable>;
     type Eight = F64x8<Portable>;
+}
+
+/// The widest pack no wider than `lanes` that instruction set `S` runs.
+fn widest<S: Widths>(lanes: Lanes) -> Lanes {
+    if <S::Eight as Real>::LANES == 1 {
+        Lanes::One
+    } else {
+        lanes
+    }
 }
 impl Widths for Avx2 {
     type Four = F64x4<Avx2>;
@@ -324,7 +344,7 @@ impl<A: PlantArm<M>, const M: usize, S: Widths> Runner for Typed<A, M, S> {
         cancel: &AtomicBool,
     ) -> Option<Vec<RunOutcome>> {
         // A pack no wider than its runs: lanes past the last run would be work thrown away.
-        let lanes = match (runs.end - runs.start, lanes) {
+        let lanes = match (runs.end - runs.start, widest::<S>(lanes)) {
             (0..=1, _) => Lanes::One,
             (2..=4, Lanes::Eight) => Lanes::Four,
             _ => lanes,
@@ -372,7 +392,7 @@ impl<A: PlantArm<M>, const M: usize, S: Widths> Runner for Typed<A, M, S> {
     }
 
     fn in_lanes(&self) -> bool {
-        self.packs.is_some()
+        self.packs.is_some() && widest::<S>(Lanes::Eight) != Lanes::One
     }
 
     // Batches: R runs stepped together (`mms.Batch`).
@@ -393,7 +413,7 @@ impl<A: PlantArm<M>, const M: usize, S: Widths> Runner for Typed<A, M, S> {
                 (&p.one, LaneBatch::step),
                 (&p.four, LaneBatch::step),
                 (&p.eight, LaneBatch::step),
-                lanes,
+                widest::<S>(lanes),
                 &initial,
             ),
             None => runs

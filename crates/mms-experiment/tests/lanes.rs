@@ -62,14 +62,16 @@ fn same_for_every_width(experiment: &Experiment, runs: u64) -> serde_json::Value
 }
 
 /// What a sweep of `lanes` lanes runs in: that width in `isa` where the scenario goes in
-/// lanes (an ideal one), one run at a time in the portable build otherwise.
+/// lanes (an ideal one) and `isa` has packs (on x86-64 the portable build has none), one
+/// run at a time in the portable build otherwise.
 fn expected_run(experiment: &Experiment, lanes: Lanes, isa: Isa) -> (Lanes, Isa) {
     let ideal = experiment
         .scenario()
         .imperfections
         .as_ref()
         .is_none_or(|i| i.is_neutral());
-    if ideal && lanes != Lanes::One {
+    let packs = !(isa == Isa::Portable && cfg!(target_arch = "x86_64"));
+    if ideal && packs && lanes != Lanes::One {
         (lanes, isa)
     } else {
         (Lanes::One, Isa::Portable)
@@ -146,8 +148,9 @@ fn the_timing_names_the_instruction_set_that_ran() {
     for isa in Isa::ALL.into_iter().filter(|i| i.is_supported()) {
         let e = Experiment::new_in(sc.clone(), isa);
         let s = summary_with_timing(&e, 8, Lanes::Eight);
-        assert_eq!(s["timing"]["lanes"], 8);
-        assert_eq!(s["timing"]["isa"], isa.name());
+        let (lanes, ran) = expected_run(&e, Lanes::Eight, isa);
+        assert_eq!(s["timing"]["lanes"], lanes.count());
+        assert_eq!(s["timing"]["isa"], ran.name());
     }
 }
 
