@@ -70,11 +70,21 @@ pub enum ArmError {
         /// The mass given.
         mass: f64,
     },
-    /// A link's rotational inertia (or a planar link's scalar inertia) that is not
-    /// symmetric positive definite.
+    /// A planar link's scalar inertia that is not > 0.
     InertiaNotPositiveDefinite {
         /// 1-based link index.
         link: usize,
+    },
+    /// A serial link's rotational inertia that is not symmetric positive semi-definite.
+    InertiaNotPositiveSemidefinite {
+        /// 1-based link index.
+        link: usize,
+    },
+    /// A mass matrix H(0) that is not positive definite: joint `joint` moves no mass or
+    /// inertia that the joints before it do not already move (its leading pivot is 0).
+    SingularMassMatrix {
+        /// 1-based joint index.
+        joint: usize,
     },
     /// A planar link of negative length.
     NegativeLength {
@@ -118,6 +128,14 @@ impl fmt::Display for ArmError {
             ArmError::InertiaNotPositiveDefinite { link } => {
                 write!(out, "link {link}: inertia is not positive definite")
             }
+            ArmError::InertiaNotPositiveSemidefinite { link } => {
+                write!(out, "link {link}: inertia is not positive semi-definite")
+            }
+            ArmError::SingularMassMatrix { joint } => write!(
+                out,
+                "joint {joint}: the mass matrix H(0) is singular (the joint moves no mass or \
+                 inertia that the joints before it do not)"
+            ),
             ArmError::NegativeLength { link, length } => {
                 write!(out, "link {link}: length must be >= 0, got {length}")
             }
@@ -205,13 +223,40 @@ fn aligning_rotation(axis: &Vector3<f64>) -> Matrix3<f64> {
     Matrix3::from_columns(&[u, w, *axis])
 }
 
+/// The first joint whose LDLᵀ pivot of the symmetric `h` is not above 10⁻¹² of its
+/// largest diagonal entry (`h` is then not positive definite), if any.
+fn singular_pivot<const M: usize>(h: &Matrix<f64, M>) -> Option<usize> {
+    let scale = (0..M).fold(0.0_f64, |acc, k| acc.max(h[(k, k)].abs()));
+    let mut l = *h;
+    for j in 0..M {
+        let mut d = l[(j, j)];
+        for k in 0..j {
+            d -= l[(j, k)] * l[(j, k)] * l[(k, k)];
+        }
+        if d.is_nan() || d <= 1e-12 * scale {
+            return Some(j);
+        }
+        l[(j, j)] = d;
+        for i in j + 1..M {
+            let mut s = l[(i, j)];
+            for k in 0..j {
+                s -= l[(i, k)] * l[(j, k)] * l[(k, k)];
+            }
+            l[(i, j)] = s / d;
+        }
+    }
+    None
+}
+
 impl<const M: usize> SerialArm<f64, M> {
     /// An arm from its joints (joint k's origin in link k − 1's frame) and its links' inertias
     /// (link k's in its own frame), with `gravity` the gravitational acceleration in the base
     /// frame (URDF arms: (0, 0, −9.81) m/s²).
     ///
     /// Errors: an axis of zero length, a mass that is not > 0, a rotational inertia that is
-    /// not symmetric positive definite, any non-finite number.
+    /// not symmetric positive semi-definite (a point mass or a thin rod is fine), any
+    /// non-finite number, and a mass matrix H(0) that is not positive definite (a joint
+    /// that moves nothing: [`ArmError::SingularMassMatrix`]).
     pub fn new(
         joints: [Joint<f64>; M],
         links: [RigidInertia<f64>; M],
@@ -270,8 +315,8 @@ impl<const M: usize> SerialArm<f64, M> {
                     field: "inertia",
                 });
             }
-            if !link.inertia_is_positive_definite() {
-                return Err(ArmError::InertiaNotPositiveDefinite { link: number });
+            if !link.inertia_is_positive_semidefinite() {
+                return Err(ArmError::InertiaNotPositiveSemidefinite { link: number });
             }
         }
         const {
@@ -310,7 +355,7 @@ impl<const M: usize> SerialArm<f64, M> {
             );
             bodies[k] = aligned.spatial();
         }
-        Ok(SerialArm {
+        let arm = SerialArm {
             joints,
             links,
             chain: Chain {
@@ -319,7 +364,11 @@ impl<const M: usize> SerialArm<f64, M> {
                 model,
                 bodies,
             },
-        })
+        };
+        match singular_pivot(&arm.mass_matrix(&Vector::zeros())) {
+            Some(k) => Err(ArmError::SingularMassMatrix { joint: k + 1 }),
+            None => Ok(arm),
+        }
     }
 
     /// The joints as given (axes normalised).

@@ -271,6 +271,23 @@ impl RigidInertia<f64> {
         }
     }
 
+    /// Whether I_c is symmetric (to 1000 machine epsilons relative: 2e-13 in `f64`),
+    /// finite and positive semi-definite (no eigenvalue below −1000 machine epsilons of its
+    /// largest entry): what a body of point masses has, a single point mass (I_c = 0) and a
+    /// thin rod (one principal moment 0) included.
+    pub fn inertia_is_positive_semidefinite(&self) -> bool {
+        let i = &self.inertia;
+        let largest = |m: &Matrix3<f64>| m.iter().fold(0.0, |acc, x| acc.max(x.abs()));
+        let tol = largest(i) * f64::EPSILON * 1000.0;
+        let finite = i.iter().all(|x| x.is_finite());
+        let symmetric = finite && largest(&(i - i.transpose())) <= tol;
+        symmetric
+            && ((i + i.transpose()) * 0.5)
+                .symmetric_eigenvalues()
+                .iter()
+                .all(|&e| e >= -tol)
+    }
+
     /// Whether I_c is symmetric (to 1000 machine epsilons relative: 2e-13 in `f64`) and
     /// positive definite (a Cholesky factorisation exists).
     pub fn inertia_is_positive_definite(&self) -> bool {

@@ -380,14 +380,34 @@ fn invalid_arms_are_rejected_with_the_element_named() {
     let mut links = [good; 3];
     links[0].inertia = Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, -0.1));
     let err = build([joint; 3], links);
-    assert_eq!(err, ArmError::InertiaNotPositiveDefinite { link: 1 });
-    assert_eq!(err.to_string(), "link 1: inertia is not positive definite");
+    assert_eq!(err, ArmError::InertiaNotPositiveSemidefinite { link: 1 });
+    assert_eq!(
+        err.to_string(),
+        "link 1: inertia is not positive semi-definite"
+    );
 
     let mut links = [good; 3];
     links[1].inertia[(0, 1)] = 0.005; // not symmetric
     assert_eq!(
         build([joint; 3], links),
-        ArmError::InertiaNotPositiveDefinite { link: 2 }
+        ArmError::InertiaNotPositiveSemidefinite { link: 2 }
+    );
+
+    // A point mass (I_c = 0) off every axis is a body; three coaxial joints whose links
+    // are point masses on the axis move nothing after the first: H(0) is singular there.
+    let mut links = [good; 3];
+    links[2] = RigidInertia::new(0.5, Vector3::new(0.1, 0.0, 0.0), Matrix3::zeros());
+    let offset = Joint::new(
+        Pose::from_translation(Vector3::new(0.3, 0.0, 0.0)),
+        Vector3::z(),
+    );
+    assert!(SerialArm::<f64, 3>::new([joint, offset, offset], links, earth()).is_ok());
+    let on_axis = RigidInertia::new(0.5, Vector3::zeros(), Matrix3::zeros());
+    let err = build([joint; 3], [on_axis; 3]);
+    assert_eq!(err, ArmError::SingularMassMatrix { joint: 1 });
+    assert!(
+        err.to_string()
+            .starts_with("joint 1: the mass matrix H(0) is singular")
     );
 
     let mut links = [good; 3];

@@ -36,7 +36,7 @@
 
 use mms_core::{ArmError, Joint, Pose, RigidInertia, SerialArm};
 use nalgebra::Vector3;
-use std::collections::HashMap;
+use std::collections::{BTreeMap, HashMap, HashSet};
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
@@ -107,9 +107,10 @@ pub enum UrdfError {
         /// The root link.
         root: String,
     },
-    /// A joint type other than revolute, continuous and fixed.
+    /// A joint of the arm's chain of a type other than revolute, continuous and fixed.
     #[error(
-        "joint \"{joint}\": {kind} joints are not supported (only revolute, continuous and fixed)"
+        "joint \"{joint}\": {kind} joints are not supported on the arm's chain (only revolute, \
+         continuous and fixed; lock it, or end the chain before it with tip)"
     )]
     UnsupportedJoint {
         /// The joint.
@@ -117,16 +118,71 @@ pub enum UrdfError {
         /// Its type.
         kind: &'static str,
     },
-    /// A link with more than one subtree holding moving joints.
+    /// A link with more than one subtree holding moving joints, and no tip chosen.
     #[error(
-        "branching tree at link \"{link}\": joints {} each lead to moving joints",
-        quoted(joints)
+        "branching tree at link \"{link}\": joints {} each lead to moving joints; choose the \
+         arm's last link with tip (the tree's leaves: {})",
+        quoted(joints),
+        quoted(tips)
     )]
     Branching {
         /// The link.
         link: String,
         /// Its child joints that lead to moving joints.
         joints: Vec<String>,
+        /// The links without children, each a possible tip.
+        tips: Vec<String>,
+    },
+    /// `tip` or `root` names no link of the robot.
+    #[error("{field}: link \"{link}\" does not exist")]
+    NoSuchLink {
+        /// "tip" or "root".
+        field: &'static str,
+        /// The name given.
+        link: String,
+    },
+    /// The tip does not hang from the root.
+    #[error("tip: link \"{tip}\" does not hang from the root link \"{root}\"")]
+    TipNotBelowRoot {
+        /// The tip.
+        tip: String,
+        /// The root (the tree's root where none is chosen).
+        root: String,
+    },
+    /// `lock` names no joint.
+    #[error("lock: joint \"{joint}\" does not exist")]
+    NoSuchJoint {
+        /// The name given.
+        joint: String,
+    },
+    /// `lock` gives a value to a joint that takes none.
+    #[error(
+        "lock: joint \"{joint}\" is {kind}: only revolute, continuous and prismatic joints are \
+         locked at a value"
+    )]
+    NotLockable {
+        /// The joint.
+        joint: String,
+        /// Its type.
+        kind: &'static str,
+    },
+    /// A `lock` value that is NaN or infinite.
+    #[error("lock: joint \"{joint}\": the value is not finite")]
+    NonFiniteLock {
+        /// The joint.
+        joint: String,
+    },
+    /// A `lock` value outside the joint's position limits.
+    #[error("lock: joint \"{joint}\": {value} is outside its limits [{lower}, {upper}]")]
+    LockOutsideLimits {
+        /// The joint.
+        joint: String,
+        /// The value given.
+        value: f64,
+        /// The lower limit.
+        lower: f64,
+        /// The upper limit.
+        upper: f64,
     },
     /// A joint axis of zero length.
     #[error("joint \"{joint}\": axis has zero length")]
@@ -159,15 +215,24 @@ pub enum UrdfError {
         /// The mass.
         mass: f64,
     },
-    /// A link (or moving body) whose inertia tensor is not symmetric positive definite.
-    #[error("link \"{link}\": inertia is not positive definite")]
-    InertiaNotPositiveDefinite {
+    /// A link (or moving body) whose inertia tensor is not symmetric positive semi-definite.
+    #[error("link \"{link}\": inertia is not positive semi-definite")]
+    InertiaNotPositiveSemidefinite {
         /// The link (for a body, the link right after its joint).
         link: String,
     },
     /// A gravity vector with a NaN or infinite entry.
     #[error("gravity is not finite")]
     NonFiniteGravity,
+    /// A chain whose mass matrix H(0) is not positive definite.
+    #[error(
+        "joint \"{joint}\": the mass matrix H(0) is singular (the joint moves no mass or inertia \
+         that the joints before it do not)"
+    )]
+    SingularMassMatrix {
+        /// The first joint whose pivot is 0.
+        joint: String,
+    },
     /// The chain's joint count is not the `M` asked for.
     #[error("the chain has {found} moving joints, the arm asked for has {expected}")]
     WrongJointCount {
@@ -269,6 +334,31 @@ pub struct ChainLink {
     pub inertia: RigidInertia<f64>,
 }
 
+/// Which chain of a robot file is the arm: where it ends and starts, and which joints are
+/// held still. The default is the file's one chain of moving joints.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ChainChoice {
+    /// The arm's last link; `None`: the file's moving joints must form one chain.
+    pub tip: Option<String>,
+    /// The link the arm's joints start below; `None`: the tree's root. The base frame stays
+    /// the tree root's frame (gravity is given in it), whatever `root` is.
+    pub root: Option<String>,
+    /// Joints held at a position (rad; m for a prismatic joint), by name: not the arm's
+    /// joints even where they lie on its chain.
+    pub lock: BTreeMap<String, f64>,
+}
+
+/// A moving joint of the file that is not one of the arm's: held at `value` (rad, or m),
+/// with everything it carries welded to the body it hangs from.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LockedJoint {
+    /// The URDF joint name.
+    pub name: String,
+    /// Its position: the `lock` value, else 0 clamped into its limits (0 for a floating,
+    /// planar or spherical joint: its neutral pose).
+    pub value: f64,
+}
+
 /// A URDF chain with its joint count known at run time.
 #[derive(Clone, Debug, PartialEq)]
 pub struct UrdfChain {
@@ -280,6 +370,8 @@ pub struct UrdfChain {
     pub joints: Vec<ChainJoint>,
     /// The moving bodies, one per joint.
     pub links: Vec<ChainLink>,
+    /// The file's other moving joints, each held still, in file order.
+    pub locked: Vec<LockedJoint>,
     /// The gravitational acceleration in the base frame (m/s²).
     pub gravity: Vector3<f64>,
     /// The links, welded or moving, whose own inertia no rigid body has, in file order.
@@ -391,8 +483,8 @@ fn link_inertia(
     }
     let tensor = RigidInertia::tensor(i.ixx, i.ixy, i.ixz, i.iyy, i.iyz, i.izz);
     let own = RigidInertia::new(mass, Vector3::zeros(), tensor);
-    if !own.inertia_is_positive_definite() {
-        return Err(UrdfError::InertiaNotPositiveDefinite { link: name() });
+    if !own.inertia_is_positive_semidefinite() {
+        return Err(UrdfError::InertiaNotPositiveSemidefinite { link: name() });
     }
     if let Some(moments) = triangle_violation(&tensor) {
         implausible.push(ImplausibleInertia {
@@ -423,8 +515,37 @@ impl UrdfChain {
         Self::from_robot(&robot)
     }
 
-    /// Converts a robot parsed by `urdf-rs`.
+    /// Converts a robot parsed by `urdf-rs`: its one chain of moving joints.
     pub fn from_robot(robot: &urdf_rs::Robot) -> Result<Self, UrdfError> {
+        Self::from_robot_with(robot, &ChainChoice::default())
+    }
+
+    /// Reads and converts a URDF file, the arm chosen by `choice`.
+    pub fn from_file_with(path: impl AsRef<Path>, choice: &ChainChoice) -> Result<Self, UrdfError> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|source| UrdfError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Self::parse_with(&text, choice)
+    }
+
+    /// Parses and converts URDF text, the arm chosen by `choice`.
+    pub fn parse_with(text: &str, choice: &ChainChoice) -> Result<Self, UrdfError> {
+        let robot = urdf_rs::read_from_string(text).map_err(|e| UrdfError::Parse {
+            message: e.to_string(),
+        })?;
+        Self::from_robot_with(&robot, choice)
+    }
+
+    /// Converts a robot parsed by `urdf-rs`, the arm chosen by `choice`: its joints are the
+    /// moving joints on the path from `choice.root` to `choice.tip` that `choice.lock`
+    /// does not hold; every other joint is locked (at its `lock` value, else at 0 clamped
+    /// into its limits) and what it carries is welded to the body it hangs from.
+    pub fn from_robot_with<'a>(
+        robot: &'a urdf_rs::Robot,
+        choice: &ChainChoice,
+    ) -> Result<Self, UrdfError> {
         let mut links: HashMap<&str, &urdf_rs::Link> = HashMap::new();
         for link in &robot.links {
             if links.insert(link.name.as_str(), link).is_some() {
@@ -433,19 +554,13 @@ impl UrdfChain {
                 });
             }
         }
-        let mut joint_names: HashMap<&str, ()> = HashMap::new();
+        let mut by_name: HashMap<&str, &urdf_rs::Joint> = HashMap::new();
         let mut children: HashMap<&str, Vec<&urdf_rs::Joint>> = HashMap::new();
         let mut parent_joint: HashMap<&str, &urdf_rs::Joint> = HashMap::new();
         for joint in &robot.joints {
-            if joint_names.insert(joint.name.as_str(), ()).is_some() {
+            if by_name.insert(joint.name.as_str(), joint).is_some() {
                 return Err(UrdfError::DuplicateJoint {
                     joint: joint.name.clone(),
-                });
-            }
-            if let Some(kind) = joint_kind(&joint.joint_type) {
-                return Err(UrdfError::UnsupportedJoint {
-                    joint: joint.name.clone(),
-                    kind,
                 });
             }
             for (role, link) in [("parent", &joint.parent.link), ("child", &joint.child.link)] {
@@ -487,21 +602,25 @@ impl UrdfChain {
         let no_children = Vec::new();
         let children_of = |link: &str| children.get(link).unwrap_or(&no_children);
 
-        // Breadth-first order from the root; then, from the tips in, whether each link's
-        // subtree holds a moving joint (no recursion: deep trees cannot overflow the stack).
-        let mut order = vec![root];
-        let mut next = 0;
-        while next < order.len() {
-            let link = order[next];
-            next += 1;
-            order.extend(children_of(link).iter().map(|j| j.child.link.as_str()));
-        }
+        // Breadth-first order from the root (no recursion: deep trees cannot overflow the
+        // stack).
+        let subtree = |from: &'a str| -> Vec<&'a str> {
+            let mut order = vec![from];
+            let mut next = 0;
+            while next < order.len() {
+                let link = order[next];
+                next += 1;
+                order.extend(children_of(link).iter().map(|j| j.child.link.as_str()));
+            }
+            order
+        };
+        let order = subtree(root);
         if order.len() != robot.links.len() {
-            let reached: HashMap<&str, ()> = order.iter().map(|l| (*l, ())).collect();
+            let reached: HashSet<&str> = order.iter().copied().collect();
             let link = robot
                 .links
                 .iter()
-                .find(|l| !reached.contains_key(l.name.as_str()))
+                .find(|l| !reached.contains(l.name.as_str()))
                 .map(|l| l.name.clone())
                 .unwrap_or_default();
             return Err(UrdfError::Unreachable {
@@ -509,17 +628,94 @@ impl UrdfChain {
                 root: root.to_string(),
             });
         }
+
+        // The choice: which joints may move, and where every other one is held.
+        let named_link = |field: &'static str, name: &Option<String>| match name {
+            Some(link) => match links.get_key_value(link.as_str()) {
+                Some((&found, _)) => Ok(Some(found)),
+                None => Err(UrdfError::NoSuchLink {
+                    field,
+                    link: link.clone(),
+                }),
+            },
+            None => Ok(None),
+        };
+        let start: &'a str = named_link("root", &choice.root)?.unwrap_or(root);
+        let tip: Option<&'a str> = named_link("tip", &choice.tip)?;
+        for (name, &value) in &choice.lock {
+            let Some(joint) = by_name.get(name.as_str()) else {
+                return Err(UrdfError::NoSuchJoint {
+                    joint: name.clone(),
+                });
+            };
+            lock_value(joint, Some(value))?;
+        }
+        // The joints below `start` (its own parent joint is above it).
+        let below_start: HashSet<&str> = subtree(start)
+            .into_iter()
+            .skip(1)
+            .filter_map(|l| parent_joint.get(l).map(|j| j.name.as_str()))
+            .collect();
+        let on_path: Option<HashSet<&str>> = match tip {
+            None => None,
+            Some(tip) => {
+                let mut path = HashSet::new();
+                let mut link = tip;
+                while link != start {
+                    let Some(joint) = parent_joint.get(link) else {
+                        return Err(UrdfError::TipNotBelowRoot {
+                            tip: tip.to_string(),
+                            root: start.to_string(),
+                        });
+                    };
+                    path.insert(joint.name.as_str());
+                    link = joint.parent.link.as_str();
+                }
+                Some(path)
+            }
+        };
+        let free = |j: &urdf_rs::Joint| {
+            j.joint_type != urdf_rs::JointType::Fixed
+                && !choice.lock.contains_key(&j.name)
+                && below_start.contains(j.name.as_str())
+                && on_path.as_ref().is_none_or(|p| p.contains(j.name.as_str()))
+        };
+        let mut locked = Vec::new();
+        let mut rigid: HashMap<&str, Pose<f64>> = HashMap::new();
+        for joint in &robot.joints {
+            if free(joint) {
+                continue;
+            }
+            check_origin(joint)?;
+            let value = lock_value(joint, choice.lock.get(&joint.name).copied())?;
+            if joint.joint_type != urdf_rs::JointType::Fixed {
+                locked.push(LockedJoint {
+                    name: joint.name.clone(),
+                    value,
+                });
+            }
+            rigid.insert(
+                joint.name.as_str(),
+                pose(&joint.origin).compose(&locked_motion(joint, value)?),
+            );
+        }
+        let weld = |j: &urdf_rs::Joint| {
+            rigid
+                .get(j.name.as_str())
+                .copied()
+                .unwrap_or_else(|| pose(&j.origin))
+        };
+
+        // From the tips in, whether each link's subtree holds a joint that may move.
         let mut moving: HashMap<&str, bool> = HashMap::new();
         for &link in order.iter().rev() {
-            let any = children_of(link).iter().any(|j| {
-                j.joint_type != urdf_rs::JointType::Fixed
-                    || moving.get(j.child.link.as_str()).copied().unwrap_or(false)
-            });
+            let any = children_of(link)
+                .iter()
+                .any(|j| free(j) || moving.get(j.child.link.as_str()).copied().unwrap_or(false));
             moving.insert(link, any);
         }
         let leads_to_motion = |j: &urdf_rs::Joint| {
-            j.joint_type != urdf_rs::JointType::Fixed
-                || moving.get(j.child.link.as_str()).copied().unwrap_or(false)
+            free(j) || moving.get(j.child.link.as_str()).copied().unwrap_or(false)
         };
 
         let mut joints = Vec::new();
@@ -538,18 +734,22 @@ impl UrdfChain {
                 return Err(UrdfError::Branching {
                     link: link.to_string(),
                     joints: to_motion.iter().map(|j| j.name.clone()).collect(),
+                    tips: order
+                        .iter()
+                        .filter(|l| children_of(l).is_empty() && **l != root)
+                        .map(|l| l.to_string())
+                        .collect(),
                 });
             }
             if let Some(body) = body.as_mut() {
-                // This link, then every subtree welded to it (fixed joints only, by the
+                // This link, then every subtree welded to it (rigid joints only, by the
                 // partition above), each link at its pose in the body frame.
                 if let Some(inertia) = link_inertia(links[link], &in_body, &mut implausible)? {
                     body.inertia = body.inertia.merged(&inertia);
                 }
                 let mut stack = Vec::new();
                 for j in &welded {
-                    check_origin(j)?;
-                    stack.push((j.child.link.as_str(), in_body.compose(&pose(&j.origin))));
+                    stack.push((j.child.link.as_str(), in_body.compose(&weld(j))));
                 }
                 while let Some((name, at)) = stack.pop() {
                     body.merged.push(name.to_string());
@@ -557,8 +757,7 @@ impl UrdfChain {
                         body.inertia = body.inertia.merged(&inertia);
                     }
                     for j in children_of(name) {
-                        check_origin(j)?;
-                        stack.push((j.child.link.as_str(), at.compose(&pose(&j.origin))));
+                        stack.push((j.child.link.as_str(), at.compose(&weld(j))));
                     }
                 }
             }
@@ -566,33 +765,26 @@ impl UrdfChain {
                 break;
             };
             check_origin(joint)?;
-            let origin = in_body.compose(&pose(&joint.origin));
             link = joint.child.link.as_str();
-            if joint.joint_type == urdf_rs::JointType::Fixed {
+            if !free(joint) {
                 // Welded on the way to the next moving joint.
-                in_body = origin;
+                in_body = in_body.compose(&weld(joint));
                 if let Some(body) = body.as_mut() {
                     body.merged.push(link.to_string());
                 }
                 continue;
             }
-            let axis = Vector3::from(joint.axis.xyz.0);
-            if !finite(axis.as_slice()) {
-                return Err(UrdfError::NonFiniteJoint {
+            if let Some(kind) = joint_kind(&joint.joint_type) {
+                return Err(UrdfError::UnsupportedJoint {
                     joint: joint.name.clone(),
-                    field: "axis",
+                    kind,
                 });
             }
-            let norm = axis.norm();
-            if norm <= 1e-12 {
-                return Err(UrdfError::ZeroAxis {
-                    joint: joint.name.clone(),
-                });
-            }
+            let origin = in_body.compose(&pose(&joint.origin));
             joints.push(ChainJoint {
                 name: joint.name.clone(),
                 origin,
-                axis: axis / norm,
+                axis: unit_axis(joint)?,
                 limits: JointLimits::of(&joint.joint_type, &joint.limit),
             });
             if let Some(done) = body.take() {
@@ -613,6 +805,7 @@ impl UrdfChain {
             root: root.to_string(),
             joints,
             links: bodies,
+            locked,
             gravity: Vector3::from(DEFAULT_GRAVITY),
             implausible_inertias: implausible,
         })
@@ -653,8 +846,11 @@ impl UrdfChain {
                 link: link(k),
                 mass,
             },
-            ArmError::InertiaNotPositiveDefinite { link: k } => {
-                UrdfError::InertiaNotPositiveDefinite { link: link(k) }
+            ArmError::InertiaNotPositiveSemidefinite { link: k } => {
+                UrdfError::InertiaNotPositiveSemidefinite { link: link(k) }
+            }
+            ArmError::SingularMassMatrix { joint: k } => {
+                UrdfError::SingularMassMatrix { joint: joint(k) }
             }
             ArmError::NonFiniteJoint { joint: k, field } => UrdfError::NonFiniteJoint {
                 joint: joint(k),
@@ -682,6 +878,82 @@ pub fn read_arm<const M: usize>(path: impl AsRef<Path>) -> Result<SerialArm<f64,
     UrdfChain::from_file(path)?.arm()
 }
 
+/// A joint's axis, normalised.
+fn unit_axis(joint: &urdf_rs::Joint) -> Result<Vector3<f64>, UrdfError> {
+    let axis = Vector3::from(joint.axis.xyz.0);
+    if !finite(axis.as_slice()) {
+        return Err(UrdfError::NonFiniteJoint {
+            joint: joint.name.clone(),
+            field: "axis",
+        });
+    }
+    let norm = axis.norm();
+    if norm <= 1e-12 {
+        return Err(UrdfError::ZeroAxis {
+            joint: joint.name.clone(),
+        });
+    }
+    Ok(axis / norm)
+}
+
+/// The position a joint that is not the arm's is held at: `given` (checked), else 0 clamped
+/// into the joint's limits.
+fn lock_value(joint: &urdf_rs::Joint, given: Option<f64>) -> Result<f64, UrdfError> {
+    use urdf_rs::JointType::*;
+    let kind = match joint.joint_type {
+        Revolute | Continuous | Prismatic => None,
+        Fixed => Some("fixed"),
+        Floating => Some("floating"),
+        Planar => Some("planar"),
+        Spherical => Some("spherical"),
+    };
+    if let Some(kind) = kind {
+        return match given {
+            Some(_) => Err(UrdfError::NotLockable {
+                joint: joint.name.clone(),
+                kind,
+            }),
+            None => Ok(0.0),
+        };
+    }
+    let (lower, upper) = (joint.limit.lower, joint.limit.upper);
+    let ranged =
+        joint.joint_type != Continuous && lower.is_finite() && upper.is_finite() && lower < upper;
+    match given {
+        Some(value) if !value.is_finite() => Err(UrdfError::NonFiniteLock {
+            joint: joint.name.clone(),
+        }),
+        Some(value) if ranged && !(lower..=upper).contains(&value) => {
+            Err(UrdfError::LockOutsideLimits {
+                joint: joint.name.clone(),
+                value,
+                lower,
+                upper,
+            })
+        }
+        Some(value) => Ok(value),
+        None if ranged => Ok(0.0_f64.clamp(lower, upper)),
+        None => Ok(0.0),
+    }
+}
+
+/// The motion of a joint held at `value`: its child frame in its joint frame.
+fn locked_motion(joint: &urdf_rs::Joint, value: f64) -> Result<Pose<f64>, UrdfError> {
+    use urdf_rs::JointType::*;
+    if value == 0.0 {
+        return Ok(Pose::identity());
+    }
+    let axis = unit_axis(joint)?;
+    Ok(match joint.joint_type {
+        Revolute | Continuous => Pose::new(
+            nalgebra::Rotation3::new(axis * value).into_inner(),
+            Vector3::zeros(),
+        ),
+        Prismatic => Pose::from_translation(axis * value),
+        _ => Pose::identity(),
+    })
+}
+
 fn check_origin(joint: &urdf_rs::Joint) -> Result<(), UrdfError> {
     if finite(&joint.origin.xyz.0) && finite(&joint.origin.rpy.0) {
         Ok(())
@@ -700,8 +972,8 @@ fn finish(body: Body) -> Result<ChainLink, UrdfError> {
             mass: body.inertia.mass,
         });
     }
-    if !body.inertia.inertia_is_positive_definite() {
-        return Err(UrdfError::InertiaNotPositiveDefinite { link: body.name });
+    if !body.inertia.inertia_is_positive_semidefinite() {
+        return Err(UrdfError::InertiaNotPositiveSemidefinite { link: body.name });
     }
     Ok(ChainLink {
         name: body.name,

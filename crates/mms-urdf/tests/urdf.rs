@@ -5,6 +5,9 @@ use mms_core::{Joint, Manipulator, Planar2, Pose, RigidInertia, SerialArm, Vecto
 use mms_urdf::{UrdfChain, UrdfError, read_arm};
 use nalgebra::{Matrix3, Vector2, Vector3};
 
+mod common;
+use common::joint;
+
 fn inertial(xyz: &str, rpy: &str, mass: f64, i: [f64; 6]) -> String {
     format!(
         r#"<inertial><origin xyz="{xyz}" rpy="{rpy}"/><mass value="{mass}"/>
@@ -15,22 +18,6 @@ fn inertial(xyz: &str, rpy: &str, mass: f64, i: [f64; 6]) -> String {
 
 fn link(name: &str, body: &str) -> String {
     format!(r#"<link name="{name}">{body}</link>"#)
-}
-
-fn joint(
-    name: &str,
-    kind: &str,
-    parent: &str,
-    child: &str,
-    xyz: &str,
-    rpy: &str,
-    axis: &str,
-) -> String {
-    format!(
-        r#"<joint name="{name}" type="{kind}"><origin xyz="{xyz}" rpy="{rpy}"/>
-           <parent link="{parent}"/><child link="{child}"/><axis xyz="{axis}"/>
-           <limit lower="-3" upper="3" effort="10" velocity="5"/></joint>"#
-    )
 }
 
 fn robot(parts: &[String]) -> String {
@@ -314,7 +301,7 @@ fn each_bad_description_is_rejected_with_the_element_named() {
     );
     assert_eq!(
         err.to_string(),
-        r#"branching tree at link "upper": joints "elbow", "wrist" each lead to moving joints"#
+        r#"branching tree at link "upper": joints "elbow", "wrist" each lead to moving joints; choose the arm's last link with tip (the tree's leaves: "forearm", "other")"#
     );
     // A branch through a fixed joint that leads to a moving one is branching too.
     let text = robot(&two_links(&[
@@ -340,7 +327,7 @@ fn each_bad_description_is_rejected_with_the_element_named() {
         assert_eq!(
             error_of(&text),
             format!(
-                r#"joint "slider": {kind} joints are not supported (only revolute, continuous and fixed)"#
+                r#"joint "slider": {kind} joints are not supported on the arm's chain (only revolute, continuous and fixed; lock it, or end the chain before it with tip)"#
             )
         );
     }
@@ -373,24 +360,29 @@ fn each_bad_description_is_rejected_with_the_element_named() {
     );
     assert_eq!(
         error_of(&robot(&parts)),
-        r#"link "forearm": inertia is not positive definite"#
+        r#"link "forearm": inertia is not positive semi-definite"#
     );
     parts[2] = link(
         "forearm",
         &inertial("0.5 0 0", "0 0 0", 1.0, [0.01, 0.0, 0.0, 0.01, 0.0, -0.01]),
     );
     let err = UrdfChain::parse(&robot(&parts)).unwrap_err();
-    assert!(matches!(&err, UrdfError::InertiaNotPositiveDefinite { link } if link == "forearm"));
+    assert!(
+        matches!(&err, UrdfError::InertiaNotPositiveSemidefinite { link } if link == "forearm")
+    );
     // A welded link with a mass needs a valid inertia too.
     let text = robot(&two_links(&[
-        link("tool", &inertial("0 0 0", "0 0 0", 1.0, [0.0; 6])),
+        link(
+            "tool",
+            &inertial("0 0 0", "0 0 0", 1.0, [0.0, 0.0, 0.0, 0.0, 0.0, -1e-3]),
+        ),
         joint(
             "flange", "fixed", "forearm", "tool", "0 0 0", "0 0 0", "1 0 0",
         ),
     ]));
     assert_eq!(
         error_of(&text),
-        r#"link "tool": inertia is not positive definite"#
+        r#"link "tool": inertia is not positive semi-definite"#
     );
     // The base's inertia is ignored, whatever it is.
     let mut parts = two_links(&[]);

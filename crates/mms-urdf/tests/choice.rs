@@ -1,0 +1,397 @@
+//! Choosing the arm in a robot file: a tip in a tree, a root, joints locked on and off the
+//! chain (revolute and prismatic), point masses and thin rods, and each mistake named.
+//!
+//! A locked joint is checked against the same file with that joint written as a fixed joint
+//! whose origin holds the locked motion: an independent way to the same rigid body.
+
+use mms_core::{Manipulator, SerialArm, Vector};
+use mms_urdf::{ChainChoice, UrdfChain, UrdfError};
+use std::collections::BTreeMap;
+
+mod common;
+use common::joint;
+
+const I: &str = r#"<inertia ixx="0.02" ixy="0.001" ixz="0" iyy="0.03" iyz="0.002" izz="0.025"/>"#;
+
+fn body(name: &str, mass: f64, com: &str) -> String {
+    format!(
+        r#"<link name="{name}"><inertial><origin xyz="{com}" rpy="0.1 0.2 0.3"/><mass value="{mass}"/>{I}</inertial></link>"#
+    )
+}
+
+fn point(name: &str, mass: f64, com: &str) -> String {
+    format!(
+        r#"<link name="{name}"><inertial><origin xyz="{com}"/><mass value="{mass}"/><inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/></inertial></link>"#
+    )
+}
+
+fn finger_joint(name: &str, child: &str, xyz: &str, axis: &str) -> String {
+    format!(
+        r#"<joint name="{name}" type="prismatic"><origin xyz="{xyz}"/><parent link="hand"/><child link="{child}"/><axis xyz="{axis}"/><limit lower="0" upper="0.04" effort="20" velocity="0.2"/></joint>"#
+    )
+}
+
+fn robot(parts: &[String]) -> String {
+    format!(
+        r#"<?xml version="1.0"?><robot name="two-arm">{}</robot>"#,
+        parts.concat()
+    )
+}
+
+/// A torso with a turning head and two 3-joint arms; the left one ends in a hand with two
+/// prismatic fingers and a point-mass sensor, and a thin rod hangs from the right one.
+fn two_arms() -> Vec<String> {
+    let mut p = vec![
+        point("world", 0.0, "0 0 0"),
+        body("torso", 20.0, "0 0 0.3"),
+        joint(
+            "torso_fix",
+            "fixed",
+            "world",
+            "torso",
+            "0 0 0.8",
+            "0 0 0",
+            "1 0 0",
+        ),
+        body("head", 2.0, "0 0 0.1"),
+        joint(
+            "head_pan", "revolute", "torso", "head", "0 0 0.6", "0 0 0", "0 0 1",
+        ),
+    ];
+    for (side, y) in [("left", "0.2"), ("right", "-0.2")] {
+        p.push(body(&format!("{side}_upper"), 3.0, "0.15 0.01 0"));
+        p.push(body(&format!("{side}_fore"), 2.0, "0.12 0 0.02"));
+        p.push(body(&format!("{side}_wrist"), 1.0, "0.03 0 0"));
+        p.push(joint(
+            &format!("{side}_shoulder"),
+            "revolute",
+            "torso",
+            &format!("{side}_upper"),
+            &format!("0 {y} 0.5"),
+            "0.3 0 0",
+            "0 1 0",
+        ));
+        p.push(joint(
+            &format!("{side}_elbow"),
+            "revolute",
+            &format!("{side}_upper"),
+            &format!("{side}_fore"),
+            "0.3 0 0",
+            "0 0 0",
+            "0 0 1",
+        ));
+        p.push(joint(
+            &format!("{side}_wrist_pitch"),
+            "continuous",
+            &format!("{side}_fore"),
+            &format!("{side}_wrist"),
+            "0.25 0 0",
+            "0 0.2 0",
+            "0 1 0",
+        ));
+    }
+    p.push(body("hand", 0.7, "0.02 0 0.03"));
+    p.push(joint(
+        "hand_fix",
+        "fixed",
+        "left_wrist",
+        "hand",
+        "0.05 0 0",
+        "0 0 0.4",
+        "1 0 0",
+    ));
+    p.push(body("finger_a", 0.02, "0 0.01 0.04"));
+    p.push(body("finger_b", 0.02, "0 -0.01 0.04"));
+    p.push(finger_joint(
+        "finger_a_joint",
+        "finger_a",
+        "0 0 0.06",
+        "0 1 0",
+    ));
+    p.push(finger_joint(
+        "finger_b_joint",
+        "finger_b",
+        "0 0 0.06",
+        "0 -1 0",
+    ));
+    p.push(point("ft_sensor", 0.1, "0.01 0 0"));
+    p.push(joint(
+        "ft_fix",
+        "fixed",
+        "left_wrist",
+        "ft_sensor",
+        "0.02 0 0",
+        "0 0 0",
+        "1 0 0",
+    ));
+    p.push(
+        r#"<link name="rod"><inertial><origin xyz="0.1 0 0"/><mass value="0.3"/><inertia ixx="0" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial></link>"#
+            .to_string(),
+    );
+    p.push(joint(
+        "rod_fix",
+        "fixed",
+        "right_wrist",
+        "rod",
+        "0.04 0 0",
+        "0 0 0",
+        "1 0 0",
+    ));
+    p
+}
+
+fn choice(tip: Option<&str>, root: Option<&str>, lock: &[(&str, f64)]) -> ChainChoice {
+    ChainChoice {
+        tip: tip.map(str::to_owned),
+        root: root.map(str::to_owned),
+        lock: lock
+            .iter()
+            .map(|(k, v)| (k.to_string(), *v))
+            .collect::<BTreeMap<_, _>>(),
+    }
+}
+
+fn arm3(chain: &UrdfChain) -> SerialArm<f64, 3> {
+    chain.arm::<3>().expect("a 3-joint arm")
+}
+
+/// H, the bias and the gravity of two arms agree at random states, to 1e-12 relative.
+fn same_dynamics<const M: usize>(a: &SerialArm<f64, M>, b: &SerialArm<f64, M>) {
+    let mut x = 0.37_f64;
+    let mut next = || {
+        x = (x * 997.0 + 0.123).fract();
+        4.0 * x - 2.0
+    };
+    for _ in 0..5 {
+        let q = Vector::<f64, M>::from_fn(|_, _| next());
+        let qd = Vector::<f64, M>::from_fn(|_, _| next());
+        let (ha, hb) = (a.mass_matrix(&q), b.mass_matrix(&q));
+        let (ba, bb) = (a.bias(&q, &qd), b.bias(&q, &qd));
+        let close = |x: f64, y: f64, scale: f64| (x - y).abs() <= 1e-12 * scale.max(1.0);
+        let hs = hb.abs().max();
+        assert!(
+            ha.iter().zip(hb.iter()).all(|(x, y)| close(*x, *y, hs)),
+            "H\n{ha}\n{hb}"
+        );
+        let bs = bb.abs().max();
+        assert!(
+            ba.iter().zip(bb.iter()).all(|(x, y)| close(*x, *y, bs)),
+            "bias\n{ba}\n{bb}"
+        );
+    }
+}
+
+#[test]
+fn a_tree_needs_a_tip_and_lists_its_leaves() {
+    let text = robot(&two_arms());
+    let err = UrdfChain::parse(&text).unwrap_err();
+    let said = err.to_string();
+    assert!(
+        said.starts_with(r#"branching tree at link "torso""#),
+        "{said}"
+    );
+    for leaf in [
+        "head",
+        "left_upper",
+        "finger_a",
+        "finger_b",
+        "ft_sensor",
+        "rod",
+    ] {
+        let quoted = format!("\"{leaf}\"");
+        assert_eq!(
+            said.contains(&quoted),
+            leaf != "left_upper",
+            "{leaf}: {said}"
+        );
+    }
+}
+
+#[test]
+fn the_tip_chooses_one_arm_and_locks_every_other_joint() {
+    let text = robot(&two_arms());
+    let chain = UrdfChain::parse_with(&text, &choice(Some("hand"), None, &[])).unwrap();
+    let names: Vec<&str> = chain.joints.iter().map(|j| j.name.as_str()).collect();
+    assert_eq!(names, ["left_shoulder", "left_elbow", "left_wrist_pitch"]);
+    let locked: Vec<(&str, f64)> = chain
+        .locked
+        .iter()
+        .map(|j| (j.name.as_str(), j.value))
+        .collect();
+    assert_eq!(
+        locked,
+        [
+            ("head_pan", 0.0),
+            ("right_shoulder", 0.0),
+            ("right_elbow", 0.0),
+            ("right_wrist_pitch", 0.0),
+            ("finger_a_joint", 0.0),
+            ("finger_b_joint", 0.0),
+        ]
+    );
+    // The hand, both fingers and the point-mass sensor ride on the last body.
+    let last = &chain.links[2];
+    assert_eq!(last.name, "left_wrist");
+    let mut merged = last.merged.clone();
+    merged.sort();
+    assert_eq!(merged, ["finger_a", "finger_b", "ft_sensor", "hand"]);
+    assert!((last.inertia.mass - (1.0 + 0.7 + 0.02 + 0.02 + 0.1)).abs() < 1e-12);
+    // The same arm as the hand-written file with the other arm, the head and the fingers
+    // cut off (fingers welded at 0): the locked joints carry nothing into the base.
+    let mut parts = two_arms();
+    parts.retain(|p| !p.contains("right_") && !p.contains("rod") && !p.contains("\"head"));
+    let cut = robot(&parts).replace(r#"type="prismatic""#, r#"type="fixed""#);
+    same_dynamics(&arm3(&chain), &arm3(&UrdfChain::parse(&cut).unwrap()));
+    // A tip inside the arm ends it there.
+    let short = UrdfChain::parse_with(&text, &choice(Some("left_fore"), None, &[])).unwrap();
+    assert_eq!(short.dof(), 2);
+    assert_eq!(short.links[1].name, "left_fore");
+}
+
+#[test]
+fn a_locked_joint_is_a_fixed_joint_at_its_value() {
+    let text = robot(&two_arms());
+    // The elbow locked at 0.7 rad, a finger open 3 cm: against the file with the elbow a
+    // fixed joint rotated 0.7 rad about its axis (z) and the finger moved 3 cm along y.
+    let chain = UrdfChain::parse_with(
+        &text,
+        &choice(
+            Some("hand"),
+            None,
+            &[("left_elbow", 0.7), ("finger_a_joint", 0.03)],
+        ),
+    )
+    .unwrap();
+    let names: Vec<&str> = chain.joints.iter().map(|j| j.name.as_str()).collect();
+    assert_eq!(names, ["left_shoulder", "left_wrist_pitch"]);
+    let edited = text
+        .replace(
+            r#"<joint name="left_elbow" type="revolute"><origin xyz="0.3 0 0" rpy="0 0 0"/>"#,
+            r#"<joint name="left_elbow" type="fixed"><origin xyz="0.3 0 0" rpy="0 0 0.7"/>"#,
+        )
+        .replace(
+            r#"<joint name="finger_a_joint" type="prismatic"><origin xyz="0 0 0.06"/>"#,
+            r#"<joint name="finger_a_joint" type="fixed"><origin xyz="0 0.03 0.06"/>"#,
+        );
+    assert_ne!(edited, text);
+    let fixed = UrdfChain::parse_with(&edited, &choice(Some("hand"), None, &[])).unwrap();
+    same_dynamics(&chain.arm::<2>().unwrap(), &fixed.arm::<2>().unwrap());
+    // Locking the head at 1 rad changes nothing of an arm it does not carry.
+    let head =
+        UrdfChain::parse_with(&text, &choice(Some("hand"), None, &[("head_pan", 1.0)])).unwrap();
+    same_dynamics(
+        &arm3(&head),
+        &arm3(&UrdfChain::parse_with(&text, &choice(Some("hand"), None, &[])).unwrap()),
+    );
+}
+
+#[test]
+fn a_root_locks_the_joints_above_it() {
+    let text = robot(&two_arms());
+    let chain =
+        UrdfChain::parse_with(&text, &choice(Some("hand"), Some("left_upper"), &[])).unwrap();
+    let names: Vec<&str> = chain.joints.iter().map(|j| j.name.as_str()).collect();
+    assert_eq!(names, ["left_elbow", "left_wrist_pitch"]);
+    assert!(chain.locked.iter().any(|j| j.name == "left_shoulder"));
+    // The same as locking the shoulder at 0 (its default), in the base frame of the file.
+    let locked = UrdfChain::parse_with(
+        &text,
+        &choice(Some("hand"), None, &[("left_shoulder", 0.0)]),
+    )
+    .unwrap();
+    same_dynamics(&chain.arm::<2>().unwrap(), &locked.arm::<2>().unwrap());
+}
+
+#[test]
+fn a_single_chain_with_locks_needs_no_tip() {
+    // One arm and a hand: the fingers locked, the rest is one chain.
+    let mut parts = two_arms();
+    parts.retain(|p| !p.contains("right_") && !p.contains("rod") && !p.contains("\"head"));
+    let text = robot(&parts);
+    assert!(matches!(
+        UrdfChain::parse(&text),
+        Err(UrdfError::Branching { .. })
+    ));
+    let chain = UrdfChain::parse_with(
+        &text,
+        &choice(
+            None,
+            None,
+            &[("finger_a_joint", 0.0), ("finger_b_joint", 0.01)],
+        ),
+    )
+    .unwrap();
+    assert_eq!(chain.dof(), 3);
+}
+
+#[test]
+fn each_mistake_in_the_choice_is_named() {
+    let text = robot(&two_arms());
+    let said = |c: ChainChoice| UrdfChain::parse_with(&text, &c).unwrap_err().to_string();
+    assert_eq!(
+        said(choice(Some("gripper"), None, &[])),
+        r#"tip: link "gripper" does not exist"#
+    );
+    assert_eq!(
+        said(choice(Some("hand"), Some("base"), &[])),
+        r#"root: link "base" does not exist"#
+    );
+    assert_eq!(
+        said(choice(Some("hand"), Some("right_upper"), &[])),
+        r#"tip: link "hand" does not hang from the root link "right_upper""#
+    );
+    assert_eq!(
+        said(choice(Some("hand"), None, &[("knee", 0.0)])),
+        r#"lock: joint "knee" does not exist"#
+    );
+    assert_eq!(
+        said(choice(Some("hand"), None, &[("hand_fix", 0.0)])),
+        r#"lock: joint "hand_fix" is fixed: only revolute, continuous and prismatic joints are locked at a value"#
+    );
+    assert_eq!(
+        said(choice(Some("hand"), None, &[("finger_a_joint", 0.05)])),
+        r#"lock: joint "finger_a_joint": 0.05 is outside its limits [0, 0.04]"#
+    );
+    assert_eq!(
+        said(choice(Some("hand"), None, &[("left_elbow", f64::NAN)])),
+        r#"lock: joint "left_elbow": the value is not finite"#
+    );
+    // A prismatic joint on the chain (not locked) is still refused, with the way out.
+    assert!(said(choice(Some("finger_a"), None, &[])).starts_with(
+        r#"joint "finger_a_joint": prismatic joints are not supported on the arm's chain"#
+    ));
+}
+
+#[test]
+fn point_masses_and_thin_rods_are_bodies_and_a_joint_that_moves_nothing_is_named() {
+    // The right arm carries a thin rod (one principal moment 0): read.
+    let text = robot(&two_arms());
+    let right = UrdfChain::parse_with(&text, &choice(Some("rod"), None, &[])).unwrap();
+    assert_eq!(right.links[2].merged, ["rod"]);
+    assert!(right.arm::<3>().is_ok());
+    // A joint whose body is one point mass on its own axis moves nothing: H(0) is singular.
+    let parts = [
+        point("base", 0.0, "0 0 0"),
+        body("upper", 1.0, "0.2 0 0"),
+        point("spinner", 0.5, "0 0 0.1"),
+        joint(
+            "shoulder", "revolute", "base", "upper", "0 0 0", "0 0 0", "0 0 1",
+        ),
+        joint(
+            "spin", "revolute", "upper", "spinner", "0.4 0 0", "0 0 0", "0 0 1",
+        ),
+    ];
+    let chain = UrdfChain::parse(&robot(&parts)).unwrap();
+    let err = chain.arm::<2>().unwrap_err();
+    assert!(
+        matches!(&err, UrdfError::SingularMassMatrix { joint } if joint == "spin"),
+        "{err}"
+    );
+    assert_eq!(
+        err.to_string(),
+        r#"joint "spin": the mass matrix H(0) is singular (the joint moves no mass or inertia that the joints before it do not)"#
+    );
+    // Off its axis, the same point mass is a body.
+    let moved = robot(&parts).replace(r#"<origin xyz="0 0 0.1"/>"#, r#"<origin xyz="0.1 0 0"/>"#);
+    assert!(UrdfChain::parse(&moved).unwrap().arm::<2>().is_ok());
+}
