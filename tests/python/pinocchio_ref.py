@@ -48,7 +48,43 @@ class PinocchioArm:
         path = Path(path)
         if not path.is_file():
             raise FileNotFoundError(path)
-        self.model = pin.buildModelFromUrdf(str(path))
+        self._setup(pin.buildModelFromUrdf(str(path)), gravity, path)
+        expected = _moving_mass(path)
+        parsed = sum(inertia.mass for inertia in self.model.inertias[1:])
+        if abs(parsed - expected) > 1e-12 * max(expected, 1.0):
+            raise ValueError(
+                f"{path}: Pinocchio's bodies carry {parsed} kg, the file's moving links {expected} kg"
+            )
+
+    @classmethod
+    def reduced(
+        cls,
+        path: str | Path,
+        lock: dict[str, float],
+        gravity: Sequence[float] = (0.0, 0.0, -9.81),
+    ) -> "PinocchioArm":
+        """pin.buildReducedModel of the file with every joint of `lock` held at its value
+        (rad, or m for a prismatic joint; a continuous joint's angle), the rest free."""
+        path = Path(path)
+        full = pin.buildModelFromUrdf(str(path))
+        q = pin.neutral(full)
+        ids = []
+        for name, value in lock.items():
+            if not full.existJointName(name):
+                raise ValueError(f"{path}: no joint {name!r}")
+            jid = full.getJointId(name)
+            joint = full.joints[jid]
+            if joint.nq == 2:
+                q[joint.idx_q : joint.idx_q + 2] = (np.cos(value), np.sin(value))
+            else:
+                q[joint.idx_q] = value
+            ids.append(jid)
+        arm = cls.__new__(cls)
+        arm._setup(pin.buildReducedModel(full, sorted(ids), q), gravity, path)
+        return arm
+
+    def _setup(self, model, gravity: Sequence[float], path: Path) -> None:
+        self.model = model
         self.model.gravity.linear = np.asarray(gravity, dtype=float).reshape(3)
         self.data = self.model.createData()
         self._continuous = []
@@ -60,12 +96,6 @@ class PinocchioArm:
             self._continuous.append(joint.nq == 2)
         if self.model.nv == 0:
             raise ValueError(f"{path}: no moving joints")
-        expected = _moving_mass(path)
-        parsed = sum(inertia.mass for inertia in self.model.inertias[1:])
-        if abs(parsed - expected) > 1e-12 * max(expected, 1.0):
-            raise ValueError(
-                f"{path}: Pinocchio's bodies carry {parsed} kg, the file's moving links {expected} kg"
-            )
 
     @property
     def joints(self) -> int:
@@ -87,6 +117,19 @@ class PinocchioArm:
         config = np.array(out)
         assert config.shape == (self.model.nq,)
         return config
+
+    def frame_placement(self, q, frame: str) -> np.ndarray:
+        """The 4 × 4 pose of the link (BODY) frame `frame` in the root frame."""
+        pin.framesForwardKinematics(self.model, self.data, self.configuration(q))
+        return self.data.oMf[self.model.getFrameId(frame, pin.BODY)].homogeneous.copy()
+
+    def jacobian(self, q, frame: str) -> np.ndarray:
+        """The 6 × nv Jacobian of the link frame's origin, linear rows first, in root-aligned
+        axes (LOCAL_WORLD_ALIGNED)."""
+        fid = self.model.getFrameId(frame, pin.BODY)
+        return pin.computeFrameJacobian(
+            self.model, self.data, self.configuration(q), fid, pin.LOCAL_WORLD_ALIGNED
+        ).copy()
 
     def mass_matrix(self, q) -> np.ndarray:
         m = pin.crba(self.model, self.data, self.configuration(q)).copy()

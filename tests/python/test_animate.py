@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 
 import mms
+from robots import ROBOTS, shipped_arm, shipped_reference
 
 REPO = Path(__file__).resolve().parents[2]
-ROBOTS = sorted((REPO / "scenarios" / "robots").glob("*.urdf"))
 # The agent colours of mms-draw (Tableau 10).
 COLORS = [(31, 119, 180), (255, 127, 14), (44, 160, 44), (214, 39, 40), (148, 103, 189), (140, 86, 75)]
 
@@ -43,10 +43,9 @@ def test_planar_arm_is_the_sum_of_its_links() -> None:
 @pytest.mark.parametrize("path", ROBOTS, ids=[p.stem for p in ROBOTS])
 def test_urdf_joints_are_pinocchios_joint_placements(path: Path) -> None:
     pin = pytest.importorskip("pinocchio")
-    from pinocchio_ref import PinocchioArm
 
-    arm = mms.Arm.from_urdf(path)
-    ref = PinocchioArm(path)
+    arm = shipped_arm(path)
+    ref = shipped_reference(path)
     rng = np.random.default_rng(1)
     for q in rng.uniform(-np.pi, np.pi, (4, arm.joints)):
         pin.forwardKinematics(ref.model, ref.data, ref.configuration(q))

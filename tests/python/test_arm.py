@@ -199,7 +199,12 @@ def test_panda_team_arms():
     sc = mms.Scenario.from_file(REPO / "scenarios" / "panda-team.json")
     assert sc.arm(0).joints == 7
     q = np.linspace(-1, 1, 7)
-    np.testing.assert_array_equal(sc.arm(3).mass_matrix(q), mms.Arm.from_urdf(PANDA).mass_matrix(q))
+    hand = mms.Arm.from_urdf(ROBOTS / "panda-hand.urdf", tip="panda_hand")
+    assert sc.arm(3) == hand and hand.locked == {"panda_finger_joint1": 0.0, "panda_finger_joint2": 0.0}
+    np.testing.assert_array_equal(sc.arm(3).mass_matrix(q), hand.mass_matrix(q))
+    # The hand's 0.73 kg is felt: the same arm without it is lighter at the wrist.
+    bare = mms.Arm.from_urdf(PANDA).mass_matrix(q)
+    assert hand.mass_matrix(q)[6, 6] > bare[6, 6] and hand.joint_names == mms.Arm.from_urdf(PANDA).joint_names
 
 
 def test_mixed_payload_arms_differ_by_their_payload():

@@ -23,12 +23,12 @@ import numpy as np
 import pytest
 
 import mms
+from robots import ROBOTS, LOCKED, shipped_arm, shipped_reference
 from urdf_gen import random_chain_urdf, write_random_chain
 
 pytestmark = pytest.mark.skipif(not hasattr(mms, "Arm"), reason="mms.Arm is not built yet")
 
 REPO = Path(__file__).resolve().parents[2]
-ROBOTS = sorted((REPO / "scenarios" / "robots").glob("*.urdf"))
 G = 9.81
 RTOL = 1e-9
 CHAINS = [(joints, seed, tool) for joints in (1, 2, 3, 6, 7) for seed in (0, 1, 2) for tool in (False, True)]
@@ -85,15 +85,22 @@ def test_robots_are_shipped():
 @pytest.mark.parametrize("path", ROBOTS, ids=lambda p: p.stem)
 def test_shipped_robot_matches_pinocchio(reference, path):
     gravity = shipped_gravity(path)
-    arm = mms.Arm.from_urdf(path, gravity=list(gravity))
-    compare(arm, reference(path, gravity), np.random.default_rng(zlib.crc32(path.stem.encode())), 8)
+    arm = shipped_arm(path, gravity=list(gravity))
+    assert arm.locked == LOCKED.get(path.stem, {})
+    ref = shipped_reference(path, gravity)
+    rng = np.random.default_rng(zlib.crc32(path.stem.encode()))
+    compare(arm, ref, rng, 8)
+    for q in rng.uniform(-np.pi, np.pi, (2, arm.joints)):
+        for frame in arm.frame_names:
+            np.testing.assert_allclose(arm.frame_placement(q, frame), ref.frame_placement(q, frame), atol=1e-12)
+            np.testing.assert_allclose(arm.jacobian(q, frame), ref.jacobian(q, frame), atol=1e-12)
 
 
 @pytest.mark.parametrize("path", ROBOTS, ids=lambda p: p.stem)
 def test_shipped_robot_reads_from_str_path(reference, path):
     gravity = shipped_gravity(path)
-    arm = mms.Arm.from_urdf(str(path), gravity=list(gravity))
-    compare(arm, reference(path, gravity), np.random.default_rng(7), 1)
+    arm = shipped_arm(str(path), gravity=list(gravity))
+    compare(arm, shipped_reference(path, gravity), np.random.default_rng(7), 1)
 
 
 @pytest.mark.parametrize(("joints", "seed", "tool"), CHAINS)

@@ -15,6 +15,7 @@ from urdf_gen import check_inertia, random_chain_urdf, write_random_chain
 
 pytest.importorskip("pinocchio")
 from pinocchio_ref import PinocchioArm, reference  # noqa: E402
+from robots import LOCKED, shipped_reference  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[2]
 ROBOTS = REPO / "scenarios" / "robots"
@@ -161,7 +162,7 @@ def test_reference_is_self_consistent_on_shipped_robots():
     """M symmetric positive definite, rnea = M q̈ + bias, aba inverts rnea, bias(q, 0) = g."""
     for path in sorted(ROBOTS.glob("*.urdf")):
         gravity = (0.0, -G, 0.0) if path.stem.startswith("planar") else (0.0, 0.0, -G)
-        arm = PinocchioArm(path, gravity)
+        arm = shipped_reference(path, gravity)
         rng = np.random.default_rng(1)
         n = arm.joints
         q, qd, qdd = rng.uniform(-2, 2, n), rng.uniform(-2, 2, n), rng.uniform(-2, 2, n)
@@ -175,13 +176,16 @@ def test_reference_is_self_consistent_on_shipped_robots():
 
 
 def test_shipped_robots_have_valid_inertias_and_expected_joints():
-    expected = {"ur5": 6, "panda": 7, "planar3": 3}
+    expected = {"ur5": 6, "panda": 7, "panda-hand": 7, "planar3": 3}
     found = {p.stem: p for p in ROBOTS.glob("*.urdf")}
     assert set(expected) <= set(found), sorted(found)
     for stem, path in found.items():
         root = ET.parse(path).getroot()
         kinds = [j.get("type") for j in root.iter("joint")]
-        assert set(kinds) <= {"revolute", "fixed"}, (stem, kinds)
+        # Prismatic joints only where the shipped choice locks them (the Panda's fingers).
+        prismatic = {j.get("name") for j in root.iter("joint") if j.get("type") == "prismatic"}
+        assert prismatic <= set(LOCKED.get(stem, {})), (stem, prismatic)
+        assert set(kinds) <= {"revolute", "fixed", "prismatic"}, (stem, kinds)
         if stem in expected:
             assert kinds.count("revolute") == expected[stem], stem
         for inertial in root.iter("inertial"):

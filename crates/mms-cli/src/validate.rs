@@ -82,6 +82,14 @@ fn describe(f: &Facts, description: &str) -> String {
         for (k, j) in arm.joints.iter().enumerate() {
             let _ = writeln!(out, "  q{} {}: {}", k + 1, j.name, limits(j));
         }
+        if !arm.locked.is_empty() {
+            let held: Vec<String> = arm
+                .locked
+                .iter()
+                .map(|j| format!("{} = {}", j.name, j.value))
+                .collect();
+            let _ = writeln!(out, "  locked: {}", held.join(", "));
+        }
     }
     let _ = writeln!(
         out,

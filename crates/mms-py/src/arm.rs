@@ -8,12 +8,13 @@ use crate::Error;
 use crate::convert::shape_text;
 use mms_core::Planar2;
 use mms_scenario::{AnyArm, ArmSpec, LoadedUrdf, PayloadSpec, Planar2Spec, PlanarLinkSpec};
-use mms_urdf::UrdfChain;
+use mms_urdf::{ChainChoice, UrdfChain};
 use numpy::prelude::*;
 use numpy::{PyArray1, PyArray2, PyUntypedArray};
 use pyo3::exceptions::PyUserWarning;
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyBytes, PyDict, PyMapping, PyString, PyTuple};
+use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::sync::Arc;
 
@@ -47,6 +48,51 @@ impl PyArm {
     /// `x` as m finite numbers.
     fn vector(&self, x: &Bound<'_, PyAny>, name: &str) -> Result<Vec<f64>, Error> {
         vector(x, name, self.m())
+    }
+
+    /// The rows `rows` makes of a URDF arm's chain, its link frame `name` and its link poses
+    /// at q, as a NumPy array; the errors name `what` (the method), the frame and the arm
+    /// kind.
+    fn frame_matrix<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        name: &str,
+        what: &str,
+        rows: impl Fn(&UrdfChain, &mms_urdf::ChainFrame, &[mms_core::Pose<f64>]) -> Vec<Vec<f64>>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let (chain, frame, bodies) = self.frame_at(q, name, what)?;
+        Ok(PyArray2::from_vec2(py, &rows(chain, frame, &bodies))?)
+    }
+
+    /// A URDF arm's chain, its link frame `name` and its link poses at q.
+    fn frame_at(
+        &self,
+        q: &Bound<'_, PyAny>,
+        name: &str,
+        what: &str,
+    ) -> Result<(&UrdfChain, &mms_urdf::ChainFrame, Vec<mms_core::Pose<f64>>), Error> {
+        let q = self.vector(q, "q")?;
+        let ArmSpec::Urdf { chain, .. } = &self.spec else {
+            return Err(Error::Argument(format!(
+                "{what}: only URDF arms have named frames, this arm is {}",
+                self.kind()
+            )));
+        };
+        let frame = chain.0.frame(name).ok_or_else(|| {
+            Error::Argument(format!(
+                "frame: no link \"{name}\" in the file (its links: {})",
+                chain
+                    .0
+                    .frames
+                    .iter()
+                    .map(|f| format!("\"{}\"", f.name))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ))
+        })?;
+        let bodies = self.arm.body_poses(&q).unwrap_or_default();
+        Ok((&chain.0, frame, bodies))
     }
 
     /// The same arm without its payload, and the payload (for pickling).
@@ -164,40 +210,53 @@ fn number(obj: &Bound<'_, PyAny>, name: &str) -> Result<f64, Error> {
     obj.extract::<f64>().map_err(|_| wrong())
 }
 
-/// Link `k` of `Arm.planar`: a mapping with exactly the keys of [`LINK_KEYS`]. Bounds: the
-/// scenario format's, except that the inertia must be > 0 (the planar model inverts it).
-fn planar_link(obj: &Bound<'_, PyAny>, k: usize) -> Result<PlanarLinkSpec, Error> {
-    let at = format!("links[{k}]");
+/// `obj` as a mapping with no keys but `keys`; the errors name `at`.
+fn mapping<'py>(
+    obj: &Bound<'py, PyAny>,
+    at: &str,
+    keys: &[&str],
+) -> Result<Bound<'py, PyMapping>, Error> {
     let map = obj.cast::<PyMapping>().map_err(|_| {
         Error::Argument(format!(
             "{at}: expected a dict with keys {}, got an object of type {}",
-            LINK_KEYS.join(", "),
+            keys.join(", "),
             type_name(obj)
         ))
     })?;
-    let keys = map
+    let given = map
         .keys()
         .map_err(|e| Error::Argument(format!("{at}: {e}")))?;
-    for key in keys.iter() {
+    for key in given.iter() {
         let text = key
             .cast::<PyString>()
             .ok()
             .and_then(|s| s.to_str().ok().map(str::to_owned));
-        if !text.as_deref().is_some_and(|s| LINK_KEYS.contains(&s)) {
+        if !text.as_deref().is_some_and(|s| keys.contains(&s)) {
             let shown =
                 text.unwrap_or_else(|| key.repr().map(|r| r.to_string()).unwrap_or_default());
             return Err(Error::Argument(format!(
                 "{at}.{shown}: unknown key (expected {})",
-                LINK_KEYS.join(", ")
+                keys.join(", ")
             )));
         }
     }
+    Ok(map.clone())
+}
+
+/// The value of `key` in `map`; the error names `at.key`.
+fn item<'py>(map: &Bound<'py, PyMapping>, at: &str, key: &str) -> Result<Bound<'py, PyAny>, Error> {
+    map.get_item(key)
+        .map_err(|_| Error::Argument(format!("{at}.{key}: missing")))
+}
+
+/// Link `k` of `Arm.planar`: a mapping with exactly the keys of [`LINK_KEYS`]. Bounds: the
+/// scenario format's, except that the inertia must be > 0 (the planar model inverts it).
+fn planar_link(obj: &Bound<'_, PyAny>, k: usize) -> Result<PlanarLinkSpec, Error> {
+    let at = format!("links[{k}]");
+    let map = mapping(obj, &at, &LINK_KEYS)?;
     let field = |key: &str, bound: Range| -> Result<f64, Error> {
         let name = format!("{at}.{key}");
-        let value = map
-            .get_item(key)
-            .map_err(|_| Error::Argument(format!("{name}: missing")))?;
-        checked(&name, number(&value, &name)?, bound)
+        checked(&name, number(&item(&map, &at, key)?, &name)?, bound)
     };
     Ok(PlanarLinkSpec {
         length: field("length", Range::Positive)?,
@@ -205,6 +264,18 @@ fn planar_link(obj: &Bound<'_, PyAny>, k: usize) -> Result<PlanarLinkSpec, Error
         com: field("com", Range::Finite)?,
         inertia: field("inertia", Range::Positive)?,
     })
+}
+
+/// `Arm.from_urdf`'s `payload`: {"mass": kg ≥ 0, "com": [x, y, z] m}, as a scenario's.
+fn urdf_payload(obj: &Bound<'_, PyAny>) -> Result<PayloadSpec, Error> {
+    let map = mapping(obj, "payload", &["mass", "com"])?;
+    let mass = checked(
+        "payload.mass",
+        number(&item(&map, "payload", "mass")?, "payload.mass")?,
+        Range::NonNegative,
+    )?;
+    let com = vector(&item(&map, "payload", "com")?, "payload.com", 3)?;
+    Ok(PayloadSpec { mass, com })
 }
 
 /// A `planar` link as the dict `Arm.planar` takes.
@@ -222,17 +293,25 @@ type Reduced<'py> = (Bound<'py, PyAny>, Bound<'py, PyTuple>);
 #[pymethods]
 impl PyArm {
     /// A serial chain of revolute joints read from a URDF file, under `gravity` (m/s², in the
-    /// base frame; default (0, 0, -9.81)). A missing file is `FileNotFoundError`; a file
-    /// that is not such a chain (malformed XML, a prismatic or floating joint, a branching
-    /// tree, a bad inertia, more than 7 joints, ...) a `ValueError` naming the element. A
-    /// link whose principal moments break the triangle inequality (no rigid body has them)
-    /// is read, with a `UserWarning` naming it.
+    /// base frame; default (0, 0, -9.81)). `tip` (a link) ends the arm and `root` (a link)
+    /// starts it, where the file is a tree; `lock` ({joint: value}) holds joints still.
+    /// Every joint that is not the arm's is locked (at its `lock` value, else at 0 clamped
+    /// into its limits) and what it carries is welded to the body it hangs from. `payload`
+    /// ({"mass": kg, "com": [x, y, z] m}) is a point mass on the last link. A missing file
+    /// is `FileNotFoundError`; a file that is no such chain (malformed XML, a prismatic joint
+    /// on the chain, a tree without `tip`, a bad inertia, more than 7 joints, ...) or a bad
+    /// choice a `ValueError` naming the element. A link whose principal moments break the
+    /// triangle inequality (no rigid body has them) is read, with a `UserWarning` naming it.
     #[staticmethod]
-    #[pyo3(signature = (path, gravity = None))]
+    #[pyo3(signature = (path, gravity = None, *, tip = None, root = None, lock = None, payload = None))]
     fn from_urdf(
         py: Python<'_>,
         path: PathBuf,
         gravity: Option<&Bound<'_, PyAny>>,
+        tip: Option<String>,
+        root: Option<String>,
+        lock: Option<BTreeMap<String, f64>>,
+        payload: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let gravity = match gravity {
             Some(g) if !g.is_none() => {
@@ -241,8 +320,15 @@ impl PyArm {
             }
             _ => None,
         };
+        let payload = payload.map(urdf_payload).transpose()?;
+        let choice = ChainChoice {
+            tip,
+            root,
+            lock: lock.unwrap_or_default(),
+        };
         let path = std::path::absolute(&path).unwrap_or(path);
-        let chain = UrdfChain::from_file(&path).map_err(|e| Error::Urdf(path.clone(), e))?;
+        let chain =
+            UrdfChain::from_file_with(&path, &choice).map_err(|e| Error::Urdf(path.clone(), e))?;
         for bad in &chain.implausible_inertias {
             let message =
                 std::ffi::CString::new(format!("{}: {bad}", path.display())).unwrap_or_default();
@@ -250,10 +336,28 @@ impl PyArm {
         }
         Ok(Self::from_spec(ArmSpec::Urdf {
             path,
+            tip: choice.tip,
+            root: choice.root,
+            lock: choice.lock,
             gravity,
-            payload: None,
+            payload,
             chain: LoadedUrdf(Arc::new(chain)),
         })?)
+    }
+
+    /// The joints of the file that are not the arm's, each held at its position: a dict
+    /// {name: value} (rad, or m for a prismatic joint); empty for a planar arm.
+    #[getter]
+    fn locked(&self) -> BTreeMap<String, f64> {
+        match &self.spec {
+            ArmSpec::Urdf { chain, .. } => chain
+                .0
+                .locked
+                .iter()
+                .map(|j| (j.name.clone(), j.value))
+                .collect(),
+            _ => BTreeMap::new(),
+        }
     }
 
     /// The paper's 2-link planar arm (docs/model.md#agents): link masses, lengths, centres of
@@ -429,6 +533,53 @@ impl PyArm {
         Ok(PyArray2::from_vec2(py, &points)?)
     }
 
+    /// The names of a URDF arm's link frames, from the root out: every link of the file,
+    /// each moving with the body it is welded to (empty for a planar arm).
+    #[getter]
+    fn frame_names(&self) -> Vec<String> {
+        match &self.spec {
+            ArmSpec::Urdf { chain, .. } => chain.0.frames.iter().map(|f| f.name.clone()).collect(),
+            _ => Vec::new(),
+        }
+    }
+
+    /// The 4 × 4 pose of link `frame`'s frame in the base frame at q (a URDF arm's).
+    fn frame_placement<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        frame: &str,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        self.frame_matrix(py, q, frame, "frame_placement", |chain, frame, bodies| {
+            let pose = chain.frame_placement(frame, bodies);
+            let mut rows: Vec<Vec<f64>> = (0..3)
+                .map(|r| {
+                    let mut row: Vec<f64> = (0..3).map(|c| pose.rotation[(r, c)]).collect();
+                    row.push(pose.translation[r]);
+                    row
+                })
+                .collect();
+            rows.push(vec![0.0, 0.0, 0.0, 1.0]);
+            rows
+        })
+    }
+
+    /// The 6 × m Jacobian of link `frame`'s origin at q, linear rows then angular, in the base
+    /// frame's axes (Pinocchio's LOCAL_WORLD_ALIGNED); a URDF arm's.
+    fn jacobian<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        frame: &str,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        self.frame_matrix(py, q, frame, "jacobian", |chain, frame, bodies| {
+            let columns = chain.frame_jacobian(frame, bodies);
+            (0..6)
+                .map(|r| columns.iter().map(|c| c[r]).collect())
+                .collect()
+        })
+    }
+
     /// The torques tau = H(q) qdd + C(q, qd) qd + g(q), shape (m,).
     fn inverse_dynamics<'py>(
         &self,
@@ -470,8 +621,13 @@ impl PyArm {
     fn __repr__(&self) -> String {
         let mut text = format!("Arm(kind={:?}, joints={}", self.kind(), self.m());
         match &self.spec {
-            ArmSpec::Urdf { path, payload, .. } => {
+            ArmSpec::Urdf {
+                path, payload, tip, ..
+            } => {
                 text += &format!(", path={:?}", path.display().to_string());
+                if let Some(tip) = tip {
+                    text += &format!(", tip={tip:?}");
+                }
                 if let Some(p) = payload {
                     text += &format!(", payload={:?}", p.mass);
                 }
@@ -514,11 +670,38 @@ impl PyArm {
                     .collect::<PyResult<Vec<_>>>()?;
                 (cls.getattr("planar")?, (dicts, *g).into_pyobject(py)?)
             }
-            ArmSpec::Urdf { path, gravity, .. } => (
-                cls.getattr("from_urdf")?,
-                (path.clone(), gravity.map(|g| g.to_vec())).into_pyobject(py)?,
+            ArmSpec::Urdf {
+                path,
+                gravity,
+                tip,
+                root,
+                lock,
+                ..
+            } => (
+                cls.getattr("_from_urdf_choice")?,
+                (
+                    path.clone(),
+                    gravity.map(|g| g.to_vec()),
+                    tip.clone(),
+                    root.clone(),
+                    lock.clone(),
+                )
+                    .into_pyobject(py)?,
             ),
         })
+    }
+
+    /// [`PyArm::from_urdf`] with its arguments in order, for unpickling.
+    #[staticmethod]
+    fn _from_urdf_choice(
+        py: Python<'_>,
+        path: PathBuf,
+        gravity: Option<&Bound<'_, PyAny>>,
+        tip: Option<String>,
+        root: Option<String>,
+        lock: Option<BTreeMap<String, f64>>,
+    ) -> PyResult<Self> {
+        Self::from_urdf(py, path, gravity, tip, root, lock, None)
     }
 
     /// `arm` with a point mass `mass` at `com` on its last link (what a scenario's `payload`

@@ -6,9 +6,10 @@
 use mms_core::{
     Manipulator, Matrix, Planar2, PlanarArm, PlanarLink, Real, RigidInertia, SerialArm, Vector,
 };
-use mms_urdf::{JointLimits, UrdfChain};
+use mms_urdf::{ChainChoice, JointLimits, UrdfChain};
 use nalgebra::{Matrix3, Vector3};
 use serde::Serialize;
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -70,13 +71,22 @@ pub enum ArmSpec {
         /// The file, resolved against the scenario file's folder and made absolute (written so
         /// in the canonical form).
         path: PathBuf,
+        /// The arm's last link, where the file's moving joints do not form one chain.
+        #[serde(skip_serializing_if = "Option::is_none")]
+        tip: Option<String>,
+        /// The link the arm's joints start below (the joints above it are locked).
+        #[serde(skip_serializing_if = "Option::is_none")]
+        root: Option<String>,
+        /// Joints held at a position (rad, or m for a prismatic joint), by name.
+        #[serde(skip_serializing_if = "BTreeMap::is_empty")]
+        lock: BTreeMap<String, f64>,
         /// Gravity in the base frame (m/s²), if not (0, 0, −9.81).
         #[serde(skip_serializing_if = "Option::is_none")]
         gravity: Option<[f64; 3]>,
         /// A payload on the last link.
         #[serde(skip_serializing_if = "Option::is_none")]
         payload: Option<PayloadSpec>,
-        /// The chain read from the file.
+        /// The chain read from the file, as `tip`, `root` and `lock` choose it.
         #[serde(skip)]
         chain: LoadedUrdf,
     },
@@ -111,15 +121,25 @@ impl ArmSpec {
         }
     }
 
-    /// Reads the URDF file of a `urdf` arm (`path` as written, relative to `base`).
-    pub fn read_urdf(path: &str, base: &Path) -> Result<(PathBuf, UrdfChain), String> {
+    /// Reads the URDF file of a `urdf` arm (`path` as written, relative to `base`), the
+    /// arm's chain as `choice` picks it. The error's message names the file; its field is
+    /// the part of the choice it is about (`"tip"`, `"root"`, `"lock"`), if any.
+    pub fn read_urdf(
+        path: &str,
+        base: &Path,
+        choice: &ChainChoice,
+    ) -> Result<(PathBuf, UrdfChain), (String, Option<&'static str>)> {
         let joined = base.join(path);
         let resolved = std::path::absolute(&joined).unwrap_or(joined);
-        let chain = UrdfChain::from_file(&resolved).map_err(|e| match e {
-            mms_urdf::UrdfError::Io { source, .. } => {
-                format!("cannot read {}: {source}", resolved.display())
-            }
-            other => format!("{}: {other}", resolved.display()),
+        let chain = UrdfChain::from_file_with(&resolved, choice).map_err(|e| match e {
+            mms_urdf::UrdfError::Io { source, .. } => (
+                format!("cannot read {}: {source}", resolved.display()),
+                None,
+            ),
+            other => (
+                format!("{}: {other}", resolved.display()),
+                other.choice_field(),
+            ),
         })?;
         Ok((resolved, chain))
     }
@@ -434,5 +454,14 @@ impl AnyArm {
     /// Whether the arm moves in its x–y plane (the planar kinds) rather than in space.
     pub fn is_planar(&self) -> bool {
         on_arm!(self, a, _M => a.is_planar())
+    }
+
+    /// The poses of a serial arm's m link frames in the base frame at q (length m); `None`
+    /// for the planar kinds.
+    pub fn body_poses(&self, q: &[f64]) -> Option<Vec<mms_core::Pose<f64>>> {
+        on_arm!(self, a, M => match a {
+            TeamArm::Serial(arm) => Some(arm.body_poses(&vec_of::<M>(q)).to_vec()),
+            _ => None,
+        })
     }
 }

@@ -167,6 +167,17 @@ pub struct UrdfArmFacts {
     pub robot: String,
     /// Its moving joints from the base out.
     pub joints: Vec<JointFacts>,
+    /// The file's other moving joints, held still, in file order.
+    pub locked: Vec<LockedFacts>,
+}
+
+/// A joint of a URDF file that is not the arm's, and where it is held.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct LockedFacts {
+    /// The URDF joint name.
+    pub name: String,
+    /// Its position (rad, or m for a prismatic joint).
+    pub value: f64,
 }
 
 /// A joint's name and limits (`null` in JSON, ±∞ in Rust, where the file gives none).
@@ -417,6 +428,15 @@ impl Scenario {
                     path: path.display().to_string(),
                     robot: chain.0.name.clone(),
                     joints,
+                    locked: chain
+                        .0
+                        .locked
+                        .iter()
+                        .map(|j| LockedFacts {
+                            name: j.name.clone(),
+                            value: j.value,
+                        })
+                        .collect(),
                 })
             })
             .collect()

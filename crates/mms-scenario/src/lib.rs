@@ -55,7 +55,9 @@ pub use arm::{
 };
 pub use build::vector;
 pub use error::ScenarioError;
-pub use facts::{BoundSetup, DwellInterval, Facts, GraphFacts, JointFacts, UrdfArmFacts};
+pub use facts::{
+    BoundSetup, DwellInterval, Facts, GraphFacts, JointFacts, LockedFacts, UrdfArmFacts,
+};
 pub use generated::MAX_GENERATED_EDGES;
 pub use imperfections::{
     DisturbanceKind, DisturbanceSpec, ImperfectionsSpec, MismatchSpec, NoiseSpec, PlantSpec,

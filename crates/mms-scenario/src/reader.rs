@@ -423,6 +423,20 @@ impl<'a> Obj<'a> {
         })
     }
 
+    /// Every key with its value, in key order (an object of free keys, such as names).
+    pub fn entries(&self) -> impl Iterator<Item = (&'a str, Node<'a>)> + '_ {
+        let map: &'a Map<String, Value> = self.map;
+        map.iter().map(|(key, value)| {
+            (
+                key.as_str(),
+                Node {
+                    value,
+                    path: key_path(&self.path, key),
+                },
+            )
+        })
+    }
+
     /// An optional key; `null` counts as absent.
     pub fn opt(&self, key: &str) -> Option<Node<'a>> {
         match self.map.get(key) {

@@ -46,13 +46,13 @@ pub(crate) const PLANAR: &[&str] = &["type", "links", "g", "payload"];
 /// `agents.arm.links[k]` of a `planar` arm.
 pub(crate) const PLANAR_LINK: &[&str] = &["length", "mass", "com", "inertia"];
 /// `agents.arm` of type `urdf`.
-pub(crate) const URDF: &[&str] = &["type", "path", "gravity", "payload"];
+pub(crate) const URDF: &[&str] = &["type", "path", "tip", "root", "lock", "gravity", "payload"];
 /// `agents.arm.payload`.
 pub(crate) const PAYLOAD: &[&str] = &["mass", "com"];
 /// Every arm key, for an arm whose type is not (yet) known.
 const ARM_ANY: &[&str] = &[
-    "type", "m1", "m2", "l1", "l2", "lc1", "lc2", "i1", "i2", "g", "links", "path", "gravity",
-    "payload",
+    "type", "m1", "m2", "l1", "l2", "lc1", "lc2", "i1", "i2", "g", "links", "path", "tip", "root",
+    "lock", "gravity", "payload",
 ];
 /// The graph generators, each a key that may stand instead of `edges`.
 pub(crate) const GRAPH_GENERATORS: &[&str] = &[

@@ -10,7 +10,9 @@ use crate::reader::{Node, Obj, num};
 use crate::schema;
 use crate::spec::*;
 use mms_core::{Discretization, Integrator, MAX_POLY_COEFFS, Shaping};
+use mms_urdf::ChainChoice;
 use serde_json::Value;
+use std::collections::BTreeMap;
 use std::path::Path;
 
 type Result<T> = core::result::Result<T, ScenarioError>;
@@ -171,8 +173,33 @@ fn arm(node: &Node<'_>, base: &Path) -> Result<ArmSpec> {
         "urdf" => {
             obj.only(schema::URDF)?;
             let path_node = obj.req("path")?;
-            let (path, chain) = ArmSpec::read_urdf(path_node.string()?, base)
-                .map_err(|message| path_node.inconsistent(message))?;
+            let link = |key| -> Result<Option<String>> {
+                obj.opt(key)
+                    .map(|n| n.string().map(str::to_owned))
+                    .transpose()
+            };
+            let (tip, root) = (link("tip")?, link("root")?);
+            let lock = match obj.opt("lock") {
+                Some(node) => node
+                    .map()?
+                    .entries()
+                    .map(|(name, value)| Ok((name.to_owned(), value.number()?)))
+                    .collect::<Result<BTreeMap<String, f64>>>()?,
+                None => BTreeMap::new(),
+            };
+            let choice = ChainChoice {
+                tip: tip.clone(),
+                root: root.clone(),
+                lock: lock.clone(),
+            };
+            let (path, chain) = ArmSpec::read_urdf(path_node.string()?, base, &choice).map_err(
+                |(message, field)| {
+                    field
+                        .and_then(|f| obj.opt(f))
+                        .unwrap_or_else(|| path_node.clone())
+                        .inconsistent(message)
+                },
+            )?;
             let gravity = match obj.opt("gravity") {
                 Some(g) => {
                     let v = g.coordinates(3)?;
@@ -182,6 +209,9 @@ fn arm(node: &Node<'_>, base: &Path) -> Result<ArmSpec> {
             };
             ArmSpec::Urdf {
                 path,
+                tip,
+                root,
+                lock,
                 gravity,
                 payload: obj.opt("payload").map(|p| payload(&p, 3)).transpose()?,
                 chain: LoadedUrdf(std::sync::Arc::new(chain)),

@@ -317,3 +317,91 @@ fn joint_limits_the_reference_passes_are_warnings_naming_file_joint_and_agent() 
         Vec::<String>::new()
     );
 }
+
+#[test]
+fn a_urdf_tree_is_chosen_by_tip_root_and_lock_and_each_mistake_names_its_field() {
+    let hand = scenarios()
+        .join("robots/panda-hand.urdf")
+        .display()
+        .to_string();
+    let arm = |extra: Value| {
+        let mut a = json!({"type": "urdf", "path": hand});
+        a.as_object_mut()
+            .unwrap()
+            .extend(extra.as_object().unwrap().clone());
+        with_arm(a, 7)
+    };
+    // Without a tip the tree is one error at `path` that lists the leaves.
+    let said = error_of(arm(json!({}))).to_string();
+    assert!(
+        said.starts_with("agents.arm.path: ")
+            && said.contains(r#"branching tree at link "panda_hand""#)
+            && said.contains(r#""panda_leftfinger", "panda_rightfinger""#),
+        "{said}"
+    );
+    // With it the fingers are locked, and the canonical form keeps the choice.
+    let sc = Scenario::from_value(arm(json!({"tip": "panda_hand"}))).unwrap();
+    assert_eq!(sc.joints(), 7);
+    let back = sc.to_value();
+    assert_eq!(back["agents"]["arm"]["tip"], "panda_hand");
+    assert!(back["agents"]["arm"].get("lock").is_none());
+    assert_eq!(Scenario::from_value(back).unwrap(), sc);
+    assert_eq!(load("panda-team").agents.arm(0), sc.agents.arm(0));
+    // A lock on the chain makes a 6-joint arm; the wrong joint count is the usual error.
+    let locked = Scenario::from_value(with_arm(
+        json!({"type": "urdf", "path": hand, "tip": "panda_hand", "lock": {"panda_joint7": 0.5}}),
+        6,
+    ))
+    .unwrap();
+    assert_eq!(locked.joints(), 6);
+    assert_eq!(
+        locked.to_value()["agents"]["arm"]["lock"],
+        json!({"panda_joint7": 0.5})
+    );
+    for (extra, field, message) in [
+        (
+            json!({"tip": "gripper"}),
+            "tip",
+            r#"tip: link "gripper" does not exist"#,
+        ),
+        (
+            json!({"tip": "panda_hand", "root": "panda_link9"}),
+            "root",
+            r#"root: link "panda_link9" does not exist"#,
+        ),
+        (
+            json!({"tip": "panda_hand", "lock": {"knee": 0.0}}),
+            "lock",
+            r#"lock: joint "knee" does not exist"#,
+        ),
+        (
+            json!({"tip": "panda_hand", "lock": {"panda_finger_joint1": 0.1}}),
+            "lock",
+            r#"lock: joint "panda_finger_joint1": 0.1 is outside its limits [0, 0.04]"#,
+        ),
+        (
+            json!({"tip": "panda_leftfinger"}),
+            "path",
+            "prismatic joints are not supported on the arm's chain",
+        ),
+    ] {
+        let said = error_of(arm(extra.clone())).to_string();
+        assert!(
+            said.starts_with(&format!("agents.arm.{field}: ")) && said.contains(message),
+            "{extra}: {said}"
+        );
+    }
+    // The types are checked as usual.
+    assert!(
+        error_of(arm(json!({"tip": 3})))
+            .to_string()
+            .starts_with("agents.arm.tip: expected a string")
+    );
+    assert!(
+        error_of(arm(
+            json!({"tip": "panda_hand", "lock": {"panda_joint7": "up"}})
+        ))
+        .to_string()
+        .starts_with("agents.arm.lock.panda_joint7: expected a number")
+    );
+}

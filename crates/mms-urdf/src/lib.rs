@@ -1,32 +1,36 @@
 //! # mms-urdf
 //!
 //! Reads a URDF robot description (parsed by the `urdf-rs` crate) into a [`UrdfChain`]: the
-//! one chain of revolute joints from the root link to the tip, with the number of joints
+//! chain of revolute joints from a root link to a tip link, with the number of joints
 //! known at run time, and from it into a [`mms_core::SerialArm`] with the joint count `M`
 //! fixed at compile time ([`UrdfChain::arm`]).
 //!
-//! How the tree becomes a chain:
+//! How the tree becomes a chain ([`UrdfChain::from_robot_with`], with a [`ChainChoice`]):
 //!
-//! - The root is the one link that is no joint's child; the base is fixed, so the inertia of
-//!   the root link (and of anything fixed to it) is ignored.
-//! - `revolute` and `continuous` joints are the chain's joints, in order from the root;
-//!   `prismatic`, `floating`, `planar` and `spherical` joints are errors. Joint limits are
-//!   read ([`ChainJoint::limits`], ±∞ where the file gives none) for the loader's warnings,
-//!   not enforced; `dynamics` (damping, friction), `calibration`, `safety_controller` and
-//!   `mimic` are ignored (a mimic joint is an independent joint here).
-//! - A `fixed` joint welds its child to its parent: poses compose
-//!   (origin_parent ∘ origin_child) and the inertias add, expressed in the frame of the moving
-//!   joint before them. A subtree hanging from a link by fixed joints only (a tool flange, a
-//!   payload, a camera) is welded the same way and does not make the tree branch; a link
-//!   with two subtrees that both hold moving joints is a "branching tree" error.
-//! - Every moving body (a link after a moving joint, with everything welded to it) needs a
-//!   total mass > 0 and a positive definite rotational inertia. A link without `<inertial>`
-//!   (urdf-rs reads it as mass 0, inertia 0) is allowed when it is welded to a body with mass;
-//!   a link with a mass > 0 needs a positive definite inertia of its own.
+//! - The tree's root is the one link that is no joint's child; the base is fixed, so the
+//!   inertia of the root link (and of anything rigidly attached to it) is ignored.
+//! - The arm's joints are the moving joints on the path from `root` (default: the tree's
+//!   root) to `tip`, minus the ones `lock` names; without `tip`, the moving joints that are
+//!   not locked must form one chain (a tree is a [`UrdfError::Branching`] error that lists the
+//!   leaves). They must be `revolute` or `continuous`. Joint limits are read
+//!   ([`ChainJoint::limits`], ±∞ where the file gives none) for the loader's warnings, not
+//!   enforced; `dynamics` (damping, friction), `calibration`, `safety_controller` and `mimic`
+//!   are ignored (a mimic joint is an independent joint here).
+//! - Every other joint is rigid: a `fixed` joint, and a locked one at its `lock` value or
+//!   else at 0 clamped into its limits (a revolute joint turned, a prismatic one slid; a
+//!   floating, planar or spherical joint at its neutral pose), listed in
+//!   [`UrdfChain::locked`]. A rigid joint welds its child to its parent: poses compose
+//!   (origin ∘ motion) and the inertias add, expressed in the frame of the moving joint before
+//!   them, with everything the child carries. This is Pinocchio's `buildReducedModel`.
+//! - Every link has a mass ≥ 0 and a positive semi-definite rotational inertia (a point mass,
+//!   a thin rod); a link without `<inertial>` (urdf-rs reads it as mass 0, inertia 0) is a
+//!   frame. Every moving body (a link after a moving joint, with everything welded to it)
+//!   needs a total mass > 0, and the chain's mass matrix H(0) must be positive definite
+//!   ([`UrdfError::SingularMassMatrix`] names a joint that moves nothing).
 //! - A link's principal moments of inertia (about its centre of mass) that break the
-//!   triangle inequality (one larger than the sum of the other two) belong to no rigid body,
-//!   even when the tensor is positive definite. Such a chain is still read, and
-//!   [`UrdfChain::implausible_inertias`] lists those links so that the loader can warn.
+//!   triangle inequality (one larger than the sum of the other two) belong to no rigid body.
+//!   Such a chain is still read, and [`UrdfChain::implausible_inertias`] lists those links so
+//!   that the loader can warn.
 //! - Gravity is (0, 0, −9.81) m/s² in the base frame unless [`UrdfChain::with_gravity`] says
 //!   otherwise.
 //!
@@ -246,6 +250,22 @@ pub enum UrdfError {
     Model(ArmError),
 }
 
+impl UrdfError {
+    /// The part of a [`ChainChoice`] the error is about (`"tip"`, `"root"` or `"lock"`), if it
+    /// is about the choice rather than the file.
+    pub fn choice_field(&self) -> Option<&'static str> {
+        match self {
+            UrdfError::NoSuchLink { field, .. } => Some(field),
+            UrdfError::TipNotBelowRoot { .. } => Some("tip"),
+            UrdfError::NoSuchJoint { .. }
+            | UrdfError::NotLockable { .. }
+            | UrdfError::NonFiniteLock { .. }
+            | UrdfError::LockOutsideLimits { .. } => Some("lock"),
+            _ => None,
+        }
+    }
+}
+
 fn quoted(names: &[String]) -> String {
     names
         .iter()
@@ -359,6 +379,17 @@ pub struct LockedJoint {
     pub value: f64,
 }
 
+/// A link's frame, rigidly on one of the chain's bodies.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ChainFrame {
+    /// The URDF link name.
+    pub name: String,
+    /// The body it moves with: 0 for the fixed base, k for the body after joint k.
+    pub body: usize,
+    /// Its pose in that body's frame (the base frame, or link frame k).
+    pub pose: Pose<f64>,
+}
+
 /// A URDF chain with its joint count known at run time.
 #[derive(Clone, Debug, PartialEq)]
 pub struct UrdfChain {
@@ -372,6 +403,8 @@ pub struct UrdfChain {
     pub links: Vec<ChainLink>,
     /// The file's other moving joints, each held still, in file order.
     pub locked: Vec<LockedJoint>,
+    /// Every link's frame, on the body it moves with, from the root out.
+    pub frames: Vec<ChainFrame>,
     /// The gravitational acceleration in the base frame (m/s²).
     pub gravity: Vector3<f64>,
     /// The links, welded or moving, whose own inertia no rigid body has, in file order.
@@ -724,6 +757,7 @@ impl UrdfChain {
         // current link and its pose in that body's frame.
         let mut body: Option<Body> = None;
         let mut implausible = Vec::new();
+        let mut frames = Vec::new();
         let mut link = root;
         let mut in_body = Pose::<f64>::identity();
         loop {
@@ -741,24 +775,38 @@ impl UrdfChain {
                         .collect(),
                 });
             }
-            if let Some(body) = body.as_mut() {
-                // This link, then every subtree welded to it (rigid joints only, by the
-                // partition above), each link at its pose in the body frame.
-                if let Some(inertia) = link_inertia(links[link], &in_body, &mut implausible)? {
-                    body.inertia = body.inertia.merged(&inertia);
-                }
-                let mut stack = Vec::new();
-                for j in &welded {
-                    stack.push((j.child.link.as_str(), in_body.compose(&weld(j))));
-                }
-                while let Some((name, at)) = stack.pop() {
+            // This link, then every subtree welded to it (rigid joints only, by the partition
+            // above), each link at its pose in the body frame: a frame on the body, and its
+            // inertia merged into it (on the fixed base, only the frame).
+            let here = joints.len();
+            frames.push(ChainFrame {
+                name: link.to_string(),
+                body: here,
+                pose: in_body,
+            });
+            if let Some(body) = body.as_mut()
+                && let Some(inertia) = link_inertia(links[link], &in_body, &mut implausible)?
+            {
+                body.inertia = body.inertia.merged(&inertia);
+            }
+            let mut stack = Vec::new();
+            for j in &welded {
+                stack.push((j.child.link.as_str(), in_body.compose(&weld(j))));
+            }
+            while let Some((name, at)) = stack.pop() {
+                frames.push(ChainFrame {
+                    name: name.to_string(),
+                    body: here,
+                    pose: at,
+                });
+                if let Some(body) = body.as_mut() {
                     body.merged.push(name.to_string());
                     if let Some(inertia) = link_inertia(links[name], &at, &mut implausible)? {
                         body.inertia = body.inertia.merged(&inertia);
                     }
-                    for j in children_of(name) {
-                        stack.push((j.child.link.as_str(), at.compose(&weld(j))));
-                    }
+                }
+                for j in children_of(name) {
+                    stack.push((j.child.link.as_str(), at.compose(&weld(j))));
                 }
             }
             let Some(joint) = to_motion.first() else {
@@ -806,6 +854,7 @@ impl UrdfChain {
             joints,
             links: bodies,
             locked,
+            frames,
             gravity: Vector3::from(DEFAULT_GRAVITY),
             implausible_inertias: implausible,
         })
@@ -814,6 +863,38 @@ impl UrdfChain {
     /// The number of moving joints.
     pub fn dof(&self) -> usize {
         self.joints.len()
+    }
+
+    /// The frame of link `name`, if the file has that link.
+    pub fn frame(&self, name: &str) -> Option<&ChainFrame> {
+        self.frames.iter().find(|f| f.name == name)
+    }
+
+    /// The pose of `frame` in the base frame, given the poses of the chain's m link frames
+    /// in the base frame at some q (`mms_core::SerialArm::body_poses`).
+    pub fn frame_placement(&self, frame: &ChainFrame, bodies: &[Pose<f64>]) -> Pose<f64> {
+        match frame.body.checked_sub(1).and_then(|k| bodies.get(k)) {
+            Some(body) => body.compose(&frame.pose),
+            None => frame.pose,
+        }
+    }
+
+    /// The 6 × m Jacobian of `frame`'s origin, rows (linear velocity; angular velocity) in
+    /// the base frame's axes (Pinocchio's `LOCAL_WORLD_ALIGNED`), as columns: column j is
+    /// (â_j × (p − p_j); â_j) for the joints the frame moves with, 0 for the others. `bodies`
+    /// as for [`UrdfChain::frame_placement`].
+    pub fn frame_jacobian(&self, frame: &ChainFrame, bodies: &[Pose<f64>]) -> Vec<[f64; 6]> {
+        let p = self.frame_placement(frame, bodies).translation;
+        (0..self.joints.len())
+            .map(|j| match bodies.get(j) {
+                Some(b) if j < frame.body => {
+                    let axis = b.rotation * self.joints[j].axis;
+                    let linear = axis.cross(&(p - b.translation));
+                    [linear.x, linear.y, linear.z, axis.x, axis.y, axis.z]
+                }
+                _ => [0.0; 6],
+            })
+            .collect()
     }
 
     /// The same chain under another gravity vector (m/s², base frame).

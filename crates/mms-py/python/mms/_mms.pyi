@@ -150,10 +150,18 @@ class Arm:
 
     @staticmethod
     def from_urdf(
-        path: str | PathLike[str], gravity: Sequence[float] | _ArrayLike1 | None = ...
+        path: str | PathLike[str],
+        gravity: Sequence[float] | _ArrayLike1 | None = ...,
+        *,
+        tip: str | None = ...,
+        root: str | None = ...,
+        lock: Mapping[str, float] | None = ...,
+        payload: Mapping[str, Any] | None = ...,
     ) -> Arm:
         """A serial chain of revolute joints read from URDF; gravity in the base frame,
-        default (0, 0, -9.81)."""
+        default (0, 0, -9.81). ``tip`` and ``root`` (link names) choose the chain of a tree,
+        ``lock`` ({joint: value}) holds joints still (every joint off the chain is locked),
+        ``payload`` ({"mass": kg, "com": [x, y, z]}) is a point mass on the last link."""
     @staticmethod
     def planar2(
         m1: float = ...,
@@ -174,6 +182,17 @@ class Arm:
     def joints(self) -> int: ...
     @property
     def joint_names(self) -> list[str]: ...
+    @property
+    def locked(self) -> dict[str, float]:
+        """The file's joints that are not the arm's, with the positions they are held at."""
+    @property
+    def frame_names(self) -> list[str]:
+        """A URDF arm's link frames, from the root out (empty for a planar arm)."""
+    def frame_placement(self, q: _ArrayLike1, frame: str) -> _F64Array:
+        """The 4 × 4 pose of link ``frame`` in the base frame at q."""
+    def jacobian(self, q: _ArrayLike1, frame: str) -> _F64Array:
+        """The 6 × m Jacobian of link ``frame``'s origin at q: linear rows, then angular, in
+        the base frame's axes (Pinocchio's LOCAL_WORLD_ALIGNED)."""
     @property
     def limits(self) -> dict[str, _F64Array]: ...
     @property
