@@ -34,8 +34,9 @@
 //! - Gravity is (0, 0, −9.81) m/s² in the base frame unless [`UrdfChain::with_gravity`] says
 //!   otherwise.
 //!
-//! Errors name the element (`joint "elbow": axis has zero length`) and nothing here panics on
-//! bad input.
+//! Errors name the element (`joint "elbow": axis has zero length`); a file with several
+//! problems gets one error that lists each ([`UrdfError::Several`]), and nothing here panics
+//! on bad input.
 #![warn(missing_docs)]
 
 use mms_core::{ArmError, Joint, Pose, RigidInertia, SerialArm};
@@ -248,9 +249,21 @@ pub enum UrdfError {
     /// Another rejection by the arm model.
     #[error("{0}")]
     Model(ArmError),
+    /// More than one of the above, in the order the file was read.
+    #[error("{} problems: {}", .0.len(), .0.iter().map(|e| e.to_string()).collect::<Vec<_>>().join("; "))]
+    Several(Vec<UrdfError>),
 }
 
 impl UrdfError {
+    /// One error for `problems` (at least one): the problem itself, or [`UrdfError::Several`].
+    fn all(mut problems: Vec<UrdfError>) -> UrdfError {
+        if problems.len() == 1 {
+            problems.remove(0)
+        } else {
+            UrdfError::Several(problems)
+        }
+    }
+
     /// The part of a [`ChainChoice`] the error is about (`"tip"`, `"root"` or `"lock"`), if it
     /// is about the choice rather than the file.
     pub fn choice_field(&self) -> Option<&'static str> {
@@ -261,6 +274,12 @@ impl UrdfError {
             | UrdfError::NotLockable { .. }
             | UrdfError::NonFiniteLock { .. }
             | UrdfError::LockOutsideLimits { .. } => Some("lock"),
+            UrdfError::Several(all) => {
+                let first = all.first()?.choice_field();
+                all.iter()
+                    .all(|e| e.choice_field() == first)
+                    .then_some(first)?
+            }
             _ => None,
         }
     }
@@ -475,6 +494,27 @@ struct Body {
     name: String,
     merged: Vec<String>,
     inertia: RigidInertia<f64>,
+    /// Whether one of its links' inertias was rejected (then the body's own checks would only
+    /// repeat that).
+    rejected: bool,
+}
+
+impl Body {
+    /// Adds a link's inertia, or notes its rejection in `problems`.
+    fn add(
+        &mut self,
+        link: Result<Option<RigidInertia<f64>>, UrdfError>,
+        problems: &mut Vec<UrdfError>,
+    ) {
+        match link {
+            Ok(Some(inertia)) => self.inertia = self.inertia.merged(&inertia),
+            Ok(None) => {}
+            Err(e) => {
+                self.rejected = true;
+                problems.push(e);
+            }
+        }
+    }
 }
 
 /// A link's own inertia in the body frame, given the link frame's pose in the body frame;
@@ -579,10 +619,13 @@ impl UrdfChain {
         robot: &'a urdf_rs::Robot,
         choice: &ChainChoice,
     ) -> Result<Self, UrdfError> {
+        // Every problem of the file, reported together (the structure's first: the rest
+        // needs a tree to be found).
+        let mut problems = Vec::new();
         let mut links: HashMap<&str, &urdf_rs::Link> = HashMap::new();
         for link in &robot.links {
             if links.insert(link.name.as_str(), link).is_some() {
-                return Err(UrdfError::DuplicateLink {
+                problems.push(UrdfError::DuplicateLink {
                     link: link.name.clone(),
                 });
             }
@@ -592,30 +635,39 @@ impl UrdfChain {
         let mut parent_joint: HashMap<&str, &urdf_rs::Joint> = HashMap::new();
         for joint in &robot.joints {
             if by_name.insert(joint.name.as_str(), joint).is_some() {
-                return Err(UrdfError::DuplicateJoint {
+                problems.push(UrdfError::DuplicateJoint {
                     joint: joint.name.clone(),
                 });
             }
+            let mut known = true;
             for (role, link) in [("parent", &joint.parent.link), ("child", &joint.child.link)] {
                 if !links.contains_key(link.as_str()) {
-                    return Err(UrdfError::UnknownLink {
+                    known = false;
+                    problems.push(UrdfError::UnknownLink {
                         joint: joint.name.clone(),
                         role,
                         link: link.clone(),
                     });
                 }
             }
+            if !known {
+                continue;
+            }
             if let Some(first) = parent_joint.insert(joint.child.link.as_str(), joint) {
-                return Err(UrdfError::MultipleParents {
+                problems.push(UrdfError::MultipleParents {
                     link: joint.child.link.clone(),
                     first: first.name.clone(),
                     second: joint.name.clone(),
                 });
+                continue;
             }
             children
                 .entry(joint.parent.link.as_str())
                 .or_default()
                 .push(joint);
+        }
+        if !problems.is_empty() {
+            return Err(UrdfError::all(problems));
         }
         let roots: Vec<&str> = robot
             .links
@@ -676,12 +728,19 @@ impl UrdfChain {
         let start: &'a str = named_link("root", &choice.root)?.unwrap_or(root);
         let tip: Option<&'a str> = named_link("tip", &choice.tip)?;
         for (name, &value) in &choice.lock {
-            let Some(joint) = by_name.get(name.as_str()) else {
-                return Err(UrdfError::NoSuchJoint {
+            match by_name.get(name.as_str()) {
+                Some(joint) => {
+                    if let Err(e) = lock_value(joint, Some(value)) {
+                        problems.push(e);
+                    }
+                }
+                None => problems.push(UrdfError::NoSuchJoint {
                     joint: name.clone(),
-                });
-            };
-            lock_value(joint, Some(value))?;
+                }),
+            }
+        }
+        if !problems.is_empty() {
+            return Err(UrdfError::all(problems));
         }
         // The joints below `start` (its own parent joint is above it).
         let below_start: HashSet<&str> = subtree(start)
@@ -719,17 +778,23 @@ impl UrdfChain {
             if free(joint) {
                 continue;
             }
-            check_origin(joint)?;
-            let value = lock_value(joint, choice.lock.get(&joint.name).copied())?;
+            let value = lock_value(joint, choice.lock.get(&joint.name).copied()).unwrap_or(0.0);
             if joint.joint_type != urdf_rs::JointType::Fixed {
                 locked.push(LockedJoint {
                     name: joint.name.clone(),
                     value,
                 });
             }
+            let motion = check_origin(joint).and_then(|()| locked_motion(joint, value));
             rigid.insert(
                 joint.name.as_str(),
-                pose(&joint.origin).compose(&locked_motion(joint, value)?),
+                match motion {
+                    Ok(motion) => pose(&joint.origin).compose(&motion),
+                    Err(e) => {
+                        problems.push(e);
+                        Pose::identity()
+                    }
+                },
             );
         }
         let weld = |j: &urdf_rs::Joint| {
@@ -765,7 +830,7 @@ impl UrdfChain {
             let (to_motion, welded): (Vec<&urdf_rs::Joint>, Vec<&urdf_rs::Joint>) =
                 kids.iter().partition(|j| leads_to_motion(j));
             if to_motion.len() > 1 {
-                return Err(UrdfError::Branching {
+                problems.push(UrdfError::Branching {
                     link: link.to_string(),
                     joints: to_motion.iter().map(|j| j.name.clone()).collect(),
                     tips: order
@@ -774,6 +839,7 @@ impl UrdfChain {
                         .map(|l| l.to_string())
                         .collect(),
                 });
+                return Err(UrdfError::all(problems));
             }
             // This link, then every subtree welded to it (rigid joints only, by the partition
             // above), each link at its pose in the body frame: a frame on the body, and its
@@ -784,10 +850,11 @@ impl UrdfChain {
                 body: here,
                 pose: in_body,
             });
-            if let Some(body) = body.as_mut()
-                && let Some(inertia) = link_inertia(links[link], &in_body, &mut implausible)?
-            {
-                body.inertia = body.inertia.merged(&inertia);
+            if let Some(body) = body.as_mut() {
+                body.add(
+                    link_inertia(links[link], &in_body, &mut implausible),
+                    &mut problems,
+                );
             }
             let mut stack = Vec::new();
             for j in &welded {
@@ -801,9 +868,10 @@ impl UrdfChain {
                 });
                 if let Some(body) = body.as_mut() {
                     body.merged.push(name.to_string());
-                    if let Some(inertia) = link_inertia(links[name], &at, &mut implausible)? {
-                        body.inertia = body.inertia.merged(&inertia);
-                    }
+                    body.add(
+                        link_inertia(links[name], &at, &mut implausible),
+                        &mut problems,
+                    );
                 }
                 for j in children_of(name) {
                     stack.push((j.child.link.as_str(), at.compose(&weld(j))));
@@ -812,7 +880,15 @@ impl UrdfChain {
             let Some(joint) = to_motion.first() else {
                 break;
             };
-            check_origin(joint)?;
+            // A bad origin is reported once; the identity stands in for it, so that nothing
+            // downstream reports it again.
+            let joint_pose = match check_origin(joint) {
+                Ok(()) => pose(&joint.origin),
+                Err(e) => {
+                    problems.push(e);
+                    Pose::identity()
+                }
+            };
             link = joint.child.link.as_str();
             if !free(joint) {
                 // Welded on the way to the next moving joint.
@@ -823,30 +899,34 @@ impl UrdfChain {
                 continue;
             }
             if let Some(kind) = joint_kind(&joint.joint_type) {
-                return Err(UrdfError::UnsupportedJoint {
+                problems.push(UrdfError::UnsupportedJoint {
                     joint: joint.name.clone(),
                     kind,
                 });
             }
-            let origin = in_body.compose(&pose(&joint.origin));
+            let origin = in_body.compose(&joint_pose);
             joints.push(ChainJoint {
                 name: joint.name.clone(),
                 origin,
-                axis: unit_axis(joint)?,
+                axis: kept(unit_axis(joint).map(Some), &mut problems).unwrap_or(Vector3::z()),
                 limits: JointLimits::of(&joint.joint_type, &joint.limit),
             });
             if let Some(done) = body.take() {
-                bodies.push(finish(done)?);
+                bodies.extend(kept(finish(done), &mut problems));
             }
             body = Some(Body {
                 name: link.to_string(),
                 merged: Vec::new(),
                 inertia: RigidInertia::zero(),
+                rejected: false,
             });
             in_body = Pose::identity();
         }
         if let Some(done) = body.take() {
-            bodies.push(finish(done)?);
+            bodies.extend(kept(finish(done), &mut problems));
+        }
+        if !problems.is_empty() {
+            return Err(UrdfError::all(problems));
         }
         Ok(UrdfChain {
             name: robot.name.clone(),
@@ -1035,6 +1115,14 @@ fn locked_motion(joint: &urdf_rs::Joint, value: f64) -> Result<Pose<f64>, UrdfEr
     })
 }
 
+/// The value of `result`, or `None` with its error added to `problems`.
+fn kept<T>(result: Result<Option<T>, UrdfError>, problems: &mut Vec<UrdfError>) -> Option<T> {
+    result.unwrap_or_else(|e| {
+        problems.push(e);
+        None
+    })
+}
+
 fn check_origin(joint: &urdf_rs::Joint) -> Result<(), UrdfError> {
     if finite(&joint.origin.xyz.0) && finite(&joint.origin.rpy.0) {
         Ok(())
@@ -1046,7 +1134,11 @@ fn check_origin(joint: &urdf_rs::Joint) -> Result<(), UrdfError> {
     }
 }
 
-fn finish(body: Body) -> Result<ChainLink, UrdfError> {
+/// The body's link, checked; `None` where one of its links was rejected already.
+fn finish(body: Body) -> Result<Option<ChainLink>, UrdfError> {
+    if body.rejected {
+        return Ok(None);
+    }
     if body.inertia.mass <= 0.0 {
         return Err(UrdfError::NonPositiveMass {
             link: body.name,
@@ -1056,9 +1148,9 @@ fn finish(body: Body) -> Result<ChainLink, UrdfError> {
     if !body.inertia.inertia_is_positive_semidefinite() {
         return Err(UrdfError::InertiaNotPositiveSemidefinite { link: body.name });
     }
-    Ok(ChainLink {
+    Ok(Some(ChainLink {
         name: body.name,
         merged: body.merged,
         inertia: body.inertia,
-    })
+    }))
 }

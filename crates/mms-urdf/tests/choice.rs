@@ -395,3 +395,56 @@ fn point_masses_and_thin_rods_are_bodies_and_a_joint_that_moves_nothing_is_named
     let moved = robot(&parts).replace(r#"<origin xyz="0 0 0.1"/>"#, r#"<origin xyz="0.1 0 0"/>"#);
     assert!(UrdfChain::parse(&moved).unwrap().arm::<2>().is_ok());
 }
+
+#[test]
+fn every_problem_of_a_file_is_in_one_error() {
+    let bad_inertia = r#"<link name="left_fore"><inertial><origin xyz="0 0 0"/><mass value="2"/><inertia ixx="0.01" ixy="0.02" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>"#;
+    let mut parts = two_arms();
+    for p in parts.iter_mut() {
+        if p.starts_with(r#"<link name="left_fore">"#) {
+            *p = bad_inertia.to_string();
+        }
+        if p.starts_with(r#"<link name="left_wrist">"#) {
+            *p = p.replace(r#"<mass value="1"/>"#, r#"<mass value="-1"/>"#);
+        }
+        if p.contains(r#"name="left_elbow""#) {
+            *p = p.replace(r#"<axis xyz="0 0 1"/>"#, r#"<axis xyz="0 0 0"/>"#);
+        }
+    }
+    let err = UrdfChain::parse_with(&robot(&parts), &choice(Some("hand"), None, &[])).unwrap_err();
+    let UrdfError::Several(all) = &err else {
+        panic!("one error for all: {err}")
+    };
+    let said: Vec<String> = all.iter().map(|e| e.to_string()).collect();
+    assert_eq!(
+        said,
+        [
+            r#"joint "left_elbow": axis has zero length"#,
+            r#"link "left_fore": inertia is not positive semi-definite"#,
+            r#"link "left_wrist": mass must be > 0, got -1"#,
+        ]
+    );
+    assert!(
+        err.to_string()
+            .starts_with("3 problems: joint \"left_elbow\"")
+    );
+    // The other arm is not the chain: its problems are none of the arm's.
+    let right = UrdfChain::parse_with(&robot(&parts), &choice(Some("rod"), None, &[]));
+    assert!(right.is_ok(), "{:?}", right.err());
+    // Structure: two unknown links and a second parent, all at once.
+    let mut parts = two_arms();
+    parts.push(joint(
+        "ghost", "fixed", "nowhere", "head", "0 0 0", "0 0 0", "1 0 0",
+    ));
+    parts.push(joint(
+        "ghost2", "fixed", "torso", "nothing", "0 0 0", "0 0 0", "1 0 0",
+    ));
+    parts.push(joint(
+        "again", "fixed", "torso", "head", "0 0 0", "0 0 0", "1 0 0",
+    ));
+    let said = UrdfChain::parse(&robot(&parts)).unwrap_err().to_string();
+    assert_eq!(
+        said,
+        r#"3 problems: joint "ghost": parent link "nowhere" does not exist; joint "ghost2": child link "nothing" does not exist; link "head": child of two joints, "head_pan" and "again""#
+    );
+}
