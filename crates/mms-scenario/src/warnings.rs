@@ -141,20 +141,24 @@ impl Scenario {
         let arms = (0..n)
             .map(|i| self.agents.arm(i))
             .chain((0..n).filter_map(|i| plant.and_then(|p| p.plant_arm(i))));
-        let mut seen: Vec<&std::path::Path> = Vec::new();
+        // Once per file and link: two arms of one file (a two-arm robot's, chosen by their
+        // tips) carry different links.
+        let mut seen: Vec<(&std::path::Path, &str)> = Vec::new();
         let mut out = Vec::new();
         for arm in arms {
             let ArmSpec::Urdf { path, chain, .. } = arm else {
                 continue;
             };
-            if seen.contains(&path.as_path()) {
-                continue;
+            for bad in &chain.0.implausible_inertias {
+                let key = (path.as_path(), bad.link.as_str());
+                if !seen.contains(&key) {
+                    seen.push(key);
+                    out.push(Warning {
+                        assumption: Assumption::PhysicalInertia,
+                        message: format!("{}: {bad}", path.display()),
+                    });
+                }
             }
-            seen.push(path);
-            out.extend(chain.0.implausible_inertias.iter().map(|bad| Warning {
-                assumption: Assumption::PhysicalInertia,
-                message: format!("{}: {bad}", path.display()),
-            }));
         }
         out
     }

@@ -405,3 +405,40 @@ fn a_urdf_tree_is_chosen_by_tip_root_and_lock_and_each_mistake_names_its_field()
         .starts_with("agents.arm.lock.panda_joint7: expected a number")
     );
 }
+
+#[test]
+fn each_arm_of_a_two_arm_file_warns_for_its_own_links() {
+    // A torso with two 1-joint arms, each link's moments breaking the triangle inequality.
+    let arm = |side: &str, y: f64| {
+        format!(
+            r#"<link name="{side}"><inertial><origin xyz="0.2 0 0"/><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.03"/></inertial></link>
+               <joint name="{side}_j" type="revolute"><origin xyz="0 {y} 0"/><parent link="torso"/><child link="{side}"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="10" velocity="5"/></joint>"#
+        )
+    };
+    let text = format!(
+        r#"<?xml version="1.0"?><robot name="two"><link name="torso"/>{}{}</robot>"#,
+        arm("left", 0.3),
+        arm("right", -0.3)
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let path = write(dir.path(), "two.urdf", &text);
+    let mut v = with_arm(json!({"type": "urdf", "path": path, "tip": "left"}), 1);
+    let agents = v["agents"].as_object_mut().unwrap();
+    agents.remove("arm");
+    let arms: Vec<Value> = (0..6)
+        .map(|i| json!({"type": "urdf", "path": path, "tip": if i < 3 { "left" } else { "right" }}))
+        .collect();
+    agents.insert("arms".into(), json!(arms));
+    let s = Scenario::from_value(v).unwrap();
+    let w: Vec<String> = s.warnings().iter().map(ToString::to_string).collect();
+    assert_eq!(w.len(), 2, "{w:?}");
+    assert!(
+        w[0].contains(r#"two.urdf: link "left""#) && w[1].contains(r#"two.urdf: link "right""#),
+        "{w:?}"
+    );
+    // And validate's facts list the two arms apart, each with the other's joint locked.
+    let facts = s.facts();
+    assert_eq!(facts.urdf_arms.len(), 2);
+    assert_eq!(facts.urdf_arms[0].agents, [0, 1, 2]);
+    assert_eq!(facts.urdf_arms[1].locked[0].name, "left_j");
+}
