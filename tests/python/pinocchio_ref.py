@@ -90,8 +90,8 @@ class PinocchioArm:
         self._continuous = []
         for joint in self.model.joints[1:]:
             shortname = joint.shortname()
-            if joint.nv != 1 or not shortname.startswith("JointModelR"):
-                raise ValueError(f"{path}: joint {shortname} is not a 1-DoF revolute joint")
+            if joint.nv != 1 or not shortname.startswith(("JointModelR", "JointModelP")):
+                raise ValueError(f"{path}: joint {shortname} is not a 1-DoF revolute or prismatic joint")
             # JointModelRUBX/Y/Z, JointModelRevoluteUnboundedUnaligned: continuous (cos, sin).
             self._continuous.append(joint.nq == 2)
         if self.model.nv == 0:
@@ -127,9 +127,11 @@ class PinocchioArm:
         """The 6 × nv Jacobian of the link frame's origin, linear rows first, in root-aligned
         axes (LOCAL_WORLD_ALIGNED)."""
         fid = self.model.getFrameId(frame, pin.BODY)
-        return pin.computeFrameJacobian(
+        jacobian = pin.computeFrameJacobian(
             self.model, self.data, self.configuration(q), fid, pin.LOCAL_WORLD_ALIGNED
-        ).copy()
+        )
+        # One joint: the 6 × 1 matrix arrives as a vector.
+        return np.asarray(jacobian).reshape(6, self.model.nv).copy()
 
     def mass_matrix(self, q) -> np.ndarray:
         m = pin.crba(self.model, self.data, self.configuration(q)).copy()

@@ -193,7 +193,7 @@ BAD = {
     "not-xml": "this is not a robot",
     "truncated": GOOD[: len(GOOD) // 2],
     "no-robot-element": '<?xml version="1.0"?>\n<model name="x"><link name="a"/></model>\n',
-    "prismatic": GOOD.replace('type="revolute"', 'type="prismatic"', 1),
+    "planar-joint": GOOD.replace('type="revolute"', 'type="planar"', 1),
     "floating": GOOD.replace('type="revolute"', 'type="floating"', 1),
     "missing-parent-link": GOOD.replace('<parent link="link_1"/>', '<parent link="nowhere"/>', 1),
     "bad-number": GOOD.replace('<mass value="', '<mass value="heavy', 1),

@@ -2,7 +2,7 @@
 Pinocchio's buildReducedModel of the same file with every joint off the arm locked.
 
 The random robots (seeded) have a torso with a turning head and two arms of random
-revolute and continuous joints (random origins, axes and inertias); the left arm ends in a
+revolute, continuous and prismatic joints (random origins, axes and inertias); the left arm ends in a
 hand with two prismatic fingers and a point-mass force sensor, the right one carries a thin
 rod (one principal moment 0). For each choice of tip, root and locks, the joints mms takes
 and the positions it holds the others at are checked against what the choice means, then H,
@@ -66,7 +66,9 @@ def random_tree(seed: int) -> tuple[str, dict[str, list[str]]]:
         parent = "torso"
         for k in range(1, count + 1):
             child = f"{side}_link{k}"
-            kind = "continuous" if k == 2 else "revolute"
+            # The left arm's second joint is continuous, the right arm's prismatic (a slide
+            # in the middle of the chain).
+            kind = "revolute" if k != 2 else ("continuous" if side == "left" else "prismatic")
             parts.append(body(child, float(rng.uniform(0.5, 3.0))))
             parts.append(_joint(f"{side}_j{k}", kind, parent, child, rng.uniform(-0.3, 0.3, 3), rng.uniform(-np.pi, np.pi, 3), unit()))
             joints[side].append(f"{side}_j{k}")
@@ -97,6 +99,9 @@ CHOICES = [
     ("hand", None, {"left_j3": 0.4, "finger_a_joint": 0.03, "head_pan": -1.0}, lambda j: ["left_j1", "left_j2", "left_j4"]),
     ("hand", "left_link1", {}, lambda j: j["left"][1:]),
     ("hand", None, {"left_j2": 2.5}, lambda j: ["left_j1", "left_j3", "left_j4"]),
+    # A prismatic joint on the chain: the finger is the arm's fifth joint.
+    ("finger_a", None, {}, lambda j: j["left"] + ["finger_a_joint"]),
+    ("finger_b", "hand", {}, lambda j: ["finger_b_joint"]),
 ]
 
 
@@ -155,7 +160,6 @@ def test_a_tree_without_a_tip_is_one_error_that_lists_the_leaves(tmp_path):
         ({"tip": "hand", "root": "right_link1"}, 'tip: link "hand" does not hang from the root link "right_link1"'),
         ({"tip": "hand", "lock": {"knee": 0.0}}, 'lock: joint "knee" does not exist'),
         ({"tip": "hand", "lock": {"finger_a_joint": 0.5}}, 'lock: joint "finger_a_joint": 0.5 is outside its limits [0, 0.04]'),
-        ({"tip": "finger_a"}, 'joint "finger_a_joint": prismatic joints are not supported on the arm\'s chain'),
     ]:
         with pytest.raises(ValueError, match=None) as e:
             mms.Arm.from_urdf(path, **choice)

@@ -225,10 +225,10 @@ def test_generator_is_valid_and_deterministic(tmp_path, joints, tool):
 def test_reference_rejects_what_it_cannot_model(tmp_path):
     with pytest.raises(FileNotFoundError):
         PinocchioArm(tmp_path / "missing.urdf")
-    prismatic = tmp_path / "p.urdf"
-    prismatic.write_text(random_chain_urdf(2, 0).replace('type="revolute"', 'type="prismatic"', 1))
+    floating = tmp_path / "p.urdf"
+    floating.write_text(random_chain_urdf(2, 0).replace('type="revolute"', 'type="floating"', 1))
     with pytest.raises(ValueError):
-        PinocchioArm(prismatic)
+        PinocchioArm(floating)
     arm = PinocchioArm(write_random_chain(tmp_path / "c.urdf", 3, 0))
     with pytest.raises(ValueError):
         arm.mass_matrix(np.zeros(2))

@@ -41,11 +41,16 @@ fn fixed(x: f64, decimals: usize) -> String {
     }
 }
 
-/// A joint's limits as text: `[-2.9, 2.9] rad, |q̇| ≤ 2.175 rad/s, |τ| ≤ 87 N·m`, each
-/// part `no …` where the file gives none.
+/// A joint's limits as text: `[-2.9, 2.9] rad, |q̇| ≤ 2.175 rad/s, |τ| ≤ 87 N·m` (a
+/// prismatic joint's in m, m/s and N), each part `no …` where the file gives none.
 fn limits(j: &JointFacts) -> String {
+    let (position, rate, effort) = if j.kind == "prismatic" {
+        ("m", "m/s", "N")
+    } else {
+        ("rad", "rad/s", "N·m")
+    };
     let range = if j.lower.is_finite() && j.upper.is_finite() {
-        format!("[{}, {}] rad", num(j.lower), num(j.upper))
+        format!("[{}, {}] {position}", num(j.lower), num(j.upper))
     } else {
         "no position limits".to_owned()
     };
@@ -58,8 +63,8 @@ fn limits(j: &JointFacts) -> String {
     };
     format!(
         "{range}, {}, {}",
-        bound(j.velocity, "|q̇|", "rad/s"),
-        bound(j.effort, "|τ|", "N·m")
+        bound(j.velocity, "|q̇|", rate),
+        bound(j.effort, "|τ|", effort)
     )
 }
 

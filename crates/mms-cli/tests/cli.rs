@@ -858,7 +858,7 @@ fn urdf_teams_run_and_bad_robots_exit_2() {
     std::fs::write(
         &robot,
         r#"<robot name="r"><link name="base"/>
-           <joint name="slider" type="prismatic"><parent link="base"/><child link="a"/>
+           <joint name="slider" type="planar"><parent link="base"/><child link="a"/>
              <axis xyz="0 0 1"/><limit lower="0" upper="1" effort="1" velocity="1"/></joint>
            <link name="a"><inertial><mass value="1"/>
              <inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link></robot>"#,
@@ -868,7 +868,7 @@ fn urdf_teams_run_and_bad_robots_exit_2() {
     for (arm, needle) in [
         (
             format!(r#"{{"type": "urdf", "path": "{}"}}"#, robot.display()),
-            "joint \"slider\": prismatic",
+            "joint \"slider\": planar",
         ),
         (
             r#"{"type": "urdf", "path": "no/such.urdf"}"#.to_owned(),

@@ -84,7 +84,7 @@ pub use planar::{PlanarArm, PlanarLink};
 pub use planar2::Planar2;
 pub use root::{solve_velocity_root, velocity_root_argument, velocity_root_argument_each};
 pub use scalar::{sgn, sig, sig_each};
-pub use serial::{ArmError, Joint, SerialArm};
+pub use serial::{ArmError, Joint, JointKind, SerialArm};
 pub use settle::SettleDetector;
 pub use shaping::{Shaping, ShapingKind};
 #[cfg(feature = "alloc")]

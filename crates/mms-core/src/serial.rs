@@ -1,5 +1,5 @@
-//! A fixed-base serial chain of `M` revolute joints (the form a URDF arm takes once its fixed
-//! joints are merged), with the recursive algorithms of rigid-body dynamics in Featherstone's
+//! A fixed-base serial chain of `M` revolute or prismatic joints (the form a URDF arm takes
+//! once its fixed and locked joints are merged), with the recursive algorithms of rigid-body dynamics in Featherstone's
 //! spatial notation (*Rigid Body Dynamics Algorithms*, 2008):
 //!
 //! - the mass matrix H(q) by the composite-rigid-body algorithm (CRBA): composite inertias
@@ -14,14 +14,15 @@
 //!   forward-kinematics pass.
 //!
 //! The model is constant and the workspace lives on the stack of each call: nothing is
-//! allocated and no branch depends on the data (loop counts fixed by the model, a
-//! Cholesky-type solve without pivoting), so the same code can step several runs in SIMD
+//! allocated and no branch depends on the data (loop counts and each joint's kind fixed by
+//! the model, a Cholesky-type solve without pivoting), so the same code can step several runs in SIMD
 //! lanes. The algorithms read the model at the capacity [`MAX_JOINTS`], the joint count
 //! known at run time, so that one compiled kernel per number type serves every arm.
 //!
 //! Frames. Joint k (1-based, as the error messages count) has its `origin` pose in the frame
-//! of link k − 1 (link 0 is the fixed base) and rotates link k about its unit `axis`, given
-//! in the joint frame, which is link k's frame. At construction every joint frame is turned
+//! of link k − 1 (link 0 is the fixed base) and rotates link k about its unit `axis` (or, a
+//! prismatic joint, slides it along the axis: S = (0; e_z), X_J = xlt(q e_z)), given in the
+//! joint frame, which is link k's frame. At construction every joint frame is turned
 //! so that its axis is z (the per-call joint rotation is then a rotation about z), and the
 //! link inertias are re-expressed accordingly; [`SerialArm::body_poses`] reports the link
 //! frames as they were given.
@@ -37,20 +38,44 @@ use crate::{MAX_JOINTS, Matrix, Vector};
 use core::fmt;
 use nalgebra::{Matrix3, Vector3};
 
-/// One revolute joint: its pose in the parent link's frame at q = 0 and its axis in its own
-/// frame.
+/// How a joint moves its child about or along its axis.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum JointKind {
+    /// A rotation by q (rad) about the axis: S = (â, 0).
+    Revolute,
+    /// A translation by q (m) along the axis: S = (0, â).
+    Prismatic,
+}
+
+/// One joint: its pose in the parent link's frame at q = 0, its axis in its own frame, and
+/// whether it turns or slides.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Joint<T> {
     /// The joint frame (= the child link's frame at q = 0) in the parent link's frame.
     pub origin: Pose<T>,
-    /// The rotation axis in the joint frame (normalised at construction).
+    /// The axis in the joint frame (normalised at construction).
     pub axis: Vector3<T>,
+    /// Revolute or prismatic.
+    pub kind: JointKind,
 }
 
 impl<T: Real> Joint<T> {
     /// A joint at `origin` rotating about `axis`.
     pub fn new(origin: Pose<T>, axis: Vector3<T>) -> Self {
-        Joint { origin, axis }
+        Joint {
+            origin,
+            axis,
+            kind: JointKind::Revolute,
+        }
+    }
+
+    /// A joint at `origin` sliding along `axis`.
+    pub fn prismatic(origin: Pose<T>, axis: Vector3<T>) -> Self {
+        Joint {
+            origin,
+            axis,
+            kind: JointKind::Prismatic,
+        }
     }
 }
 
@@ -165,6 +190,8 @@ struct JointModel<T> {
     r_tree: Vector3<T>,
     /// Q: the aligned frame's axes in the given joint frame (Q e_z = axis).
     align: Matrix3<T>,
+    /// Whether the joint slides along e_z (S = (0, e_z)) rather than turning about it.
+    prismatic: bool,
 }
 
 impl<T: Real> JointModel<T> {
@@ -174,6 +201,7 @@ impl<T: Real> JointModel<T> {
             e_tree: zero_matrix(),
             r_tree: zero_vector(),
             align: zero_matrix(),
+            prismatic: false,
         }
     }
 }
@@ -191,7 +219,7 @@ struct Chain<T> {
     bodies: [SpatialInertia<T>; MAX_JOINTS],
 }
 
-/// A fixed-base serial arm of `M` revolute joints; see the module docs for the algorithms.
+/// A fixed-base serial arm of `M` revolute or prismatic joints; see the module docs for the algorithms.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SerialArm<T, const M: usize> {
     joints: [Joint<T>; M],
@@ -346,6 +374,7 @@ impl<const M: usize> SerialArm<f64, M> {
                 e_tree: rotation.transpose(),
                 r_tree: parent.transpose() * origin.translation,
                 align: align[k],
+                prismatic: joints[k].kind == JointKind::Prismatic,
             };
             let q = align[k];
             let aligned = RigidInertia::new(
@@ -410,6 +439,7 @@ impl<const M: usize> SerialArm<f64, M> {
             joints: self.joints.map(|j| Joint {
                 origin: Pose::new(m(&j.origin.rotation), v(&j.origin.translation)),
                 axis: v(&j.axis),
+                kind: j.kind,
             }),
             links: self
                 .links
@@ -421,6 +451,7 @@ impl<const M: usize> SerialArm<f64, M> {
                     e_tree: m(&j.e_tree),
                     r_tree: v(&j.r_tree),
                     align: m(&j.align),
+                    prismatic: j.prismatic,
                 }),
                 bodies: self.chain.bodies.map(|b| SpatialInertia {
                     m: L::splat(b.m),
@@ -441,6 +472,13 @@ impl<T: Real> Chain<T> {
         let angles = sin_cos_first(self.n, &q.data.0[0]);
         // A loop, not `array::from_fn`, which is not inlined into the vectorised period.
         for (i, (xi, model)) in x.iter_mut().zip(&self.model).enumerate().take(self.n) {
+            if model.prismatic {
+                // X_J = xlt(q e_z): E = E_T, r = r_T + q E_Tᵀ e_z.
+                let e = &model.e_tree;
+                let slide = Vector3::new(e[(2, 0)], e[(2, 1)], e[(2, 2)]) * q.data.0[0][i];
+                *xi = (*e, model.r_tree + slide);
+                continue;
+            }
             let (s, c) = angles[i];
             let e = &model.e_tree;
             let mut rotated = *e;
@@ -467,16 +505,29 @@ impl<T: Real> Chain<T> {
             if i > 0 {
                 composite = self.bodies[i - 1].add(&ic.in_parent(&x[i].0, &x[i].1));
             }
-            // F = Iᶜ_i S_i with S_i = (e_z, 0): (Ī e_z, −h × e_z).
-            let mut n = Vector3::new(ic.i[(0, 2)], ic.i[(1, 2)], ic.i[(2, 2)]);
-            let mut f = Vector3::new(-ic.h.y, ic.h.x, T::zero());
-            h[(i, i)] = n.z;
+            // F = Iᶜ_i S_i: with S_i = (e_z, 0), (Ī e_z, −h × e_z); with S_i = (0, e_z)
+            // (prismatic), (h × e_z, m e_z). H_ji = S_jᵀ F in joint j's frame.
+            let (mut n, mut f) = if self.model[i].prismatic {
+                (
+                    Vector3::new(ic.h.y, -ic.h.x, T::zero()),
+                    Vector3::new(T::zero(), T::zero(), ic.m),
+                )
+            } else {
+                (
+                    Vector3::new(ic.i[(0, 2)], ic.i[(1, 2)], ic.i[(2, 2)]),
+                    Vector3::new(-ic.h.y, ic.h.x, T::zero()),
+                )
+            };
+            let along = |j: usize, n: &Vector3<T>, f: &Vector3<T>| {
+                if self.model[j].prismatic { f.z } else { n.z }
+            };
+            h[(i, i)] = along(i, &n, &f);
             let mut j = i;
             while j > 0 {
                 (n, f) = force_to_parent(&x[j].0, &x[j].1, &n, &f);
                 j -= 1;
-                h[(i, j)] = n.z;
-                h[(j, i)] = n.z;
+                h[(i, j)] = along(j, &n, &f);
+                h[(j, i)] = h[(i, j)];
             }
         }
     }
@@ -491,12 +542,19 @@ impl<T: Real> Chain<T> {
         for i in 0..self.n {
             let (e, r) = (&x[i].0, &x[i].1);
             (w, v) = motion_to_child(e, r, &w, &v);
-            w.z += qd[i];
             (dw, dv) = motion_to_child(e, r, &dw, &dv);
-            // v_i × S_i q̇_i with S_i = (e_z, 0): (ω × e_z, v × e_z) q̇_i.
-            dw += Vector3::new(w.y, -w.x, T::zero()) * qd[i];
-            dv += Vector3::new(v.y, -v.x, T::zero()) * qd[i];
-            dw.z += qdd[i];
+            if self.model[i].prismatic {
+                // S_i = (0, e_z): v_i × S_i q̇_i = (0, ω × e_z) q̇_i.
+                v.z += qd[i];
+                dv += Vector3::new(w.y, -w.x, T::zero()) * qd[i];
+                dv.z += qdd[i];
+            } else {
+                w.z += qd[i];
+                // v_i × S_i q̇_i with S_i = (e_z, 0): (ω × e_z, v × e_z) q̇_i.
+                dw += Vector3::new(w.y, -w.x, T::zero()) * qd[i];
+                dv += Vector3::new(v.y, -v.x, T::zero()) * qd[i];
+                dw.z += qdd[i];
+            }
             let body = &self.bodies[i];
             let (n_a, f_a) = body.mul_motion(&dw, &dv);
             let (n_v, f_v) = body.mul_motion(&w, &v);
@@ -517,7 +575,7 @@ impl<T: Real> Chain<T> {
         let mut tau = zero_vector::<T, MAX_JOINTS>();
         for i in (0..self.n).rev() {
             let (n, f) = forces[i];
-            tau[i] = n.z;
+            tau[i] = if self.model[i].prismatic { f.z } else { n.z };
             if i > 0 {
                 let (np, fp) = force_to_parent(&x[i].0, &x[i].1, &n, &f);
                 forces[i - 1].0 += np;
@@ -550,16 +608,19 @@ impl<T: Real, const M: usize> SerialArm<T, M> {
         for i in 0..M {
             let model = &self.chain.model[i];
             let joint = Pose::new(model.e_tree.transpose(), model.r_tree);
-            let (s, c) = q[i].sin_cos();
-            #[rustfmt::skip]
-            let rz = Matrix3::new(
-                c, -s, T::zero(),
-                s, c, T::zero(),
-                T::zero(), T::zero(), T::one(),
-            );
-            aligned = aligned
-                .compose(&joint)
-                .compose(&Pose::new(rz, Vector3::zeros()));
+            let motion = if model.prismatic {
+                Pose::from_translation(Vector3::new(T::zero(), T::zero(), q[i]))
+            } else {
+                let (s, c) = q[i].sin_cos();
+                #[rustfmt::skip]
+                let rz = Matrix3::new(
+                    c, -s, T::zero(),
+                    s, c, T::zero(),
+                    T::zero(), T::zero(), T::one(),
+                );
+                Pose::new(rz, Vector3::zeros())
+            };
+            aligned = aligned.compose(&joint).compose(&motion);
             poses[i] = Pose::new(
                 aligned.rotation * model.align.transpose(),
                 aligned.translation,

@@ -211,9 +211,9 @@ fn planar_arm<const M: usize>() -> impl Strategy<Value = PlanarArm<f64, M>> {
 }
 
 /// Random spatial serial arms of M joints: joint origins anywhere within 0.5 m at any
-/// orientation, axes in any direction, links of 0.1–10 kg with their centres of mass within
-/// 0.3 m and inertias of an ellipsoidal mass distribution (principal axes along the link
-/// frame).
+/// orientation, axes in any direction, one joint in four prismatic, links of 0.1–10 kg with
+/// their centres of mass within 0.3 m and inertias of an ellipsoidal mass distribution
+/// (principal axes along the link frame).
 fn serial_arm<const M: usize>() -> impl Strategy<Value = SerialArm<f64, M>> {
     let angle = -3.2f64..3.2;
     let joint = (
@@ -221,10 +221,16 @@ fn serial_arm<const M: usize>() -> impl Strategy<Value = SerialArm<f64, M>> {
         proptest::array::uniform3(angle),
         proptest::array::uniform3(0.1f64..1.0),
         proptest::array::uniform3(proptest::bool::ANY),
+        proptest::bool::weighted(0.25),
     )
-        .prop_map(|(xyz, rpy, axis, flip)| {
+        .prop_map(|(xyz, rpy, axis, flip, prismatic)| {
             let axis = Vector3::from_fn(|i, _| if flip[i] { -axis[i] } else { axis[i] });
-            Joint::new(Pose::from_xyz_rpy(xyz, rpy), axis.normalize())
+            let origin = Pose::from_xyz_rpy(xyz, rpy);
+            if prismatic {
+                Joint::prismatic(origin, axis.normalize())
+            } else {
+                Joint::new(origin, axis.normalize())
+            }
         });
     let link = (
         0.1f64..10.0,

@@ -292,7 +292,7 @@ type Reduced<'py> = (Bound<'py, PyAny>, Bound<'py, PyTuple>);
 
 #[pymethods]
 impl PyArm {
-    /// A serial chain of revolute joints read from a URDF file, under `gravity` (m/s², in the
+    /// A serial chain of revolute and prismatic joints read from a URDF file, under `gravity` (m/s², in the
     /// base frame; default (0, 0, -9.81)). `tip` (a link) ends the arm and `root` (a link)
     /// starts it, where the file is a tree; `lock` ({joint: value}) holds joints still.
     /// Every joint that is not the arm's is locked (at its `lock` value, else at 0 clamped

@@ -185,13 +185,15 @@ pub struct LockedFacts {
 pub struct JointFacts {
     /// The URDF joint name.
     pub name: String,
-    /// Lowest position (rad).
+    /// `"revolute"` (positions in rad, torques in N·m) or `"prismatic"` (m, N).
+    pub kind: &'static str,
+    /// Lowest position (rad, or m).
     pub lower: f64,
-    /// Highest position (rad).
+    /// Highest position (rad, or m).
     pub upper: f64,
-    /// Largest |q̇| (rad/s).
+    /// Largest |q̇| (rad/s, or m/s).
     pub velocity: f64,
-    /// Largest |τ| (N·m).
+    /// Largest |τ| (N·m, or N).
     pub effort: f64,
 }
 
@@ -415,8 +417,13 @@ impl Scenario {
                 let joints = arm
                     .joint_table()
                     .into_iter()
-                    .map(|(name, l)| JointFacts {
+                    .zip(&chain.0.joints)
+                    .map(|((name, l), joint)| JointFacts {
                         name,
+                        kind: match joint.kind {
+                            mms_core::JointKind::Revolute => "revolute",
+                            mms_core::JointKind::Prismatic => "prismatic",
+                        },
                         lower: l.lower,
                         upper: l.upper,
                         velocity: l.velocity,

@@ -84,10 +84,14 @@ impl Scenario {
                         excess,
                         message,
                     };
+                    let (unit, rate) = match joint.kind {
+                        mms_core::JointKind::Revolute => ("rad", "rad/s"),
+                        mms_core::JointKind::Prismatic => ("m", "m/s"),
+                    };
                     let at = |value: f64, t: f64, side: &str, limit: f64| {
                         format!(
-                            "agent {i}'s reference x0 + η reaches {} rad at t = {} s, beyond the \
-                             joint's {side} limit {} rad by {}",
+                            "agent {i}'s reference x0 + η reaches {} {unit} at t = {} s, beyond \
+                             the joint's {side} limit {} {unit} by {}",
                             num(value),
                             num(t),
                             num(limit),
@@ -104,8 +108,8 @@ impl Scenario {
                     }
                     if e.speed.0 > l.velocity {
                         let message = format!(
-                            "the leader's |v0| reaches {} rad/s at t = {} s, above the joint's \
-                             limit {} rad/s",
+                            "the leader's |v0| reaches {} {rate} at t = {} s, above the \
+                             joint's limit {} {rate}",
                             num(e.speed.0),
                             num(e.speed.1),
                             num(l.velocity)

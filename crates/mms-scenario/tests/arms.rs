@@ -87,10 +87,10 @@ fn bad_urdf_files_are_errors_naming_the_field_and_the_element() {
     let cases: Vec<(&str, String, &str)> = vec![
         ("malformed.urdf", "<robot name=\"r\"><link".to_owned(), ""),
         (
-            "prismatic.urdf",
+            "planar.urdf",
             robot(format!(
                 "{}{}",
-                joint("slider", "prismatic", "base", "a"),
+                joint("slider", "planar", "base", "a"),
                 link("a")
             )),
             "slider",
@@ -380,9 +380,10 @@ fn a_urdf_tree_is_chosen_by_tip_root_and_lock_and_each_mistake_names_its_field()
             r#"lock: joint "panda_finger_joint1": 0.1 is outside its limits [0, 0.04]"#,
         ),
         (
+            // The finger slides, but Franka publishes no finger mass: nothing to move.
             json!({"tip": "panda_leftfinger"}),
             "path",
-            "prismatic joints are not supported on the arm's chain",
+            r#"link "panda_leftfinger": mass must be > 0, got 0"#,
         ),
     ] {
         let said = error_of(arm(extra.clone())).to_string();

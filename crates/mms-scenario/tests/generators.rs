@@ -453,6 +453,16 @@ fn too_dense_a_generated_graph_is_an_error_not_an_allocation() {
 }
 
 #[test]
+fn a_ring_may_have_more_edges_than_the_dense_generators_cap() {
+    // MAX_GENERATED_EDGES bounds complete, random and nearest; a ring of n agents makes n
+    // edges and is bounded by n alone (docs/scenario.md#generators).
+    let n = mms_scenario::MAX_GENERATED_EDGES as usize + 1;
+    let s = load(n, json!({"ring": {}, "pinning": {"every": 5}}));
+    assert_eq!(s.agents(), n);
+    assert!(s.graph[0].edges.len() > mms_scenario::MAX_GENERATED_EDGES as usize);
+}
+
+#[test]
 fn overrides_reach_generator_fields() {
     let text = serde_json::to_string(&team(
         6,

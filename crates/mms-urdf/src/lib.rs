@@ -1,7 +1,7 @@
 //! # mms-urdf
 //!
 //! Reads a URDF robot description (parsed by the `urdf-rs` crate) into a [`UrdfChain`]: the
-//! chain of revolute joints from a root link to a tip link, with the number of joints
+//! chain of revolute and prismatic joints from a root link to a tip link, with the number of joints
 //! known at run time, and from it into a [`mms_core::SerialArm`] with the joint count `M`
 //! fixed at compile time ([`UrdfChain::arm`]).
 //!
@@ -12,7 +12,7 @@
 //! - The arm's joints are the moving joints on the path from `root` (default: the tree's
 //!   root) to `tip`, minus the ones `lock` names; without `tip`, the moving joints that are
 //!   not locked must form one chain (a tree is a [`UrdfError::Branching`] error that lists the
-//!   leaves). They must be `revolute` or `continuous`. Joint limits are read
+//!   leaves). They must be `revolute`, `continuous` or `prismatic`. Joint limits are read
 //!   ([`ChainJoint::limits`], ±∞ where the file gives none) for the loader's warnings, not
 //!   enforced; `dynamics` (damping, friction), `calibration`, `safety_controller` and `mimic`
 //!   are ignored (a mimic joint is an independent joint here).
@@ -39,7 +39,7 @@
 //! on bad input.
 #![warn(missing_docs)]
 
-use mms_core::{ArmError, Joint, Pose, RigidInertia, SerialArm};
+use mms_core::{ArmError, Joint, JointKind, Pose, RigidInertia, SerialArm};
 use nalgebra::Vector3;
 use std::collections::{BTreeMap, HashMap, HashSet};
 use std::path::{Path, PathBuf};
@@ -112,10 +112,11 @@ pub enum UrdfError {
         /// The root link.
         root: String,
     },
-    /// A joint of the arm's chain of a type other than revolute, continuous and fixed.
+    /// A joint of the arm's chain of a type other than revolute, continuous, prismatic and
+    /// fixed.
     #[error(
         "joint \"{joint}\": {kind} joints are not supported on the arm's chain (only revolute, \
-         continuous and fixed; lock it, or end the chain before it with tip)"
+         continuous, prismatic and fixed; lock it, or end the chain before it with tip)"
     )]
     UnsupportedJoint {
         /// The joint.
@@ -301,8 +302,11 @@ pub struct ChainJoint {
     /// The joint frame in the previous moving body's frame (the base for the first joint),
     /// with the fixed joints between them composed in.
     pub origin: Pose<f64>,
-    /// The unit rotation axis in the joint frame.
+    /// The unit axis in the joint frame: of rotation, or of translation for a prismatic
+    /// joint.
     pub axis: Vector3<f64>,
+    /// Revolute (`revolute`, `continuous`) or prismatic.
+    pub kind: JointKind,
     /// The file's `<limit>`, ±∞ where it gives none.
     pub limits: JointLimits,
 }
@@ -333,8 +337,10 @@ impl JointLimits {
     /// urdf-rs gives 0 for all four (before URDF 1.2) or infinities (1.2): a position range
     /// counts only where `lower` < `upper`, and a rate or effort only where it is > 0.
     fn of(kind: &urdf_rs::JointType, limit: &urdf_rs::JointLimit) -> JointLimits {
-        let ranged = *kind == urdf_rs::JointType::Revolute
-            && limit.lower.is_finite()
+        let ranged = matches!(
+            kind,
+            urdf_rs::JointType::Revolute | urdf_rs::JointType::Prismatic
+        ) && limit.lower.is_finite()
             && limit.upper.is_finite()
             && limit.lower < limit.upper;
         let positive = |x: f64| {
@@ -481,8 +487,7 @@ fn finite(values: &[f64]) -> bool {
 fn joint_kind(kind: &urdf_rs::JointType) -> Option<&'static str> {
     use urdf_rs::JointType::*;
     match kind {
-        Revolute | Continuous | Fixed => None,
-        Prismatic => Some("prismatic"),
+        Revolute | Continuous | Prismatic | Fixed => None,
         Floating => Some("floating"),
         Planar => Some("planar"),
         Spherical => Some("spherical"),
@@ -909,6 +914,11 @@ impl UrdfChain {
                 name: joint.name.clone(),
                 origin,
                 axis: kept(unit_axis(joint).map(Some), &mut problems).unwrap_or(Vector3::z()),
+                kind: if joint.joint_type == urdf_rs::JointType::Prismatic {
+                    JointKind::Prismatic
+                } else {
+                    JointKind::Revolute
+                },
                 limits: JointLimits::of(&joint.joint_type, &joint.limit),
             });
             if let Some(done) = body.take() {
@@ -962,15 +972,20 @@ impl UrdfChain {
     /// The 6 × m Jacobian of `frame`'s origin, rows (linear velocity; angular velocity) in
     /// the base frame's axes (Pinocchio's `LOCAL_WORLD_ALIGNED`), as columns: column j is
     /// (â_j × (p − p_j); â_j) for the joints the frame moves with, 0 for the others. `bodies`
-    /// as for [`UrdfChain::frame_placement`].
+    /// as for [`UrdfChain::frame_placement`]. A prismatic joint's column is (â_j; 0).
     pub fn frame_jacobian(&self, frame: &ChainFrame, bodies: &[Pose<f64>]) -> Vec<[f64; 6]> {
         let p = self.frame_placement(frame, bodies).translation;
         (0..self.joints.len())
             .map(|j| match bodies.get(j) {
                 Some(b) if j < frame.body => {
                     let axis = b.rotation * self.joints[j].axis;
-                    let linear = axis.cross(&(p - b.translation));
-                    [linear.x, linear.y, linear.z, axis.x, axis.y, axis.z]
+                    match self.joints[j].kind {
+                        JointKind::Revolute => {
+                            let linear = axis.cross(&(p - b.translation));
+                            [linear.x, linear.y, linear.z, axis.x, axis.y, axis.z]
+                        }
+                        JointKind::Prismatic => [axis.x, axis.y, axis.z, 0.0, 0.0, 0.0],
+                    }
                 }
                 _ => [0.0; 6],
             })
@@ -991,8 +1006,13 @@ impl UrdfChain {
                 found: self.joints.len(),
             });
         }
-        let joints =
-            core::array::from_fn(|k| Joint::new(self.joints[k].origin, self.joints[k].axis));
+        let joints = core::array::from_fn(|k| {
+            let j = &self.joints[k];
+            match j.kind {
+                JointKind::Revolute => Joint::new(j.origin, j.axis),
+                JointKind::Prismatic => Joint::prismatic(j.origin, j.axis),
+            }
+        });
         let links = core::array::from_fn(|k| self.links[k].inertia);
         SerialArm::new(joints, links, self.gravity).map_err(|e| self.named(e))
     }

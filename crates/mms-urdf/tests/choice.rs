@@ -4,7 +4,7 @@
 //! A locked joint is checked against the same file with that joint written as a fixed joint
 //! whose origin holds the locked motion: an independent way to the same rigid body.
 
-use mms_core::{Manipulator, SerialArm, Vector};
+use mms_core::{JointKind, Manipulator, SerialArm, Vector};
 use mms_urdf::{ChainChoice, UrdfChain, UrdfError};
 use std::collections::BTreeMap;
 
@@ -356,10 +356,20 @@ fn each_mistake_in_the_choice_is_named() {
         said(choice(Some("hand"), None, &[("left_elbow", f64::NAN)])),
         r#"lock: joint "left_elbow": the value is not finite"#
     );
-    // A prismatic joint on the chain (not locked) is still refused, with the way out.
-    assert!(said(choice(Some("finger_a"), None, &[])).starts_with(
-        r#"joint "finger_a_joint": prismatic joints are not supported on the arm's chain"#
-    ));
+    // A prismatic joint on the chain is one of the arm's joints.
+    let finger = UrdfChain::parse_with(&text, &choice(Some("finger_a"), None, &[])).unwrap();
+    let kinds: Vec<JointKind> = finger.joints.iter().map(|j| j.kind).collect();
+    assert_eq!(
+        kinds,
+        [
+            JointKind::Revolute,
+            JointKind::Revolute,
+            JointKind::Revolute,
+            JointKind::Prismatic
+        ]
+    );
+    assert_eq!(finger.joints[3].limits.upper, 0.04);
+    assert!(finger.arm::<4>().is_ok());
 }
 
 #[test]

@@ -317,7 +317,7 @@ fn each_bad_description_is_rejected_with_the_element_named() {
     assert!(error_of(&text).starts_with(r#"branching tree at link "upper""#));
 
     // Unsupported joint types.
-    for kind in ["prismatic", "floating", "planar"] {
+    for kind in ["floating", "planar"] {
         let text = robot(&two_links(&[
             link("carriage", &inertial("0 0 0", "0 0 0", 1.0, i)),
             joint(
@@ -327,7 +327,7 @@ fn each_bad_description_is_rejected_with_the_element_named() {
         assert_eq!(
             error_of(&text),
             format!(
-                r#"joint "slider": {kind} joints are not supported on the arm's chain (only revolute, continuous and fixed; lock it, or end the chain before it with tip)"#
+                r#"joint "slider": {kind} joints are not supported on the arm's chain (only revolute, continuous, prismatic and fixed; lock it, or end the chain before it with tip)"#
             )
         );
     }

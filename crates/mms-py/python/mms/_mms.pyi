@@ -158,7 +158,7 @@ class Arm:
         lock: Mapping[str, float] | None = ...,
         payload: Mapping[str, Any] | None = ...,
     ) -> Arm:
-        """A serial chain of revolute joints read from URDF; gravity in the base frame,
+        """A serial chain of revolute and prismatic joints read from URDF; gravity in the base frame,
         default (0, 0, -9.81). ``tip`` and ``root`` (link names) choose the chain of a tree,
         ``lock`` ({joint: value}) holds joints still (every joint off the chain is locked),
         ``payload`` ({"mass": kg, "com": [x, y, z]}) is a point mass on the last link."""
