@@ -458,3 +458,56 @@ fn every_problem_of_a_file_is_in_one_error() {
         r#"3 problems: joint "ghost": parent link "nowhere" does not exist; joint "ghost2": child link "nothing" does not exist; link "head": child of two joints, "head_pan" and "again""#
     );
 }
+
+/// The arm of a chain of any joint count the core takes, or the error.
+fn any_arm(chain: &UrdfChain) -> Result<usize, UrdfError> {
+    match chain.dof() {
+        1 => chain.arm::<1>().map(|_| 1),
+        2 => chain.arm::<2>().map(|_| 2),
+        3 => chain.arm::<3>().map(|_| 3),
+        4 => chain.arm::<4>().map(|_| 4),
+        5 => chain.arm::<5>().map(|_| 5),
+        6 => chain.arm::<6>().map(|_| 6),
+        7 => chain.arm::<7>().map(|_| 7),
+        n => Ok(n),
+    }
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(256))]
+
+    /// Any byte of the two-arm file replaced, the file cut anywhere, any tip, root and lock:
+    /// an error or an arm, never a panic; and an arm built from what was read.
+    #[test]
+    fn any_mutated_tree_and_choice_is_an_error_or_an_arm(
+        at in 0usize..100_000,
+        byte in 0x20u8..0x7f,
+        cut in proptest::option::of(0usize..100_000),
+        tip in proptest::option::of(0usize..64),
+        root in proptest::option::of(0usize..64),
+        lock in proptest::option::of((0usize..64, -3.0f64..3.0)),
+    ) {
+        let good = robot(&two_arms());
+        let mut bytes = good.clone().into_bytes();
+        let k = at % bytes.len();
+        bytes[k] = byte;
+        let mut text = String::from_utf8(bytes).expect("ASCII in, ASCII out");
+        if let Some(cut) = cut {
+            text.truncate(cut % (text.len() + 1));
+        }
+        let links = ["world", "torso", "head", "hand", "left_upper", "left_fore", "left_wrist", "finger_a", "rod", "right_wrist", "nowhere"];
+        let joints = ["head_pan", "left_elbow", "finger_a_joint", "hand_fix", "right_shoulder", "ghost"];
+        let choice = ChainChoice {
+            tip: tip.map(|i| links[i % links.len()].to_owned()),
+            root: root.map(|i| links[i % links.len()].to_owned()),
+            lock: lock
+                .map(|(j, v)| (joints[j % joints.len()].to_owned(), v))
+                .into_iter()
+                .collect(),
+        };
+        let outcome = std::panic::catch_unwind(|| {
+            UrdfChain::parse_with(&text, &choice).and_then(|c| any_arm(&c))
+        });
+        proptest::prop_assert!(outcome.is_ok(), "panicked on {:?} with {:?}", text, choice);
+    }
+}
