@@ -156,6 +156,11 @@ def test_a_tree_without_a_tip_is_one_error_that_lists_the_leaves(tmp_path):
     for leaf in ("head", "finger_a", "finger_b", "ft_sensor", "rod"):
         assert f'"{leaf}"' in said, said
     for choice, message in [
+        ({"tip": 3}, "tip: expected a link name (str), got an object of type int"),
+        ({"tip": "hand", "root": b"torso"}, "root: expected a link name (str), got an object of type bytes"),
+        ({"tip": "hand", "lock": [1, 2]}, "lock: expected a dict {joint name: number}, got an object of type list"),
+        ({"tip": "hand", "lock": {"left_j3": "up"}}, 'lock["left_j3"]: expected a number, got an object of type str'),
+        ({"tip": "hand", "lock": {3: 0.0}}, "lock: expected a dict {joint name: number}, got a key of type int"),
         ({"tip": "nowhere"}, 'tip: link "nowhere" does not exist'),
         ({"tip": "hand", "root": "right_link1"}, 'tip: link "hand" does not hang from the root link "right_link1"'),
         ({"tip": "hand", "lock": {"knee": 0.0}}, 'lock: joint "knee" does not exist'),

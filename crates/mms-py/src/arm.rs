@@ -266,6 +266,45 @@ fn planar_link(obj: &Bound<'_, PyAny>, k: usize) -> Result<PlanarLinkSpec, Error
     })
 }
 
+/// `Arm.from_urdf`'s `tip` or `root`: a link name, or `None`.
+fn link_name(obj: Option<&Bound<'_, PyAny>>, name: &str) -> Result<Option<String>, Error> {
+    match obj {
+        Some(o) if !o.is_none() => o.extract::<String>().map(Some).map_err(|_| {
+            Error::Argument(format!(
+                "{name}: expected a link name (str), got an object of type {}",
+                type_name(o)
+            ))
+        }),
+        _ => Ok(None),
+    }
+}
+
+/// `Arm.from_urdf`'s `lock`: a dict {joint name: number}.
+fn joint_values(obj: &Bound<'_, PyAny>) -> Result<BTreeMap<String, f64>, Error> {
+    let expected = "lock: expected a dict {joint name: number}";
+    let map = obj.cast::<PyMapping>().map_err(|_| {
+        Error::Argument(format!(
+            "{expected}, got an object of type {}",
+            type_name(obj)
+        ))
+    })?;
+    let items = map
+        .items()
+        .map_err(|e| Error::Argument(format!("{expected} ({e})")))?;
+    let mut out = BTreeMap::new();
+    for item in items.iter() {
+        let (key, value): (Bound<'_, PyAny>, Bound<'_, PyAny>) = item
+            .extract()
+            .map_err(|e| Error::Argument(format!("{expected} ({e})")))?;
+        let joint = key.extract::<String>().map_err(|_| {
+            Error::Argument(format!("{expected}, got a key of type {}", type_name(&key)))
+        })?;
+        let at = format!("lock[{joint:?}]");
+        out.insert(joint, number(&value, &at)?);
+    }
+    Ok(out)
+}
+
 /// `Arm.from_urdf`'s `payload`: {"mass": kg ≥ 0, "com": [x, y, z] m}, as a scenario's.
 fn urdf_payload(obj: &Bound<'_, PyAny>) -> Result<PayloadSpec, Error> {
     let map = mapping(obj, "payload", &["mass", "com"])?;
@@ -308,9 +347,9 @@ impl PyArm {
         py: Python<'_>,
         path: PathBuf,
         gravity: Option<&Bound<'_, PyAny>>,
-        tip: Option<String>,
-        root: Option<String>,
-        lock: Option<BTreeMap<String, f64>>,
+        tip: Option<&Bound<'_, PyAny>>,
+        root: Option<&Bound<'_, PyAny>>,
+        lock: Option<&Bound<'_, PyAny>>,
         payload: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let gravity = match gravity {
@@ -322,9 +361,12 @@ impl PyArm {
         };
         let payload = payload.map(urdf_payload).transpose()?;
         let choice = ChainChoice {
-            tip,
-            root,
-            lock: lock.unwrap_or_default(),
+            tip: link_name(tip, "tip")?,
+            root: link_name(root, "root")?,
+            lock: match lock {
+                Some(l) if !l.is_none() => joint_values(l)?,
+                _ => BTreeMap::new(),
+            },
         };
         let path = std::path::absolute(&path).unwrap_or(path);
         let chain =
@@ -697,9 +739,9 @@ impl PyArm {
         py: Python<'_>,
         path: PathBuf,
         gravity: Option<&Bound<'_, PyAny>>,
-        tip: Option<String>,
-        root: Option<String>,
-        lock: Option<BTreeMap<String, f64>>,
+        tip: Option<&Bound<'_, PyAny>>,
+        root: Option<&Bound<'_, PyAny>>,
+        lock: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         Self::from_urdf(py, path, gravity, tip, root, lock, None)
     }
