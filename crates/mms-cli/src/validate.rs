@@ -44,11 +44,12 @@ fn fixed(x: f64, decimals: usize) -> String {
 /// A joint's limits as text: `[-2.9, 2.9] rad, |q̇| ≤ 2.175 rad/s, |τ| ≤ 87 N·m` (a
 /// prismatic joint's in m, m/s and N), each part `no …` where the file gives none.
 fn limits(j: &JointFacts) -> String {
-    let (position, rate, effort) = if j.kind == "prismatic" {
-        ("m", "m/s", "N")
+    let kind = if j.kind == mms_core::JointKind::Prismatic.name() {
+        mms_core::JointKind::Prismatic
     } else {
-        ("rad", "rad/s", "N·m")
+        mms_core::JointKind::Revolute
     };
+    let (position, rate, effort) = kind.units();
     let range = if j.lower.is_finite() && j.upper.is_finite() {
         format!("[{}, {}] {position}", num(j.lower), num(j.upper))
     } else {

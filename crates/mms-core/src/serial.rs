@@ -59,6 +59,24 @@ pub struct Joint<T> {
     pub kind: JointKind,
 }
 
+impl JointKind {
+    /// `"revolute"` or `"prismatic"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            JointKind::Revolute => "revolute",
+            JointKind::Prismatic => "prismatic",
+        }
+    }
+
+    /// The units of its position, rate and effort: rad, rad/s, N·m or m, m/s, N.
+    pub fn units(self) -> (&'static str, &'static str, &'static str) {
+        match self {
+            JointKind::Revolute => ("rad", "rad/s", "N·m"),
+            JointKind::Prismatic => ("m", "m/s", "N"),
+        }
+    }
+}
+
 impl<T: Real> Joint<T> {
     /// A joint at `origin` rotating about `axis`.
     pub fn new(origin: Pose<T>, axis: Vector3<T>) -> Self {

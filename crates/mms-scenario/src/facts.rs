@@ -420,10 +420,7 @@ impl Scenario {
                     .zip(&chain.0.joints)
                     .map(|((name, l), joint)| JointFacts {
                         name,
-                        kind: match joint.kind {
-                            mms_core::JointKind::Revolute => "revolute",
-                            mms_core::JointKind::Prismatic => "prismatic",
-                        },
+                        kind: joint.kind.name(),
                         lower: l.lower,
                         upper: l.upper,
                         velocity: l.velocity,

@@ -84,10 +84,7 @@ impl Scenario {
                         excess,
                         message,
                     };
-                    let (unit, rate) = match joint.kind {
-                        mms_core::JointKind::Revolute => ("rad", "rad/s"),
-                        mms_core::JointKind::Prismatic => ("m", "m/s"),
-                    };
+                    let (unit, rate, _) = joint.kind.units();
                     let at = |value: f64, t: f64, side: &str, limit: f64| {
                         format!(
                             "agent {i}'s reference x0 + η reaches {} {unit} at t = {} s, beyond \

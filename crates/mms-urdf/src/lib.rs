@@ -1008,9 +1008,10 @@ impl UrdfChain {
         }
         let joints = core::array::from_fn(|k| {
             let j = &self.joints[k];
-            match j.kind {
-                JointKind::Revolute => Joint::new(j.origin, j.axis),
-                JointKind::Prismatic => Joint::prismatic(j.origin, j.axis),
+            Joint {
+                origin: j.origin,
+                axis: j.axis,
+                kind: j.kind,
             }
         });
         let links = core::array::from_fn(|k| self.links[k].inertia);
