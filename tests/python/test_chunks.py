@@ -48,6 +48,18 @@ def test_chunks_in_any_order_merge_into_the_sweep():
     assert got.summary["timing"]["threads"] == 3
 
 
+def test_time_outside_the_joint_limits_travels_in_chunks_and_pickles(repo):
+    sc = mms.Scenario.from_file(repo / "scenarios" / "panda-team.json", ["simulation.duration=1"])
+    want = mms.sweep(sc, runs=5, seed=2)
+    assert want.outside_limits.shape == (5, 1) and (want.outside_limits > 0).any()
+    got = mms.merge_chunks(sc, [mms.sweep_chunk(sc, 2, 5, seed=2), mms.sweep_chunk(sc, 0, 2, seed=2)], 1.0)
+    assert without_timing(got) == without_timing(want)
+    np.testing.assert_array_equal(got.outside_limits, want.outside_limits)
+    np.testing.assert_array_equal(pickle.loads(pickle.dumps(want)).outside_limits, want.outside_limits)
+    limits = want.summary["intervals"][0]["outside_limits"]
+    assert limits["runs"] == 5 and limits["fraction"]["max"] == want.outside_limits.max()
+
+
 def test_chunks_that_are_not_one_sweep_are_refused():
     sc = short()
     c = lambda a, b, seed=1: mms.sweep_chunk(sc, a, b, seed=seed)  # noqa: E731

@@ -7,7 +7,7 @@ use crate::exit_codes::{BadInput, ExitCode};
 use crate::load;
 use crate::output::{check_output_dir, check_output_file, write_atomic, write_json};
 use crate::plot;
-use crate::table::{instant, time, time_decimals};
+use crate::table::{instant, percent, time, time_decimals};
 use anyhow::{Context, Result};
 use mms_core::Metric;
 use mms_experiment::{Experiment, RecordedRun, Trajectory};
@@ -327,6 +327,24 @@ fn report(
             let _ = write!(out, " {:>10}", time(settle[m as usize], d));
         }
         out.push('\n');
+    }
+    if experiment.setup().position_limits.is_some() && result.diverged.is_none() {
+        let _ = writeln!(
+            out,
+            "\ninstants with a joint outside its position limits (not enforced):"
+        );
+        for (iv, f) in scenario
+            .dwell_intervals()
+            .iter()
+            .zip(&result.outside_limits)
+        {
+            let _ = writeln!(
+                out,
+                "  {:<16} {}",
+                format!("[{}, {})", instant(iv.start), instant(iv.end)),
+                percent(*f)
+            );
+        }
     }
     match experiment.estimator_bound(&initial.a) {
         Some(bound) => {

@@ -96,19 +96,23 @@ pub fn progress_bar(runs: u64, quiet: bool) -> ProgressBar {
 /// One row per run and dwell interval: the settle time of each metric (empty: not settled),
 /// the run's T_f, then the ultimate bound of each metric, max (`ub_max_<metric>`) and RMS
 /// (`ub_rms_<metric>`) over the interval's last `settle.window` seconds (empty: none, a
-/// diverged run).
+/// diverged run); with position limits the fraction of the interval's instants with a joint
+/// outside them (`outside_limits`), with a torque limit the run's `clip_fraction`.
 fn write_csv(path: &Path, summary: &Summary) -> Result<()> {
     write_atomic(path, |w| {
         let names: Vec<&str> = Metric::ALL.iter().map(|m| m.name()).collect();
         let ub = |q: &str| -> Vec<String> { names.iter().map(|n| format!("ub_{q}_{n}")).collect() };
-        // With a torque limit, each run's clip fraction closes the row.
+        // With position limits, each interval's fraction of instants outside them; with a
+        // torque limit, each run's clip fraction closes the row.
+        let limits = summary.per_run.iter().any(|r| r.outside_limits.is_some());
         let clipping = summary.per_run.iter().any(|r| r.clip_fraction.is_some());
         writeln!(
             w,
-            "run,interval,start,end,{},bound,{},{}{}",
+            "run,interval,start,end,{},bound,{},{}{}{}",
             names.join(","),
             ub("max").join(","),
             ub("rms").join(","),
+            if limits { ",outside_limits" } else { "" },
             if clipping { ",clip_fraction" } else { "" }
         )?;
         for row in &summary.per_run {
@@ -120,6 +124,11 @@ fn write_csv(path: &Path, summary: &Summary) -> Result<()> {
                         .collect::<Vec<_>>()
                         .join(",")
                 };
+                let outside = match &row.outside_limits {
+                    Some(f) => format!(",{}", cell(f.get(s).copied().flatten())),
+                    None if limits => ",".to_owned(),
+                    None => String::new(),
+                };
                 let clip = if clipping {
                     format!(",{}", cell(row.clip_fraction))
                 } else {
@@ -127,7 +136,7 @@ fn write_csv(path: &Path, summary: &Summary) -> Result<()> {
                 };
                 writeln!(
                     w,
-                    "{},{},{},{},{},{},{},{}{clip}",
+                    "{},{},{},{},{},{},{},{}{outside}{clip}",
                     row.run,
                     s,
                     iv.start,

@@ -33,6 +33,23 @@ pub fn instant(x: f64) -> String {
     format!("{x}")
 }
 
+/// A percentage with two decimals, or `-` when absent.
+pub fn percent(x: Option<f64>) -> String {
+    x.map_or_else(|| "-".to_owned(), |x| format!("{:.2} %", 100.0 * x))
+}
+
+/// One dwell interval's time outside the joints' position limits across the runs.
+fn limits_line(l: &mms_experiment::LimitSummary) -> String {
+    format!(
+        "joint limits: {}/{} runs outside at some instant; instants outside: median {}, max {} \
+         (not enforced)",
+        l.runs_outside,
+        l.runs,
+        percent(l.fraction.median),
+        percent(l.fraction.max)
+    )
+}
+
 /// The sweep's report: per dwell interval a table of the five metrics (settle times, then
 /// the ultimate bound's median and p95 across the runs), the estimator bound, diverged
 /// runs, notes, throughput.
@@ -86,6 +103,9 @@ pub fn sweep_report(summary: &Summary, name: &str, dt: f64) -> String {
                 error(ms.ultimate.max.p95),
             );
         }
+        if let Some(l) = &iv.outside_limits {
+            let _ = writeln!(out, "  {}", limits_line(l));
+        }
     }
 
     let b = &summary.estimator_bound;
@@ -128,9 +148,9 @@ pub fn sweep_report(summary: &Summary, name: &str, dt: f64) -> String {
     if let Some(stats) = mms_experiment::settle_stats(&mut clipped) {
         let _ = writeln!(
             out,
-            "\ntorque limit: clipped in {:.2} % of agent-periods (median over runs; max {:.2} %)",
-            100.0 * stats.median,
-            100.0 * stats.max
+            "\ntorque limit: clipped in {} of agent-periods (median over runs; max {})",
+            percent(Some(stats.median)),
+            percent(Some(stats.max))
         );
     }
 

@@ -925,6 +925,59 @@ fn torque_limited_sweeps_report_the_clip_fraction() {
     }
 }
 
+/// A team with joint position limits: the time outside them per interval in the table, in
+/// `--out` and as the CSV's `outside_limits` column; `simulate` gives its run's.
+#[test]
+fn sweeps_of_limited_arms_report_the_time_outside_the_limits() {
+    let dir = tempfile::tempdir().unwrap();
+    let (csv, json) = (dir.path().join("s.csv"), dir.path().join("s.json"));
+    let panda = scenario("panda-team.json");
+    let short = ["--set", "simulation.duration=1"];
+    let stdout = mms()
+        .args(["sweep", "--runs", "3", "--csv"])
+        .arg(&csv)
+        .arg("--out")
+        .arg(&json)
+        .args(short)
+        .arg(&panda)
+        .stdout_ok();
+    let stdout = String::from_utf8(stdout).unwrap();
+    assert!(
+        stdout.contains("joint limits: 3/3 runs outside at some instant; instants outside: median"),
+        "{stdout}"
+    );
+    let summary = read_json(&json);
+    let limits = &summary["intervals"][0]["outside_limits"];
+    assert_eq!(limits["runs"], 3);
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    assert!(
+        lines
+            .next()
+            .unwrap()
+            .ends_with(",ub_rms_tracking,outside_limits")
+    );
+    let fractions: Vec<f64> = lines
+        .map(|line| line.rsplit(',').next().unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(fractions.len(), 3);
+    let max = fractions.iter().copied().fold(0.0, f64::max);
+    assert_eq!(limits["fraction"]["max"].as_f64(), Some(max));
+    assert!(max > 0.0 && max <= 1.0, "{fractions:?}");
+    let stdout = mms().arg("simulate").args(short).arg(&panda).stdout_ok();
+    let stdout = String::from_utf8(stdout).unwrap();
+    assert!(
+        stdout.contains(
+            "instants with a joint outside its position limits (not enforced):\n  [0, 1) "
+        ),
+        "{stdout}"
+    );
+    // The paper's arm has no limits: nothing is said.
+    let stdout =
+        String::from_utf8(mms().arg("simulate").args(SHORT).arg(paper()).stdout_ok()).unwrap();
+    assert!(!stdout.contains("position limits"), "{stdout}");
+}
+
 /// `timing` removed from a sweep summary's JSON.
 fn without_timing(mut v: Value) -> String {
     v.as_object_mut().unwrap().remove("timing");

@@ -14,7 +14,7 @@
 //! or scenario than the first chunk's and the experiment's is a
 //! [`SweepError::ForeignChunk`] that names the part that differs.
 //!
-//! # The bytes (format version 4)
+//! # The bytes (format version 5)
 //!
 //! The magic `mms-runs` (8 bytes) and the format version (u16, little-endian), then the
 //! chunk in [postcard](https://postcard.jamesmunns.com/wire-format)'s wire format (serde's
@@ -23,9 +23,10 @@
 //! and then the value): the seed; the scenario's fingerprint (u128); the scenario's
 //! periods, agents and dwell intervals I; then the runs, each its index k, T_f, the fraction
 //! of clipped torques, where it diverged (time, agent), and per dwell interval the five
-//! settle times and the five ultimate bounds (max, RMS), metrics in the order of
-//! `mms_core::Metric::ALL`. Version 3 was the same fields hand-packed at fixed widths;
-//! version 2 had decimal-free settle times, version 1 no scenario fingerprint.
+//! settle times, the five ultimate bounds (max, RMS), metrics in the order of
+//! `mms_core::Metric::ALL`, and the fraction of instants outside the position limits.
+//! Version 4 had no limit fractions; version 3 was version 4's fields hand-packed at fixed
+//! widths; version 2 had decimal-free settle times, version 1 no scenario fingerprint.
 
 use crate::experiment::Experiment;
 use crate::pack::Lanes;
@@ -103,8 +104,8 @@ const MAGIC: &[u8; 8] = b"mms-runs";
 
 /// The version of the chunks' byte format that this mms writes and reads (see the module's
 /// docs). 4: serde's data model in postcard's wire format (3 packed the same fields by
-/// hand).
-pub const CHUNK_FORMAT: u16 = 4;
+/// hand); 5: each interval carries the fraction of instants outside the position limits.
+pub const CHUNK_FORMAT: u16 = 5;
 
 /// A chunk as it travels: [`SweepChunk`] with its runs as [`WireRun`]s.
 #[derive(Serialize, Deserialize)]
@@ -125,8 +126,9 @@ struct WireRun {
     intervals: Vec<WireInterval>,
 }
 
-/// One dwell interval of a [`WireRun`]: the five settle times, the five (max, RMS) bounds.
-type WireInterval = ([Option<f64>; 5], [Option<(f64, f64)>; 5]);
+/// One dwell interval of a [`WireRun`]: the five settle times, the five (max, RMS) bounds,
+/// the fraction of instants outside the position limits.
+type WireInterval = ([Option<f64>; 5], [Option<(f64, f64)>; 5], Option<f64>);
 
 impl WireRun {
     fn of(o: &RunOutcome) -> WireRun {
@@ -139,17 +141,21 @@ impl WireRun {
                 .settle
                 .iter()
                 .zip(&o.ultimate)
-                .map(|(s, u)| (*s, u.map(|b| b.map(|b| (b.max, b.rms)))))
+                .zip(&o.outside_limits)
+                .map(|((s, u), &f)| (*s, u.map(|b| b.map(|b| (b.max, b.rms))), f))
                 .collect(),
         }
     }
 
     fn outcome(self) -> RunOutcome {
-        let (settle, ultimate) = self
-            .intervals
-            .into_iter()
-            .map(|(s, u)| (s, u.map(|b| b.map(|(max, rms)| UltimateBound { max, rms }))))
-            .unzip();
+        let mut settle = Vec::with_capacity(self.intervals.len());
+        let mut ultimate = Vec::with_capacity(self.intervals.len());
+        let mut outside_limits = Vec::with_capacity(self.intervals.len());
+        for (s, u, f) in self.intervals {
+            settle.push(s);
+            ultimate.push(u.map(|b| b.map(|(max, rms)| UltimateBound { max, rms })));
+            outside_limits.push(f);
+        }
         RunOutcome {
             run: self.run,
             settle,
@@ -160,6 +166,7 @@ impl WireRun {
                 agent: agent as usize,
             }),
             clip_fraction: self.clip_fraction,
+            outside_limits,
         }
     }
 }
@@ -384,6 +391,7 @@ mod tests {
                 agent: 3,
             }),
             clip_fraction: (run == 2).then_some(0.125),
+            outside_limits: vec![(run == 2).then_some(0.375), Some(0.0)],
         }
     }
 

@@ -289,14 +289,7 @@ impl<A: PlantArm<M>, const M: usize, S: Widths> Typed<A, M, S> {
         initial: &InitialState,
         out: RunSettle,
     ) -> RunOutcome {
-        RunOutcome {
-            run,
-            settle: out.settle,
-            ultimate: out.ultimate,
-            bound: self.bound(setup, &initial.a),
-            diverged: out.diverged,
-            clip_fraction: None,
-        }
+        RunOutcome::new(run, out, self.bound(setup, &initial.a), None)
     }
 }
 
@@ -324,14 +317,7 @@ impl<A: PlantArm<M>, const M: usize, S: Widths> Runner for Typed<A, M, S> {
         let bound = self.bound(setup, &initial.a);
         let mut sim = self.started(&initial, seed, run);
         let out = drive(&mut sim, setup, |_, _| {}, cancel)?;
-        Some(RunOutcome {
-            run,
-            settle: out.settle,
-            ultimate: out.ultimate,
-            bound,
-            diverged: out.diverged,
-            clip_fraction: sim.clip_fraction(),
-        })
+        Some(RunOutcome::new(run, out, bound, sim.clip_fraction()))
     }
 
     fn run_pack(

@@ -32,6 +32,10 @@ pub struct RecordedRun {
     pub ultimate: Vec<[Option<UltimateBound>; 5]>,
     /// Where the run diverged, if it did.
     pub diverged: Option<Diverged<f64>>,
+    /// Per dwell interval, the fraction of the recorded instants (every period) with any
+    /// joint outside its position limits; `None` without position limits, or where the run
+    /// diverged.
+    pub outside_limits: Vec<Option<f64>>,
     /// The trajectory (the last row is the last finite instant).
     pub trajectory: Trajectory,
     /// The state at the end (t, q, q̇, a; non-finite after a divergence).
@@ -187,6 +191,7 @@ impl Experiment {
             settle,
             ultimate,
             diverged,
+            outside_limits,
         } = drive(sim.as_mut(), &self.setup, |s, e| rec.observe(s, e), &never)
             .expect("a run that is never cancelled finishes");
         let trajectory = rec.finish(sim.as_mut(), diverged.is_some());
@@ -203,6 +208,7 @@ impl Experiment {
             settle,
             ultimate,
             diverged,
+            outside_limits,
             trajectory,
             final_state,
         }

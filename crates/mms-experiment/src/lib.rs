@@ -75,8 +75,9 @@ pub use setup::Setup;
 pub use simulation::{AnySimulation, LeaderValues, Var};
 pub use stats::{SettleStats, settle_stats};
 pub use summary::{
-    DivergedRun, EstimatorBoundSummary, IntervalSummary, MetricSummary, Note, PerMetric, PerRun,
-    PerRunUltimate, SetSyntax, Spread, Summary, Timing, UltimateSummary, first_difference,
+    DivergedRun, EstimatorBoundSummary, IntervalSummary, LimitSummary, MetricSummary, Note,
+    PerMetric, PerRun, PerRunUltimate, SetSyntax, Spread, Summary, Timing, UltimateSummary,
+    first_difference,
 };
 pub use sweep::{SweepError, SweepOptions};
 pub use ultimate::{UltimateBound, UltimateDetector};

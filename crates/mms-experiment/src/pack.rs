@@ -85,6 +85,13 @@ where
             }
             if finite.lane(lane) {
                 monitor.observe(interval, t, &errors.lane(lane));
+                if monitor.position_limits().is_some() {
+                    let q = batch
+                        .q()
+                        .iter()
+                        .flat_map(|v| v.iter().map(|x| x.lane(lane)));
+                    monitor.observe_positions(interval, q);
+                }
             } else {
                 let agent = batch.first_diverged(lane).unwrap_or(0);
                 monitor.diverge(Diverged { time: t, agent });

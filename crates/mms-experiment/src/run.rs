@@ -4,10 +4,11 @@
 
 use crate::decimal::exact_settle_time;
 use crate::setup::Setup;
-use crate::simulation::AnySimulation;
+use crate::simulation::{AnySimulation, Var};
 use crate::ultimate::{UltimateBound, UltimateDetector};
 use core::sync::atomic::{AtomicBool, Ordering};
 use mms_core::{Diverged, Errors, SettleDetector};
+use mms_scenario::PositionLimits;
 
 /// What [`drive`] streams out of a run: per dwell interval the settle times and the
 /// ultimate bounds (metrics in the order of `mms_core::Metric::ALL`), and where it
@@ -21,6 +22,10 @@ pub struct RunSettle {
     pub ultimate: Vec<[Option<UltimateBound>; 5]>,
     /// Where the run left the finite numbers, if it did.
     pub diverged: Option<Diverged<f64>>,
+    /// Per dwell interval, the fraction of its recorded instants with any joint of any agent
+    /// outside its position limits; `None` without position limits, where the run diverged,
+    /// or for an interval that holds no recorded instant.
+    pub outside_limits: Vec<Option<f64>>,
 }
 
 /// What one run of a sweep leaves behind: no trajectory, only its settle times and
@@ -43,9 +48,31 @@ pub struct RunOutcome {
     /// The fraction of agent-periods whose torque the limit clipped (`None` without a
     /// torque limit).
     pub clip_fraction: Option<f64>,
+    /// Per dwell interval, the fraction of its recorded instants with any joint outside its
+    /// position limits (`None` without position limits, or where the run diverged).
+    pub outside_limits: Vec<Option<f64>>,
 }
 
 impl RunOutcome {
+    /// The outcome of run `run` from what [`drive`] or a lane pack streamed out of it, its
+    /// T_f and its clip fraction.
+    pub(crate) fn new(
+        run: u64,
+        out: RunSettle,
+        bound: Option<f64>,
+        clip_fraction: Option<f64>,
+    ) -> RunOutcome {
+        RunOutcome {
+            run,
+            settle: out.settle,
+            ultimate: out.ultimate,
+            bound,
+            diverged: out.diverged,
+            clip_fraction,
+            outside_limits: out.outside_limits,
+        }
+    }
+
     /// Absolute time at which the estimator error entered its band for good in the first
     /// dwell interval, over T_f (≤ 1: the bound held).
     pub fn bound_ratio(&self) -> Option<f64> {
@@ -68,6 +95,9 @@ pub(crate) struct RunMonitor<'s> {
     ultimate: Vec<[Option<UltimateBound>; 5]>,
     detector: SettleDetector<f64>,
     bounds: UltimateDetector,
+    /// Per dwell interval, (recorded instants, instants outside the position limits); empty
+    /// without position limits.
+    limits: Vec<(u64, u64)>,
     diverged: Option<Diverged<f64>>,
 }
 
@@ -80,6 +110,10 @@ impl<'s> RunMonitor<'s> {
             ultimate: vec![[None; 5]; intervals],
             detector: SettleDetector::new(setup.tolerances),
             bounds: UltimateDetector::new(setup.window, setup.dt),
+            limits: match setup.position_limits {
+                Some(_) => vec![(0, 0); intervals],
+                None => Vec::new(),
+            },
             diverged: None,
         }
     }
@@ -99,6 +133,25 @@ impl<'s> RunMonitor<'s> {
         }
     }
 
+    /// The position limits the run's instants are checked against, if the scenario has any:
+    /// then each instant observed is also given to [`RunMonitor::observe_positions`].
+    pub(crate) fn position_limits(&self) -> Option<&'s PositionLimits> {
+        self.setup.position_limits.as_ref()
+    }
+
+    /// The positions (n × m) at an instant of dwell interval `interval`: counts it, and
+    /// whether any joint is outside its limits.
+    #[inline]
+    pub(crate) fn observe_positions(&mut self, interval: usize, q: impl IntoIterator<Item = f64>) {
+        if let (Some(limits), Some(count)) = (
+            self.setup.position_limits.as_ref(),
+            self.limits.get_mut(interval),
+        ) {
+            count.0 += 1;
+            count.1 += u64::from(limits.outside(q));
+        }
+    }
+
     /// The run left the finite numbers: nothing more is observed.
     pub(crate) fn diverge(&mut self, at: Diverged<f64>) {
         self.diverged = Some(at);
@@ -111,6 +164,13 @@ impl<'s> RunMonitor<'s> {
 
     /// The run's settle times, ultimate bounds and divergence.
     pub(crate) fn finish(mut self) -> RunSettle {
+        let intervals = self.setup.dwell_intervals.len();
+        let outside_limits = if self.diverged.is_some() || self.limits.is_empty() {
+            vec![None; intervals]
+        } else {
+            let fraction = |&(n, out): &(u64, u64)| (n > 0).then(|| out as f64 / n as f64);
+            self.limits.iter().map(fraction).collect()
+        };
         if self.diverged.is_some() {
             // A diverged run settles nowhere and has no ultimate bound: its last interval
             // is not finished.
@@ -134,6 +194,7 @@ impl<'s> RunMonitor<'s> {
             settle: self.settle,
             ultimate: self.ultimate,
             diverged: self.diverged,
+            outside_limits,
         }
     }
 }
@@ -156,13 +217,26 @@ pub fn drive<S: AnySimulation + ?Sized>(
     cancel: &AtomicBool,
 ) -> Option<RunSettle> {
     let mut monitor = RunMonitor::new(setup);
+    let mut q = vec![
+        0.0;
+        if monitor.position_limits().is_some() {
+            setup.agents * setup.joints
+        } else {
+            0
+        }
+    ];
     while sim.period() < setup.periods {
         if cancelled(sim.period(), cancel) {
             return None;
         }
         match sim.step() {
             Ok(errors) => {
-                monitor.observe(sim.dwell_interval(), sim.time(), &errors);
+                let interval = sim.dwell_interval();
+                monitor.observe(interval, sim.time(), &errors);
+                if !q.is_empty() {
+                    sim.read(Var::Q, &mut q);
+                    monitor.observe_positions(interval, q.iter().copied());
+                }
                 observe(sim, &errors);
             }
             Err(d) => {

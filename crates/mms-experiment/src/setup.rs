@@ -2,7 +2,7 @@
 //! intervals, the settle tolerances and window, the estimator bound's inputs (the extremes of
 //! L + diag P in graph 0, the leader's jerk bound), and what the notes of a summary need.
 
-use mms_scenario::{Assumption, BoundSetup, DwellInterval, Scenario, Warning};
+use mms_scenario::{Assumption, BoundSetup, DwellInterval, PositionLimits, Scenario, Warning};
 
 /// The per-scenario set-up, built once by [`crate::Experiment::new`].
 #[derive(Clone, Debug, PartialEq)]
@@ -31,6 +31,9 @@ pub struct Setup {
     pub hold: f64,
     /// What T_f needs.
     pub bound: BoundSetup,
+    /// The agents' joint position ranges, where any is bounded: each run counts the
+    /// recorded instants with a joint outside its range.
+    pub position_limits: Option<PositionLimits>,
     /// The scenario uses the explicit discretisation.
     pub explicit: bool,
     /// Broken assumptions (A1, A2, the ideal plant and network), for the notes.
@@ -70,6 +73,7 @@ impl Setup {
             window: scenario.settle_window(),
             hold: scenario.settle.hold,
             bound: scenario.bound_setup(),
+            position_limits: scenario.position_limits(),
             explicit: scenario.simulation.discretization == mms_core::Discretization::Explicit,
             broken_assumptions,
             default_runs: scenario.sweep.runs,

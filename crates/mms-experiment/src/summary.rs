@@ -126,6 +126,39 @@ pub struct IntervalSummary {
     pub end: f64,
     /// Per metric.
     pub metrics: PerMetric<MetricSummary>,
+    /// The runs' time outside the joints' position limits (only where an arm has some).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub outside_limits: Option<LimitSummary>,
+}
+
+/// How long the runs spent outside the joints' position limits in one dwell interval: per
+/// run the fraction of its recorded instants with any joint of any agent outside its range
+/// (the limits are not enforced; diverged runs are not counted).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LimitSummary {
+    /// Runs counted (those that did not diverge).
+    pub runs: usize,
+    /// Runs with at least one instant outside.
+    pub runs_outside: usize,
+    /// The runs' fractions of instants outside.
+    pub fraction: Spread,
+}
+
+impl LimitSummary {
+    /// The summary of the runs' fractions in dwell interval `s`, `None` without position
+    /// limits.
+    fn of(setup: &Setup, outcomes: &[RunOutcome], s: usize) -> Option<LimitSummary> {
+        setup.position_limits.as_ref()?;
+        let mut fractions: Vec<f64> = outcomes
+            .iter()
+            .filter_map(|o| o.outside_limits.get(s).copied().flatten())
+            .collect();
+        Some(LimitSummary {
+            runs: fractions.len(),
+            runs_outside: fractions.iter().filter(|&&f| f > 0.0).count(),
+            fraction: Spread::of(&mut fractions),
+        })
+    }
 }
 
 /// The estimator bound T_f of docs/model.md#estimator-bound against the runs' estimator settle times.
@@ -164,6 +197,10 @@ pub struct PerRun {
     /// The fraction of agent-periods whose torque was clipped (only with a torque limit).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub clip_fraction: Option<f64>,
+    /// Per dwell interval, the fraction of recorded instants with any joint outside its
+    /// position limits (only where an arm has some; `null` for a diverged run).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub outside_limits: Option<Vec<Option<f64>>>,
 }
 
 /// Wall-clock figures: the only part of a summary that varies between identical sweeps.
@@ -295,6 +332,7 @@ impl Summary {
                         },
                     }
                 }),
+                outside_limits: LimitSummary::of(setup, outcomes, s),
             })
             .collect();
 
@@ -338,6 +376,10 @@ impl Summary {
                     }),
                 },
                 clip_fraction: o.clip_fraction,
+                outside_limits: setup
+                    .position_limits
+                    .as_ref()
+                    .map(|_| o.outside_limits.clone()),
             })
             .collect();
         let runs = outcomes.len() as u64;

@@ -221,7 +221,7 @@ fn chunks_of_another_scenario_are_refused() {
     assert!(summarize_bytes(&paper, &bytes).is_ok());
 }
 
-/// The chunk's bytes carry the format version 4 and the scenario's fingerprint; bytes of
+/// The chunk's bytes carry the format version 5 and the scenario's fingerprint; bytes of
 /// format 1 (no fingerprint) are refused, saying that the version differs.
 #[test]
 fn chunks_carry_the_format_version_and_the_scenario_fingerprint() {
@@ -231,7 +231,7 @@ fn chunks_carry_the_format_version_and_the_scenario_fingerprint() {
     assert_eq!(chunk.scenario_fingerprint(), paper.scenario().fingerprint());
     let mut bytes = chunk.to_bytes();
     assert_eq!(&bytes[8..10], &mms_experiment::CHUNK_FORMAT.to_le_bytes());
-    assert_eq!(mms_experiment::CHUNK_FORMAT, 4);
+    assert_eq!(mms_experiment::CHUNK_FORMAT, 5);
     // The seed follows the header, as postcard's varint (4 is one byte).
     assert_eq!(bytes[10], 4);
     let back = SweepChunk::from_bytes(&bytes).unwrap();
@@ -240,7 +240,7 @@ fn chunks_carry_the_format_version_and_the_scenario_fingerprint() {
     bytes[8..10].copy_from_slice(&1u16.to_le_bytes());
     let e = SweepChunk::from_bytes(&bytes).unwrap_err().to_string();
     assert!(
-        e.starts_with("sweep chunk format version 1, this mms reads version 4"),
+        e.starts_with("sweep chunk format version 1, this mms reads version 5"),
         "{e}"
     );
 }

@@ -11,8 +11,8 @@ use core::sync::atomic::{AtomicBool, Ordering};
 use core::time::Duration;
 use mms_core::Metric;
 use mms_experiment::{Lanes, PerMetric, PerRun, SweepChunk, SweepError, SweepOptions, Timing};
-use numpy::PyArray1;
 use numpy::prelude::*;
+use numpy::{PyArray1, PyArray2};
 use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};
@@ -38,6 +38,10 @@ pub(crate) struct SweepResult {
     /// dwell interval as (runs, intervals) arrays, NaN where none (a diverged run).
     #[pyo3(get)]
     ultimate: Py<PyDict>,
+    /// (runs, intervals): each run's fraction of recorded instants with a joint outside its
+    /// position limits, NaN for a diverged run; `None` where no arm has position limits.
+    #[pyo3(get)]
+    outside_limits: Option<Py<PyArray2<f64>>>,
 }
 
 #[pymethods]
@@ -90,10 +94,21 @@ impl SweepResult {
             "rms",
             per_run_arrays(py, &per_run, intervals, |r| &r.ultimate.rms)?,
         )?;
+        let outside_limits = if per_run.iter().any(|r| r.outside_limits.is_some()) {
+            let flat = per_run.iter().flat_map(|r| {
+                let row = r.outside_limits.as_deref().unwrap_or(&[]);
+                (0..intervals).map(move |s| row.get(s).copied().flatten().unwrap_or(f64::NAN))
+            });
+            let arr = PyArray1::from_iter(py, flat).reshape([per_run.len(), intervals])?;
+            Some(arr.unbind())
+        } else {
+            None
+        };
         Ok(SweepResult {
             summary: value_to_py(py, value)?.cast_into::<PyDict>()?.unbind(),
             settle: per_run_arrays(py, &per_run, intervals, |r| &r.settle)?.unbind(),
             ultimate: ultimate.unbind(),
+            outside_limits,
         })
     }
 }

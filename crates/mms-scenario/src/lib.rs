@@ -64,6 +64,7 @@ pub use imperfections::{
     TorqueLimitSpec,
 };
 pub use initial::{InitialState, flatten, vectors};
+pub use limits::PositionLimits;
 pub use mms_urdf::JointLimits;
 pub use names::{name_of, variants};
 pub use overrides::{canonical_path, override_value};

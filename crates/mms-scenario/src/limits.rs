@@ -2,7 +2,8 @@
 //! x0(t) + η_i (the leader plus the agent's formation offset) leaves a joint's position
 //! range, or the leader's velocity v0(t) exceeds a joint's velocity limit, `validate` and
 //! every front end warn, naming the file, the joint, the agent and the amount. The limits
-//! are not enforced in runs (the paper's plant has none).
+//! are not enforced in runs (the paper's plant has none); runs count the instants at which
+//! any joint is outside its position range ([`PositionLimits`]).
 
 use crate::arm::ArmSpec;
 use crate::num;
@@ -47,7 +48,52 @@ fn keep<'a>(worst: &mut Vec<Excursion<'a>>, e: Excursion<'a>) {
     }
 }
 
+/// Every agent's position range per joint, as the runs check it: agent i's joint j is
+/// `lower[i·m + j]..=upper[i·m + j]` (±∞ where its file gives none). The arm is the true one
+/// where `imperfections.plant` gives one, the nominal one otherwise.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PositionLimits {
+    /// Lowest position of each agent's joints (n × m).
+    pub lower: Vec<f64>,
+    /// Highest position of each agent's joints (n × m).
+    pub upper: Vec<f64>,
+}
+
+impl PositionLimits {
+    /// Whether any joint of the positions `q` (n × m, the order of [`PositionLimits::lower`])
+    /// is outside its range; a NaN is not (a run that leaves the finite numbers is reported as
+    /// diverged).
+    pub fn outside(&self, q: impl IntoIterator<Item = f64>) -> bool {
+        q.into_iter()
+            .zip(self.lower.iter().zip(&self.upper))
+            .any(|(x, (&lo, &hi))| x < lo || x > hi)
+    }
+}
+
 impl Scenario {
+    /// The agents' position limits, `None` where no joint of any agent has a bounded range
+    /// (the planar arms, a URDF file without limits): then nothing is counted.
+    pub fn position_limits(&self) -> Option<PositionLimits> {
+        let n = self.agents();
+        let mut limits = PositionLimits {
+            lower: Vec::with_capacity(n * self.joints()),
+            upper: Vec::with_capacity(n * self.joints()),
+        };
+        for i in 0..n {
+            let arm = self
+                .imperfections
+                .as_ref()
+                .and_then(|imp| imp.plant_arm(i))
+                .unwrap_or_else(|| self.agents.arm(i));
+            for (_, l) in arm.joint_table() {
+                limits.lower.push(l.lower);
+                limits.upper.push(l.upper);
+            }
+        }
+        let bounded = |x: &f64| x.is_finite();
+        (limits.lower.iter().any(bounded) || limits.upper.iter().any(bounded)).then_some(limits)
+    }
+
     /// One warning per URDF file, joint and kind of limit (position or velocity) that the
     /// reference passes, for the worst agent and instant.
     pub(crate) fn joint_limit_warnings(&self) -> Vec<Warning> {

@@ -397,6 +397,11 @@ class SweepResult:
         """``{"max": {metric: a}, "rms": {metric: a}}``: each run's ultimate bound (max and
         RMS of the error over the last ``settle.window`` seconds of each dwell interval) as
         (runs, intervals) arrays, NaN where none (a diverged run)."""
+    @property
+    def outside_limits(self) -> _F64Array | None:
+        """(runs, intervals): each run's fraction of recorded instants with any joint
+        outside its position limits, NaN for a diverged run; ``None`` where no arm has
+        position limits (the limits are not enforced)."""
     def __reduce__(self) -> tuple[Any, ...]: ...
 
 def sweep(
