@@ -49,7 +49,9 @@ def test_chunks_in_any_order_merge_into_the_sweep():
 
 
 def test_time_outside_the_joint_limits_travels_in_chunks_and_pickles(repo):
-    sc = mms.Scenario.from_file(repo / "scenarios" / "panda-team.json", ["simulation.duration=1"])
+    # Every joint within 1 rad of 0: the Panda's joints 4 and 6 start outside their ranges.
+    at_zero = ["simulation.duration=1", 'initial.q={"uniform": [-1, 1]}']
+    sc = mms.Scenario.from_file(repo / "scenarios" / "panda-team.json", at_zero)
     want = mms.sweep(sc, runs=5, seed=2)
     assert want.outside_limits.shape == (5, 1) and (want.outside_limits > 0).any()
     got = mms.merge_chunks(sc, [mms.sweep_chunk(sc, 2, 5, seed=2), mms.sweep_chunk(sc, 0, 2, seed=2)], 1.0)

@@ -932,7 +932,13 @@ fn sweeps_of_limited_arms_report_the_time_outside_the_limits() {
     let dir = tempfile::tempdir().unwrap();
     let (csv, json) = (dir.path().join("s.csv"), dir.path().join("s.json"));
     let panda = scenario("panda-team.json");
-    let short = ["--set", "simulation.duration=1"];
+    // Every joint within 1 rad of 0: the Panda's joints 4 and 6 start outside their ranges.
+    let short = [
+        "--set",
+        "simulation.duration=1",
+        "--set",
+        r#"initial.q={"uniform": [-1, 1]}"#,
+    ];
     let stdout = mms()
         .args(["sweep", "--runs", "3", "--csv"])
         .arg(&csv)

@@ -57,7 +57,19 @@ pub fn uniform_fill_values<'a, T: RealField + Copy, R: RngCore>(
     high: T,
     out: impl IntoIterator<Item = &'a mut T>,
 ) {
-    for x in out {
+    uniform_fill_ranges(rng, &[(low, high)], out);
+}
+
+/// [`uniform_fill_values`] with value k drawn on its own range, `ranges[k % ranges.len()]`
+/// (for a flat row-major n × m array and m ranges, one range per joint); the same draws in
+/// the same order, so one range is [`uniform_fill_values`] bit for bit. Nothing is drawn
+/// for an empty `ranges`.
+pub fn uniform_fill_ranges<'a, T: RealField + Copy, R: RngCore>(
+    rng: &mut R,
+    ranges: &[(T, T)],
+    out: impl IntoIterator<Item = &'a mut T>,
+) {
+    for (x, &(low, high)) in out.into_iter().zip(ranges.iter().cycle()) {
         let u = (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64);
         *x = low + (high - low) * nalgebra::convert::<f64, T>(u);
     }

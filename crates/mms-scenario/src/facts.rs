@@ -319,8 +319,8 @@ impl Scenario {
     }
 
     /// T_f for the worst initial estimates the scenario can draw, and whether it is exact.
-    /// V0 is a convex quadratic of the estimates, so its maximum over the box
-    /// [low, high]^(n·m) is at a vertex; M = (L + diag P) ⊗ I_m separates the joints, so
+    /// V0 is a convex quadratic of the estimates, so its maximum over the box (each joint's
+    /// [low, high] for every agent) is at a vertex; M = (L + diag P) ⊗ I_m separates the joints, so
     /// each joint's 2^n vertices are enumerated when n ≤ 20; beyond, V0 is bounded by
     /// ½ λmax Σ_i ‖ā_i‖² at the farthest corner.
     pub fn worst_estimator_bound(&self) -> (Option<f64>, bool) {
@@ -329,27 +329,27 @@ impl Scenario {
 
     /// [`Scenario::worst_estimator_bound`] with graph 0's extremes already computed.
     fn worst_estimator_bound_in(&self, setup: &BoundSetup) -> (Option<f64>, bool) {
-        let (low, high) = match &self.initial.a {
-            InitialValueSpec::Explicit(_) => {
-                let a = self.initial_state(self.sweep.seed, 0).a;
-                return (self.bound_for_flat(setup, &a), true);
-            }
-            InitialValueSpec::Uniform { low, high } => (*low, *high),
-        };
-        let a0 = &setup.a0;
+        if let InitialValueSpec::Explicit(_) = &self.initial.a {
+            let a = self.initial_state(self.sweep.seed, 0).a;
+            return (self.bound_for_flat(setup, &a), true);
+        }
+        // Joint k's estimates are drawn on their own range (the same for every joint, or one
+        // per joint).
+        let ranges = self.initial.a.ranges();
+        let per_joint = setup.a0.iter().zip(ranges.iter().cycle());
         let n = self.agents();
         if n <= EXACT_MAX_AGENTS {
             let buf = self.topology();
             let matrix = pinned_laplacian_matrix(&buf.view().piece(0));
-            let v0: f64 = a0
-                .iter()
-                .map(|a0k| 0.5 * max_vertex_quadratic(&matrix, low - a0k, high - a0k))
+            let v0: f64 = per_joint
+                .map(|(a0k, (low, high))| {
+                    0.5 * max_vertex_quadratic(&matrix, low - a0k, high - a0k)
+                })
                 .sum();
             (setup.bound(v0), true)
         } else {
-            let corner: f64 = a0
-                .iter()
-                .map(|a0k| (low - a0k).abs().max((high - a0k).abs()).powi(2))
+            let corner: f64 = per_joint
+                .map(|(a0k, (low, high))| (low - a0k).abs().max((high - a0k).abs()).powi(2))
                 .sum();
             (
                 setup.bound(0.5 * setup.lambda_max * corner * n as f64),

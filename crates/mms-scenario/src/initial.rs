@@ -6,7 +6,7 @@
 use crate::error::ScenarioError;
 use crate::reader::Node;
 use crate::spec::{InitialValueSpec, Scenario};
-use mms_core::{InitialStream, Vector, initial_rng, uniform_fill_values};
+use mms_core::{InitialStream, Vector, initial_rng, uniform_fill_ranges};
 use serde::Serialize;
 use serde::ser::{SerializeStruct, Serializer};
 use serde_json::Value;
@@ -87,19 +87,18 @@ impl Serialize for InitialState {
 impl Scenario {
     /// The initial state of run `run` of a sweep with seed `seed`: uniform parts from
     /// `initial_rng(seed, run, Positions / Velocities / Estimates)`, agent by agent and joint
-    /// by joint, explicit arrays copied. Depends on (seed, run) alone.
+    /// by joint (each joint on its own range where the scenario gives one per joint),
+    /// explicit arrays copied. Depends on (seed, run) alone.
     pub fn initial_state(&self, seed: u64, run: u64) -> InitialState {
         let (n, m) = (self.agents(), self.joints());
         let draw = |spec: &InitialValueSpec, stream: InitialStream| -> Vec<f64> {
-            match spec {
-                InitialValueSpec::Uniform { low, high } => {
-                    let mut out = vec![0.0; n * m];
-                    let mut rng = initial_rng(seed, run, stream);
-                    uniform_fill_values(&mut rng, *low, *high, out.iter_mut());
-                    out
-                }
-                InitialValueSpec::Explicit(rows) => rows.iter().flatten().copied().collect(),
+            if let InitialValueSpec::Explicit(rows) = spec {
+                return rows.iter().flatten().copied().collect();
             }
+            let mut out = vec![0.0; n * m];
+            let mut rng = initial_rng(seed, run, stream);
+            uniform_fill_ranges(&mut rng, &spec.ranges(), out.iter_mut());
+            out
         };
         InitialState {
             agents: n,

@@ -236,7 +236,8 @@ pub struct InitialSpec {
     pub a: InitialValueSpec,
 }
 
-/// One initial variable: every element uniform on [low, high], or given.
+/// One initial variable: every element uniform on [low, high], each joint uniform on its
+/// own range, or given.
 #[derive(Clone, Debug, PartialEq)]
 pub enum InitialValueSpec {
     /// `{"uniform": [low, high]}`, low ≤ high.
@@ -246,8 +247,24 @@ pub enum InitialValueSpec {
         /// Upper end.
         high: f64,
     },
+    /// `{"uniform": [[low_1, high_1], …, [low_m, high_m]]}`: joint j of every agent uniform
+    /// on [low_j, high_j].
+    PerJoint(Vec<(f64, f64)>),
     /// An explicit n × m array.
     Explicit(Vec<Vec<f64>>),
+}
+
+impl InitialValueSpec {
+    /// The ranges a uniform variable is drawn from, element k of a row-major n × m array from
+    /// `ranges[k % ranges.len()]`: one for every element, or one per joint; none for an
+    /// explicit array.
+    pub fn ranges(&self) -> Vec<(f64, f64)> {
+        match self {
+            InitialValueSpec::Uniform { low, high } => vec![(*low, *high)],
+            InitialValueSpec::PerJoint(ranges) => ranges.clone(),
+            InitialValueSpec::Explicit(_) => Vec::new(),
+        }
+    }
 }
 
 impl Serialize for InitialValueSpec {
@@ -256,6 +273,12 @@ impl Serialize for InitialValueSpec {
             InitialValueSpec::Uniform { low, high } => {
                 let mut map = s.serialize_map(Some(1))?;
                 map.serialize_entry("uniform", &[low, high])?;
+                map.end()
+            }
+            InitialValueSpec::PerJoint(ranges) => {
+                let pairs: Vec<[f64; 2]> = ranges.iter().map(|&(l, h)| [l, h]).collect();
+                let mut map = s.serialize_map(Some(1))?;
+                map.serialize_entry("uniform", &pairs)?;
                 map.end()
             }
             InitialValueSpec::Explicit(rows) => rows.serialize(s),

@@ -557,30 +557,25 @@ fn initial(node: &Node<'_>, n: usize, m: usize) -> Result<InitialSpec> {
         match v.value {
             Value::Object(_) => {
                 let u = v.object(schema::UNIFORM)?.req("uniform")?;
-                let ends = u.array_of_len(2, "2 numbers [low, high]")?;
-                let (low, high) = (ends[0].number()?, ends[1].number()?);
-                if low > high {
-                    return Err(u.inconsistent(format!(
-                        "low = {} is above high = {}",
-                        num(low),
-                        num(high)
-                    )));
+                let per_joint = u.array()?.first().is_some_and(|e| e.value.is_array());
+                if per_joint {
+                    let rows = u.array_of_len(m, &format!("{m} ranges [low, high], one per joint"))?;
+                    Ok(InitialValueSpec::PerJoint(
+                        rows.iter().map(uniform_range).collect::<Result<_>>()?,
+                    ))
+                } else {
+                    let (low, high) = uniform_range(&u)?;
+                    Ok(InitialValueSpec::Uniform { low, high })
                 }
-                if !(high - low).is_finite() {
-                    return Err(u.inconsistent(format!(
-                        "high - low overflows: [{}, {}] is too wide to draw from",
-                        num(low),
-                        num(high)
-                    )));
-                }
-                Ok(InitialValueSpec::Uniform { low, high })
             }
             Value::Array(_) => Ok(InitialValueSpec::Explicit(v.matrix(
                 n,
                 m,
                 &format!("{n} rows (agents.count)"),
             )?)),
-            _ => Err(v.type_error("{\"uniform\": [low, high]} or an n×m array")),
+            _ => Err(v.type_error(
+                "{\"uniform\": [low, high]}, {\"uniform\": [[low, high], …]} (one per joint) or an n×m array",
+            )),
         }
     };
     Ok(InitialSpec {
@@ -588,6 +583,23 @@ fn initial(node: &Node<'_>, n: usize, m: usize) -> Result<InitialSpec> {
         qd: one("qd")?,
         a: one("a")?,
     })
+}
+
+/// One range `[low, high]` of `initial.*.uniform` to draw from: low ≤ high, high − low finite.
+fn uniform_range(u: &Node<'_>) -> Result<(f64, f64)> {
+    let ends = u.array_of_len(2, "2 numbers [low, high]")?;
+    let (low, high) = (ends[0].number()?, ends[1].number()?);
+    if low > high {
+        return Err(u.inconsistent(format!("low = {} is above high = {}", num(low), num(high))));
+    }
+    if !(high - low).is_finite() {
+        return Err(u.inconsistent(format!(
+            "high - low overflows: [{}, {}] is too wide to draw from",
+            num(low),
+            num(high)
+        )));
+    }
+    Ok((low, high))
 }
 
 fn settle(node: &Node<'_>) -> Result<SettleSpec> {

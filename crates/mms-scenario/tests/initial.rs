@@ -160,3 +160,78 @@ fn worst_bound_of_a_large_network_is_an_upper_bound() {
         .collect();
     assert!(s.estimator_bound(&corner).expect("bound") <= worst);
 }
+
+fn paper_with(overrides: &[&str]) -> Scenario {
+    let overrides: Vec<String> = overrides.iter().map(|s| (*s).to_owned()).collect();
+    Scenario::from_json_with_overrides(mms_scenario::PAPER_JSON, &overrides).expect("valid")
+}
+
+/// One range per joint draws joint j of every agent on its own range from the same stream:
+/// equal ranges are the single range bit for bit, and the form survives the canonical JSON.
+#[test]
+fn per_joint_ranges_draw_each_joint_on_its_own() {
+    let paper = Scenario::paper();
+    let same = paper_with(&["initial.q={\"uniform\": [[-6, 6], [-6, 6]]}"]);
+    assert_eq!(
+        same.initial.q,
+        InitialValueSpec::PerJoint(vec![(-6.0, 6.0); 2])
+    );
+    for run in 0..5 {
+        assert_eq!(same.initial_state(1, run), paper.initial_state(1, run));
+    }
+    let split = paper_with(&[
+        "initial.q={\"uniform\": [[-0.1, 0.1], [2, 3]]}",
+        "initial.a={\"uniform\": [[0, 0], [-6, 6]]}",
+    ]);
+    for run in 0..50 {
+        let x = split.initial_state(1, run);
+        for row in x.q.chunks(2) {
+            assert!(
+                (-0.1..0.1).contains(&row[0]) && (2.0..3.0).contains(&row[1]),
+                "{row:?}"
+            );
+        }
+        assert!(x.a.chunks(2).all(|row| row[0] == 0.0));
+        // q's stream is unchanged: the same u, scaled into each joint's range.
+        let p = paper.initial_state(1, run);
+        for (k, (&q, &q_paper)) in x.q.iter().zip(&p.q).enumerate() {
+            let u = (q_paper + 6.0) / 12.0;
+            let (low, high) = if k % 2 == 0 { (-0.1, 0.1) } else { (2.0, 3.0) };
+            assert!((q - (low + (high - low) * u)).abs() < 1e-12);
+        }
+    }
+    let back = Scenario::from_value(split.to_value()).expect("round trip");
+    assert_eq!(back.initial, split.initial);
+    assert_eq!(
+        split.to_value()["initial"]["q"],
+        json!({"uniform": [[-0.1, 0.1], [2.0, 3.0]]})
+    );
+}
+
+/// With one range per joint the worst-case bound is still the maximum over the box's
+/// vertices, brute-forced here, and is above every draw.
+#[test]
+fn the_worst_bound_takes_each_joints_own_range() {
+    let s = paper_with(&["initial.a={\"uniform\": [[-1, 5], [-6, 2]]}"]);
+    let f = s.facts();
+    assert!(f.worst_estimator_bound_exact);
+    let worst = f.worst_estimator_bound.expect("A1 and A2 hold");
+    let mut best = 0.0f64;
+    for bits in 0u32..(1 << 12) {
+        let a: Vec<f64> = (0..12)
+            .map(|b| match (b % 2, bits >> b & 1) {
+                (0, 1) => 5.0,
+                (0, _) => -1.0,
+                (_, 1) => 2.0,
+                _ => -6.0,
+            })
+            .collect();
+        best = best.max(s.estimator_bound(&a).expect("bound"));
+    }
+    assert!((best - worst).abs() <= 1e-9 * worst, "{best} vs {worst}");
+    for run in 0..200 {
+        assert!(s.estimator_bound(&s.initial_state(1, run).a).unwrap() <= worst);
+    }
+    // Narrower than the paper's [-6, 6] in both joints: a smaller bound.
+    assert!(worst < Scenario::paper().facts().worst_estimator_bound.unwrap());
+}
