@@ -48,7 +48,7 @@ def test_chunks_in_any_order_merge_into_the_sweep():
     assert got.summary["timing"]["threads"] == 3
 
 
-def test_time_outside_the_joint_limits_travels_in_chunks_and_pickles(repo):
+def test_limits_and_effort_travel_in_chunks_and_pickle(repo):
     # Every joint within 1 rad of 0: the Panda's joints 4 and 6 start outside their ranges.
     at_zero = ["simulation.duration=1", 'initial.q={"uniform": [-1, 1]}']
     sc = mms.Scenario.from_file(repo / "scenarios" / "panda-team.json", at_zero)
@@ -57,6 +57,10 @@ def test_time_outside_the_joint_limits_travels_in_chunks_and_pickles(repo):
     got = mms.merge_chunks(sc, [mms.sweep_chunk(sc, 2, 5, seed=2), mms.sweep_chunk(sc, 0, 2, seed=2)], 1.0)
     assert without_timing(got) == without_timing(want)
     np.testing.assert_array_equal(got.outside_limits, want.outside_limits)
+    for kind in ("peak", "rms"):
+        assert want.effort[kind].shape == (5, 1) and (want.effort[kind] > 0).all()
+        np.testing.assert_array_equal(got.effort[kind], want.effort[kind])
+        np.testing.assert_array_equal(pickle.loads(pickle.dumps(want)).effort[kind], want.effort[kind])
     np.testing.assert_array_equal(pickle.loads(pickle.dumps(want)).outside_limits, want.outside_limits)
     limits = want.summary["intervals"][0]["outside_limits"]
     assert limits["runs"] == 5 and limits["fraction"]["max"] == want.outside_limits.max()

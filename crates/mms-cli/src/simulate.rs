@@ -7,7 +7,7 @@ use crate::exit_codes::{BadInput, ExitCode};
 use crate::load;
 use crate::output::{check_output_dir, check_output_file, write_atomic, write_json};
 use crate::plot;
-use crate::table::{instant, percent, time, time_decimals};
+use crate::table::{error, instant, percent, time, time_decimals};
 use anyhow::{Context, Result};
 use mms_core::Metric;
 use mms_experiment::{Experiment, RecordedRun, Trajectory};
@@ -256,6 +256,9 @@ fn kebab(value: &impl Serialize) -> String {
     mms_scenario::name_of(value)
 }
 
+/// Teams up to this size get their agents' effort one by one in `simulate`'s summary.
+const MAX_EFFORT_AGENTS: usize = 12;
+
 /// The human summary: what was run, the final errors, settle times per interval, T_f.
 fn report(
     experiment: &Experiment,
@@ -327,6 +330,32 @@ fn report(
             let _ = write!(out, " {:>10}", time(settle[m as usize], d));
         }
         out.push('\n');
+    }
+    if result.diverged.is_none() {
+        let _ = writeln!(
+            out,
+            "\neffort (N·m, over each interval's periods; agent by agent for up to {MAX_EFFORT_AGENTS} agents):"
+        );
+        for (iv, e) in scenario.dwell_intervals().iter().zip(&result.effort) {
+            let Some(e) = e else { continue };
+            let _ = writeln!(
+                out,
+                "  {:<16} peak |τ| {}, RMS ‖τ‖ {} (largest agent's)",
+                format!("[{}, {})", instant(iv.start), instant(iv.end)),
+                error(Some(e.team_peak())),
+                error(Some(e.team_rms()))
+            );
+            if e.peak.len() <= MAX_EFFORT_AGENTS {
+                let each = |v: &[f64]| -> String {
+                    v.iter()
+                        .map(|&x| error(Some(x)))
+                        .collect::<Vec<_>>()
+                        .join(" ")
+                };
+                let _ = writeln!(out, "  {:<16} peak {}", "", each(&e.peak));
+                let _ = writeln!(out, "  {:<16} RMS  {}", "", each(&e.rms));
+            }
+        }
     }
     if experiment.setup().position_limits.is_some() && result.diverged.is_none() {
         let _ = writeln!(

@@ -96,7 +96,9 @@ pub fn progress_bar(runs: u64, quiet: bool) -> ProgressBar {
 /// One row per run and dwell interval: the settle time of each metric (empty: not settled),
 /// the run's T_f, then the ultimate bound of each metric, max (`ub_max_<metric>`) and RMS
 /// (`ub_rms_<metric>`) over the interval's last `settle.window` seconds (empty: none, a
-/// diverged run); with position limits the fraction of the interval's instants with a joint
+/// diverged run), the team's effort (`effort_peak`: the largest |τ_i,j|, `effort_rms`: the
+/// largest RMS ‖τ_i‖ over the interval's periods; empty for a diverged run); with position
+/// limits the fraction of the interval's instants with a joint
 /// outside them (`outside_limits`), with a torque limit the run's `clip_fraction`.
 fn write_csv(path: &Path, summary: &Summary) -> Result<()> {
     write_atomic(path, |w| {
@@ -108,7 +110,7 @@ fn write_csv(path: &Path, summary: &Summary) -> Result<()> {
         let clipping = summary.per_run.iter().any(|r| r.clip_fraction.is_some());
         writeln!(
             w,
-            "run,interval,start,end,{},bound,{},{}{}{}",
+            "run,interval,start,end,{},bound,{},{},effort_peak,effort_rms{}{}",
             names.join(","),
             ub("max").join(","),
             ub("rms").join(","),
@@ -136,7 +138,7 @@ fn write_csv(path: &Path, summary: &Summary) -> Result<()> {
                 };
                 writeln!(
                     w,
-                    "{},{},{},{},{},{},{},{}{outside}{clip}",
+                    "{},{},{},{},{},{},{},{},{},{}{outside}{clip}",
                     row.run,
                     s,
                     iv.start,
@@ -145,6 +147,8 @@ fn write_csv(path: &Path, summary: &Summary) -> Result<()> {
                     cell(row.bound),
                     cells(&row.ultimate.max),
                     cells(&row.ultimate.rms),
+                    cell(row.effort.peak.get(s).copied().flatten()),
+                    cell(row.effort.rms.get(s).copied().flatten()),
                 )?;
             }
         }

@@ -38,6 +38,19 @@ pub fn percent(x: Option<f64>) -> String {
     x.map_or_else(|| "-".to_owned(), |x| format!("{:.2} %", 100.0 * x))
 }
 
+/// One dwell interval's effort across the runs: the team's peak |τ| and RMS ‖τ‖.
+fn effort_line(e: &mms_experiment::EffortSummary) -> String {
+    format!(
+        "effort (N·m, largest agent's): peak |τ| median {}, p95 {}, max {}; RMS ‖τ‖ median {}, p95 {}, max {}",
+        error(e.peak.median),
+        error(e.peak.p95),
+        error(e.peak.max),
+        error(e.rms.median),
+        error(e.rms.p95),
+        error(e.rms.max)
+    )
+}
+
 /// One dwell interval's time outside the joints' position limits across the runs.
 fn limits_line(l: &mms_experiment::LimitSummary) -> String {
     format!(
@@ -103,6 +116,7 @@ pub fn sweep_report(summary: &Summary, name: &str, dt: f64) -> String {
                 error(ms.ultimate.max.p95),
             );
         }
+        let _ = writeln!(out, "  {}", effort_line(&iv.effort));
         if let Some(l) = &iv.outside_limits {
             let _ = writeln!(out, "  {}", limits_line(l));
         }

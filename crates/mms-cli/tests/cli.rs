@@ -223,7 +223,12 @@ fn sweep_table_and_csv() {
     ] {
         assert!(text.contains(needle), "table lacks {needle}:\n{text}");
     }
-    for needle in ["UB med", "UB p95", "last 1 s"] {
+    for needle in [
+        "UB med",
+        "UB p95",
+        "last 1 s",
+        "effort (N·m, largest agent's): peak |τ| median",
+    ] {
         assert!(text.contains(needle), "table lacks {needle}:\n{text}");
     }
     let csv = std::fs::read_to_string(&csv).unwrap();
@@ -232,7 +237,8 @@ fn sweep_table_and_csv() {
         lines[0],
         "run,interval,start,end,formation,centroid,velocity,estimator,tracking,bound,\
          ub_max_formation,ub_max_centroid,ub_max_velocity,ub_max_estimator,ub_max_tracking,\
-         ub_rms_formation,ub_rms_centroid,ub_rms_velocity,ub_rms_estimator,ub_rms_tracking"
+         ub_rms_formation,ub_rms_centroid,ub_rms_velocity,ub_rms_estimator,ub_rms_tracking,\
+         effort_peak,effort_rms"
     );
     // 2 s lie in the first dwell interval only: one row per run.
     assert_eq!(lines.len(), 1 + 4);
@@ -260,7 +266,7 @@ fn csv_ultimate_bounds_are_the_json_ones() {
     let csv = std::fs::read_to_string(&csv).unwrap();
     let mut lines = csv.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    assert_eq!(header.len(), 20);
+    assert_eq!(header.len(), 22);
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
     // [0, 15) and [15, 16): two rows per run.
     assert_eq!(rows.len(), 3 * 2);
@@ -279,6 +285,18 @@ fn csv_ultimate_bounds_are_the_json_ones() {
                     "run {k} interval {s} {q} {m}"
                 );
             }
+        }
+        for e in ["peak", "rms"] {
+            let col = header
+                .iter()
+                .position(|h| *h == format!("effort_{e}"))
+                .unwrap();
+            let want = json["per_run"][k]["effort"][e][s].as_f64().unwrap();
+            assert_eq!(
+                row[col].parse::<f64>().unwrap(),
+                want,
+                "run {k} {s} effort {e}"
+            );
         }
     }
     for iv in json["intervals"].as_array().unwrap() {
@@ -961,7 +979,7 @@ fn sweeps_of_limited_arms_report_the_time_outside_the_limits() {
         lines
             .next()
             .unwrap()
-            .ends_with(",ub_rms_tracking,outside_limits")
+            .ends_with(",effort_rms,outside_limits")
     );
     let fractions: Vec<f64> = lines
         .map(|line| line.rsplit(',').next().unwrap().parse().unwrap())

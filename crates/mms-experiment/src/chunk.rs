@@ -24,10 +24,12 @@
 //! periods, agents and dwell intervals I; then the runs, each its index k, T_f, the fraction
 //! of clipped torques, where it diverged (time, agent), and per dwell interval the five
 //! settle times, the five ultimate bounds (max, RMS), metrics in the order of
-//! `mms_core::Metric::ALL`, and the fraction of instants outside the position limits.
-//! Version 4 had no limit fractions; version 3 was version 4's fields hand-packed at fixed
+//! `mms_core::Metric::ALL`, the fraction of instants outside the position limits, and each
+//! agent's peak |τ| and RMS ‖τ‖ (two arrays of n). Version 4 had no limit fractions or
+//! effort; version 3 was version 4's fields hand-packed at fixed
 //! widths; version 2 had decimal-free settle times, version 1 no scenario fingerprint.
 
+use crate::effort::Effort;
 use crate::experiment::Experiment;
 use crate::pack::Lanes;
 use crate::run::RunOutcome;
@@ -104,7 +106,8 @@ const MAGIC: &[u8; 8] = b"mms-runs";
 
 /// The version of the chunks' byte format that this mms writes and reads (see the module's
 /// docs). 4: serde's data model in postcard's wire format (3 packed the same fields by
-/// hand); 5: each interval carries the fraction of instants outside the position limits.
+/// hand); 5: each interval carries the fraction of instants outside the position limits and
+/// the agents' effort.
 pub const CHUNK_FORMAT: u16 = 5;
 
 /// A chunk as it travels: [`SweepChunk`] with its runs as [`WireRun`]s.
@@ -127,8 +130,13 @@ struct WireRun {
 }
 
 /// One dwell interval of a [`WireRun`]: the five settle times, the five (max, RMS) bounds,
-/// the fraction of instants outside the position limits.
-type WireInterval = ([Option<f64>; 5], [Option<(f64, f64)>; 5], Option<f64>);
+/// the fraction of instants outside the position limits, the agents' (peak, RMS) effort.
+type WireInterval = (
+    [Option<f64>; 5],
+    [Option<(f64, f64)>; 5],
+    Option<f64>,
+    Option<(Vec<f64>, Vec<f64>)>,
+);
 
 impl WireRun {
     fn of(o: &RunOutcome) -> WireRun {
@@ -142,7 +150,12 @@ impl WireRun {
                 .iter()
                 .zip(&o.ultimate)
                 .zip(&o.outside_limits)
-                .map(|((s, u), &f)| (*s, u.map(|b| b.map(|b| (b.max, b.rms))), f))
+                .zip(&o.effort)
+                .map(|(((s, u), &f), e)| {
+                    let bounds = u.map(|b| b.map(|b| (b.max, b.rms)));
+                    let effort = e.as_ref().map(|e| (e.peak.clone(), e.rms.clone()));
+                    (*s, bounds, f, effort)
+                })
                 .collect(),
         }
     }
@@ -151,10 +164,12 @@ impl WireRun {
         let mut settle = Vec::with_capacity(self.intervals.len());
         let mut ultimate = Vec::with_capacity(self.intervals.len());
         let mut outside_limits = Vec::with_capacity(self.intervals.len());
-        for (s, u, f) in self.intervals {
+        let mut effort = Vec::with_capacity(self.intervals.len());
+        for (s, u, f, e) in self.intervals {
             settle.push(s);
             ultimate.push(u.map(|b| b.map(|(max, rms)| UltimateBound { max, rms })));
             outside_limits.push(f);
+            effort.push(e.map(|(peak, rms)| Effort { peak, rms }));
         }
         RunOutcome {
             run: self.run,
@@ -167,6 +182,7 @@ impl WireRun {
             }),
             clip_fraction: self.clip_fraction,
             outside_limits,
+            effort,
         }
     }
 }
@@ -392,6 +408,13 @@ mod tests {
             }),
             clip_fraction: (run == 2).then_some(0.125),
             outside_limits: vec![(run == 2).then_some(0.375), Some(0.0)],
+            effort: vec![
+                Some(Effort {
+                    peak: vec![1.5, 1e300],
+                    rms: vec![0.25, -0.0],
+                }),
+                None,
+            ],
         }
     }
 

@@ -36,6 +36,9 @@ pub struct RecordedRun {
     /// joint outside its position limits; `None` without position limits, or where the run
     /// diverged.
     pub outside_limits: Vec<Option<f64>>,
+    /// Per dwell interval, each agent's peak |τ| and RMS ‖τ‖ over the interval's periods;
+    /// `None` where the run diverged.
+    pub effort: Vec<Option<crate::Effort>>,
     /// The trajectory (the last row is the last finite instant).
     pub trajectory: Trajectory,
     /// The state at the end (t, q, q̇, a; non-finite after a divergence).
@@ -192,6 +195,7 @@ impl Experiment {
             ultimate,
             diverged,
             outside_limits,
+            effort,
         } = drive(sim.as_mut(), &self.setup, |s, e| rec.observe(s, e), &never)
             .expect("a run that is never cancelled finishes");
         let trajectory = rec.finish(sim.as_mut(), diverged.is_some());
@@ -209,6 +213,7 @@ impl Experiment {
             ultimate,
             diverged,
             outside_limits,
+            effort,
             trajectory,
             final_state,
         }

@@ -47,6 +47,7 @@ mod batch;
 mod chunk;
 mod decimal;
 mod dispatch;
+mod effort;
 mod experiment;
 mod grid;
 mod pack;
@@ -62,6 +63,7 @@ mod ultimate;
 pub use batch::{AnyBatch, ERRORS_PER_RUN, RunDiverged};
 pub use chunk::{CHUNK_FORMAT, ChunkError, SweepChunk};
 pub use dispatch::Runner;
+pub use effort::Effort;
 pub use experiment::{Experiment, FinalState, RecordedRun};
 pub use grid::{
     Axis, Cell, CellSummary, CellSummaryView, CellView, Grid, GridError, GridPlan, GridRow,
@@ -75,9 +77,9 @@ pub use setup::Setup;
 pub use simulation::{AnySimulation, LeaderValues, Var};
 pub use stats::{SettleStats, settle_stats};
 pub use summary::{
-    DivergedRun, EstimatorBoundSummary, IntervalSummary, LimitSummary, MetricSummary, Note,
-    PerMetric, PerRun, PerRunUltimate, SetSyntax, Spread, Summary, Timing, UltimateSummary,
-    first_difference,
+    AgentEffortSummary, DivergedRun, EffortSummary, EstimatorBoundSummary, IntervalSummary,
+    LimitSummary, MetricSummary, Note, PerMetric, PerRun, PerRunEffort, PerRunUltimate, SetSyntax,
+    Spread, Summary, Timing, UltimateSummary, first_difference,
 };
 pub use sweep::{SweepError, SweepOptions};
 pub use ultimate::{UltimateBound, UltimateDetector};

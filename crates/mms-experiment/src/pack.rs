@@ -3,6 +3,7 @@
 //! ultimate bounds. A lane computes exactly what its run computes alone, so a sweep's
 //! summary is the same for every lane width and thread count.
 
+use crate::effort::EffortMeter;
 use crate::run::{RunMonitor, RunSettle, cancelled};
 use crate::setup::Setup;
 use core::sync::atomic::AtomicBool;
@@ -72,11 +73,15 @@ where
     let parked = vec![Vector::<f64, M>::zeros(); batch.agents()];
     let mut monitors: Vec<RunMonitor<'_>> =
         initial.iter().map(|_| RunMonitor::new(setup)).collect();
+    let mut effort = EffortMeter::<T>::new(batch.agents());
     while batch.period() < setup.periods {
         if cancelled(batch.period(), cancel) {
             return None;
         }
+        let period_interval = batch.network().dwell_interval(batch.period());
         let (errors, finite) = step(&mut batch);
+        let tau = batch.tau().iter().map(|v| v.iter().copied());
+        effort.observe(period_interval, tau, &mut monitors);
         let t = batch.time();
         let interval = batch.network().dwell_interval(batch.period());
         for (lane, monitor) in monitors.iter_mut().enumerate() {
@@ -108,6 +113,7 @@ where
             }
         }
     }
+    effort.finish(&mut monitors);
     Some(monitors.into_iter().map(RunMonitor::finish).collect())
 }
 

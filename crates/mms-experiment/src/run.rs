@@ -3,6 +3,7 @@
 //! joint count), by the CLI's `simulate` and by Python (through [`AnySimulation`]).
 
 use crate::decimal::exact_settle_time;
+use crate::effort::{Effort, EffortMeter};
 use crate::setup::Setup;
 use crate::simulation::{AnySimulation, Var};
 use crate::ultimate::{UltimateBound, UltimateDetector};
@@ -26,6 +27,9 @@ pub struct RunSettle {
     /// outside its position limits; `None` without position limits, where the run diverged,
     /// or for an interval that holds no recorded instant.
     pub outside_limits: Vec<Option<f64>>,
+    /// Per dwell interval, each agent's peak |τ| and RMS ‖τ‖ over its periods; `None` where
+    /// the run diverged (or the interval holds no period).
+    pub effort: Vec<Option<Effort>>,
 }
 
 /// What one run of a sweep leaves behind: no trajectory, only its settle times and
@@ -51,6 +55,9 @@ pub struct RunOutcome {
     /// Per dwell interval, the fraction of its recorded instants with any joint outside its
     /// position limits (`None` without position limits, or where the run diverged).
     pub outside_limits: Vec<Option<f64>>,
+    /// Per dwell interval, each agent's peak |τ| and RMS ‖τ‖ over the interval's periods
+    /// (the applied torque), `None` where the run diverged.
+    pub effort: Vec<Option<Effort>>,
 }
 
 impl RunOutcome {
@@ -70,6 +77,7 @@ impl RunOutcome {
             diverged: out.diverged,
             clip_fraction,
             outside_limits: out.outside_limits,
+            effort: out.effort,
         }
     }
 
@@ -98,6 +106,7 @@ pub(crate) struct RunMonitor<'s> {
     /// Per dwell interval, (recorded instants, instants outside the position limits); empty
     /// without position limits.
     limits: Vec<(u64, u64)>,
+    effort: Vec<Option<Effort>>,
     diverged: Option<Diverged<f64>>,
 }
 
@@ -114,6 +123,7 @@ impl<'s> RunMonitor<'s> {
                 Some(_) => vec![(0, 0); intervals],
                 None => Vec::new(),
             },
+            effort: vec![None; intervals],
             diverged: None,
         }
     }
@@ -152,6 +162,13 @@ impl<'s> RunMonitor<'s> {
         }
     }
 
+    /// The effort of dwell interval `interval` (from an [`EffortMeter`]).
+    pub(crate) fn observe_effort(&mut self, interval: usize, effort: Effort) {
+        if let Some(slot) = self.effort.get_mut(interval) {
+            *slot = Some(effort);
+        }
+    }
+
     /// The run left the finite numbers: nothing more is observed.
     pub(crate) fn diverge(&mut self, at: Diverged<f64>) {
         self.diverged = Some(at);
@@ -172,10 +189,11 @@ impl<'s> RunMonitor<'s> {
             self.limits.iter().map(fraction).collect()
         };
         if self.diverged.is_some() {
-            // A diverged run settles nowhere and has no ultimate bound: its last interval
-            // is not finished.
+            // A diverged run settles nowhere and has no ultimate bound or effort: its last
+            // interval is not finished.
             self.settle.iter_mut().for_each(|s| *s = [None; 5]);
             self.ultimate.iter_mut().for_each(|u| *u = [None; 5]);
+            self.effort.iter_mut().for_each(|e| *e = None);
         } else {
             self.detector.finish(&mut self.settle);
             self.bounds.finish(&mut self.ultimate);
@@ -195,6 +213,7 @@ impl<'s> RunMonitor<'s> {
             ultimate: self.ultimate,
             diverged: self.diverged,
             outside_limits,
+            effort: self.effort,
         }
     }
 }
@@ -217,20 +236,27 @@ pub fn drive<S: AnySimulation + ?Sized>(
     cancel: &AtomicBool,
 ) -> Option<RunSettle> {
     let mut monitor = RunMonitor::new(setup);
+    let (n, m) = (setup.agents, setup.joints);
     let mut q = vec![
         0.0;
         if monitor.position_limits().is_some() {
-            setup.agents * setup.joints
+            n * m
         } else {
             0
         }
     ];
+    let mut tau = vec![0.0; n * m];
+    let mut effort = EffortMeter::<f64>::new(n);
     while sim.period() < setup.periods {
         if cancelled(sim.period(), cancel) {
             return None;
         }
+        let period_interval = sim.dwell_interval();
         match sim.step() {
             Ok(errors) => {
+                sim.read(Var::Tau, &mut tau);
+                let rows = tau.chunks(m.max(1)).map(|r| r.iter().copied());
+                effort.observe(period_interval, rows, core::slice::from_mut(&mut monitor));
                 let interval = sim.dwell_interval();
                 monitor.observe(interval, sim.time(), &errors);
                 if !q.is_empty() {
@@ -245,6 +271,7 @@ pub fn drive<S: AnySimulation + ?Sized>(
             }
         }
     }
+    effort.finish(core::slice::from_mut(&mut monitor));
     Some(monitor.finish())
 }
 

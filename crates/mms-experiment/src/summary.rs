@@ -5,6 +5,7 @@
 //! (max and RMS over the interval's last `settle.window` seconds), per run one value of each
 //! per interval.
 
+use crate::effort::Effort;
 use crate::run::RunOutcome;
 use crate::setup::Setup;
 use crate::stats::settle_stats;
@@ -73,7 +74,7 @@ pub struct MetricSummary {
 
 /// Median, 95th percentile (nearest rank) and largest value of one quantity across the runs
 /// that have it (all `null` if none has).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Spread {
     /// Median (mean of the two middle values for an even count).
     pub median: Option<f64>,
@@ -129,6 +130,67 @@ pub struct IntervalSummary {
     /// The runs' time outside the joints' position limits (only where an arm has some).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub outside_limits: Option<LimitSummary>,
+    /// The torque the runs applied.
+    #[serde(default)]
+    pub effort: EffortSummary,
+}
+
+/// The torque the runs applied in one dwell interval (docs/model.md#effort), across the runs
+/// that did not diverge: per run the team's peak |τ_i,j| and RMS ‖τ_i‖ (each the largest of
+/// its agents'), and agent by agent.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct EffortSummary {
+    /// Runs counted.
+    pub runs: usize,
+    /// The runs' team peak |τ| (N·m; N for a prismatic joint).
+    pub peak: Spread,
+    /// The runs' team RMS ‖τ‖.
+    pub rms: Spread,
+    /// Per agent, the runs' peak and RMS.
+    pub agents: Vec<AgentEffortSummary>,
+}
+
+/// One agent's effort in one dwell interval across the runs.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct AgentEffortSummary {
+    /// The runs' peak |τ_i,j| over the agent's joints.
+    pub peak: Spread,
+    /// The runs' RMS ‖τ_i‖.
+    pub rms: Spread,
+}
+
+impl EffortSummary {
+    /// The summary of the runs' effort in dwell interval `s` of `agents` agents.
+    fn of(outcomes: &[RunOutcome], s: usize, agents: usize) -> EffortSummary {
+        let efforts: Vec<&Effort> = outcomes
+            .iter()
+            .filter_map(|o| o.effort.get(s).and_then(Option::as_ref))
+            .collect();
+        let spread = |f: &dyn Fn(&Effort) -> f64| {
+            let mut values: Vec<f64> = efforts.iter().map(|e| f(e)).collect();
+            Spread::of(&mut values)
+        };
+        EffortSummary {
+            runs: efforts.len(),
+            peak: spread(&Effort::team_peak),
+            rms: spread(&Effort::team_rms),
+            agents: (0..agents)
+                .map(|i| AgentEffortSummary {
+                    peak: spread(&|e| e.peak.get(i).copied().unwrap_or(f64::NAN)),
+                    rms: spread(&|e| e.rms.get(i).copied().unwrap_or(f64::NAN)),
+                })
+                .collect(),
+        }
+    }
+}
+
+/// One run's effort: per dwell interval the team's peak and RMS (`null` where it diverged).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct PerRunEffort {
+    /// The largest |τ_i,j| of any agent.
+    pub peak: Vec<Option<f64>>,
+    /// The largest RMS ‖τ_i‖ of any agent.
+    pub rms: Vec<Option<f64>>,
 }
 
 /// How long the runs spent outside the joints' position limits in one dwell interval: per
@@ -201,6 +263,9 @@ pub struct PerRun {
     /// position limits (only where an arm has some; `null` for a diverged run).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub outside_limits: Option<Vec<Option<f64>>>,
+    /// The torque applied.
+    #[serde(default)]
+    pub effort: PerRunEffort,
 }
 
 /// Wall-clock figures: the only part of a summary that varies between identical sweeps.
@@ -333,6 +398,7 @@ impl Summary {
                     }
                 }),
                 outside_limits: LimitSummary::of(setup, outcomes, s),
+                effort: EffortSummary::of(outcomes, s, setup.agents),
             })
             .collect();
 
@@ -380,6 +446,18 @@ impl Summary {
                     .position_limits
                     .as_ref()
                     .map(|_| o.outside_limits.clone()),
+                effort: PerRunEffort {
+                    peak: o
+                        .effort
+                        .iter()
+                        .map(|e| e.as_ref().map(Effort::team_peak))
+                        .collect(),
+                    rms: o
+                        .effort
+                        .iter()
+                        .map(|e| e.as_ref().map(Effort::team_rms))
+                        .collect(),
+                },
             })
             .collect();
         let runs = outcomes.len() as u64;

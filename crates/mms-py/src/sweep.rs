@@ -42,6 +42,10 @@ pub(crate) struct SweepResult {
     /// position limits, NaN for a diverged run; `None` where no arm has position limits.
     #[pyo3(get)]
     outside_limits: Option<Py<PyArray2<f64>>>,
+    /// `{"peak": a, "rms": a}`: each run's effort per dwell interval as (runs, intervals)
+    /// arrays, the largest agent's peak |τ| and RMS ‖τ‖, NaN for a diverged run.
+    #[pyo3(get)]
+    effort: Py<PyDict>,
 }
 
 #[pymethods]
@@ -94,21 +98,30 @@ impl SweepResult {
             "rms",
             per_run_arrays(py, &per_run, intervals, |r| &r.ultimate.rms)?,
         )?;
-        let outside_limits = if per_run.iter().any(|r| r.outside_limits.is_some()) {
+        // One per-run value per interval, as a (runs, intervals) array, NaN where none.
+        let array = |pick: &dyn Fn(&PerRun) -> &[Option<f64>]| -> PyResult<Py<PyArray2<f64>>> {
             let flat = per_run.iter().flat_map(|r| {
-                let row = r.outside_limits.as_deref().unwrap_or(&[]);
+                let row = pick(r);
                 (0..intervals).map(move |s| row.get(s).copied().flatten().unwrap_or(f64::NAN))
             });
-            let arr = PyArray1::from_iter(py, flat).reshape([per_run.len(), intervals])?;
-            Some(arr.unbind())
+            Ok(PyArray1::from_iter(py, flat)
+                .reshape([per_run.len(), intervals])?
+                .unbind())
+        };
+        let outside_limits = if per_run.iter().any(|r| r.outside_limits.is_some()) {
+            Some(array(&|r| r.outside_limits.as_deref().unwrap_or(&[]))?)
         } else {
             None
         };
+        let effort = PyDict::new(py);
+        effort.set_item("peak", array(&|r| &r.effort.peak)?)?;
+        effort.set_item("rms", array(&|r| &r.effort.rms)?)?;
         Ok(SweepResult {
             summary: value_to_py(py, value)?.cast_into::<PyDict>()?.unbind(),
             settle: per_run_arrays(py, &per_run, intervals, |r| &r.settle)?.unbind(),
             ultimate: ultimate.unbind(),
             outside_limits,
+            effort: effort.unbind(),
         })
     }
 }

@@ -398,6 +398,11 @@ class SweepResult:
         RMS of the error over the last ``settle.window`` seconds of each dwell interval) as
         (runs, intervals) arrays, NaN where none (a diverged run)."""
     @property
+    def effort(self) -> dict[str, _F64Array]:
+        """``{"peak": a, "rms": a}``: each run's effort per dwell interval as (runs, intervals)
+        arrays, the largest agent's peak |tau| and RMS ||tau|| over the interval's periods
+        (the applied torque), NaN for a diverged run."""
+    @property
     def outside_limits(self) -> _F64Array | None:
         """(runs, intervals): each run's fraction of recorded instants with any joint
         outside its position limits, NaN for a diverged run; ``None`` where no arm has

@@ -1,0 +1,157 @@
+//! Effort: per run, dwell interval and agent, the peak |τ_i,j| and the RMS of ‖τ_i‖ over
+//! the interval's periods, streamed by every run path (one run, lane packs of 4 and 8, a
+//! recorded run, an imperfect run) and checked against a brute-force recomputation from the
+//! recorded trajectory's torques; under a torque limit, the clipped torque's; the summary's
+//! statistics are those of the runs' values.
+
+use mms_experiment::{Effort, Experiment, Lanes, SweepOptions};
+use mms_scenario::Scenario;
+use std::num::NonZeroUsize;
+use std::path::Path;
+use std::sync::atomic::AtomicBool;
+
+fn scenario(name: &str, overrides: &[&str]) -> Scenario {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../../scenarios/{name}.json"));
+    let overrides: Vec<String> = overrides.iter().map(|s| (*s).to_owned()).collect();
+    Scenario::from_path_with_overrides(&path, &overrides).unwrap()
+}
+
+/// Run `run`'s effort recomputed from its trajectory recorded every period: the torque of
+/// row k is the one held over [t_k, t_{k+1}) (the last row, at the horizon, holds no
+/// period), each period in the dwell interval of t_k; per agent the largest |τ_i,j| and
+/// √(mean ‖τ_i‖²).
+fn brute_force(experiment: &Experiment, run: u64) -> Vec<Effort> {
+    let setup = experiment.setup();
+    let initial = experiment.scenario().initial_state(1, run);
+    let recorded = experiment.simulate(&initial, 1, run, 1);
+    let traj = &recorded.trajectory;
+    let (n, m) = (traj.agents, traj.joints);
+    let intervals = setup.dwell_intervals.len();
+    let mut peak = vec![vec![0.0f64; n]; intervals];
+    let mut squares = vec![vec![Vec::new(); n]; intervals];
+    for s in 0..traj.len() - 1 {
+        let interval = mms_core::piece_at(&setup.formation_untils, traj.t[s], setup.dt);
+        let tau = traj.sample(&traj.tau, s);
+        for i in 0..n {
+            let row = &tau[i * m..(i + 1) * m];
+            peak[interval][i] = row.iter().fold(peak[interval][i], |p, x| p.max(x.abs()));
+            squares[interval][i].push(row.iter().map(|x| x * x).sum::<f64>());
+        }
+    }
+    let efforts: Vec<Effort> = (0..intervals)
+        .map(|s| Effort {
+            peak: peak[s].clone(),
+            rms: squares[s]
+                .iter()
+                .map(|sq| (sq.iter().sum::<f64>() / sq.len() as f64).sqrt())
+                .collect(),
+        })
+        .collect();
+    let streamed: Vec<Effort> = recorded.effort.iter().map(|e| e.clone().unwrap()).collect();
+    assert_close(&streamed, &efforts, &format!("recorded run {run}"));
+    efforts
+}
+
+/// Peaks equal, RMS within 1e-13 relative (the sums are taken in another order).
+fn assert_close(got: &[Effort], want: &[Effort], what: &str) {
+    assert_eq!(got.len(), want.len(), "{what}");
+    for (s, (g, w)) in got.iter().zip(want).enumerate() {
+        assert_eq!(g.peak, w.peak, "{what}, interval {s}");
+        for (a, b) in g.rms.iter().zip(&w.rms) {
+            assert!(
+                (a - b).abs() <= 1e-13 * b,
+                "{what}, interval {s}: {a} vs {b}"
+            );
+        }
+    }
+}
+
+fn efforts(o: &mms_experiment::RunOutcome) -> Vec<Effort> {
+    o.effort.iter().map(|e| e.clone().unwrap()).collect()
+}
+
+#[test]
+fn every_run_path_streams_the_effort_the_trajectory_shows() {
+    let experiment = Experiment::new(scenario("paper-implicit", &["simulation.duration=20"]));
+    assert_eq!(experiment.setup().dwell_intervals.len(), 2);
+    let never = AtomicBool::new(false);
+    let eight = experiment.run_pack(1, 0..6, Lanes::Eight, &never).unwrap();
+    let four = experiment.run_pack(1, 0..6, Lanes::Four, &never).unwrap();
+    for run in 0..6 {
+        let want = brute_force(&experiment, run);
+        assert!(want.iter().all(|e| e.peak.iter().all(|&p| p > 0.0)));
+        let k = run as usize;
+        assert_close(&efforts(&experiment.run_one(1, run)), &want, "one run");
+        assert_close(&efforts(&eight[k]), &want, "8 lanes");
+        assert_close(&efforts(&four[k]), &want, "4 lanes");
+        // The lanes compute what the run computes alone, bit for bit.
+        assert_eq!(eight[k].effort, experiment.run_one(1, run).effort);
+    }
+}
+
+/// Under a torque limit the effort is the applied torque's: no peak above the joints'
+/// largest limit, and the brute force over the recorded (clipped) torques.
+#[test]
+fn under_a_torque_limit_the_effort_is_the_clipped_torques() {
+    let limited = Experiment::new(scenario("robust-torque-limit", &["simulation.duration=10"]));
+    let ideal = Experiment::new(scenario("paper-implicit", &["simulation.duration=10"]));
+    for run in 0..3 {
+        let want = brute_force(&limited, run);
+        assert_close(&efforts(&limited.run_one(1, run)), &want, "limited run");
+        for e in &want {
+            assert!(e.peak.iter().all(|&p| p <= 60.0), "{:?}", e.peak);
+        }
+        // The paper's law asks for more than the limit gives.
+        let free = efforts(&ideal.run_one(1, run));
+        assert!(free[0].team_peak() > 60.0, "{}", free[0].team_peak());
+    }
+}
+
+/// The summary's statistics are the runs': per interval the team values (the largest
+/// agent's) and agent by agent; diverged runs have none.
+#[test]
+fn the_summary_gives_the_runs_statistics() {
+    let experiment = Experiment::new(scenario("paper-implicit", &["simulation.duration=20"]));
+    let summary = experiment
+        .sweep(
+            SweepOptions {
+                runs: Some(5),
+                seed: Some(1),
+                threads: NonZeroUsize::new(2),
+                lanes: None,
+            },
+            &|| {},
+            &AtomicBool::new(false),
+        )
+        .unwrap();
+    let outcomes: Vec<_> = (0..5).map(|r| experiment.run_one(1, r)).collect();
+    for (s, iv) in summary.intervals.iter().enumerate() {
+        let sorted = |f: &dyn Fn(&Effort) -> f64| {
+            let mut v: Vec<f64> = outcomes
+                .iter()
+                .map(|o| f(o.effort[s].as_ref().unwrap()))
+                .collect();
+            v.sort_by(f64::total_cmp);
+            v
+        };
+        let peaks = sorted(&Effort::team_peak);
+        let rms = sorted(&Effort::team_rms);
+        let e = &iv.effort;
+        assert_eq!(e.runs, 5);
+        assert_eq!(
+            (e.peak.median, e.peak.max),
+            (Some(peaks[2]), Some(peaks[4]))
+        );
+        assert_eq!((e.rms.median, e.rms.max), (Some(rms[2]), Some(rms[4])));
+        assert_eq!(e.agents.len(), 6);
+        let agent3 = sorted(&|x| x.peak[3]);
+        assert_eq!(e.agents[3].peak.max, Some(agent3[4]));
+        for (row, o) in summary.per_run.iter().zip(&outcomes) {
+            let team = o.effort[s].as_ref().unwrap().team_peak();
+            assert_eq!(row.effort.peak[s], Some(team));
+        }
+    }
+    let json = summary.to_json_without_timing();
+    assert!(json["intervals"][1]["effort"]["rms"]["p95"].is_number());
+    assert!(json["per_run"][4]["effort"]["peak"][1].is_number());
+}
