@@ -51,6 +51,13 @@ def test_arrays_are_shaped_like_the_grid(result: mms.GridResult) -> None:
     assert np.all(np.isnan(result.settle("velocity", stat="p95")))
     ub = result.statistic("tracking.ub_median", interval=0)
     assert np.all(ub > 0)
+    peak = result.statistic("effort.peak_median")
+    for (i, j), value in np.ndenumerate(peak):
+        cell = result.cells[2 * i + j]
+        assert value == cell.summary["intervals"][0]["effort"]["peak"]["median"]
+        assert value == np.median(cell.effort["peak"][:, 0])
+    with pytest.raises(ValueError, match="unknown effort statistic"):
+        result.statistic("effort.mean")
 
 
 def test_one_axis_and_string_values(short: mms.Scenario) -> None:

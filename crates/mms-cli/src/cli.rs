@@ -119,7 +119,9 @@ pub struct SweepArgs {
     /// With --grid: draw a heat map of one statistic per cell, METRIC.STAT (metrics
     /// formation, centroid, velocity, estimator, tracking; statistics tol, settled, min,
     /// median, p95, max, ub_median, ub_p95, rms_median, rms_p95; e.g. formation.median,
-    /// tracking.p95, formation.settled), the first axis down and the second across (one
+    /// tracking.p95, formation.settled) or effort.STAT (the team's torque: runs,
+    /// peak_median, peak_p95, peak_max, rms_median, rms_p95, rms_max; over the runs that did
+    /// not diverge, `5/5 runs`), the first axis down and the second across (one
     /// axis: a single row; at most two axes), a colour bar and the value in every cell with
     /// the runs that settled in the metric (`4/20 settled`: settle-time statistics are over
     /// those runs only; METRIC.settled shows `4/20` itself); cells without a value (no run

@@ -106,17 +106,13 @@ pub fn run(args: &SweepArgs) -> Result<ExitCode> {
         let title = format!(
             "{}: {stat}{} in dwell interval {interval} [{}, {}) s, {} runs per cell",
             base.name,
-            if stat.kind.is_time() { " (s)" } else { "" },
+            if stat.is_time() { " (s)" } else { "" },
             table::instant(iv.start),
             table::instant(iv.end),
             view.cells[0].summary.runs,
         );
-        let counts = Statistic {
-            kind: StatKind::Settled,
-            ..stat
-        };
         let settled: Vec<(usize, u64)> = view
-            .statistic(counts, interval)?
+            .statistic(stat.basis(), interval)?
             .into_iter()
             .zip(&view.cells)
             .map(|(k, cell)| (k.unwrap_or(0.0) as usize, cell.summary.runs))
@@ -126,7 +122,11 @@ pub fn run(args: &SweepArgs) -> Result<ExitCode> {
             axes: &view.axes,
             values: &values,
             settled: &settled,
-            counts: stat.kind == StatKind::Settled,
+            counts: stat.is_count(),
+            basis: match stat {
+                Statistic::Error { .. } => "settled",
+                Statistic::Effort(_) => "runs",
+            },
             label: &stat.to_string(),
         };
         heatmap::write(path, format, &map)?;

@@ -48,11 +48,15 @@ pub struct Heatmap<'a> {
     pub axes: &'a [Axis],
     /// One value per cell, row-major.
     pub values: &'a [Option<f64>],
-    /// Per cell, row-major: how many runs settled in the metric, of how many.
+    /// Per cell, row-major: how many runs the value is over (settled in the metric, or did
+    /// not diverge, as `basis` says), of how many.
     pub settled: &'a [(usize, u64)],
-    /// The values are the settled counts themselves (`METRIC.settled`): a cell shows
-    /// `k/N`, without a second line.
+    /// The values are those counts themselves (`METRIC.settled`, `effort.runs`): a cell
+    /// shows `k/N`, without a second line.
     pub counts: bool,
+    /// What the counts count: `"settled"` (a metric's statistics are over the runs that
+    /// settled) or `"runs"` (the effort's, over the runs that did not diverge).
+    pub basis: &'a str,
     /// The colour bar's label.
     pub label: &'a str,
 }
@@ -139,7 +143,10 @@ impl Heatmap<'_> {
         if self.counts {
             (format!("{settled}/{runs}"), None)
         } else {
-            (number(value), Some(format!("{settled}/{runs} settled")))
+            (
+                number(value),
+                Some(format!("{settled}/{runs} {}", self.basis)),
+            )
         }
     }
 }
@@ -235,7 +242,7 @@ impl Draw for Heatmap<'_> {
                     None => {
                         let (_, runs) = self.settled.get(cell).copied().unwrap_or((0, 0));
                         (
-                            ("none".to_owned(), Some(format!("0/{runs} settled"))),
+                            ("none".to_owned(), Some(format!("0/{runs} {}", self.basis))),
                             &GREY,
                         )
                     }
@@ -337,7 +344,11 @@ impl Draw for Heatmap<'_> {
                 MISSING.filled(),
             ))?;
             root.draw(&Text::new(
-                "none: no run settled".to_owned(),
+                if self.basis == "settled" {
+                    "none: no run settled".to_owned()
+                } else {
+                    "none: every run diverged".to_owned()
+                },
                 (bar_x + 28, TOP + bar_h + 47),
                 text_style(13, HPos::Left, VPos::Center, &BLACK),
             ))?;
@@ -384,6 +395,7 @@ mod tests {
             values,
             settled,
             counts,
+            basis: "settled",
             label: "x",
         }
     }

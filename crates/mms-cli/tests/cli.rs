@@ -1002,6 +1002,42 @@ fn sweeps_of_limited_arms_report_the_time_outside_the_limits() {
     assert!(!stdout.contains("position limits"), "{stdout}");
 }
 
+/// A heat map of the effort: each cell's team peak torque over the runs that did not
+/// diverge (`4/4 runs`), the statistic named on the colour bar; a misspelt effort
+/// statistic is refused, naming the choices.
+#[test]
+fn grids_draw_the_effort() {
+    let dir = tempfile::tempdir().unwrap();
+    let svg = dir.path().join("effort.svg");
+    mms()
+        .arg("sweep")
+        .arg(paper())
+        .args(["--runs", "4", "--quiet", "--grid", "controller.beta=2,8"])
+        .args(["--heatmap", "effort.peak_max", "--heatmap-out"])
+        .arg(&svg)
+        .args(SHORT)
+        .assert()
+        .success();
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(text.contains("effort.peak_max"), "no label");
+    assert_eq!(text.matches("4/4 runs").count(), 2, "{text}");
+    let assert = mms()
+        .arg("sweep")
+        .arg(paper())
+        .args(["--runs", "4", "--grid", "controller.beta=2,8"])
+        .args(["--heatmap", "effort.peak", "--heatmap-out"])
+        .arg(dir.path().join("bad.svg"))
+        .args(SHORT)
+        .assert()
+        .code(2);
+    let stderr = String::from_utf8(assert.get_output().stderr.clone()).unwrap();
+    assert!(
+        stderr.contains("unknown effort statistic \"peak\", expected one of runs, peak_median"),
+        "{stderr}"
+    );
+    assert!(!dir.path().join("bad.svg").exists());
+}
+
 /// `timing` removed from a sweep summary's JSON.
 fn without_timing(mut v: Value) -> String {
     v.as_object_mut().unwrap().remove("timing");

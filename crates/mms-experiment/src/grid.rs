@@ -14,10 +14,12 @@
 //! The grid's JSON ([`GridSummary::to_json`], streamed by [`GridSummary::write_json`])
 //! holds every cell's full summary with its values; a [`GridView`] (of the summary, or read
 //! back from that JSON) is what the front ends' tables, CSV rows, heat maps and arrays
-//! show, picking one [`Statistic`] (`formation.median`, `tracking.settled`, …) per cell.
+//! show, picking one [`Statistic`] (`formation.median`, `tracking.settled`,
+//! `effort.peak_median`, …) per cell.
 
 use crate::experiment::Experiment;
-use crate::summary::{DivergedRun, IntervalSummary, MetricSummary, SetSyntax, Summary};
+use crate::statistic::{StatKind, Statistic};
+use crate::summary::{DivergedRun, IntervalSummary, SetSyntax, Summary};
 use crate::sweep::{SweepError, SweepOptions};
 use mms_core::Metric;
 use mms_scenario::{Scenario, ScenarioError};
@@ -557,142 +559,6 @@ impl Serialize for CellsJson<'_, '_> {
     }
 }
 
-/// A per-cell number: one statistic of one metric in a dwell interval.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Statistic {
-    /// The metric.
-    pub metric: Metric,
-    /// Which of its statistics.
-    pub kind: StatKind,
-}
-
-/// The statistics of a metric in a dwell interval that a grid can show per cell.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-#[non_exhaustive]
-pub enum StatKind {
-    /// The tolerance.
-    Tol,
-    /// Runs that settled.
-    Settled,
-    /// Smallest settle time.
-    Min,
-    /// Median settle time.
-    Median,
-    /// 95th percentile of the settle times.
-    P95,
-    /// Largest settle time.
-    Max,
-    /// Median over the runs of the ultimate bound (the error's max over the window).
-    UbMedian,
-    /// 95th percentile over the runs of the ultimate bound.
-    UbP95,
-    /// Median over the runs of the error's RMS over the window.
-    RmsMedian,
-    /// 95th percentile over the runs of the RMS.
-    RmsP95,
-}
-
-impl StatKind {
-    /// All, in the order of the CSV's columns.
-    pub const ALL: [StatKind; 10] = [
-        StatKind::Tol,
-        StatKind::Settled,
-        StatKind::Min,
-        StatKind::Median,
-        StatKind::P95,
-        StatKind::Max,
-        StatKind::UbMedian,
-        StatKind::UbP95,
-        StatKind::RmsMedian,
-        StatKind::RmsP95,
-    ];
-
-    /// The name in statistic names and CSV columns.
-    pub fn name(self) -> &'static str {
-        match self {
-            StatKind::Tol => "tol",
-            StatKind::Settled => "settled",
-            StatKind::Min => "min",
-            StatKind::Median => "median",
-            StatKind::P95 => "p95",
-            StatKind::Max => "max",
-            StatKind::UbMedian => "ub_median",
-            StatKind::UbP95 => "ub_p95",
-            StatKind::RmsMedian => "rms_median",
-            StatKind::RmsP95 => "rms_p95",
-        }
-    }
-
-    /// Its value in `m` (`None`: no run settled, or no run has a bound).
-    pub fn of(self, m: &MetricSummary) -> Option<f64> {
-        match self {
-            StatKind::Tol => Some(m.tol),
-            StatKind::Settled => Some(m.settled as f64),
-            StatKind::Min => m.min,
-            StatKind::Median => m.median,
-            StatKind::P95 => m.p95,
-            StatKind::Max => m.max,
-            StatKind::UbMedian => m.ultimate.max.median,
-            StatKind::UbP95 => m.ultimate.max.p95,
-            StatKind::RmsMedian => m.ultimate.rms.median,
-            StatKind::RmsP95 => m.ultimate.rms.p95,
-        }
-    }
-
-    /// Whether it is a settle time (s), as opposed to a count, a tolerance or an error.
-    pub fn is_time(self) -> bool {
-        matches!(
-            self,
-            StatKind::Min | StatKind::Median | StatKind::P95 | StatKind::Max
-        )
-    }
-}
-
-impl Statistic {
-    /// Parses `<metric>.<statistic>`: `formation.median`, `tracking.p95`,
-    /// `estimator.settled`, `formation.ub_median`.
-    pub fn parse(text: &str) -> Result<Statistic, GridError> {
-        let metrics: Vec<&str> = Metric::ALL.iter().map(|m| m.name()).collect();
-        let kinds: Vec<&str> = StatKind::ALL.iter().map(|k| k.name()).collect();
-        let fail = |message: String| GridError::Statistic {
-            text: text.to_owned(),
-            message,
-        };
-        let (metric, kind) = text.trim().split_once('.').ok_or_else(|| {
-            fail(format!(
-                "expected <metric>.<statistic>, e.g. formation.median; metrics: {}; statistics: {}",
-                metrics.join(", "),
-                kinds.join(", ")
-            ))
-        })?;
-        let metric = Metric::ALL
-            .into_iter()
-            .find(|m| m.name() == metric)
-            .ok_or_else(|| {
-                fail(format!(
-                    "unknown metric \"{metric}\", expected one of {}",
-                    metrics.join(", ")
-                ))
-            })?;
-        let kind = StatKind::ALL
-            .into_iter()
-            .find(|k| k.name() == kind)
-            .ok_or_else(|| {
-                fail(format!(
-                    "unknown statistic \"{kind}\", expected one of {}",
-                    kinds.join(", ")
-                ))
-            })?;
-        Ok(Statistic { metric, kind })
-    }
-}
-
-impl core::fmt::Display for Statistic {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        write!(f, "{}.{}", self.metric.name(), self.kind.name())
-    }
-}
-
 /// The part of a cell's summary a grid view reads.
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 pub struct CellSummaryView {
@@ -761,7 +627,7 @@ impl GridView {
     }
 
     /// `stat` in dwell interval `interval` of every cell, row-major (`None`: no run
-    /// settled, or no bound). A cell without that interval is an error.
+    /// settled, no bound, or every run diverged). A cell without that interval is an error.
     pub fn statistic(
         &self,
         stat: Statistic,
@@ -778,7 +644,7 @@ impl GridView {
                         interval,
                         intervals: c.summary.intervals.len(),
                     })?;
-                Ok(stat.kind.of(iv.metrics.get(stat.metric)))
+                Ok(stat.of(iv))
             })
             .collect()
     }
@@ -917,19 +783,5 @@ mod tests {
         assert_eq!(cells[1].index, [0, 1]);
         assert_eq!(cells[1].overrides, ["a.b=1", "c.d=\"y\""]);
         assert_eq!(cells[5].label, "a.b=2, c.d=z");
-    }
-
-    #[test]
-    fn statistics_parse() {
-        let s = Statistic::parse("formation.median").unwrap();
-        assert_eq!((s.metric, s.kind), (Metric::Formation, StatKind::Median));
-        assert_eq!(s.to_string(), "formation.median");
-        assert_eq!(
-            Statistic::parse("tracking.ub_p95").unwrap().kind,
-            StatKind::UbP95
-        );
-        for bad in ["formation", "form.median", "formation.mean"] {
-            assert!(Statistic::parse(bad).is_err(), "{bad}");
-        }
     }
 }

@@ -55,6 +55,7 @@ mod record;
 mod run;
 mod setup;
 mod simulation;
+mod statistic;
 mod stats;
 mod summary;
 mod sweep;
@@ -67,7 +68,7 @@ pub use effort::Effort;
 pub use experiment::{Experiment, FinalState, RecordedRun};
 pub use grid::{
     Axis, Cell, CellSummary, CellSummaryView, CellView, Grid, GridError, GridPlan, GridRow,
-    GridSummary, GridView, MAX_GRID_CELLS, StatKind, Statistic, show_value,
+    GridSummary, GridView, MAX_GRID_CELLS, show_value,
 };
 pub use mms_core::Isa;
 pub use pack::Lanes;
@@ -75,6 +76,7 @@ pub use record::{Recorder, Trajectory};
 pub use run::{RunOutcome, RunSettle, drive, step_until};
 pub use setup::Setup;
 pub use simulation::{AnySimulation, LeaderValues, Var};
+pub use statistic::{EffortStat, StatKind, Statistic};
 pub use stats::{SettleStats, settle_stats};
 pub use summary::{
     AgentEffortSummary, DivergedRun, EffortSummary, EstimatorBoundSummary, IntervalSummary,

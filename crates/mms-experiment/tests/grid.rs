@@ -86,6 +86,24 @@ fn every_cell_is_the_plain_sweep_with_its_overrides() {
             .all(|s| s.is_some_and(|s| (0.0..=5.0).contains(&s)))
     );
     assert_eq!(view.rows().len(), 4 * 5);
+    // The effort's statistics are the cells' summaries': a smaller β asks for less torque.
+    for (name, pick) in [
+        (
+            "effort.peak_median",
+            (|e| e.peak.median) as fn(&mms_experiment::EffortSummary) -> Option<f64>,
+        ),
+        ("effort.rms_max", |e| e.rms.max),
+        ("effort.runs", |e| Some(e.runs as f64)),
+    ] {
+        let values = view.statistic(Statistic::parse(name).unwrap(), 0).unwrap();
+        for (value, cell) in values.iter().zip(&summary.cells) {
+            assert_eq!(*value, pick(&cell.summary.intervals[0].effort), "{name}");
+        }
+    }
+    let rms = view
+        .statistic(Statistic::parse("effort.rms_median").unwrap(), 0)
+        .unwrap();
+    assert!(rms.iter().all(|v| v.is_some_and(|v| v > 0.0)), "{rms:?}");
     assert!(
         view.statistic(Statistic::parse("formation.median").unwrap(), 3)
             .is_err()

@@ -71,9 +71,9 @@ impl GridResult {
     }
 
     /// One statistic per cell, `"<metric>.<statistic>"` (`"formation.median"`,
-    /// `"tracking.p95"`, `"estimator.settled"`, `"formation.ub_median"`), in dwell interval
-    /// `interval`, as a float64 array of the grid's shape; NaN where there is none (no run
-    /// settled).
+    /// `"tracking.p95"`, `"estimator.settled"`, `"formation.ub_median"`) or
+    /// `"effort.<statistic>"` (`"effort.peak_median"`), in dwell interval `interval`, as a
+    /// float64 array of the grid's shape; NaN where there is none (no run settled).
     #[pyo3(
         signature = (stat, interval = Natural::ZERO),
         text_signature = "($self, stat, interval=0)"

@@ -437,8 +437,10 @@ class GridResult:
     def statistic(self, stat: str, interval: int = 0) -> _F64Array:
         """``"<metric>.<statistic>"`` (``formation.median``, ``tracking.p95``,
         ``estimator.settled``, ``formation.ub_median``; statistics tol, settled, min,
-        median, p95, max, ub_median, ub_p95, rms_median, rms_p95) in dwell interval
-        ``interval`` per cell, shaped like the grid; NaN where there is none."""
+        median, p95, max, ub_median, ub_p95, rms_median, rms_p95) or ``"effort.<statistic>"``
+        (runs, peak_median, peak_p95, peak_max, rms_median, rms_p95, rms_max: the team's
+        torque) in dwell interval ``interval`` per cell, shaped like the grid; NaN where there
+        is none."""
     def settle(self, metric: str, stat: str = "median", interval: int = 0) -> _F64Array:
         """``statistic(f"{metric}.{stat}", interval)``."""
     def to_pandas(self) -> Any:
