@@ -67,10 +67,10 @@ impl<T: Real> EffortMeter<T> {
     /// interval `interval`; when the interval changes, the previous one is written to the
     /// lanes' monitors (`monitors[r]` for lane r).
     #[inline]
-    pub(crate) fn observe<R: IntoIterator<Item = T>>(
+    pub(crate) fn observe<'t>(
         &mut self,
         interval: usize,
-        tau: impl IntoIterator<Item = R>,
+        tau: impl IntoIterator<Item = &'t [T]>,
         monitors: &mut [RunMonitor<'_>],
     ) {
         if self.interval != Some(interval) {
@@ -79,10 +79,12 @@ impl<T: Real> EffortMeter<T> {
         }
         self.periods += 1;
         for ((row, peak), sum_sq) in tau.into_iter().zip(&mut self.peak).zip(&mut self.sum_sq) {
-            for x in row {
-                *peak = peak.max(x.abs());
-                *sum_sq += x * x;
+            let (mut p, mut s) = (*peak, *sum_sq);
+            for &x in row {
+                p = p.max(x.abs());
+                s += x * x;
             }
+            (*peak, *sum_sq) = (p, s);
         }
     }
 

@@ -74,16 +74,18 @@ where
     let mut monitors: Vec<RunMonitor<'_>> =
         initial.iter().map(|_| RunMonitor::new(setup)).collect();
     let mut effort = EffortMeter::<T>::new(batch.agents());
+    // The dwell interval of t_k: the period's, for its effort.
+    let mut period_interval = batch.network().dwell_interval(batch.period());
     while batch.period() < setup.periods {
         if cancelled(batch.period(), cancel) {
             return None;
         }
-        let period_interval = batch.network().dwell_interval(batch.period());
         let (errors, finite) = step(&mut batch);
-        let tau = batch.tau().iter().map(|v| v.iter().copied());
+        let tau = batch.tau().iter().map(|v| v.as_slice());
         effort.observe(period_interval, tau, &mut monitors);
         let t = batch.time();
         let interval = batch.network().dwell_interval(batch.period());
+        period_interval = interval;
         for (lane, monitor) in monitors.iter_mut().enumerate() {
             if monitor.diverged() {
                 continue;

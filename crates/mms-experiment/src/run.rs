@@ -255,7 +255,7 @@ pub fn drive<S: AnySimulation + ?Sized>(
         match sim.step() {
             Ok(errors) => {
                 sim.read(Var::Tau, &mut tau);
-                let rows = tau.chunks(m.max(1)).map(|r| r.iter().copied());
+                let rows = tau.chunks(m.max(1));
                 effort.observe(period_interval, rows, core::slice::from_mut(&mut monitor));
                 let interval = sim.dwell_interval();
                 monitor.observe(interval, sim.time(), &errors);
