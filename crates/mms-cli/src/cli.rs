@@ -111,14 +111,17 @@ pub struct SweepArgs {
     /// ultimate bound's median of formation and tracking, diverged runs), --out the grid
     /// (axes, and per cell its values, its overrides and the plain sweep's whole summary),
     /// --csv one row per cell, dwell interval and metric (a column per axis, then interval,
-    /// start, end, metric, runs, tol, settled, min, median, p95, max, ub_median, ub_p95,
+    /// start, end, metric, runs, tol, settled, min, median, p95, max, median_settled,
+    /// p95_settled, ub_median, ub_p95,
     /// rms_median, rms_p95; empty: none).
     #[arg(long = "grid", value_name = "PATH=V1,V2,...|PATH=START:STOP:COUNT")]
     pub grid: Vec<String>,
 
     /// With --grid: draw a heat map of one statistic per cell, METRIC.STAT (metrics
     /// formation, centroid, velocity, estimator, tracking; statistics tol, settled, min,
-    /// median, p95, max, ub_median, ub_p95, rms_median, rms_p95; e.g. formation.median,
+    /// median, p95 (over every run: a run that did not settle counts as never), max,
+    /// median_settled, p95_settled (over the runs that settled), ub_median, ub_p95,
+    /// rms_median, rms_p95; e.g. formation.median,
     /// tracking.p95, formation.settled) or effort.STAT (the team's torque: runs,
     /// peak_median, peak_p95, peak_max, rms_median, rms_p95, rms_max; over the runs that did
     /// not diverge, `5/5 runs`), the first axis down and the second across (one

@@ -22,6 +22,12 @@ pub fn time(x: Option<f64>, decimals: usize) -> String {
     x.map_or_else(|| "-".to_owned(), |x| format!("{x:.decimals$}"))
 }
 
+/// A median or p95 of settle times over every run, `unsettled` where it falls on a run
+/// that did not settle.
+pub fn quantile(x: Option<f64>, decimals: usize) -> String {
+    x.map_or_else(|| "unsettled".to_owned(), |x| format!("{x:.decimals$}"))
+}
+
 /// An error value (ultimate bound) in three significant digits (`1.23e-4`), or `-` when
 /// absent.
 pub fn error(x: Option<f64>) -> String {
@@ -75,6 +81,12 @@ pub fn sweep_report(summary: &Summary, name: &str, dt: f64) -> String {
         "sweep of {name}: {runs} runs, seed {}; settle times in s after the start of each dwell interval",
         summary.seed
     );
+    let _ = writeln!(
+        out,
+        "median and p95 over every run, one that did not settle counting as never (unsettled: \
+         half the runs, or more than 5 %,\n  did not settle); min and max over the runs that \
+         settled (their own median and p95 in --out)"
+    );
     if let Some(ub) = summary
         .intervals
         .first()
@@ -109,8 +121,8 @@ pub fn sweep_report(summary: &Summary, name: &str, dt: f64) -> String {
                 format!("{}", ms.tol),
                 settled,
                 time(ms.min, d),
-                time(ms.median, d),
-                time(ms.p95, d),
+                quantile(ms.median, d),
+                quantile(ms.p95, d),
                 time(ms.max, d),
                 error(ms.ultimate.max.median),
                 error(ms.ultimate.max.p95),
@@ -298,7 +310,7 @@ pub fn grid_report(
             let _ = write!(
                 line,
                 " {:>15}",
-                format!("{} {}", ms.settled, time(ms.median, d))
+                format!("{} {}", ms.settled, quantile(ms.median, d))
             );
         }
         let _ = writeln!(

@@ -1113,7 +1113,7 @@ fn grid_cells_are_the_plain_sweeps_and_files_are_written() {
     let mut lines = text.lines();
     assert_eq!(
         lines.next().unwrap(),
-        "controller.beta,simulation.dt,interval,start,end,metric,runs,tol,settled,min,median,p95,max,ub_median,ub_p95,rms_median,rms_p95"
+        "controller.beta,simulation.dt,interval,start,end,metric,runs,tol,settled,min,median,p95,max,median_settled,p95_settled,ub_median,ub_p95,rms_median,rms_p95"
     );
     // 4 cells × 1 dwell interval (2 s) × 5 metrics.
     assert_eq!(lines.count(), 4 * 5);

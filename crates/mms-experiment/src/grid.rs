@@ -606,7 +606,7 @@ pub struct GridRow<'a> {
     /// The metric.
     pub metric: Metric,
     /// The values of [`StatKind::ALL`].
-    pub stats: [Option<f64>; 10],
+    pub stats: [Option<f64>; 12],
 }
 
 impl GridView {

@@ -77,7 +77,7 @@ pub use run::{RunOutcome, RunSettle, drive, step_until};
 pub use setup::Setup;
 pub use simulation::{AnySimulation, LeaderValues, Var};
 pub use statistic::{EffortStat, StatKind, Statistic};
-pub use stats::{SettleStats, settle_stats};
+pub use stats::{SettleStats, settle_stats, survival_quantiles};
 pub use summary::{
     AgentEffortSummary, DivergedRun, EffortSummary, EstimatorBoundSummary, IntervalSummary,
     LimitSummary, MetricSummary, Note, PerMetric, PerRun, PerRunEffort, PerRunUltimate, SetSyntax,

@@ -31,12 +31,16 @@ pub enum StatKind {
     Settled,
     /// Smallest settle time.
     Min,
-    /// Median settle time.
+    /// Median settle time over every run (a run that did not settle counting as never).
     Median,
-    /// 95th percentile of the settle times.
+    /// 95th percentile of the settle times over every run, likewise.
     P95,
     /// Largest settle time.
     Max,
+    /// Median settle time of the runs that settled.
+    MedianSettled,
+    /// 95th percentile of the settle times of the runs that settled.
+    P95Settled,
     /// Median over the runs of the ultimate bound (the error's max over the window).
     UbMedian,
     /// 95th percentile over the runs of the ultimate bound.
@@ -49,13 +53,15 @@ pub enum StatKind {
 
 impl StatKind {
     /// All, in the order of the CSV's columns.
-    pub const ALL: [StatKind; 10] = [
+    pub const ALL: [StatKind; 12] = [
         StatKind::Tol,
         StatKind::Settled,
         StatKind::Min,
         StatKind::Median,
         StatKind::P95,
         StatKind::Max,
+        StatKind::MedianSettled,
+        StatKind::P95Settled,
         StatKind::UbMedian,
         StatKind::UbP95,
         StatKind::RmsMedian,
@@ -71,6 +77,8 @@ impl StatKind {
             StatKind::Median => "median",
             StatKind::P95 => "p95",
             StatKind::Max => "max",
+            StatKind::MedianSettled => "median_settled",
+            StatKind::P95Settled => "p95_settled",
             StatKind::UbMedian => "ub_median",
             StatKind::UbP95 => "ub_p95",
             StatKind::RmsMedian => "rms_median",
@@ -87,6 +95,8 @@ impl StatKind {
             StatKind::Median => m.median,
             StatKind::P95 => m.p95,
             StatKind::Max => m.max,
+            StatKind::MedianSettled => m.median_settled,
+            StatKind::P95Settled => m.p95_settled,
             StatKind::UbMedian => m.ultimate.max.median,
             StatKind::UbP95 => m.ultimate.max.p95,
             StatKind::RmsMedian => m.ultimate.rms.median,
@@ -98,7 +108,12 @@ impl StatKind {
     pub fn is_time(self) -> bool {
         matches!(
             self,
-            StatKind::Min | StatKind::Median | StatKind::P95 | StatKind::Max
+            StatKind::Min
+                | StatKind::Median
+                | StatKind::P95
+                | StatKind::Max
+                | StatKind::MedianSettled
+                | StatKind::P95Settled
         )
     }
 }

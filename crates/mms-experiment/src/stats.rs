@@ -1,4 +1,6 @@
-//! Order statistics of settle times: min, median, p95 (nearest rank), max.
+//! Order statistics of settle times: min, median, p95 (nearest rank), max over the runs that
+//! settled, and the median and p95 over every run, a run that did not settle counting as
+//! +∞ ([`survival_quantiles`]).
 
 /// Statistics of the settle times of the runs that settled.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -37,10 +39,47 @@ pub fn settle_stats(times: &mut [f64]) -> Option<SettleStats> {
     })
 }
 
+/// The median and the 95th percentile (nearest rank) of the settle times of all `runs`
+/// runs, those without one (not settled, or diverged) counting as +∞: `sorted` holds the
+/// settle times of the runs that settled, in increasing order. `None` where the statistic
+/// falls on a run that did not settle ("not settled": at least half the runs, for the
+/// median, or more than 5 %, for the p95), or there are no runs.
+pub fn survival_quantiles(sorted: &[f64], runs: usize) -> (Option<f64>, Option<f64>) {
+    // The r-th smallest (1-based) of the runs' times.
+    let at = |r: usize| sorted.get(r.checked_sub(1)?).copied();
+    if runs == 0 {
+        return (None, None);
+    }
+    let median = if runs % 2 == 1 {
+        at(runs.div_ceil(2))
+    } else {
+        at(runs / 2)
+            .zip(at(runs / 2 + 1))
+            .map(|(a, b)| 0.5 * (a + b))
+    };
+    let rank = (0.95 * runs as f64).ceil() as usize;
+    (median, at(rank.clamp(1, runs)))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use proptest::prelude::*;
+
+    #[test]
+    fn unsettled_runs_count_as_never() {
+        // 4 of 20 runs settled: the median is not settled, though the settled runs' is 2.5.
+        let settled = [1.0, 2.0, 3.0, 4.0];
+        assert_eq!(survival_quantiles(&settled, 20), (None, None));
+        assert_eq!(survival_quantiles(&settled, 4), (Some(2.5), Some(4.0)));
+        // 4 of 7: the 4th smallest; 4 of 8: the 4th and the 5th, and the 5th is +∞.
+        assert_eq!(survival_quantiles(&settled, 7).0, Some(4.0));
+        assert_eq!(survival_quantiles(&settled, 8).0, None);
+        assert_eq!(survival_quantiles(&[], 0), (None, None));
+        let ninety: Vec<f64> = (1..=95).map(f64::from).collect();
+        assert_eq!(survival_quantiles(&ninety, 100), (Some(50.5), Some(95.0)));
+        assert_eq!(survival_quantiles(&ninety[..94], 100).1, None);
+    }
 
     #[test]
     fn known_values() {
@@ -64,6 +103,28 @@ mod tests {
             let below = v.iter().filter(|&&x| x <= s.p95).count();
             prop_assert!(below as f64 >= 0.95 * v.len() as f64);
             prop_assert!(v.contains(&s.p95));
+        }
+
+        /// Against the definition: the runs' times with +∞ for the unsettled, sorted, the
+        /// median and nearest-rank p95 of all of them; +∞ is "not settled".
+        #[test]
+        fn survival_quantiles_are_those_of_every_run(
+            mut v in prop::collection::vec(0.0f64..100.0, 0..60),
+            unsettled in 0usize..60,
+        ) {
+            v.sort_by(f64::total_cmp);
+            let runs = v.len() + unsettled;
+            let mut all: Vec<f64> = v.iter().copied().chain(
+                core::iter::repeat_n(f64::INFINITY, unsettled)).collect();
+            let (median, p95) = survival_quantiles(&v, runs);
+            let finite = |x: f64| x.is_finite().then_some(x);
+            if runs == 0 {
+                prop_assert_eq!((median, p95), (None, None));
+            } else {
+                let want = settle_stats(&mut all).unwrap();
+                prop_assert_eq!(median, finite(want.median));
+                prop_assert_eq!(p95, finite(want.p95));
+            }
         }
     }
 }

@@ -8,7 +8,7 @@
 use crate::effort::Effort;
 use crate::run::RunOutcome;
 use crate::setup::Setup;
-use crate::stats::settle_stats;
+use crate::stats::{settle_stats, survival_quantiles};
 use crate::sweep::SweepError;
 use crate::ultimate::UltimateBound;
 use mms_core::Metric;
@@ -62,12 +62,20 @@ pub struct MetricSummary {
     pub settled: usize,
     /// Smallest settle time (s after the interval's start), `null` if none settled.
     pub min: Option<f64>,
-    /// Median settle time.
+    /// Median settle time over every run, a run that did not settle (or diverged) counting
+    /// as never: `null` ("not settled") where at least half the runs did not settle.
     pub median: Option<f64>,
-    /// 95th percentile (nearest rank).
+    /// 95th percentile (nearest rank) over every run likewise: `null` where more than 5 %
+    /// did not settle.
     pub p95: Option<f64>,
-    /// Largest settle time.
+    /// Largest settle time of the runs that settled.
     pub max: Option<f64>,
+    /// Median settle time of the runs that settled (`null` if none did).
+    #[serde(default)]
+    pub median_settled: Option<f64>,
+    /// 95th percentile (nearest rank) of the runs that settled.
+    #[serde(default)]
+    pub p95_settled: Option<f64>,
     /// The ultimate bound across the runs.
     pub ultimate: UltimateSummary,
 }
@@ -376,6 +384,7 @@ impl Summary {
                         .filter_map(|o| o.settle.get(s).and_then(|x| x[m as usize]))
                         .collect();
                     let stats = settle_stats(&mut times);
+                    let (median, p95) = survival_quantiles(&times, outcomes.len());
                     let bounds: Vec<UltimateBound> = outcomes
                         .iter()
                         .filter_map(|o| o.ultimate.get(s).and_then(|x| x[m as usize]))
@@ -386,9 +395,11 @@ impl Summary {
                         tol: tol[m as usize],
                         settled: stats.map_or(0, |s| s.settled),
                         min: stats.map(|s| s.min),
-                        median: stats.map(|s| s.median),
-                        p95: stats.map(|s| s.p95),
+                        median,
+                        p95,
                         max: stats.map(|s| s.max),
+                        median_settled: stats.map(|s| s.median),
+                        p95_settled: stats.map(|s| s.p95),
                         ultimate: UltimateSummary {
                             window: setup.window,
                             runs: bounds.len(),

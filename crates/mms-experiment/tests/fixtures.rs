@@ -5,7 +5,9 @@
 //! unchanged bit for bit. Keys the fixture does not have (added since, such as the ultimate
 //! bounds) are allowed; every key it has is compared recursively, arrays element by element
 //! and of the same length. A change to the stepping, the law, the streams or the statistics
-//! shows here.
+//! shows here. (The first release's median and p95 were those of the runs that settled: the
+//! fixtures hold them as `median_settled` and `p95_settled`, the names they have now, and
+//! the `median` and `p95` over every run are checked against the runs' own settle times.)
 
 use mms_experiment::{Experiment, SweepOptions};
 use mms_scenario::Scenario;
@@ -37,6 +39,39 @@ fn check(name: &str) {
             "{name}: the sweep summary differs from {} at {difference}",
             fixture.display()
         );
+    }
+    every_runs_quantiles(&got);
+}
+
+/// The median and p95 over every run, brute force: each run's settle time from `per_run`,
+/// +∞ where it did not settle, all of them sorted; the median the middle one (the mean of
+/// the middle two), the p95 the ⌈0.95·N⌉-th; `null` where that is +∞.
+fn every_runs_quantiles(summary: &serde_json::Value) {
+    let runs = summary["per_run"].as_array().unwrap();
+    let n = runs.len();
+    for (s, iv) in summary["intervals"].as_array().unwrap().iter().enumerate() {
+        for (metric, stats) in iv["metrics"].as_object().unwrap() {
+            let mut times: Vec<f64> = runs
+                .iter()
+                .map(|r| r["settle"][metric][s].as_f64().unwrap_or(f64::INFINITY))
+                .collect();
+            times.sort_by(f64::total_cmp);
+            let median = if n % 2 == 1 {
+                times[n / 2]
+            } else {
+                (times[n / 2 - 1] + times[n / 2]) / 2.0
+            };
+            let p95 = times[(95 * n).div_ceil(100) - 1];
+            let json = |x: f64| {
+                if x.is_finite() {
+                    serde_json::json!(x)
+                } else {
+                    serde_json::Value::Null
+                }
+            };
+            assert_eq!(stats["median"], json(median), "interval {s}, {metric}");
+            assert_eq!(stats["p95"], json(p95), "interval {s}, {metric}");
+        }
     }
 }
 

@@ -110,7 +110,8 @@ impl GridResult {
 
     /// One row per cell, dwell interval and metric (the CLI's `--csv`) as a
     /// `pandas.DataFrame`: a column per axis, then interval, start, end, metric, runs, tol,
-    /// settled, min, median, p95, max, ub_median, ub_p95, rms_median, rms_p95 (NaN: none).
+    /// settled, min, median, p95, max, median_settled, p95_settled, ub_median, ub_p95,
+    /// rms_median, rms_p95 (NaN: none).
     fn to_pandas<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let pandas = py.import("pandas").map_err(|e| {
             PyImportError::new_err(format!(

@@ -437,7 +437,8 @@ class GridResult:
     def statistic(self, stat: str, interval: int = 0) -> _F64Array:
         """``"<metric>.<statistic>"`` (``formation.median``, ``tracking.p95``,
         ``estimator.settled``, ``formation.ub_median``; statistics tol, settled, min,
-        median, p95, max, ub_median, ub_p95, rms_median, rms_p95) or ``"effort.<statistic>"``
+        median, p95, max, median_settled, p95_settled, ub_median, ub_p95, rms_median,
+        rms_p95) or ``"effort.<statistic>"``
         (runs, peak_median, peak_p95, peak_max, rms_median, rms_p95, rms_max: the team's
         torque) in dwell interval ``interval`` per cell, shaped like the grid; NaN where there
         is none."""
