@@ -97,6 +97,12 @@ pub struct SweepArgs {
     #[arg(long, short)]
     pub quiet: bool,
 
+    /// Add to the table the bootstrap 95 % confidence intervals of each metric's median and
+    /// p95 settle times (1000 resamples of the runs, from a stream fixed by the seed; always
+    /// in --out as `median_ci` and `p95_ci`).
+    #[arg(long)]
+    pub ci: bool,
+
     /// A grid axis: sweep every combination of values (the cartesian product of all
     /// --grid axes), each cell a full sweep over the same seeds and runs, so the cells
     /// compare run for run. PATH is a dotted scenario path as in --set; the values are a

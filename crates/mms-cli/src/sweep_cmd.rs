@@ -55,7 +55,7 @@ pub fn run(args: &SweepArgs) -> Result<ExitCode> {
     }
     if !args.quiet {
         let dt = scenario.simulation.dt;
-        let text = table::sweep_report(&summary, &scenario.name, dt);
+        let text = table::sweep_report(&summary, &scenario.name, dt, args.ci);
         let mut stdout = std::io::stdout().lock();
         stdout.write_all(text.as_bytes())?;
         stdout.flush()?;

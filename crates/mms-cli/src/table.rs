@@ -72,7 +72,7 @@ fn limits_line(l: &mms_experiment::LimitSummary) -> String {
 /// The sweep's report: per dwell interval a table of the five metrics (settle times, then
 /// the ultimate bound's median and p95 across the runs), the estimator bound, diverged
 /// runs, notes, throughput.
-pub fn sweep_report(summary: &Summary, name: &str, dt: f64) -> String {
+pub fn sweep_report(summary: &Summary, name: &str, dt: f64, ci: bool) -> String {
     let d = time_decimals(dt);
     let runs = summary.runs;
     let mut out = String::new();
@@ -127,6 +127,26 @@ pub fn sweep_report(summary: &Summary, name: &str, dt: f64) -> String {
                 error(ms.ultimate.max.median),
                 error(ms.ultimate.max.p95),
             );
+        }
+        if ci {
+            let _ = writeln!(
+                out,
+                "  95 % confidence intervals (bootstrap, {} resamples of the runs):",
+                mms_experiment::bootstrap::RESAMPLES
+            );
+            let range = |[low, high]: [Option<f64>; 2]| {
+                format!("[{}, {}]", quantile(low, d), quantile(high, d))
+            };
+            for m in Metric::ALL {
+                let ms = iv.metrics.get(m);
+                let _ = writeln!(
+                    out,
+                    "  {:<10} median {:<24} p95 {}",
+                    m.name(),
+                    range(ms.median_ci),
+                    range(ms.p95_ci)
+                );
+            }
         }
         let _ = writeln!(out, "  {}", effort_line(&iv.effort));
         if let Some(l) = &iv.outside_limits {

@@ -64,6 +64,7 @@ fn help_documents_every_flag() {
                 "--csv",
                 "--set",
                 "--quiet",
+                "--ci",
                 "--grid",
                 "--heatmap",
                 "--heatmap-out",
@@ -228,6 +229,7 @@ fn sweep_table_and_csv() {
         "UB p95",
         "last 1 s",
         "effort (N·m, largest agent's): peak |τ| median",
+        "median and p95 over every run",
     ] {
         assert!(text.contains(needle), "table lacks {needle}:\n{text}");
     }
@@ -941,6 +943,39 @@ fn torque_limited_sweeps_report_the_clip_fraction() {
         let f: f64 = line.rsplit(',').next().unwrap().parse().unwrap();
         assert!((0.0..=1.0).contains(&f), "{line}");
     }
+}
+
+/// `--ci` adds each metric's bootstrap intervals to the table, the ones of `--out`.
+#[test]
+fn ci_prints_the_bootstrap_intervals_of_the_json() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("s.json");
+    let text = mms()
+        .arg("sweep")
+        .arg(paper())
+        .args(["--runs", "6", "--ci", "--out"])
+        .arg(&out)
+        .args(["--set", "simulation.duration=12"])
+        .stdout_ok();
+    let text = String::from_utf8(text).unwrap();
+    assert!(
+        text.contains("95 % confidence intervals (bootstrap, 1000 resamples of the runs):"),
+        "{text}"
+    );
+    let f = &read_json(&out)["intervals"][0]["metrics"]["formation"];
+    let [low, high] = [0, 1].map(|k| f["median_ci"][k].as_f64().unwrap());
+    assert!(low <= f["median"].as_f64().unwrap() && f["median"].as_f64().unwrap() <= high);
+    assert!(
+        text.contains(&format!("  formation  median [{low:.2}, {high:.2}]")),
+        "{text}"
+    );
+    // Velocity chatters under the explicit law: its intervals are not settled.
+    assert!(
+        text.contains("velocity   median [unsettled, unsettled]"),
+        "{text}"
+    );
+    let plain = String::from_utf8(mms().arg("sweep").arg(paper()).args(SHORT).stdout_ok()).unwrap();
+    assert!(!plain.contains("confidence intervals"));
 }
 
 /// A team with joint position limits: the time outside them per interval in the table, in

@@ -60,6 +60,18 @@ pub fn uniform_fill_values<'a, T: RealField + Copy, R: RngCore>(
     uniform_fill_ranges(rng, &[(low, high)], out);
 }
 
+/// Uniform on 0..bound (bound ≥ 1), by Lemire's multiply-and-reject: exact, whatever the
+/// bound.
+pub fn uniform_below<R: RngCore>(rng: &mut R, bound: u64) -> u64 {
+    let threshold = bound.wrapping_neg() % bound;
+    loop {
+        let wide = u128::from(rng.next_u64()) * u128::from(bound);
+        if (wide as u64) >= threshold {
+            return (wide >> 64) as u64;
+        }
+    }
+}
+
 /// [`uniform_fill_values`] with value k drawn on its own range, `ranges[k % ranges.len()]`
 /// (for a flat row-major n × m array and m ranges, one range per joint); the same draws in
 /// the same order, so one range is [`uniform_fill_values`] bit for bit. Nothing is drawn

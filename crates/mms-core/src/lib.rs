@@ -68,7 +68,8 @@ pub use formation::FormationSchedule;
 #[cfg(feature = "alloc")]
 pub use imperfect::{Disturbance, Imperfections};
 pub use initial::{
-    InitialStream, initial_rng, uniform_fill, uniform_fill_ranges, uniform_fill_values,
+    InitialStream, initial_rng, uniform_below, uniform_fill, uniform_fill_ranges,
+    uniform_fill_values,
 };
 pub use integrator::{
     Integrator, integrate_held_torque, integrate_held_torque_from, integrate_torque_profile,

@@ -44,6 +44,7 @@
 #![warn(missing_docs)]
 
 mod batch;
+pub mod bootstrap;
 mod chunk;
 mod decimal;
 mod dispatch;

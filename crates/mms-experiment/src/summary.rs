@@ -5,6 +5,7 @@
 //! (max and RMS over the interval's last `settle.window` seconds), per run one value of each
 //! per interval.
 
+use crate::bootstrap::quantile_intervals;
 use crate::effort::Effort;
 use crate::run::RunOutcome;
 use crate::setup::Setup;
@@ -76,6 +77,13 @@ pub struct MetricSummary {
     /// 95th percentile (nearest rank) of the runs that settled.
     #[serde(default)]
     pub p95_settled: Option<f64>,
+    /// Bootstrap 95 % confidence interval [low, high] of `median` (`null` at an end that is
+    /// "not settled").
+    #[serde(default)]
+    pub median_ci: [Option<f64>; 2],
+    /// Bootstrap 95 % confidence interval of `p95`.
+    #[serde(default)]
+    pub p95_ci: [Option<f64>; 2],
     /// The ultimate bound across the runs.
     pub ultimate: UltimateSummary,
 }
@@ -385,6 +393,8 @@ impl Summary {
                         .collect();
                     let stats = settle_stats(&mut times);
                     let (median, p95) = survival_quantiles(&times, outcomes.len());
+                    let (median_ci, p95_ci) =
+                        quantile_intervals(&times, outcomes.len(), [seed, s as u64, m as u64]);
                     let bounds: Vec<UltimateBound> = outcomes
                         .iter()
                         .filter_map(|o| o.ultimate.get(s).and_then(|x| x[m as usize]))
@@ -400,6 +410,8 @@ impl Summary {
                         max: stats.map(|s| s.max),
                         median_settled: stats.map(|s| s.median),
                         p95_settled: stats.map(|s| s.p95),
+                        median_ci,
+                        p95_ci,
                         ultimate: UltimateSummary {
                             window: setup.window,
                             runs: bounds.len(),

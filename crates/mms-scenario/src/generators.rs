@@ -35,17 +35,6 @@ fn unit(rng: &mut ChaCha20Rng) -> f64 {
     (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
 }
 
-/// Uniform on 0..bound (bound ≥ 1), by Lemire's multiply-and-reject.
-fn below(rng: &mut ChaCha20Rng, bound: u64) -> u64 {
-    let threshold = bound.wrapping_neg() % bound;
-    loop {
-        let wide = u128::from(rng.next_u64()) * u128::from(bound);
-        if (wide as u64) >= threshold {
-            return (wide >> 64) as u64;
-        }
-    }
-}
-
 fn edge(i: usize, j: usize, weight: f64) -> EdgeSpec {
     EdgeSpec { i, j, weight }
 }
@@ -236,7 +225,7 @@ pub fn pin_fraction(n: usize, fraction: f64, seed: u64, gain: f64) -> Vec<f64> {
     let mut order: Vec<usize> = (0..n).collect();
     let mut out = vec![0.0; n];
     for s in 0..count {
-        let pick = s + below(&mut rng, (n - s) as u64) as usize;
+        let pick = s + mms_core::uniform_below(&mut rng, (n - s) as u64) as usize;
         order.swap(s, pick);
         out[order[s]] = gain;
     }
