@@ -5,7 +5,6 @@
 //! resamples are drawn from a ChaCha20 stream keyed by the sweep's seed, the dwell interval
 //! and the metric, so a summary is the same for every thread count, lane width and chunking.
 
-use crate::stats::survival_quantiles;
 use rand_chacha::ChaCha20Rng;
 use rand_chacha::rand_core::SeedableRng;
 
@@ -19,7 +18,8 @@ pub type Interval = [Option<f64>; 2];
 /// which `sorted` (increasing) are those of the runs that settled; `key` picks the stream
 /// (the seed, the dwell interval and the metric). Both `[None, None]` without runs.
 pub fn quantile_intervals(sorted: &[f64], runs: usize, key: [u64; 3]) -> (Interval, Interval) {
-    if runs == 0 {
+    if runs == 0 || sorted.is_empty() {
+        // No run settled: every resample's statistics are "not settled".
         return ([None, None], [None, None]);
     }
     let settled = sorted.len();
@@ -27,7 +27,7 @@ pub fn quantile_intervals(sorted: &[f64], runs: usize, key: [u64; 3]) -> (Interv
     // A resample, as how often each run was drawn: run r < settled is sorted[r], the rest
     // did not settle.
     let mut counts = vec![0u32; settled];
-    let mut times = Vec::with_capacity(runs);
+    let ranks = quantile_ranks(runs);
     let (mut medians, mut p95s) = (Vec::with_capacity(RESAMPLES), Vec::with_capacity(RESAMPLES));
     for _ in 0..RESAMPLES {
         counts.iter_mut().for_each(|c| *c = 0);
@@ -37,15 +37,38 @@ pub fn quantile_intervals(sorted: &[f64], runs: usize, key: [u64; 3]) -> (Interv
                 *c += 1;
             }
         }
-        times.clear();
+        // The resample's sorted times at the ranks the statistics need (+∞ past the
+        // settled ones), by one scan of the counts.
+        let mut at = [f64::INFINITY; 3];
+        let (mut below, mut next) = (0usize, 0usize);
         for (&t, &c) in sorted.iter().zip(&counts) {
-            times.extend(core::iter::repeat_n(t, c as usize));
+            below += c as usize;
+            while next < 3 && ranks[next] <= below {
+                at[next] = t;
+                next += 1;
+            }
+            if next == 3 {
+                break;
+            }
         }
-        let (median, p95) = survival_quantiles(&times, runs);
-        medians.push(median.unwrap_or(f64::INFINITY));
-        p95s.push(p95.unwrap_or(f64::INFINITY));
+        medians.push(0.5 * (at[0] + at[1]));
+        p95s.push(at[2]);
     }
     (ends(&mut medians), ends(&mut p95s))
+}
+
+/// The 1-based ranks among `runs` sorted values of the median's two middle values (the same
+/// one twice for an odd count) and of the nearest-rank p95, in increasing order, as
+/// [`crate::survival_quantiles`] takes them.
+fn quantile_ranks(runs: usize) -> [usize; 3] {
+    let (low, high) = if runs % 2 == 1 {
+        (runs.div_ceil(2), runs.div_ceil(2))
+    } else {
+        (runs / 2, runs / 2 + 1)
+    };
+    // ⌈0.95·N⌉ ≥ N/2 + 1 for every N ≥ 2: the ranks increase.
+    let p95 = ((0.95 * runs as f64).ceil() as usize).clamp(1, runs);
+    [low, high, p95]
 }
 
 /// The 2.5 % and 97.5 % points (nearest rank) of the bootstrap values, +∞ as `None`.
@@ -77,6 +100,18 @@ mod tests {
 
     /// Every run settled at the same time: no spread; half unsettled: the median's interval
     /// reaches "not settled".
+    #[test]
+    fn ranks_increase_and_are_the_statistics() {
+        assert_eq!(quantile_ranks(1), [1, 1, 1]);
+        assert_eq!(quantile_ranks(4), [2, 3, 4]);
+        assert_eq!(quantile_ranks(7), [4, 4, 7]);
+        assert_eq!(quantile_ranks(100), [50, 51, 95]);
+        for n in 1..2000 {
+            let r = quantile_ranks(n);
+            assert!(r[0] <= r[1] && r[1] <= r[2] && r[2] <= n, "{n}: {r:?}");
+        }
+    }
+
     #[test]
     fn degenerate_samples() {
         let same = [2.0; 10];
