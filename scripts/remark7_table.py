@@ -54,10 +54,13 @@ def main() -> int:
                 first, last = s["intervals"][0], s["intervals"][-1]
                 effort = first["effort"]
                 ub = last["metrics"]["tracking"]["ultimate"]["max"]["median"]
+
+                def num(x, spec):
+                    return "diverged" if x is None else format(x, spec)
                 print(f"| {title if alpha == ALPHAS[0] else ''} | {alpha} "
                       f"| {settle(first['metrics']['tracking'])} "
-                      f"| {effort['peak']['median']:.0f} | {effort['rms']['median']:.1f} "
-                      f"| {ub:.2e} |")
+                      f"| {num(effort['peak']['median'], '.0f')} "
+                      f"| {num(effort['rms']['median'], '.1f')} | {num(ub, '.2e')} |")
     return 0
 
 

@@ -132,9 +132,9 @@ pub struct SweepArgs {
     /// peak_median, peak_p95, peak_max, rms_median, rms_p95, rms_max; over the runs that did
     /// not diverge, `5/5 runs`), the first axis down and the second across (one
     /// axis: a single row; at most two axes), a colour bar and the value in every cell with
-    /// the runs that settled in the metric (`4/20 settled`: settle-time statistics are over
-    /// those runs only; METRIC.settled shows `4/20` itself); cells without a value (no run
-    /// settled) are grey and marked "none". The colour scale is logarithmic where the values
+    /// the runs that settled in the metric (`4/20 settled`; METRIC.settled shows `4/20`
+    /// itself); cells without a value (not settled: a median once half the runs did not
+    /// settle, a min once none did) are grey and marked "none". The colour scale is logarithmic where the values
     /// are positive and span two decades or more (ultimate bounds, typically).
     #[arg(long, value_name = "METRIC.STAT", requires_all = ["grid", "heatmap_out"])]
     pub heatmap: Option<String>,

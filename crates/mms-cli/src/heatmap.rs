@@ -1,9 +1,10 @@
 //! The grid's heat map: one statistic per cell over one or two axes (the first down, the
 //! second across), the value written in every cell with how many of its runs settled under it
-//! (`4/20 settled`: settle-time statistics are over those runs only), a colour bar (viridis;
-//! logarithmic where the values are positive and span two decades or more, such as ultimate
-//! bounds), cells without a value (no run settled) grey and marked "none". SVG or PNG by the
-//! file's extension.
+//! (`4/20 settled`; for the effort, how many did not diverge: `20/20 runs`), a colour bar
+//! (viridis; logarithmic where the values are positive and span two decades or more, such as
+//! ultimate bounds), cells without a value (not settled: a median once half the runs did not
+//! settle, a min once none did; for the effort, every run diverged) grey and marked "none".
+//! SVG or PNG by the file's extension.
 
 use crate::exit_codes::BadInput;
 use crate::plot::{Draw, DrawResult, write_png, write_svg};
@@ -137,6 +138,16 @@ impl Heatmap<'_> {
         })
     }
 
+    /// The text in cell `i` without a value: `none`, then how many runs settled (a median is
+    /// not settled once half the runs did not) or, for the effort, did not diverge.
+    fn missing_text(&self, i: usize) -> (String, Option<String>) {
+        let (settled, runs) = self.settled.get(i).copied().unwrap_or((0, 0));
+        (
+            "none".to_owned(),
+            Some(format!("{settled}/{runs} {}", self.basis)),
+        )
+    }
+
     /// The text in cell `i`: the value (`k/N` for counts), then the settled fraction.
     fn cell_text(&self, i: usize, value: f64) -> (String, Option<String>) {
         let (settled, runs) = self.settled.get(i).copied().unwrap_or((0, 0));
@@ -239,13 +250,7 @@ impl Draw for Heatmap<'_> {
                                 > 140.0;
                         (self.cell_text(cell, v), if light { &BLACK } else { &WHITE })
                     }
-                    None => {
-                        let (_, runs) = self.settled.get(cell).copied().unwrap_or((0, 0));
-                        (
-                            ("none".to_owned(), Some(format!("0/{runs} {}", self.basis))),
-                            &GREY,
-                        )
-                    }
+                    None => (self.missing_text(cell), &GREY),
                 };
                 let centre = y0 + CELL_H / 2;
                 let value_y = if fraction.is_some() {
@@ -345,7 +350,7 @@ impl Draw for Heatmap<'_> {
             ))?;
             root.draw(&Text::new(
                 if self.basis == "settled" {
-                    "none: no run settled".to_owned()
+                    "none: not settled (too few runs settled)".to_owned()
                 } else {
                     "none: every run diverged".to_owned()
                 },
@@ -412,6 +417,12 @@ mod tests {
             ("14.98".to_owned(), Some("4/20 settled".to_owned()))
         );
         assert_eq!(m.cell_text(2, 3.0).1.as_deref(), Some("20/20 settled"));
+        // A median over every run with 9 of 20 settled is "none", and says 9, not 0.
+        let nine = [(9, 20)];
+        assert_eq!(
+            map(&[None], &nine, false).missing_text(0),
+            ("none".to_owned(), Some("9/20 settled".to_owned()))
+        );
         let counts = [Some(4.0), Some(20.0)];
         let m = map(&counts, &settled, true);
         assert_eq!(m.cell_text(0, 4.0), ("4/20".to_owned(), None));

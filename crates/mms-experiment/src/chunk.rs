@@ -24,12 +24,12 @@
 //! periods, agents and dwell intervals I; then the runs, each its index k, T_f, the fraction
 //! of clipped torques, where it diverged (time, agent), and per dwell interval the five
 //! settle times, the five ultimate bounds (max, RMS), metrics in the order of
-//! `mms_core::Metric::ALL`, the fraction of instants outside the position limits, and each
-//! agent's peak |τ| and RMS ‖τ‖ (two arrays of n). Version 4 had no limit fractions or
+//! `mms_core::Metric::ALL`, the fraction of instants outside the position limits, and the
+//! team's peak |τ| and RMS ‖τ‖. Version 4 had no limit fractions or
 //! effort; version 3 was version 4's fields hand-packed at fixed
 //! widths; version 2 had decimal-free settle times, version 1 no scenario fingerprint.
 
-use crate::effort::Effort;
+use crate::effort::TeamEffort;
 use crate::experiment::Experiment;
 use crate::pack::Lanes;
 use crate::run::RunOutcome;
@@ -130,12 +130,12 @@ struct WireRun {
 }
 
 /// One dwell interval of a [`WireRun`]: the five settle times, the five (max, RMS) bounds,
-/// the fraction of instants outside the position limits, the agents' (peak, RMS) effort.
+/// the fraction of instants outside the position limits, the team's (peak, RMS) effort.
 type WireInterval = (
     [Option<f64>; 5],
     [Option<(f64, f64)>; 5],
     Option<f64>,
-    Option<(Vec<f64>, Vec<f64>)>,
+    Option<(f64, f64)>,
 );
 
 impl WireRun {
@@ -153,7 +153,7 @@ impl WireRun {
                 .zip(&o.effort)
                 .map(|(((s, u), &f), e)| {
                     let bounds = u.map(|b| b.map(|b| (b.max, b.rms)));
-                    let effort = e.as_ref().map(|e| (e.peak.clone(), e.rms.clone()));
+                    let effort = e.map(|e| (e.peak, e.rms));
                     (*s, bounds, f, effort)
                 })
                 .collect(),
@@ -169,7 +169,7 @@ impl WireRun {
             settle.push(s);
             ultimate.push(u.map(|b| b.map(|(max, rms)| UltimateBound { max, rms })));
             outside_limits.push(f);
-            effort.push(e.map(|(peak, rms)| Effort { peak, rms }));
+            effort.push(e.map(|(peak, rms)| TeamEffort { peak, rms }));
         }
         RunOutcome {
             run: self.run,
@@ -409,9 +409,9 @@ mod tests {
             clip_fraction: (run == 2).then_some(0.125),
             outside_limits: vec![(run == 2).then_some(0.375), Some(0.0)],
             effort: vec![
-                Some(Effort {
-                    peak: vec![1.5, 1e300],
-                    rms: vec![0.25, -0.0],
+                Some(TeamEffort {
+                    peak: 1e300,
+                    rms: -0.0,
                 }),
                 None,
             ],

@@ -29,6 +29,25 @@ impl Effort {
     pub fn team_rms(&self) -> f64 {
         largest(&self.rms)
     }
+
+    /// The team's values, what a sweep keeps of each run.
+    pub fn team(&self) -> TeamEffort {
+        TeamEffort {
+            peak: self.team_peak(),
+            rms: self.team_rms(),
+        }
+    }
+}
+
+/// A team's effort in one dwell interval: the largest agent's peak |τ| and RMS ‖τ‖. A sweep
+/// keeps this of each run (constant size whatever the team), a recorded run every agent's
+/// [`Effort`].
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct TeamEffort {
+    /// The largest |τ_i,j| of any agent.
+    pub peak: f64,
+    /// The largest RMS ‖τ_i‖ of any agent.
+    pub rms: f64,
 }
 
 /// The largest value, a NaN winning.

@@ -65,7 +65,7 @@ mod ultimate;
 pub use batch::{AnyBatch, ERRORS_PER_RUN, RunDiverged};
 pub use chunk::{CHUNK_FORMAT, ChunkError, SweepChunk};
 pub use dispatch::Runner;
-pub use effort::Effort;
+pub use effort::{Effort, TeamEffort};
 pub use experiment::{Experiment, FinalState, RecordedRun};
 pub use grid::{
     Axis, Cell, CellSummary, CellSummaryView, CellView, Grid, GridError, GridPlan, GridRow,
@@ -80,9 +80,9 @@ pub use simulation::{AnySimulation, LeaderValues, Var};
 pub use statistic::{EffortStat, StatKind, Statistic};
 pub use stats::{SettleStats, settle_stats, survival_quantiles};
 pub use summary::{
-    AgentEffortSummary, DivergedRun, EffortSummary, EstimatorBoundSummary, IntervalSummary,
-    LimitSummary, MetricSummary, Note, PerMetric, PerRun, PerRunEffort, PerRunUltimate, SetSyntax,
-    Spread, Summary, Timing, UltimateSummary, first_difference,
+    DivergedRun, EffortSummary, EstimatorBoundSummary, IntervalSummary, LimitSummary,
+    MetricSummary, Note, PerMetric, PerRun, PerRunEffort, PerRunUltimate, SetSyntax, Spread,
+    Summary, Timing, UltimateSummary, first_difference,
 };
 pub use sweep::{SweepError, SweepOptions};
 pub use ultimate::{UltimateBound, UltimateDetector};

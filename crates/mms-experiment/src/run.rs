@@ -3,7 +3,7 @@
 //! joint count), by the CLI's `simulate` and by Python (through [`AnySimulation`]).
 
 use crate::decimal::exact_settle_time;
-use crate::effort::{Effort, EffortMeter};
+use crate::effort::{Effort, EffortMeter, TeamEffort};
 use crate::setup::Setup;
 use crate::simulation::{AnySimulation, Var};
 use crate::ultimate::{UltimateBound, UltimateDetector};
@@ -55,9 +55,9 @@ pub struct RunOutcome {
     /// Per dwell interval, the fraction of its recorded instants with any joint outside its
     /// position limits (`None` without position limits, or where the run diverged).
     pub outside_limits: Vec<Option<f64>>,
-    /// Per dwell interval, each agent's peak |τ| and RMS ‖τ‖ over the interval's periods
-    /// (the applied torque), `None` where the run diverged.
-    pub effort: Vec<Option<Effort>>,
+    /// Per dwell interval, the team's peak |τ| and RMS ‖τ‖ over the interval's periods (the
+    /// applied torque; the largest agent's), `None` where the run diverged.
+    pub effort: Vec<Option<TeamEffort>>,
 }
 
 impl RunOutcome {
@@ -77,7 +77,11 @@ impl RunOutcome {
             diverged: out.diverged,
             clip_fraction,
             outside_limits: out.outside_limits,
-            effort: out.effort,
+            effort: out
+                .effort
+                .iter()
+                .map(|e| e.as_ref().map(Effort::team))
+                .collect(),
         }
     }
 

@@ -6,7 +6,7 @@
 //! per interval.
 
 use crate::bootstrap::quantile_intervals;
-use crate::effort::Effort;
+use crate::effort::TeamEffort;
 use crate::run::RunOutcome;
 use crate::setup::Setup;
 use crate::stats::{settle_stats, survival_quantiles};
@@ -153,7 +153,7 @@ pub struct IntervalSummary {
 
 /// The torque the runs applied in one dwell interval (docs/model.md#effort), across the runs
 /// that did not diverge: per run the team's peak |τ_i,j| and RMS ‖τ_i‖ (each the largest of
-/// its agents'), and agent by agent.
+/// its agents').
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct EffortSummary {
     /// Runs counted.
@@ -162,40 +162,23 @@ pub struct EffortSummary {
     pub peak: Spread,
     /// The runs' team RMS ‖τ‖.
     pub rms: Spread,
-    /// Per agent, the runs' peak and RMS.
-    pub agents: Vec<AgentEffortSummary>,
-}
-
-/// One agent's effort in one dwell interval across the runs.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct AgentEffortSummary {
-    /// The runs' peak |τ_i,j| over the agent's joints.
-    pub peak: Spread,
-    /// The runs' RMS ‖τ_i‖.
-    pub rms: Spread,
 }
 
 impl EffortSummary {
-    /// The summary of the runs' effort in dwell interval `s` of `agents` agents.
-    fn of(outcomes: &[RunOutcome], s: usize, agents: usize) -> EffortSummary {
-        let efforts: Vec<&Effort> = outcomes
+    /// The summary of the runs' effort in dwell interval `s`.
+    fn of(outcomes: &[RunOutcome], s: usize) -> EffortSummary {
+        let efforts: Vec<TeamEffort> = outcomes
             .iter()
-            .filter_map(|o| o.effort.get(s).and_then(Option::as_ref))
+            .filter_map(|o| o.effort.get(s).copied().flatten())
             .collect();
-        let spread = |f: &dyn Fn(&Effort) -> f64| {
-            let mut values: Vec<f64> = efforts.iter().map(|e| f(e)).collect();
+        let spread = |f: fn(&TeamEffort) -> f64| {
+            let mut values: Vec<f64> = efforts.iter().map(f).collect();
             Spread::of(&mut values)
         };
         EffortSummary {
             runs: efforts.len(),
-            peak: spread(&Effort::team_peak),
-            rms: spread(&Effort::team_rms),
-            agents: (0..agents)
-                .map(|i| AgentEffortSummary {
-                    peak: spread(&|e| e.peak.get(i).copied().unwrap_or(f64::NAN)),
-                    rms: spread(&|e| e.rms.get(i).copied().unwrap_or(f64::NAN)),
-                })
-                .collect(),
+            peak: spread(|e| e.peak),
+            rms: spread(|e| e.rms),
         }
     }
 }
@@ -421,7 +404,7 @@ impl Summary {
                     }
                 }),
                 outside_limits: LimitSummary::of(setup, outcomes, s),
-                effort: EffortSummary::of(outcomes, s, setup.agents),
+                effort: EffortSummary::of(outcomes, s),
             })
             .collect();
 
@@ -470,16 +453,8 @@ impl Summary {
                     .as_ref()
                     .map(|_| o.outside_limits.clone()),
                 effort: PerRunEffort {
-                    peak: o
-                        .effort
-                        .iter()
-                        .map(|e| e.as_ref().map(Effort::team_peak))
-                        .collect(),
-                    rms: o
-                        .effort
-                        .iter()
-                        .map(|e| e.as_ref().map(Effort::team_rms))
-                        .collect(),
+                    peak: o.effort.iter().map(|e| e.map(|e| e.peak)).collect(),
+                    rms: o.effort.iter().map(|e| e.map(|e| e.rms)).collect(),
                 },
             })
             .collect();

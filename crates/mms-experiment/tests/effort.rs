@@ -1,10 +1,11 @@
 //! Effort: per run, dwell interval and agent, the peak |τ_i,j| and the RMS of ‖τ_i‖ over
-//! the interval's periods, streamed by every run path (one run, lane packs of 4 and 8, a
-//! recorded run, an imperfect run) and checked against a brute-force recomputation from the
-//! recorded trajectory's torques; under a torque limit, the clipped torque's; the summary's
+//! the interval's periods (a recorded run keeps every agent's, a sweep's run the team's, the
+//! largest agent's), streamed by every run path (one run, lane packs of 4 and 8, a recorded
+//! run, an imperfect run) and checked against a brute-force recomputation from the recorded
+//! trajectory's torques; under a torque limit, the clipped torque's; the summary's
 //! statistics are those of the runs' values.
 
-use mms_experiment::{Effort, Experiment, Lanes, SweepOptions};
+use mms_experiment::{Effort, Experiment, Lanes, SweepOptions, TeamEffort};
 use mms_scenario::Scenario;
 use std::num::NonZeroUsize;
 use std::path::Path;
@@ -66,8 +67,17 @@ fn assert_close(got: &[Effort], want: &[Effort], what: &str) {
     }
 }
 
-fn efforts(o: &mms_experiment::RunOutcome) -> Vec<Effort> {
-    o.effort.iter().map(|e| e.clone().unwrap()).collect()
+/// A sweep run's team values against the brute force's agents: peak equal, RMS within
+/// 1e-13 relative.
+fn assert_team(o: &mms_experiment::RunOutcome, want: &[Effort], what: &str) {
+    let got: Vec<TeamEffort> = o.effort.iter().map(|e| e.unwrap()).collect();
+    assert_eq!(got.len(), want.len(), "{what}");
+    for (s, (g, w)) in got.iter().zip(want).enumerate() {
+        let peak = w.peak.iter().copied().fold(0.0, f64::max);
+        let rms = w.rms.iter().copied().fold(0.0, f64::max);
+        assert_eq!(g.peak, peak, "{what}, interval {s}");
+        assert!((g.rms - rms).abs() <= 1e-13 * rms, "{what}, interval {s}");
+    }
 }
 
 #[test]
@@ -81,9 +91,9 @@ fn every_run_path_streams_the_effort_the_trajectory_shows() {
         let want = brute_force(&experiment, run);
         assert!(want.iter().all(|e| e.peak.iter().all(|&p| p > 0.0)));
         let k = run as usize;
-        assert_close(&efforts(&experiment.run_one(1, run)), &want, "one run");
-        assert_close(&efforts(&eight[k]), &want, "8 lanes");
-        assert_close(&efforts(&four[k]), &want, "4 lanes");
+        assert_team(&experiment.run_one(1, run), &want, "one run");
+        assert_team(&eight[k], &want, "8 lanes");
+        assert_team(&four[k], &want, "4 lanes");
         // The lanes compute what the run computes alone, bit for bit.
         assert_eq!(eight[k].effort, experiment.run_one(1, run).effort);
     }
@@ -97,18 +107,17 @@ fn under_a_torque_limit_the_effort_is_the_clipped_torques() {
     let ideal = Experiment::new(scenario("paper-implicit", &["simulation.duration=10"]));
     for run in 0..3 {
         let want = brute_force(&limited, run);
-        assert_close(&efforts(&limited.run_one(1, run)), &want, "limited run");
+        assert_team(&limited.run_one(1, run), &want, "limited run");
         for e in &want {
             assert!(e.peak.iter().all(|&p| p <= 60.0), "{:?}", e.peak);
         }
         // The paper's law asks for more than the limit gives.
-        let free = efforts(&ideal.run_one(1, run));
-        assert!(free[0].team_peak() > 60.0, "{}", free[0].team_peak());
+        let free = ideal.run_one(1, run).effort[0].unwrap();
+        assert!(free.peak > 60.0, "{}", free.peak);
     }
 }
 
-/// The summary's statistics are the runs': per interval the team values (the largest
-/// agent's) and agent by agent; diverged runs have none.
+/// The summary's statistics are the runs' team values (the largest agent's).
 #[test]
 fn the_summary_gives_the_runs_statistics() {
     let experiment = Experiment::new(scenario("paper-implicit", &["simulation.duration=20"]));
@@ -126,7 +135,7 @@ fn the_summary_gives_the_runs_statistics() {
         .unwrap();
     let outcomes: Vec<_> = (0..5).map(|r| experiment.run_one(1, r)).collect();
     for (s, iv) in summary.intervals.iter().enumerate() {
-        let sorted = |f: &dyn Fn(&Effort) -> f64| {
+        let sorted = |f: fn(&TeamEffort) -> f64| {
             let mut v: Vec<f64> = outcomes
                 .iter()
                 .map(|o| f(o.effort[s].as_ref().unwrap()))
@@ -134,8 +143,8 @@ fn the_summary_gives_the_runs_statistics() {
             v.sort_by(f64::total_cmp);
             v
         };
-        let peaks = sorted(&Effort::team_peak);
-        let rms = sorted(&Effort::team_rms);
+        let peaks = sorted(|e| e.peak);
+        let rms = sorted(|e| e.rms);
         let e = &iv.effort;
         assert_eq!(e.runs, 5);
         assert_eq!(
@@ -143,12 +152,8 @@ fn the_summary_gives_the_runs_statistics() {
             (Some(peaks[2]), Some(peaks[4]))
         );
         assert_eq!((e.rms.median, e.rms.max), (Some(rms[2]), Some(rms[4])));
-        assert_eq!(e.agents.len(), 6);
-        let agent3 = sorted(&|x| x.peak[3]);
-        assert_eq!(e.agents[3].peak.max, Some(agent3[4]));
         for (row, o) in summary.per_run.iter().zip(&outcomes) {
-            let team = o.effort[s].as_ref().unwrap().team_peak();
-            assert_eq!(row.effort.peak[s], Some(team));
+            assert_eq!(row.effort.peak[s], Some(o.effort[s].unwrap().peak));
         }
     }
     let json = summary.to_json_without_timing();

@@ -73,7 +73,9 @@ impl GridResult {
     /// One statistic per cell, `"<metric>.<statistic>"` (`"formation.median"`,
     /// `"tracking.p95"`, `"estimator.settled"`, `"formation.ub_median"`) or
     /// `"effort.<statistic>"` (`"effort.peak_median"`), in dwell interval `interval`, as a
-    /// float64 array of the grid's shape; NaN where there is none (no run settled).
+    /// float64 array of the grid's shape; NaN where there is none (not settled: a median
+    /// once half the runs did not settle, a min once none did; every run diverged, for the
+    /// effort).
     #[pyo3(
         signature = (stat, interval = Natural::ZERO),
         text_signature = "($self, stat, interval=0)"
