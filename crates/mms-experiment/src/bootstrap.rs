@@ -5,6 +5,7 @@
 //! resamples are drawn from a ChaCha20 stream keyed by the sweep's seed, the dwell interval
 //! and the metric, so a summary is the same for every thread count, lane width and chunking.
 
+use crate::stats::quantile_ranks;
 use rand_chacha::ChaCha20Rng;
 use rand_chacha::rand_core::SeedableRng;
 
@@ -51,24 +52,14 @@ pub fn quantile_intervals(sorted: &[f64], runs: usize, key: [u64; 3]) -> (Interv
                 break;
             }
         }
-        medians.push(0.5 * (at[0] + at[1]));
+        medians.push(if ranks[0] == ranks[1] {
+            at[0]
+        } else {
+            0.5 * (at[0] + at[1])
+        });
         p95s.push(at[2]);
     }
     (ends(&mut medians), ends(&mut p95s))
-}
-
-/// The 1-based ranks among `runs` sorted values of the median's two middle values (the same
-/// one twice for an odd count) and of the nearest-rank p95, in increasing order, as
-/// [`crate::survival_quantiles`] takes them.
-fn quantile_ranks(runs: usize) -> [usize; 3] {
-    let (low, high) = if runs % 2 == 1 {
-        (runs.div_ceil(2), runs.div_ceil(2))
-    } else {
-        (runs / 2, runs / 2 + 1)
-    };
-    // ⌈0.95·N⌉ ≥ N/2 + 1 for every N ≥ 2: the ranks increase.
-    let p95 = ((0.95 * runs as f64).ceil() as usize).clamp(1, runs);
-    [low, high, p95]
 }
 
 /// The 2.5 % and 97.5 % points (nearest rank) of the bootstrap values, +∞ as `None`.
@@ -100,18 +91,6 @@ mod tests {
 
     /// Every run settled at the same time: no spread; half unsettled: the median's interval
     /// reaches "not settled".
-    #[test]
-    fn ranks_increase_and_are_the_statistics() {
-        assert_eq!(quantile_ranks(1), [1, 1, 1]);
-        assert_eq!(quantile_ranks(4), [2, 3, 4]);
-        assert_eq!(quantile_ranks(7), [4, 4, 7]);
-        assert_eq!(quantile_ranks(100), [50, 51, 95]);
-        for n in 1..2000 {
-            let r = quantile_ranks(n);
-            assert!(r[0] <= r[1] && r[1] <= r[2] && r[2] <= n, "{n}: {r:?}");
-        }
-    }
-
     #[test]
     fn degenerate_samples() {
         let same = [2.0; 10];

@@ -24,19 +24,44 @@ pub fn settle_stats(times: &mut [f64]) -> Option<SettleStats> {
     }
     times.sort_by(f64::total_cmp);
     let n = times.len();
-    let median = if n % 2 == 1 {
-        times[n / 2]
-    } else {
-        0.5 * (times[n / 2 - 1] + times[n / 2])
-    };
-    let rank = (0.95 * n as f64).ceil() as usize;
+    let (median, p95) = quantiles(n, |r| times.get(r - 1).copied());
     Some(SettleStats {
         settled: n,
         min: times[0],
-        median,
-        p95: times[rank.clamp(1, n) - 1],
+        median: median?,
+        p95: p95?,
         max: times[n - 1],
     })
+}
+
+/// The 1-based ranks among `n` ≥ 1 sorted values of the median's two middle values (the same
+/// one twice for an odd count) and of the nearest-rank p95 (the ⌈0.95·n⌉-th), in increasing
+/// order: the one rule of every median and p95 of mms.
+pub(crate) fn quantile_ranks(n: usize) -> [usize; 3] {
+    let (low, high) = if n % 2 == 1 {
+        (n.div_ceil(2), n.div_ceil(2))
+    } else {
+        (n / 2, n / 2 + 1)
+    };
+    // ⌈0.95·n⌉ ≥ n/2 + 1 for every n ≥ 2: the ranks increase.
+    let p95 = ((0.95 * n as f64).ceil() as usize).clamp(1, n);
+    [low, high, p95]
+}
+
+/// The median (the mean of the two middle values for an even count) and the nearest-rank
+/// p95 of `n` sorted values, `at(r)` the r-th smallest (`None`: +∞, and so is a statistic
+/// that uses it); both `None` for n = 0.
+fn quantiles(n: usize, at: impl Fn(usize) -> Option<f64>) -> (Option<f64>, Option<f64>) {
+    if n == 0 {
+        return (None, None);
+    }
+    let [low, high, p95] = quantile_ranks(n);
+    let median = if low == high {
+        at(low)
+    } else {
+        at(low).zip(at(high)).map(|(a, b)| 0.5 * (a + b))
+    };
+    (median, at(p95))
 }
 
 /// The median and the 95th percentile (nearest rank) of the settle times of all `runs`
@@ -45,26 +70,26 @@ pub fn settle_stats(times: &mut [f64]) -> Option<SettleStats> {
 /// falls on a run that did not settle ("not settled": at least half the runs, for the
 /// median, or more than 5 %, for the p95), or there are no runs.
 pub fn survival_quantiles(sorted: &[f64], runs: usize) -> (Option<f64>, Option<f64>) {
-    // The r-th smallest (1-based) of the runs' times.
-    let at = |r: usize| sorted.get(r.checked_sub(1)?).copied();
-    if runs == 0 {
-        return (None, None);
-    }
-    let median = if runs % 2 == 1 {
-        at(runs.div_ceil(2))
-    } else {
-        at(runs / 2)
-            .zip(at(runs / 2 + 1))
-            .map(|(a, b)| 0.5 * (a + b))
-    };
-    let rank = (0.95 * runs as f64).ceil() as usize;
-    (median, at(rank.clamp(1, runs)))
+    // Past the settled runs' times, the rest are +∞.
+    quantiles(runs, |r| sorted.get(r - 1).copied())
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use proptest::prelude::*;
+
+    #[test]
+    fn ranks_increase_and_are_the_statistics() {
+        assert_eq!(quantile_ranks(1), [1, 1, 1]);
+        assert_eq!(quantile_ranks(4), [2, 3, 4]);
+        assert_eq!(quantile_ranks(7), [4, 4, 7]);
+        assert_eq!(quantile_ranks(100), [50, 51, 95]);
+        for n in 1..2000 {
+            let r = quantile_ranks(n);
+            assert!(r[0] <= r[1] && r[1] <= r[2] && r[2] <= n, "{n}: {r:?}");
+        }
+    }
 
     #[test]
     fn unsettled_runs_count_as_never() {

@@ -98,15 +98,8 @@ impl SweepResult {
             "rms",
             per_run_arrays(py, &per_run, intervals, |r| &r.ultimate.rms)?,
         )?;
-        // One per-run value per interval, as a (runs, intervals) array, NaN where none.
-        let array = |pick: &dyn Fn(&PerRun) -> &[Option<f64>]| -> PyResult<Py<PyArray2<f64>>> {
-            let flat = per_run.iter().flat_map(|r| {
-                let row = pick(r);
-                (0..intervals).map(move |s| row.get(s).copied().flatten().unwrap_or(f64::NAN))
-            });
-            Ok(PyArray1::from_iter(py, flat)
-                .reshape([per_run.len(), intervals])?
-                .unbind())
+        let array = |pick: &dyn Fn(&PerRun) -> &[Option<f64>]| {
+            runs_by_intervals(py, &per_run, intervals, pick).map(Bound::unbind)
         };
         let outside_limits = if per_run.iter().any(|r| r.outside_limits.is_some()) {
             Some(array(&|r| r.outside_limits.as_deref().unwrap_or(&[]))?)
@@ -203,14 +196,27 @@ fn per_run_arrays<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     for (m, name) in Metric::ALL.into_iter().zip(metric_names()) {
-        let flat = per_run.iter().flat_map(|r| {
-            let row = pick(r).get(m);
-            (0..intervals).map(move |s| row.get(s).copied().flatten().unwrap_or(f64::NAN))
-        });
-        let arr = PyArray1::from_iter(py, flat).reshape([per_run.len(), intervals])?;
-        d.set_item(name, arr)?;
+        d.set_item(
+            name,
+            runs_by_intervals(py, per_run, intervals, &|r| pick(r).get(m))?,
+        )?;
     }
     Ok(d)
+}
+
+/// One per-run quantity per dwell interval (`pick` chooses a run's row) as a (runs,
+/// intervals) array, NaN where a run has none.
+fn runs_by_intervals<'py>(
+    py: Python<'py>,
+    per_run: &[PerRun],
+    intervals: usize,
+    pick: &dyn Fn(&PerRun) -> &[Option<f64>],
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let flat = per_run.iter().flat_map(|r| {
+        let row = pick(r);
+        (0..intervals).map(move |s| row.get(s).copied().flatten().unwrap_or(f64::NAN))
+    });
+    PyArray1::from_iter(py, flat).reshape([per_run.len(), intervals])
 }
 
 /// Runs the Monte-Carlo sweep of `scenario` (docs/model.md#monte-carlo-runs), exactly as
