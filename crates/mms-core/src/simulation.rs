@@ -13,6 +13,7 @@ use crate::metrics::Errors;
 use crate::model::Manipulator;
 use crate::network::{Diverged, Network, Stepping};
 use crate::topology::TopologyBuf;
+use alloc::boxed::Box;
 use alloc::vec::Vec;
 use nalgebra::RealField;
 
