@@ -183,7 +183,8 @@ pub struct SimulateArgs {
     /// five errors, every N periods and at the end. CSV or JSON by the file's extension: CSV
     /// columns t, q_i_j, qd_i_j, a_i_j, tau_i_j (agent i, joint j), e_formation … e_tracking;
     /// JSON keys t, q, qd, a, tau (instant × agent × joint) and errors.{formation, centroid,
-    /// velocity, estimator, tracking}.
+    /// velocity, estimator, tracking}. A master arm as the leader adds its path: CSV columns
+    /// q0_j, qd0_j, a0_j, tau0_j; JSON leader.{q, qd, a, tau} (instant × joint).
     #[arg(long, value_name = "FILE.csv|FILE.json")]
     pub out: Option<PathBuf>,
 

@@ -924,6 +924,7 @@ mod tests {
                 velocity: v(&|c| c),
                 acceleration: v(&|_| 0.0),
                 jerk: v(&|_| 0.0),
+                torque: None,
             }
         }
     }
@@ -1042,6 +1043,7 @@ mod tests {
                 velocity: zero.clone(),
                 acceleration: zero.clone(),
                 jerk: zero,
+                torque: None,
             }
         }
     }

@@ -173,6 +173,17 @@ struct TrajectoryJson<'a> {
     a: Vec<Vec<&'a [f64]>>,
     tau: Vec<Vec<&'a [f64]>>,
     errors: ErrorColumns,
+    /// A master arm's path: q0, q̇0, a0, τ0 per sample (absent for an analytic leader).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    leader: Option<MasterColumns<'a>>,
+}
+
+#[derive(Serialize)]
+struct MasterColumns<'a> {
+    q: Vec<&'a [f64]>,
+    qd: Vec<&'a [f64]>,
+    a: Vec<&'a [f64]>,
+    tau: Vec<&'a [f64]>,
 }
 
 #[derive(Serialize)]
@@ -219,6 +230,15 @@ fn write_trajectory<'a>(
                 estimator: column(Metric::Estimator),
                 tracking: column(Metric::Tracking),
             },
+            leader: traj.master.as_ref().map(|mt| {
+                let rows_of = |v: &'a [f64]| rows.iter().map(|&s| &v[s * m..(s + 1) * m]).collect();
+                MasterColumns {
+                    q: rows_of(&mt.q),
+                    qd: rows_of(&mt.qd),
+                    a: rows_of(&mt.a),
+                    tau: rows_of(&mt.tau),
+                }
+            }),
         };
         return write_json(path, &doc);
     }
@@ -232,6 +252,11 @@ fn write_trajectory<'a>(
             }
         }
         header.extend(Metric::ALL.iter().map(|m| format!("e_{}", m.name())));
+        if traj.master.is_some() {
+            for name in ["q0", "qd0", "a0", "tau0"] {
+                header.extend((0..m).map(|j| format!("{name}_{j}")));
+            }
+        }
         writeln!(w, "{}", header.join(","))?;
         let mut line = String::new();
         for &s in rows {
@@ -244,6 +269,13 @@ fn write_trajectory<'a>(
             }
             for e in traj.errors_at(s) {
                 let _ = write!(line, ",{e}");
+            }
+            if let Some(mt) = &traj.master {
+                for block in [&mt.q, &mt.qd, &mt.a, &mt.tau] {
+                    for x in &block[s * m..(s + 1) * m] {
+                        let _ = write!(line, ",{x}");
+                    }
+                }
             }
             writeln!(w, "{line}")?;
         }

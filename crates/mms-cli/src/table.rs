@@ -159,11 +159,30 @@ pub fn sweep_report(summary: &Summary, name: &str, dt: f64, ci: bool) -> String 
         out,
         "\nestimator bound T_f (docs/model.md#estimator-bound, per run from its own initial estimates):"
     );
-    if b.runs_with_bound == 0 {
+    if let Some(j) = &summary.master_jerk {
+        let verdict = if j.holds() {
+            "below β: A2 holds, and T_f uses it".to_owned()
+        } else {
+            let until = match j.last_at_least_beta {
+                Some(t) if t > j.at => format!(", ≥ β until t = {} s", mms_scenario::num(t)),
+                _ => String::new(),
+            };
+            format!("WARNING: it reaches β{until}, so A2 fails and T_f is not available")
+        };
         let _ = writeln!(
             out,
-            "  no run has a bound (A1 or A2 fails in the first graph)"
+            "  master arm: max ‖Δa0‖/h = {} (at t = {} s) against β = {}: {verdict}",
+            mms_scenario::num(j.max),
+            mms_scenario::num(j.at),
+            mms_scenario::num(j.beta),
         );
+    }
+    if b.runs_with_bound == 0 {
+        let why = match &summary.master_jerk {
+            Some(j) if !j.holds() => "the master's measured jerk reaches β (A2)",
+            _ => "A1 or A2 fails in the first graph",
+        };
+        let _ = writeln!(out, "  no run has a bound ({why})");
     } else {
         let ratio = b
             .max_ratio

@@ -110,11 +110,34 @@ fn describe(f: &Facts, description: &str) -> String {
     } else {
         "FAILS"
     };
-    let _ = writeln!(
-        out,
-        "leader: sup‖ȧ0‖ = {:.6} vs β = {} (A2 {a2})",
-        f.jerk_sup, f.beta
-    );
+    match &f.master {
+        None => {
+            let _ = writeln!(
+                out,
+                "leader: sup‖ȧ0‖ = {:.6} vs β = {} (A2 {a2})",
+                f.jerk_sup, f.beta
+            );
+        }
+        Some(m) => {
+            let _ = writeln!(
+                out,
+                "leader: a {} master arm, drive {} ({} servo)",
+                m.arm, m.drive, m.servo
+            );
+            let jerk = if f.jerk_sup.is_finite() {
+                format!(
+                    "≈ {:.6} vs β = {} (A2 {a2} on the estimate: the reference's jerk bound)",
+                    f.jerk_sup, f.beta
+                )
+            } else {
+                "not known before the run (an open-loop torque)".to_owned()
+            };
+            let _ = writeln!(
+                out,
+                "  sup‖ȧ0‖ {jerk}; every run measures the master's max ‖Δa0‖/h, and T_f uses it"
+            );
+        }
+    }
     let _ = writeln!(
         out,
         "time: dt = {} s, duration = {} s, {} periods",
@@ -199,10 +222,12 @@ fn describe(f: &Facts, description: &str) -> String {
             let _ = writeln!(out, "estimator bound T_f = {tf:.4} s ({how})");
         }
         None => {
-            let _ = writeln!(
-                out,
-                "estimator bound T_f: none (A1 or A2 fails in the first graph)"
-            );
+            let why = if f.master.is_some() && !f.jerk_sup.is_finite() {
+                "the master's jerk is known only after the run"
+            } else {
+                "A1 or A2 fails in the first graph"
+            };
+            let _ = writeln!(out, "estimator bound T_f: none ({why})");
         }
     }
     if f.warnings.is_empty() {

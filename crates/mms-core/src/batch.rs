@@ -180,6 +180,15 @@ where
     pub fn set_period(&mut self, k: u64) {
         self.k = k;
         self.fresh = false;
+        self.problem.leader.reach(k);
+    }
+
+    /// The leader, to change (a master arm's torque for a period): the law is evaluated
+    /// again at the current state.
+    pub fn leader_mut(&mut self) -> &mut L {
+        self.fresh = false;
+        self.leader_at = None;
+        &mut self.problem.leader
     }
 
     /// Sets one lane's state (n entries each) to a run's (q, q̇, a).
@@ -230,6 +239,7 @@ where
     #[inline(always)]
     fn record(&mut self) -> (Errors<T>, T::Mask) {
         let k = self.k;
+        self.problem.leader.reach(k);
         let x0 = self.problem.leader.state(self.problem.stepping.time(k));
         self.leader_at = Some((k, x0));
         self.problem

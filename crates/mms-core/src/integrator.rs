@@ -78,13 +78,41 @@ pub fn integrate_torque_profile<T, A, F, const M: usize>(
     q: &mut Vector<T, M>,
     qd: &mut Vector<T, M>,
     torque_at: F,
-    mut first_acceleration: Option<Vector<T, M>>,
+    first_acceleration: Option<Vector<T, M>>,
     h: f64,
     substeps: u32,
 ) where
     T: Real,
     A: Manipulator<T, M> + ?Sized,
     F: Fn(f64) -> Vector<T, M>,
+{
+    integrate_accelerations(
+        integrator,
+        q,
+        qd,
+        |since, q, qd| model.forward_dynamics(q, qd, &torque_at(since)),
+        first_acceleration,
+        h,
+        substeps,
+    );
+}
+
+/// The one integrator of the crate: advances (q, q̇) over h = `substeps` · δ with q̈ given
+/// by `acceleration_at(time since the start of the period, q, q̇)` at each stage (the stage
+/// times of [`integrate_torque_profile`]). A torque that depends on the stage's state, such
+/// as a master arm's continuous servo, goes through here.
+#[inline(always)]
+pub fn integrate_accelerations<T, F, const M: usize>(
+    integrator: Integrator,
+    q: &mut Vector<T, M>,
+    qd: &mut Vector<T, M>,
+    acceleration_at: F,
+    mut first_acceleration: Option<Vector<T, M>>,
+    h: f64,
+    substeps: u32,
+) where
+    T: Real,
+    F: Fn(f64, &Vector<T, M>, &Vector<T, M>) -> Vector<T, M>,
 {
     let delta_s = h / substeps as f64;
     let half_s = delta_s * 0.5;
@@ -98,28 +126,27 @@ pub fn integrate_torque_profile<T, A, F, const M: usize>(
                 let (q0, v0) = (*q, *qd);
                 let a1 = first_acceleration
                     .take()
-                    .unwrap_or_else(|| model.forward_dynamics(&q0, &v0, &torque_at(start)));
+                    .unwrap_or_else(|| acceleration_at(start, &q0, &v0));
                 let (q2, v2) = (q0 + v0 * half, v0 + a1 * half);
-                let mid = torque_at(start + half_s);
-                let a2 = model.forward_dynamics(&q2, &v2, &mid);
+                let a2 = acceleration_at(start + half_s, &q2, &v2);
                 let (q3, v3) = (q0 + v2 * half, v0 + a2 * half);
-                let a3 = model.forward_dynamics(&q3, &v3, &mid);
+                let a3 = acceleration_at(start + half_s, &q3, &v3);
                 let (q4, v4) = (q0 + v3 * delta, v0 + a3 * delta);
-                let a4 = model.forward_dynamics(&q4, &v4, &torque_at(start + delta_s));
+                let a4 = acceleration_at(start + delta_s, &q4, &v4);
                 *q = q0 + (v0 + v2 * two + v3 * two + v4) * sixth;
                 *qd = v0 + (a1 + a2 * two + a3 * two + a4) * sixth;
             }
             Integrator::SemiImplicitEuler => {
                 let acc = first_acceleration
                     .take()
-                    .unwrap_or_else(|| model.forward_dynamics(q, qd, &torque_at(start)));
+                    .unwrap_or_else(|| acceleration_at(start, q, qd));
                 *qd += acc * delta;
                 *q += *qd * delta;
             }
             Integrator::Euler => {
                 let acc = first_acceleration
                     .take()
-                    .unwrap_or_else(|| model.forward_dynamics(q, qd, &torque_at(start)));
+                    .unwrap_or_else(|| acceleration_at(start, q, qd));
                 *q += *qd * delta;
                 *qd += acc * delta;
             }

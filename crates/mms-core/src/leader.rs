@@ -27,6 +27,10 @@ pub trait Leader<T: RealField + Copy, const M: usize> {
     fn state(&self, t: T) -> LeaderState<T, M>;
     /// An upper bound of sup ‖ȧ0(t)‖ over t ∈ [0, horizon] (exact for the paper's circle).
     fn jerk_bound(&self, horizon: T) -> T;
+    /// Makes the leader known at t_k before it is read there: a master arm is integrated up
+    /// to t_k; an analytic leader is known everywhere.
+    #[inline(always)]
+    fn reach(&mut self, _k: u64) {}
 }
 
 /// The leaders of the scenario format.

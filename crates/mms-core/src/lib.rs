@@ -36,6 +36,8 @@ mod kernels;
 mod kinematics;
 mod lanes;
 mod leader;
+#[cfg(feature = "alloc")]
+mod master;
 mod metrics;
 mod model;
 mod network;
@@ -72,7 +74,8 @@ pub use initial::{
     uniform_fill_values,
 };
 pub use integrator::{
-    Integrator, integrate_held_torque, integrate_held_torque_from, integrate_torque_profile,
+    Integrator, integrate_accelerations, integrate_held_torque, integrate_held_torque_from,
+    integrate_torque_profile,
 };
 #[cfg(feature = "std")]
 pub use isa::IsaError;
@@ -80,6 +83,8 @@ pub use isa::{Avx2, Avx512, Isa, Kernel, Portable, Simd};
 pub use kinematics::ArmPoints;
 pub use lanes::{F64x4, F64x8, Mask, Mask4, Mask8, Real, real};
 pub use leader::{Leader, LeaderState, MAX_POLY_COEFFS, StandardLeader};
+#[cfg(feature = "alloc")]
+pub use master::{Drive, MasterArm, MasterLeader, MasterSample, MeasuredJerk, Servo, TeamLeader};
 pub use metrics::{Errors, Metric, record_errors};
 pub use model::{CoriolisMatrix, Manipulator};
 pub use network::{Diverged, Network, Stepping};

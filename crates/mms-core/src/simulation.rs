@@ -180,6 +180,11 @@ where
     pub fn leader(&self) -> &L {
         &self.batch.problem.leader
     }
+    /// The leader, to change (a master arm's torque for a period): the law is evaluated
+    /// again at the current state.
+    pub fn leader_mut(&mut self) -> &mut L {
+        self.batch.leader_mut()
+    }
     /// The arms.
     pub fn models(&self) -> &[A] {
         &self.batch.problem.models
@@ -216,8 +221,7 @@ where
         qd: &[Vector<f64, M>],
         a: &[Vector<f64, M>],
     ) {
-        self.batch.fresh = false;
-        self.batch.k = k;
+        self.batch.set_period(k);
         self.batch.q.copy_from_slice(q);
         self.batch.qd.copy_from_slice(qd);
         self.batch.a.copy_from_slice(a);
@@ -333,8 +337,8 @@ where
             *ai = c.next_estimate;
         }
         let k = self.batch.k + 1;
-        self.batch.k = k;
-        self.batch.fresh = false;
+        self.batch.set_period(k);
+        let net = self.batch.problem.view::<f64>();
         net.check_finite(k, &self.batch.q, &self.batch.qd, &self.batch.a)?;
         Ok(net.errors(k, &self.batch.q, &self.batch.qd, &self.batch.a))
     }

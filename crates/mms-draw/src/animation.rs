@@ -298,10 +298,12 @@ pub struct Animation {
     fps: u32,
     speed: f64,
     n: usize,
+    /// A master arm leads the team: drawn in a cell after the agents', at q0 = x0.
+    master: bool,
     /// Points per arm (m joints and the tip).
     points: usize,
     frames: Vec<FrameFacts>,
-    /// Per frame, agent and point: the arm's pixels at q_i ...
+    /// Per frame, arm (the agents', then the master's) and point: the arm's pixels at q_i ...
     arms: Vec<(i32, i32)>,
     /// ... and at its target x0 + η_i.
     ghosts: Vec<(i32, i32)>,
@@ -362,10 +364,15 @@ impl Animation {
         if traj.is_empty() || traj.q.len() < traj.len() * n * m {
             return Err(AnimationError::Empty);
         }
-        let arms: Vec<AnyArm> = (0..n)
+        let mut arms: Vec<AnyArm> = (0..n)
             .map(|i| AnyArm::from_spec(scenario.agents.arm(i)))
             .collect::<Result<_, _>>()
             .map_err(AnimationError::Option)?;
+        if let mms_scenario::LeaderSpec::Arm { arm, .. } = &scenario.leader {
+            arms.push(AnyArm::from_spec(arm).map_err(AnimationError::Option)?);
+        }
+        let master = arms.len() > n;
+        let cells = arms.len();
         let (t0, t1) = (traj.t[0], traj.t[traj.len() - 1]);
         let count = options.frames(t1 - t0);
         let times: Vec<f64> = (0..count)
@@ -407,9 +414,14 @@ impl Animation {
                 JointView::Time => (t, v[0]),
             };
             for (i, arm) in arms.iter().enumerate() {
-                let qi = &q[i * m..(i + 1) * m];
+                // The master stands at q0 = x0, its own target.
+                let qi = if i < n {
+                    &q[i * m..(i + 1) * m]
+                } else {
+                    &x0[..m]
+                };
                 for (k, x) in target.iter_mut().enumerate() {
-                    *x = x0[k] + eta[i * m + k];
+                    *x = x0[k] + if i < n { eta[i * m + k] } else { 0.0 };
                 }
                 let planar = arm.is_planar();
                 world.extend(
@@ -422,7 +434,9 @@ impl Animation {
                         .into_iter()
                         .map(|p| project(planar, p)),
                 );
-                joint_points.push(pick(qi));
+                if i < n {
+                    joint_points.push(pick(qi));
+                }
             }
             for i in 0..n {
                 for (k, x) in target.iter_mut().enumerate() {
@@ -437,7 +451,7 @@ impl Animation {
         // (the largest reach seen fills 45 % of a cell's side).
         let (w, h) = (f64::from(options.size.0), f64::from(options.size.1));
         let panel = (w * ARMS_SHARE, h - f64::from(HEADER));
-        let (cols, rows) = grid(n, panel.0, panel.1);
+        let (cols, rows) = grid(cells, panel.0, panel.1);
         let (cw, ch) = (panel.0 / cols as f64, panel.1 / rows as f64);
         // The box every arm and ghost stays in, relative to its base (which is in it), over
         // the whole run: centred in each cell above the label, one scale for all agents.
@@ -450,7 +464,7 @@ impl Animation {
         let (v0, v1) = extremes(inside.map(|p| p.1));
         let label = 18.0;
         let scale = 0.9 * (cw / (u1 - u0).max(1e-9)).min((ch - label) / (v1 - v0).max(1e-9));
-        let bases: Vec<(i32, i32)> = (0..n)
+        let bases: Vec<(i32, i32)> = (0..cells)
             .map(|i| {
                 let (c, r) = (i % cols, i / cols);
                 let x = (c as f64 + 0.5) * cw - scale * 0.5 * (u0 + u1);
@@ -461,7 +475,7 @@ impl Animation {
                 (x.round() as i32, y.round() as i32)
             })
             .collect();
-        let label_at = (0..n)
+        let label_at = (0..cells)
             .map(|i| {
                 let (c, r) = (i % cols, i / cols);
                 let x = (c as f64 + 0.5) * cw - 22.0;
@@ -470,7 +484,7 @@ impl Animation {
             })
             .collect();
         let pixel = |k: usize, (u, v): (f64, f64)| -> (i32, i32) {
-            let (bx, by) = bases[(k / points) % n];
+            let (bx, by) = bases[(k / points) % cells];
             let px = f64::from(bx) + scale * u;
             let py = f64::from(by) - scale * v;
             // Non-finite (a diverged run): parked on the base.
@@ -546,6 +560,7 @@ impl Animation {
             fps: options.fps,
             speed,
             n,
+            master,
             points,
             frames,
             arms: arms_px,
@@ -559,6 +574,11 @@ impl Animation {
             graphs: untils.len() + 1,
             labels,
         })
+    }
+
+    /// Arms drawn: the n agents, and the master after them where it leads.
+    pub fn cells(&self) -> usize {
+        self.n + usize::from(self.master)
     }
 
     /// Number of frames.
@@ -584,7 +604,7 @@ impl Animation {
     /// The pixels of agent i's joints and tip in frame `f` (the arm is drawn through them
     /// in [`crate::color`]`(i)`).
     pub fn arm_pixels(&self, f: usize, i: usize) -> &[(i32, i32)] {
-        let start = (f * self.n + i) * self.points;
+        let start = (f * self.cells() + i) * self.points;
         &self.arms[start..start + self.points]
     }
 
@@ -635,16 +655,21 @@ impl Animation {
             text(14),
         ))?;
 
-        // The arms: ghost at the target, base, links, joints, tip, label.
+        // The arms: ghost at the target, base, links, joints, tip, label; the master (its
+        // own target) in black, after the agents.
         let grey = RGBColor(170, 170, 170);
-        for i in 0..self.n {
-            let start = (f * self.n + i) * self.points;
+        for i in 0..self.cells() {
+            let start = (f * self.cells() + i) * self.points;
             let (bx, by) = self.bases[i];
-            let ghost = &self.ghosts[start..start + self.points];
-            let ghost: Vec<(i32, i32)> = std::iter::once((bx, by))
-                .chain(ghost.iter().copied())
-                .collect();
-            root.draw(&PathElement::new(ghost, grey.stroke_width(1)))?;
+            let is_master = i == self.n;
+            if !is_master {
+                let ghost = &self.ghosts[start..start + self.points];
+                let ghost: Vec<(i32, i32)> = std::iter::once((bx, by))
+                    .chain(ghost.iter().copied())
+                    .collect();
+                root.draw(&PathElement::new(ghost, grey.stroke_width(1)))?;
+            }
+            let tint = if is_master { BLACK } else { color(i) };
             root.draw(&Rectangle::new(
                 [(bx - 7, by), (bx + 7, by + 6)],
                 RGBColor(85, 85, 85).filled(),
@@ -654,12 +679,17 @@ impl Animation {
             let links: Vec<(i32, i32)> = std::iter::once((bx, by))
                 .chain(arm.iter().copied())
                 .collect();
-            root.draw(&PathElement::new(links, color(i).stroke_width(4)))?;
+            root.draw(&PathElement::new(links, tint.stroke_width(4)))?;
             for &p in &arm[..arm.len() - 1] {
                 root.draw(&Circle::new(p, 3, BLACK.filled()))?;
             }
-            root.draw(&Circle::new(arm[arm.len() - 1], 4, color(i).filled()))?;
-            root.draw(&Text::new(format!("agent {i}"), self.label_at[i], text(12)))?;
+            root.draw(&Circle::new(arm[arm.len() - 1], 4, tint.filled()))?;
+            let label = if is_master {
+                "master".to_owned()
+            } else {
+                format!("agent {i}")
+            };
+            root.draw(&Text::new(label, self.label_at[i], text(12)))?;
         }
 
         // The joint-space panel.

@@ -236,3 +236,30 @@ fn sharply_folded_links_paint_nothing_far_from_them() {
         }
     }
 }
+
+#[test]
+fn a_master_arm_is_drawn_in_black_after_the_agents_at_its_own_path() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/master-slave.json");
+    let overrides = ["simulation.duration=2".to_owned()];
+    let scenario = mms_scenario::Scenario::from_path_with_overrides(&path, &overrides).unwrap();
+    let experiment = Experiment::new(scenario);
+    let initial = experiment.scenario().initial_state(1, 0);
+    let run = experiment.simulate(&initial, 1, 0, 10);
+    let animation =
+        Animation::new(&experiment, &run.trajectory, &AnimationOptions::default()).unwrap();
+    assert_eq!(animation.cells(), 7, "six agents and the master");
+    let (w, h) = animation.size();
+    let mut rgb = vec![0u8; w as usize * h as usize * 3];
+    let last = animation.frames() - 1;
+    animation.render(last, &mut rgb).unwrap();
+    // The master's tip is where q0 puts it: a black disc at its last pixel.
+    let tip = *animation.arm_pixels(last, 6).last().unwrap();
+    assert!(
+        near(&rgb, (w, h), tip, [0, 0, 0]),
+        "no master tip at {tip:?}"
+    );
+    // Its cell differs from every agent's.
+    assert!((0..6).all(|i| animation.base_pixel(i) != animation.base_pixel(6)));
+    // And it moves: the master turns on the circle.
+    assert_ne!(animation.arm_pixels(0, 6), animation.arm_pixels(last, 6));
+}

@@ -11,8 +11,7 @@ use core::ops::Range;
 use core::sync::atomic::AtomicBool;
 use mms_core::{
     Avx2, Avx512, Batch, Disturbance, Errors, F64x4, F64x8, Imperfections, InitialStream, Isa,
-    Manipulator, Planar2, Portable, Real, Simd, Simulation, StandardLeader, initial_rng,
-    with_joints,
+    Manipulator, Planar2, Portable, Real, Simd, Simulation, TeamLeader, initial_rng, with_joints,
 };
 use mms_scenario::{ArmSpec, InitialState, Scenario, TeamArm, vectors};
 use std::fmt::Debug;
@@ -161,7 +160,7 @@ impl Widths for Avx512 {
 /// type `A` and `M` joints, its packs in instruction set `S`; cloned per run.
 #[derive(Clone, Debug)]
 struct Typed<A: PlantArm<M>, const M: usize, S: Widths> {
-    template: Simulation<f64, A, StandardLeader<f64, M>, M>,
+    template: Simulation<f64, A, TeamLeader<M>, M>,
     /// Model mismatch r > 0 and the arms it perturbs (the true arms given, or the nominal).
     mismatch: Option<(f64, Vec<A>)>,
     /// The lane templates of an ideal plant and network (`None`: runs go one by one).
@@ -178,16 +177,17 @@ struct Packs<A: PlantArm<M>, const M: usize, S: Widths> {
 }
 
 /// A batch of the scenario's leader over lane type `T`.
-type LaneBatch<A, T, const M: usize> = Batch<T, A, StandardLeader<f64, M>, M>;
+type LaneBatch<A, T, const M: usize> = Batch<T, A, TeamLeader<M>, M>;
 
 /// The batch of `T::LANES` runs of a scenario with arms `arms`.
 fn lane_batch<A: PlantArm<M>, T: Real, const M: usize>(
     scenario: &Scenario,
     arms: &[A],
+    leader: &TeamLeader<M>,
 ) -> LaneBatch<A::Lanes<T>, T, M> {
     Batch::new(
         arms.iter().map(A::to_lanes::<T>).collect(),
-        scenario.leader_model::<M>(),
+        leader.clone(),
         scenario.topology(),
         scenario.formation_schedule::<M>(),
         scenario.control_law(),
@@ -197,9 +197,11 @@ fn lane_batch<A: PlantArm<M>, T: Real, const M: usize>(
 
 impl<A: PlantArm<M>, const M: usize, S: Widths> Typed<A, M, S> {
     fn new(scenario: &Scenario, arms: Vec<A>) -> Self {
+        // A master arm's path is integrated once here and shared by every run.
+        let leader = scenario.leader_model::<M>();
         let mut template = Simulation::new(
             arms.clone(),
-            scenario.leader_model::<M>(),
+            leader.clone(),
             scenario.topology(),
             scenario.formation_schedule::<M>(),
             scenario.control_law(),
@@ -209,9 +211,9 @@ impl<A: PlantArm<M>, const M: usize, S: Widths> Typed<A, M, S> {
         let imperfect = scenario.imperfections.as_ref().filter(|i| !i.is_neutral());
         let packs = imperfect.is_none().then(|| {
             Box::new(Packs {
-                one: lane_batch::<A, f64, M>(scenario, &arms),
-                four: lane_batch::<A, S::Four, M>(scenario, &arms),
-                eight: lane_batch::<A, S::Eight, M>(scenario, &arms),
+                one: lane_batch::<A, f64, M>(scenario, &arms, &leader),
+                four: lane_batch::<A, S::Four, M>(scenario, &arms, &leader),
+                eight: lane_batch::<A, S::Eight, M>(scenario, &arms, &leader),
             })
         });
         if let Some(spec) = imperfect {
@@ -263,7 +265,7 @@ impl<A: PlantArm<M>, const M: usize, S: Widths> Typed<A, M, S> {
         initial: &InitialState,
         seed: u64,
         run: u64,
-    ) -> Simulation<f64, A, StandardLeader<f64, M>, M> {
+    ) -> Simulation<f64, A, TeamLeader<M>, M> {
         let mut sim = self.template.clone();
         sim.set_state(
             0,

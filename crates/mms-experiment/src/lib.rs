@@ -73,9 +73,9 @@ pub use grid::{
 };
 pub use mms_core::Isa;
 pub use pack::Lanes;
-pub use record::{Recorder, Trajectory};
+pub use record::{MasterTrajectory, Recorder, Trajectory};
 pub use run::{RunOutcome, RunSettle, drive, step_until};
-pub use setup::Setup;
+pub use setup::{MasterJerk, Setup};
 pub use simulation::{AnySimulation, LeaderValues, Var};
 pub use statistic::{EffortStat, StatKind, Statistic};
 pub use stats::{SettleStats, settle_stats, survival_quantiles};

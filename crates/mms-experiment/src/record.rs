@@ -29,6 +29,37 @@ pub struct Trajectory {
     pub tau: Vec<f64>,
     /// The five errors per sample, in the order of [`Metric::ALL`].
     pub errors: [Vec<f64>; 5],
+    /// A master arm's path at the samples (`None` for an analytic leader).
+    pub master: Option<MasterTrajectory>,
+}
+
+/// What a master arm did at the samples of a [`Trajectory`], m values per sample each.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct MasterTrajectory {
+    /// q0.
+    pub q: Vec<f64>,
+    /// q̇0.
+    pub qd: Vec<f64>,
+    /// a0: the forward dynamics at t_k with τ0 of t_k (what pinned agents received).
+    pub a: Vec<f64>,
+    /// τ0 at t_k (the drive's, or the one given for the period).
+    pub tau: Vec<f64>,
+}
+
+impl MasterTrajectory {
+    /// Appends the master's values at t (its torque known once the period is stepped).
+    fn push<S: AnySimulation + ?Sized>(&mut self, sim: &S, t: f64) {
+        let v = sim.leader_at(t);
+        self.q.extend_from_slice(&v.position);
+        self.qd.extend_from_slice(&v.velocity);
+        self.a.extend_from_slice(&v.acceleration);
+        match v.torque {
+            Some(tau) => self.tau.extend_from_slice(&tau),
+            None => self
+                .tau
+                .extend(core::iter::repeat_n(f64::NAN, v.position.len())),
+        }
+    }
 }
 
 impl Trajectory {
@@ -115,6 +146,7 @@ impl Recorder {
                 a: state(),
                 tau: state(),
                 errors: core::array::from_fn(|_| Vec::with_capacity(samples)),
+                master: sim.has_master().then(MasterTrajectory::default),
             },
             k0: sim.period(),
             every: every.max(1),
@@ -161,6 +193,9 @@ impl Recorder {
         if self.last_recorded {
             sim.read(Var::Tau, &mut self.scratch);
             self.traj.tau.extend_from_slice(&self.scratch);
+            if let Some(master) = &mut self.traj.master {
+                master.push(sim, self.last_t);
+            }
         }
         self.at_instant(sim, errors);
     }
@@ -182,6 +217,9 @@ impl Recorder {
             sim.write(Var::Tau, &held);
         }
         self.traj.tau.extend_from_slice(&self.scratch);
+        if let Some(master) = &mut self.traj.master {
+            master.push(sim, self.last_t);
+        }
         self.traj
     }
 }

@@ -3,7 +3,7 @@
 //! row-major n × m arrays of `f64`.
 
 use mms_core::{
-    Diverged, Errors, Leader, Manipulator, Simulation, StandardLeader, TopologySchedule, Vector,
+    Diverged, Errors, Leader, Manipulator, Simulation, TeamLeader, TopologySchedule, Vector,
 };
 use std::fmt::Debug;
 
@@ -29,8 +29,10 @@ pub struct LeaderValues {
     pub velocity: Vec<f64>,
     /// a0.
     pub acceleration: Vec<f64>,
-    /// ȧ0.
+    /// ȧ0 (a master arm's: the sampled (a0(t_k) − a0(t_{k−1})) / h).
     pub jerk: Vec<f64>,
+    /// A master arm's torque τ0 at t_k (`None` for an analytic leader).
+    pub torque: Option<Vec<f64>>,
 }
 
 /// One run: the core's two-phase step (the law, optionally the caller's torques, the plant)
@@ -66,6 +68,11 @@ pub trait AnySimulation: Send + Sync + Debug {
     fn formation_at(&self, t: f64, out: &mut [f64]);
     /// The leader at t.
     fn leader_at(&self, t: f64) -> LeaderValues;
+    /// Holds `tau` (m values) on the master arm over the coming period in place of its
+    /// drive, as an operator's hand would. An error where the leader is no arm.
+    fn hold_leader_torque(&mut self, tau: &[f64]) -> Result<(), String>;
+    /// The leader is a master arm.
+    fn has_master(&self) -> bool;
     /// The graph schedule.
     fn topology(&self) -> TopologySchedule<'_, f64>;
     /// An independent copy, state and all.
@@ -99,7 +106,7 @@ fn copy_rows<const M: usize>(rows: &[Vector<f64, M>], out: &mut [f64]) {
     }
 }
 
-impl<A, const M: usize> AnySimulation for Simulation<f64, A, StandardLeader<f64, M>, M>
+impl<A, const M: usize> AnySimulation for Simulation<f64, A, TeamLeader<M>, M>
 where
     A: Manipulator<f64, M> + Clone + Send + Sync + Debug + 'static,
 {
@@ -165,7 +172,36 @@ where
             velocity: v(s.velocity),
             acceleration: v(s.acceleration),
             jerk: v(s.jerk),
+            torque: self.leader().master().map(|m| {
+                let k = (t / self.stepping().dt).round().max(0.0) as u64;
+                v(m.at(k).tau)
+            }),
         }
+    }
+    fn hold_leader_torque(&mut self, tau: &[f64]) -> Result<(), String> {
+        if tau.len() != M {
+            return Err(format!(
+                "leader_torque: expected {M} values (the master's joints), got {}",
+                tau.len()
+            ));
+        }
+        if let Some(j) = tau.iter().position(|x| !x.is_finite()) {
+            return Err(format!(
+                "leader_torque[{j}]: expected a finite number, got {}",
+                tau[j]
+            ));
+        }
+        let k = Simulation::period(self);
+        let Some(master) = self.leader_mut().master_mut() else {
+            return Err(
+                "leader_torque: the scenario's leader is an analytic curve; give leader.type = \"arm\" for a master arm".to_owned(),
+            );
+        };
+        master.hold_torque(k, Vector::<f64, M>::from_column_slice(tau));
+        Ok(())
+    }
+    fn has_master(&self) -> bool {
+        self.leader().master().is_some()
     }
     fn topology(&self) -> TopologySchedule<'_, f64> {
         self.network().topology

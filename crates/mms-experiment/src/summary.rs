@@ -297,6 +297,10 @@ pub struct Summary {
     pub intervals: Vec<IntervalSummary>,
     /// T_f against the estimator settle times.
     pub estimator_bound: EstimatorBoundSummary,
+    /// A master arm's measured jerk against β (absent for an analytic leader): where it
+    /// reaches β, A2 fails and no run has a T_f.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub master_jerk: Option<crate::MasterJerk>,
     /// Runs that diverged.
     pub diverged: Vec<DivergedRun>,
     /// What the numbers mean where metrics did not settle (e.g. the explicit scheme's
@@ -467,6 +471,7 @@ impl Summary {
             seed,
             intervals: interval_summaries,
             estimator_bound,
+            master_jerk: setup.master_jerk,
             diverged,
             notes,
             per_run,

@@ -4,7 +4,7 @@
 //! (seed, run) alone. (True arms, clip, disturbance and delay are checked against the
 //! independent NumPy model by tests/reference/check_agreement.py --imperfections.)
 
-use mms_core::{Imperfections, Planar2, Simulation, StandardLeader};
+use mms_core::{Imperfections, Planar2, Simulation, TeamLeader};
 use mms_experiment::{Experiment, SweepOptions, Var};
 use mms_scenario::Scenario;
 use std::num::NonZeroUsize;
@@ -92,7 +92,7 @@ fn the_estimator_does_not_see_the_clip() {
 /// The core's simulation of the paper with imperfections, to read what agents measured.
 fn core_simulation(
     config: Imperfections<f64, Planar2<f64>, 2>,
-) -> Simulation<f64, Planar2<f64>, StandardLeader<f64, 2>, 2> {
+) -> Simulation<f64, Planar2<f64>, TeamLeader<2>, 2> {
     let s = paper(&[]);
     let mut sim = Simulation::new(
         vec![Planar2::uniform(); 6],

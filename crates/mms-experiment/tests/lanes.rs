@@ -1,7 +1,8 @@
 //! Runs in SIMD lanes compute what each run computes alone: a sweep's summary (everything
 //! but its timing) is the same for 1, 4 and 8 lanes, any thread count and every instruction
 //! set this CPU runs, on the paper's team under both discretisations, a switching team, a
-//! serial-arm (URDF) team, and a team in which some runs diverge next to healthy ones.
+//! serial-arm (URDF) team, a team led by a master arm, and a team in which some runs
+//! diverge next to healthy ones.
 
 use mms_experiment::{Experiment, Isa, Lanes, SweepOptions};
 use mms_scenario::Scenario;
@@ -101,6 +102,24 @@ fn switching_is_the_same_in_lanes() {
 fn a_serial_arm_team_is_the_same_in_lanes() {
     let e = Experiment::new(scenario("ur5-team.json", &["simulation.duration=3"]));
     same_for_every_width(&e, 9);
+}
+
+#[test]
+fn a_master_arm_team_is_the_same_in_lanes() {
+    // Both servos, and a master that starts off its reference (a large jerk at first).
+    for overrides in [
+        &["simulation.duration=6"][..],
+        &["simulation.duration=6", "leader.drive.servo=\"sampled\""],
+        &[
+            "simulation.duration=6",
+            "leader.initial.q=[29, 0.5]",
+            "leader.initial.qd=[0, 0]",
+        ],
+    ] {
+        let e = Experiment::new(scenario("master-slave.json", overrides));
+        let s = same_for_every_width(&e, 9);
+        assert!(s["master_jerk"]["max"].as_f64().unwrap() > 0.0);
+    }
 }
 
 #[test]

@@ -130,6 +130,22 @@ fn trajectory_to_py(
     for (name, v) in metric_names().into_iter().zip(traj.errors) {
         errors.set_item(name, PyArray1::from_vec(py, v))?;
     }
+    let leader = match traj.master {
+        Some(master) => {
+            let d = PyDict::new(py);
+            let rows = [traj.t.len(), traj.joints];
+            for (name, v) in [
+                ("q", master.q),
+                ("qd", master.qd),
+                ("a", master.a),
+                ("tau", master.tau),
+            ] {
+                d.set_item(name, PyArray1::from_vec(py, v).reshape(rows)?)?;
+            }
+            Some(d.unbind())
+        }
+        None => None,
+    };
     Ok(Trajectory {
         k: PyArray1::from_vec(py, traj.k).unbind(),
         t: PyArray1::from_vec(py, traj.t).unbind(),
@@ -139,6 +155,7 @@ fn trajectory_to_py(
         tau: cube(traj.tau)?,
         errors: errors.unbind(),
         ultimate,
+        leader,
         experiment: Arc::clone(experiment),
     })
 }
@@ -161,6 +178,9 @@ fn leader_dict<'py>(
     d.set_item("velocity", PyArray1::from_vec(py, s.velocity))?;
     d.set_item("acceleration", PyArray1::from_vec(py, s.acceleration))?;
     d.set_item("jerk", PyArray1::from_vec(py, s.jerk))?;
+    if let Some(tau) = s.torque {
+        d.set_item("torque", PyArray1::from_vec(py, tau))?;
+    }
     Ok(d)
 }
 
@@ -345,7 +365,8 @@ impl PySimulation {
         let graph = schedule.at(self.sim.time(), self.experiment.setup().dt);
         PyArray1::from_slice(py, graph.pinning)
     }
-    /// The leader at t: `{"position", "velocity", "acceleration", "jerk"}`, each (m,).
+    /// The leader at t: `{"position", "velocity", "acceleration", "jerk"}`, each (m,), and
+    /// for a master arm its `"torque"` τ0 (its values at the sampling instant nearest t).
     #[getter]
     fn leader<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         leader_dict(py, self.sim.as_ref(), self.sim.time())
@@ -391,22 +412,36 @@ impl PySimulation {
     /// law's; with `estimate` (n_agents, m), a_i at the end of the period set to it instead
     /// of the built-in estimator's update. An all-NaN row leaves that agent to the built-in
     /// law. Without `estimate`, the estimators advance by the built-in estimator law (they
-    /// depend only on the a_j, not on the torques). Stepping past the scenario's horizon
-    /// is allowed, and goes on as a run with a longer horizon would.
+    /// depend only on the a_j, not on the torques). With `leader_torque` (m,), a master
+    /// arm's torque τ0 held over this one period instead of its drive's, as an operator's
+    /// hand would (the leader must be an arm). Stepping past the scenario's horizon is
+    /// allowed, and goes on as a run with a longer horizon would.
     #[pyo3(
-        signature = (n = Natural::ONE, *, torque = None, estimate = None),
-        text_signature = "($self, n=1, *, torque=None, estimate=None)"
+        signature = (n = Natural::ONE, *, torque = None, estimate = None, leader_torque = None),
+        text_signature = "($self, n=1, *, torque=None, estimate=None, leader_torque=None)"
     )]
     fn step<'py>(
         mut slf: PyRefMut<'py, Self>,
         n: Natural<Periods>,
         torque: Option<&Bound<'py, PyAny>>,
         estimate: Option<&Bound<'py, PyAny>>,
+        leader_torque: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let n = n.get();
         let py = slf.py();
         let sim = slf.sim.as_mut();
         let (agents, m) = (sim.agents(), sim.joints());
+        if let Some(tau) = leader_torque {
+            if n != 1 {
+                return Err(Error::Argument(format!(
+                    "n: leader_torque drives exactly one period, got n = {n}"
+                ))
+                .into());
+            }
+            let tau = crate::convert::borrow_shaped::<numpy::Ix1>(tau, "leader_torque", &[m])?;
+            let tau: Vec<f64> = tau.as_array().iter().copied().collect();
+            sim.hold_leader_torque(&tau).map_err(Error::Argument)?;
+        }
         if torque.is_none() && estimate.is_none() {
             let errors = match n {
                 0 => sim.errors(),
@@ -570,6 +605,11 @@ pub(crate) struct Trajectory {
     /// values for this run); NaN where an interval has no recorded instant.
     #[pyo3(get)]
     ultimate: Py<PyDict>,
+    /// A master arm's path at the samples: `{"q", "qd", "a", "tau"}`, each (K, m): q0, q̇0,
+    /// a0 (what pinned agents received) and τ0 held from each sample on; `None` for an
+    /// analytic leader.
+    #[pyo3(get)]
+    leader: Option<Py<PyDict>>,
     /// The scenario's experiment: the arms, the leader and the formation `animate` draws.
     experiment: Arc<Experiment>,
 }
@@ -585,6 +625,7 @@ type TrajectoryState = (
     Py<PyArray3<f64>>,
     Py<PyDict>,
     Py<PyDict>,
+    Option<Py<PyDict>>,
 );
 
 #[pymethods]
@@ -648,6 +689,7 @@ impl Trajectory {
             self.tau.clone_ref(py),
             self.errors.clone_ref(py),
             self.ultimate.clone_ref(py),
+            self.leader.as_ref().map(|l| l.clone_ref(py)),
         );
         Ok((restore, state))
     }
@@ -665,6 +707,7 @@ impl Trajectory {
         tau: Py<PyArray3<f64>>,
         errors: Py<PyDict>,
         ultimate: Py<PyDict>,
+        leader: Option<Py<PyDict>>,
     ) -> Trajectory {
         Trajectory {
             experiment: scenario.experiment(),
@@ -676,6 +719,7 @@ impl Trajectory {
             tau,
             errors,
             ultimate,
+            leader,
         }
     }
 

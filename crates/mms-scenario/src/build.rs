@@ -5,10 +5,11 @@
 
 use crate::spec::*;
 use mms_core::{
-    ControlLaw, FormationBuf, MAX_POLY_COEFFS, Planar2, StandardLeader, Stepping, TopologyBuf,
-    TopologyPiece, Vector,
+    ControlLaw, Drive, FormationBuf, MAX_POLY_COEFFS, MasterLeader, Planar2, StandardLeader,
+    Stepping, TeamLeader, TopologyBuf, TopologyPiece, Vector,
 };
 use nalgebra::SMatrix;
+use std::sync::Arc;
 
 /// An M-vector from a validated coordinate list (missing entries 0).
 pub fn vector<const M: usize>(v: &[f64]) -> Vector<f64, M> {
@@ -33,9 +34,9 @@ impl Planar2Spec {
 }
 
 impl LeaderSpec {
-    /// The core's leader in R^M.
-    pub fn standard<const M: usize>(&self) -> StandardLeader<f64, M> {
-        match self {
+    /// The core's analytic leader in R^M (`None` for a master arm).
+    pub fn curve<const M: usize>(&self) -> Option<StandardLeader<f64, M>> {
+        Some(match self {
             LeaderSpec::Circle {
                 radius,
                 omega,
@@ -70,6 +71,37 @@ impl LeaderSpec {
                 phase: vector(phase),
                 offset: vector(offset),
             },
+            LeaderSpec::Arm { .. } => return None,
+        })
+    }
+}
+
+impl DriveSpec {
+    /// The core's drive in R^M.
+    pub fn drive<const M: usize>(&self) -> Drive<M> {
+        match self {
+            DriveSpec::Track {
+                reference, kp, kd, ..
+            } => Drive::Track {
+                // The validator admits only analytic references.
+                reference: reference.curve().unwrap_or(StandardLeader::Constant {
+                    position: Vector::<f64, M>::zeros(),
+                }),
+                kp: *kp,
+                kd: *kd,
+            },
+            DriveSpec::Torque {
+                offset,
+                amplitude,
+                frequency,
+                phase,
+                ..
+            } => Drive::Torque {
+                offset: vector(offset),
+                amplitude: vector(amplitude),
+                frequency: *frequency,
+                phase: vector(phase),
+            },
         }
     }
 }
@@ -86,9 +118,43 @@ impl GraphPieceSpec {
 }
 
 impl Scenario {
-    /// The leader x0(t) in R^M (M must be [`Scenario::joints`]).
-    pub fn leader_model<const M: usize>(&self) -> StandardLeader<f64, M> {
-        self.leader.standard()
+    /// The leader x0(t) in R^M (M must be [`Scenario::joints`]): the analytic curve, or the
+    /// master arm with its path integrated over the horizon (once per call: share it).
+    pub fn leader_model<const M: usize>(&self) -> TeamLeader<M> {
+        match &self.leader {
+            LeaderSpec::Arm {
+                arm,
+                initial,
+                drive,
+            } => {
+                let model = arm
+                    .build::<M>()
+                    .expect("a validated scenario's master arm builds");
+                TeamLeader::Master(Arc::new(MasterLeader::new(
+                    Arc::new(model),
+                    drive.drive(),
+                    drive.servo(),
+                    self.stepping(),
+                    vector(&initial.q),
+                    vector(&initial.qd),
+                )))
+            }
+            curve => TeamLeader::Curve(curve.curve().unwrap_or(StandardLeader::Constant {
+                position: Vector::<f64, M>::zeros(),
+            })),
+        }
+    }
+
+    /// The analytic leader, or a master's reference (`None` for a master pushed by a torque).
+    pub fn leader_curve<const M: usize>(&self) -> Option<StandardLeader<f64, M>> {
+        match &self.leader {
+            LeaderSpec::Arm {
+                drive: DriveSpec::Track { reference, .. },
+                ..
+            } => reference.curve(),
+            LeaderSpec::Arm { .. } => None,
+            curve => curve.curve(),
+        }
     }
 
     /// The graph schedule in compressed rows.

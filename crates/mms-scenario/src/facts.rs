@@ -4,7 +4,7 @@
 
 use crate::arm::ArmSpec;
 use crate::initial::vectors;
-use crate::spec::{InitialValueSpec, Scenario};
+use crate::spec::{InitialValueSpec, LeaderSpec, Scenario};
 use crate::warnings::Warning;
 use mms_core::{
     DENSE_MAX_AGENTS, Leader, MinMethod, Topology, Vector, estimator_lyapunov,
@@ -131,8 +131,12 @@ pub struct Facts {
     pub alpha2: f64,
     /// β.
     pub beta: f64,
-    /// sup‖ȧ0‖ over [0, duration] (an upper bound for polynomial leaders).
+    /// sup‖ȧ0‖ over [0, duration] (an upper bound for polynomial leaders; for a master arm
+    /// the estimate of [`Scenario::jerk_sup`], NaN (`null`) where there is none).
     pub jerk_sup: f64,
+    /// The leader is a master arm (`None`: an analytic curve).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub master: Option<MasterFacts>,
     /// Sampling period h (s).
     pub dt: f64,
     /// Horizon (s).
@@ -154,6 +158,20 @@ pub struct Facts {
     pub urdf_arms: Vec<UrdfArmFacts>,
     /// The assumption warnings, as text.
     pub warnings: Vec<String>,
+}
+
+/// A master arm as the leader.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct MasterFacts {
+    /// Its arm's type (`planar2`, `planar`, `urdf`).
+    pub arm: String,
+    /// Its drive's type (`track`, `torque`).
+    pub drive: String,
+    /// `continuous` or `sampled`.
+    pub servo: String,
+    /// For `track`: how far it starts from its reference, max(‖q0(0) − q_r(0)‖,
+    /// ‖q̇0(0) − q̇_r(0)‖) (0: on it).
+    pub reference_offset: Option<f64>,
 }
 
 /// One URDF arm of the team.
@@ -218,19 +236,49 @@ impl Scenario {
         out
     }
 
-    /// sup‖ȧ0‖ over [0, duration] (the leader's jerk bound).
+    /// sup‖ȧ0‖ over [0, duration]: the analytic leader's jerk bound. A master arm's jerk is
+    /// known only after the run; this is the estimate before it, its reference's bound
+    /// (`track`), or NaN for an open-loop torque.
     pub fn jerk_sup(&self) -> f64 {
         let d = self.simulation.duration;
-        with_joints!(self.joints(), M => self.leader_model::<M>().jerk_bound(d), otherwise => f64::NAN)
+        with_joints!(
+            self.joints(),
+            M => self.leader_curve::<M>().map_or(f64::NAN, |c| c.jerk_bound(d)),
+            otherwise => f64::NAN
+        )
     }
 
-    /// a0(0), m entries.
+    /// a0(0), m entries (a master's: its forward dynamics at its initial state).
     fn leader_acceleration_at_zero(&self) -> Vec<f64> {
         with_joints!(
             self.joints(),
             M => self.leader_model::<M>().state(0.0).acceleration.iter().copied().collect(),
             otherwise => vec![0.0; self.joints()]
         )
+    }
+
+    /// What the facts say of a master arm (`None` for an analytic leader).
+    pub fn master_facts(&self) -> Option<MasterFacts> {
+        let LeaderSpec::Arm {
+            arm,
+            initial,
+            drive,
+        } = &self.leader
+        else {
+            return None;
+        };
+        let reference_offset = with_joints!(self.joints(), M => self.leader_curve::<M>().map(|c| {
+            let r = c.state(0.0);
+            let dq = (crate::build::vector::<M>(&initial.q) - r.position).norm();
+            let dv = (crate::build::vector::<M>(&initial.qd) - r.velocity).norm();
+            dq.max(dv)
+        }), otherwise => None);
+        Some(MasterFacts {
+            arm: crate::names::type_of(&**arm),
+            drive: crate::names::type_of(drive),
+            servo: crate::names::name_of(&drive.servo()),
+            reference_offset,
+        })
     }
 
     /// What T_f needs, computed once (λ's of graph 0 by `mms_core::pinned_laplacian_extremes`).
@@ -383,6 +431,7 @@ impl Scenario {
             alpha2: self.alpha2(),
             beta: self.controller.beta,
             jerk_sup: self.jerk_sup(),
+            master: self.master_facts(),
             dt: self.simulation.dt,
             duration: self.simulation.duration,
             periods: self.periods(),

@@ -56,7 +56,8 @@ pub use arm::{
 pub use build::vector;
 pub use error::ScenarioError;
 pub use facts::{
-    BoundSetup, DwellInterval, Facts, GraphFacts, JointFacts, LockedFacts, UrdfArmFacts,
+    BoundSetup, DwellInterval, Facts, GraphFacts, JointFacts, LockedFacts, MasterFacts,
+    UrdfArmFacts,
 };
 pub use generated::MAX_GENERATED_EDGES;
 pub use imperfections::{
@@ -70,9 +71,9 @@ pub use names::{name_of, variants};
 pub use overrides::{canonical_path, override_value};
 pub use reader::num;
 pub use spec::{
-    AgentsSpec, ControllerSpec, DEFAULT_SETTLE_WINDOW, EdgeSpec, FormationSpec, GraphPieceSpec,
-    InitialSpec, InitialValueSpec, LeaderSpec, Planar2Spec, Scenario, SettleSpec, SimulationSpec,
-    SweepSpec, Team,
+    AgentsSpec, ControllerSpec, DEFAULT_SETTLE_WINDOW, DriveSpec, EdgeSpec, FormationSpec,
+    GraphPieceSpec, InitialSpec, InitialValueSpec, LeaderSpec, MasterInitialSpec, Planar2Spec,
+    Scenario, SettleSpec, SimulationSpec, SweepSpec, Team,
 };
 pub use warnings::{Assumption, Warning, agent_list};
 

@@ -70,6 +70,19 @@ pub fn name_of<E: serde::Serialize>(value: &E) -> String {
     }
 }
 
+/// The `type` of an internally tagged value as the scenario format writes it (an arm's
+/// `planar2`, a drive's `track`).
+pub fn type_of<E: serde::Serialize>(value: &E) -> String {
+    match serde_json::to_value(value) {
+        Ok(serde_json::Value::Object(o)) => o
+            .get("type")
+            .and_then(|t| t.as_str())
+            .unwrap_or_default()
+            .to_owned(),
+        _ => String::new(),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -88,7 +88,33 @@ pub(crate) const PINNING_RULE: &[&str] = &["first", "every", "fraction", "seed",
 /// The rules of [`PINNING_RULE`], exactly one of which is given.
 pub(crate) const PINNING_RULES: &[&str] = &["first", "every", "fraction"];
 /// `leader.type`.
-pub(crate) const LEADER_TYPES: &[&str] = &["circle", "constant", "polynomial", "sinusoid"];
+pub(crate) const LEADER_TYPES: &[&str] = &["circle", "constant", "polynomial", "sinusoid", "arm"];
+/// The analytic leaders, which a master's `track` drive may follow.
+pub(crate) const CURVE_TYPES: &[&str] = &["circle", "constant", "polynomial", "sinusoid"];
+/// `leader` of type `arm`.
+pub(crate) const MASTER: &[&str] = &["type", "arm", "initial", "drive"];
+/// `leader.initial` of a master arm.
+pub(crate) const MASTER_INITIAL: &[&str] = &["q", "qd"];
+/// `leader.drive.type`.
+pub(crate) const DRIVE_TYPES: &[&str] = &["track", "torque"];
+/// `leader.drive` of type `track`.
+pub(crate) const TRACK: &[&str] = &["type", "reference", "kp", "kd", "servo"];
+/// `leader.drive` of type `torque`.
+pub(crate) const TORQUE: &[&str] = &["type", "offset", "amplitude", "frequency", "phase", "servo"];
+/// `leader.drive.servo`.
+pub(crate) const SERVOS: &[&str] = &["continuous", "sampled"];
+/// Every drive key, for a drive whose type is not (yet) known.
+const DRIVE_ANY: &[&str] = &[
+    "type",
+    "reference",
+    "kp",
+    "kd",
+    "servo",
+    "offset",
+    "amplitude",
+    "frequency",
+    "phase",
+];
 /// `leader` of type `circle`.
 pub(crate) const CIRCLE: &[&str] = &["type", "radius", "omega", "center", "joints"];
 /// `leader` of type `constant`.
@@ -109,7 +135,30 @@ const LEADER_ANY: &[&str] = &[
     "amplitude",
     "phase",
     "offset",
+    "arm",
+    "initial",
+    "drive",
 ];
+/// The keys of an analytic leader of type `name` (`leader`, or a master's reference).
+fn curve_keys(name: Option<&str>) -> &'static [&'static str] {
+    match name {
+        Some("circle") => CIRCLE,
+        Some("constant") => CONSTANT,
+        Some("polynomial") => POLYNOMIAL,
+        Some("sinusoid") => SINUSOID,
+        Some("arm") => MASTER,
+        _ => LEADER_ANY,
+    }
+}
+/// The keys of an arm of type `name`.
+fn arm_keys(name: Option<&str>) -> &'static [&'static str] {
+    match name {
+        Some("planar2") => PLANAR2,
+        Some("planar") => PLANAR,
+        Some("urdf") => URDF,
+        _ => ARM_ANY,
+    }
+}
 /// The formation generators, each a key that may stand instead of `offsets`.
 pub(crate) const FORMATION_GENERATORS: &[&str] = &["polygon", "line", "grid"];
 /// `formations[s]`: `offsets` or one generator.
@@ -169,28 +218,21 @@ pub(crate) fn object_keys(
         ["imperfections", "plant", "mismatch"] => MISMATCH,
         ["imperfections", "disturbance"] => DISTURBANCE,
         ["imperfections", "noise"] => NOISE,
-        ["imperfections", "plant", "arm"] | ["imperfections", "plant", "arms", "#"] => {
-            match type_of() {
-                Some("planar2") => PLANAR2,
-                Some("planar") => PLANAR,
-                Some("urdf") => URDF,
-                _ => ARM_ANY,
-            }
-        }
+        ["imperfections", "plant", "arm"]
+        | ["imperfections", "plant", "arms", "#"]
+        | ["agents", "model" | "arm"]
+        | ["agents", "arms", "#"]
+        | ["leader", "arm"] => arm_keys(type_of()),
         ["imperfections", "plant", "arm", "links", "#"]
-        | ["imperfections", "plant", "arms", "#", "links", "#"] => PLANAR_LINK,
+        | ["imperfections", "plant", "arms", "#", "links", "#"]
+        | ["agents", "model" | "arm", "links", "#"]
+        | ["agents", "arms", "#", "links", "#"]
+        | ["leader", "arm", "links", "#"] => PLANAR_LINK,
         ["imperfections", "plant", "arm", "payload"]
-        | ["imperfections", "plant", "arms", "#", "payload"] => PAYLOAD,
-        ["agents", "model" | "arm"] | ["agents", "arms", "#"] => match type_of() {
-            Some("planar2") => PLANAR2,
-            Some("planar") => PLANAR,
-            Some("urdf") => URDF,
-            _ => ARM_ANY,
-        },
-        ["agents", "model" | "arm", "links", "#"] | ["agents", "arms", "#", "links", "#"] => {
-            PLANAR_LINK
-        }
-        ["agents", "model" | "arm", "payload"] | ["agents", "arms", "#", "payload"] => PAYLOAD,
+        | ["imperfections", "plant", "arms", "#", "payload"]
+        | ["agents", "model" | "arm", "payload"]
+        | ["agents", "arms", "#", "payload"]
+        | ["leader", "arm", "payload"] => PAYLOAD,
         ["graph"] => GRAPH,
         ["graph", "#"] => GRAPH_PIECE,
         ["graph", "pinning"] | ["graph", "#", "pinning"] => PINNING_RULE,
@@ -199,12 +241,12 @@ pub(crate) fn object_keys(
         {
             graph_generator(generator)
         }
-        ["leader"] => match type_of() {
-            Some("circle") => CIRCLE,
-            Some("constant") => CONSTANT,
-            Some("polynomial") => POLYNOMIAL,
-            Some("sinusoid") => SINUSOID,
-            _ => LEADER_ANY,
+        ["leader"] | ["leader", "drive", "reference"] => curve_keys(type_of()),
+        ["leader", "initial"] => MASTER_INITIAL,
+        ["leader", "drive"] => match type_of() {
+            Some("track") => TRACK,
+            Some("torque") => TORQUE,
+            _ => DRIVE_ANY,
         },
         ["formations", "#"] => FORMATION,
         ["formations", "#", generator] if FORMATION_GENERATORS.contains(generator) => {

@@ -182,6 +182,64 @@ pub enum LeaderSpec {
         /// offset_k (rad, default 0).
         offset: Vec<f64>,
     },
+    /// A master arm (the paper's remark after Corollary 2): x0 = q0, v0 = q̇0 of a manipulator
+    /// with the team's joint count, driven by `drive`.
+    Arm {
+        /// The master's arm.
+        arm: Box<ArmSpec>,
+        /// Its state at t = 0.
+        initial: MasterInitialSpec,
+        /// What drives it.
+        drive: DriveSpec,
+    },
+}
+
+/// `leader.initial` of a master arm: (q0, q̇0) at t = 0.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct MasterInitialSpec {
+    /// q0(0) (rad, m entries).
+    pub q: Vec<f64>,
+    /// q̇0(0) (rad/s, m entries; default 0).
+    pub qd: Vec<f64>,
+}
+
+/// `leader.drive` of a master arm, tagged by `type`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(tag = "type", rename_all = "kebab-case")]
+pub enum DriveSpec {
+    /// Computed-torque tracking of an analytic leader.
+    Track {
+        /// The leader tracked (an analytic one: circle, constant, polynomial, sinusoid).
+        reference: Box<LeaderSpec>,
+        /// kp (1/s², > 0).
+        kp: f64,
+        /// kd (1/s, > 0).
+        kd: f64,
+        /// When τ0 is evaluated (default continuous).
+        servo: mms_core::Servo,
+    },
+    /// τ0(t) = offset + amplitude ⊙ sin(2π f t + phase), open loop.
+    Torque {
+        /// N·m, m entries (default 0).
+        offset: Vec<f64>,
+        /// N·m, m entries.
+        amplitude: Vec<f64>,
+        /// f (Hz).
+        frequency: f64,
+        /// rad, m entries (default 0).
+        phase: Vec<f64>,
+        /// When τ0 is evaluated (default continuous).
+        servo: mms_core::Servo,
+    },
+}
+
+impl DriveSpec {
+    /// The servo.
+    pub fn servo(&self) -> mms_core::Servo {
+        match self {
+            DriveSpec::Track { servo, .. } | DriveSpec::Torque { servo, .. } => *servo,
+        }
+    }
 }
 
 /// One formation F_s and the end of its dwell interval.

@@ -31,7 +31,7 @@ pub(crate) fn scenario(value: &Value, base: &Path) -> Result<Scenario> {
     let agents = agents(&top.req("agents")?, base)?;
     let (n, m) = (agents.count, agents.joints());
     let graph = graph(&top.req("graph")?, n)?;
-    let leader = leader(&top.req("leader")?, m)?;
+    let leader = leader(&top.req("leader")?, m, base)?;
     let formations = formations(&top.req("formations")?, n, m)?;
     let controller = controller(&top.req("controller")?)?;
     let simulation = simulation(&top.req("simulation")?)?;
@@ -381,9 +381,18 @@ fn explicit_edges(edges_node: &Node<'_>, n: usize) -> Result<Vec<EdgeSpec>> {
     Ok(edges)
 }
 
-fn leader(node: &Node<'_>, m: usize) -> Result<LeaderSpec> {
+fn leader(node: &Node<'_>, m: usize, base: &Path) -> Result<LeaderSpec> {
     let obj = node.map()?;
-    let kind = obj.req("type")?.variant(schema::LEADER_TYPES)?;
+    if obj.req("type")?.variant(schema::LEADER_TYPES)? == "arm" {
+        return master(node, m, base);
+    }
+    curve(node, m)
+}
+
+/// An analytic leader (`leader`, or a master's `drive.reference`).
+fn curve(node: &Node<'_>, m: usize) -> Result<LeaderSpec> {
+    let obj = node.map()?;
+    let kind = obj.req("type")?.variant(schema::CURVE_TYPES)?;
     let optional = |key: &str| -> Result<Vec<f64>> {
         match obj.opt(key) {
             Some(v) => v.coordinates(m),
@@ -445,6 +454,78 @@ fn leader(node: &Node<'_>, m: usize) -> Result<LeaderSpec> {
             }
         }
         other => return Err(unhandled(node, other)),
+    })
+}
+
+/// `leader` of type `arm`: a master arm with the team's m joints, its state at t = 0 and
+/// its drive.
+fn master(node: &Node<'_>, m: usize, base: &Path) -> Result<LeaderSpec> {
+    let obj = node.object(schema::MASTER)?;
+    let arm_node = obj.req("arm")?;
+    let arm = arm(&arm_node, base)?;
+    if arm.joints() != m {
+        return Err(arm_node.inconsistent(format!(
+            "the master arm has {} joints, the team's arms have {m}: a master leads in the agents' joint space",
+            arm.joints()
+        )));
+    }
+    let initial_node = obj.req("initial")?;
+    let init = initial_node.object(schema::MASTER_INITIAL)?;
+    let initial = MasterInitialSpec {
+        q: init.req("q")?.coordinates(m)?,
+        qd: match init.opt("qd") {
+            Some(v) => v.coordinates(m)?,
+            None => vec![0.0; m],
+        },
+    };
+    let drive_node = obj.req("drive")?;
+    let d = drive_node.map()?;
+    let servo = match d.opt("servo") {
+        Some(s) => match s.variant(schema::SERVOS)? {
+            "sampled" => mms_core::Servo::Sampled,
+            _ => mms_core::Servo::Continuous,
+        },
+        None => mms_core::Servo::Continuous,
+    };
+    let drive = match d.req("type")?.variant(schema::DRIVE_TYPES)? {
+        "track" => {
+            d.only(schema::TRACK)?;
+            let reference = d.req("reference")?;
+            let kind = reference.map()?.req("type")?;
+            if kind.string()? == "arm" {
+                return Err(kind.inconsistent(
+                    "a master tracks an analytic leader (circle, constant, polynomial or sinusoid), not another arm",
+                ));
+            }
+            DriveSpec::Track {
+                reference: Box::new(curve(&reference, m)?),
+                kp: d.req("kp")?.positive()?,
+                kd: d.req("kd")?.positive()?,
+                servo,
+            }
+        }
+        "torque" => {
+            d.only(schema::TORQUE)?;
+            let optional = |key: &str| -> Result<Vec<f64>> {
+                match d.opt(key) {
+                    Some(v) => v.coordinates(m),
+                    None => Ok(vec![0.0; m]),
+                }
+            };
+            DriveSpec::Torque {
+                offset: optional("offset")?,
+                amplitude: d.req("amplitude")?.coordinates(m)?,
+                frequency: d.req("frequency")?.non_negative()?,
+                phase: optional("phase")?,
+                servo,
+            }
+        }
+        other => return Err(unhandled(&drive_node, other)),
+    };
+    Ok(LeaderSpec::Arm {
+        arm: Box::new(arm),
+        initial,
+        drive,
     })
 }
 

@@ -72,6 +72,35 @@ impl fmt::Display for Warning {
     }
 }
 
+/// A master arm's A2 before the run, where it can only be estimated: its reference's jerk
+/// against β, a start off the reference, a sampled servo (the run measures the real one).
+fn master_warnings(master: &crate::MasterFacts, beta: f64, reference: f64) -> Vec<Warning> {
+    let mut out = Vec::new();
+    let a2 = |message: String| Warning {
+        assumption: Assumption::A2,
+        message: format!("{message} (an estimate before the run; every run measures it)"),
+    };
+    if reference.is_finite() && beta <= reference {
+        out.push(a2(format!(
+            "beta = {} is not above the master's reference's sup|jerk| = {}",
+            num(beta),
+            num(reference)
+        )));
+    }
+    if let Some(off) = master.reference_offset.filter(|&d| d > 1e-9) {
+        out.push(a2(format!(
+            "the master starts {} off its reference: its jerk while it closes the gap is far above the reference's",
+            num(off)
+        )));
+    }
+    if master.servo == "sampled" {
+        out.push(a2(
+            "the master's torque is sampled and held over each period: a0 jumps at every t_k, and the sampled jerk can reach beta".to_owned(),
+        ));
+    }
+    out
+}
+
 /// Relative tolerance of the α2 = 2α1/(α1 + 1) check.
 const ALPHA2_TOLERANCE: f64 = 1e-12;
 
@@ -95,7 +124,9 @@ impl Scenario {
             }
         }
         let (beta, jerk) = (self.controller.beta, self.jerk_sup());
-        if beta.partial_cmp(&jerk) != Some(core::cmp::Ordering::Greater) {
+        if let Some(master) = self.master_facts() {
+            out.extend(master_warnings(&master, beta, jerk));
+        } else if beta.partial_cmp(&jerk) != Some(core::cmp::Ordering::Greater) {
             out.push(Warning {
                 assumption: Assumption::A2,
                 message: format!(

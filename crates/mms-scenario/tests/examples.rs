@@ -45,7 +45,7 @@ fn every_example_loads_round_trips_and_builds() {
 }
 
 #[test]
-fn only_the_corollary1_and_robustness_examples_warn() {
+fn only_the_corollary1_robustness_and_sampled_master_examples_warn() {
     for path in examples() {
         let s = Scenario::from_path(&path).expect("loads");
         let warnings = s.warnings();
@@ -57,6 +57,12 @@ fn only_the_corollary1_and_robustness_examples_warn() {
                 "A1: agents [1] cannot be reached from the leader in graph interval 0"
             );
             assert_eq!(s.facts().worst_estimator_bound, None);
+        } else if s.name == "master-slave-sampled" {
+            // Its servo is sampled: the estimate before the run says A2 may break (the sweep
+            // measures that it does).
+            assert_eq!(warnings.len(), 1, "{warnings:?}");
+            assert_eq!(warnings[0].assumption, Assumption::A2);
+            assert!(warnings[0].message.contains("sampled"), "{warnings:?}");
         } else if s.imperfections.is_some() {
             // The robustness studies break the ideal plant or network on purpose, and say so;
             // never A1 or A2.

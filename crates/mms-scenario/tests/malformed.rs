@@ -63,6 +63,24 @@ fn polynomial_leader(coefficients: Value) -> Value {
     )
 }
 
+/// A master arm (the paper's) tracking the paper's circle, with `edit` applied to it.
+fn master(edit: impl FnOnce(&mut Value)) -> Value {
+    let arm = paper()["agents"]["model"].clone();
+    let mut leader = json!({
+        "type": "arm",
+        "arm": arm,
+        "initial": {"q": [30, 0], "qd": [0, 4.71238898038469]},
+        "drive": {
+            "type": "track",
+            "reference": {"type": "circle", "radius": 30, "omega": 0.15707963267948966},
+            "kp": 100,
+            "kd": 20
+        }
+    });
+    edit(&mut leader);
+    set("/leader", leader)
+}
+
 #[rustfmt::skip]
 fn cases() -> Vec<(Value, &'static str, &'static str)> {
     let offsets0 = json!([[1.5, 1.7320508075688772], [2, 0], [1, -1.7320508075688772],
@@ -107,7 +125,7 @@ fn cases() -> Vec<(Value, &'static str, &'static str)> {
         (set("/formations", json!({})), "formations", "formations: expected an array, got an object"),
         (set("/formations", json!([])), "formations", "formations: expected at least 1 formation piece, got 0"),
         (set("/formations/0/eta", json!([])), "formations[0]", "formations[0]: unknown field \"eta\", expected one of until, offsets, polygon, line, grid"),
-        (set("/leader/type", json!("square")), "leader.type", "leader.type: unknown value \"square\", expected one of circle, constant, polynomial, sinusoid"),
+        (set("/leader/type", json!("square")), "leader.type", "leader.type: unknown value \"square\", expected one of circle, constant, polynomial, sinusoid, arm"),
         (set("/leader/position", json!([0, 0])), "leader", "leader: unknown field \"position\", expected one of type, radius, omega, center, joints"),
         (set("/leader/center", json!([1, 2, 3])), "leader.center", "leader.center: expected 2 coordinates, got 3"),
         (set("/leader/radius", json!(-30)), "leader.radius", "leader.radius: must be >= 0, got -30"),
@@ -116,6 +134,17 @@ fn cases() -> Vec<(Value, &'static str, &'static str)> {
         (polynomial_leader(json!([[0, 1]])), "leader.coefficients", "leader.coefficients: expected 2 axes (joints of the model), got 1"),
         (set("/leader", json!({"type": "sinusoid", "amplitude": [1, 1], "omega": [1]})), "leader.omega", "leader.omega: expected 2 coordinates, got 1"),
         (set("/leader", json!({"type": "constant"})), "leader", "leader: missing field \"position\""),
+        (master(|l| l["arm"] = json!({"type": "planar", "links": [{"length": 1, "mass": 1, "com": 0.5, "inertia": 0.1}]})), "leader.arm", "leader.arm: the master arm has 1 joints, the team's arms have 2: a master leads in the agents' joint space"),
+        (master(|l| l["initial"]["q"] = json!([30])), "leader.initial.q", "leader.initial.q: expected 2 coordinates, got 1"),
+        (master(|l| { l["initial"].as_object_mut().unwrap().remove("q"); }), "leader.initial", "leader.initial: missing field \"q\""),
+        (master(|l| l["drive"]["reference"] = json!({"type": "arm"})), "leader.drive.reference.type", "leader.drive.reference.type: a master tracks an analytic leader (circle, constant, polynomial or sinusoid), not another arm"),
+        (master(|l| l["drive"]["kp"] = json!(0)), "leader.drive.kp", "leader.drive.kp: must be > 0, got 0"),
+        (master(|l| l["drive"]["servo"] = json!("fast")), "leader.drive.servo", "leader.drive.servo: unknown value \"fast\", expected one of continuous, sampled"),
+        (master(|l| l["drive"]["type"] = json!("push")), "leader.drive.type", "leader.drive.type: unknown value \"push\", expected one of track, torque"),
+        (master(|l| l["drive"] = json!({"type": "torque", "amplitude": [1, 2], "frequency": 1, "kp": 3})), "leader.drive", "leader.drive: unknown field \"kp\", expected one of type, offset, amplitude, frequency, phase, servo"),
+        (master(|l| l["drive"] = json!({"type": "torque", "amplitude": [1], "frequency": 1})), "leader.drive.amplitude", "leader.drive.amplitude: expected 2 coordinates, got 1"),
+        (master(|l| l["drive"] = json!({"type": "torque", "amplitude": [1, 2], "frequency": -1})), "leader.drive.frequency", "leader.drive.frequency: must be >= 0, got -1"),
+        (master(|l| l["speed"] = json!(1)), "leader", "leader: unknown field \"speed\", expected one of type, arm, initial, drive"),
         (set("/controller/phi/type", json!("cubic")), "controller.phi.type", "controller.phi.type: unknown value \"cubic\", expected one of linear, tanh, sat"),
         (set("/controller/psi/gain", json!(0)), "controller.psi.gain", "controller.psi.gain: must be > 0, got 0"),
         (set("/controller/psi/slope", json!(1)), "controller.psi", "controller.psi: unknown field \"slope\", expected one of type, gain"),

@@ -1,7 +1,17 @@
 """Type stubs of the extension module ``mms._mms`` (re-exported by ``mms``)."""
 
 from os import PathLike
-from typing import Any, ClassVar, Final, Literal, Mapping, Sequence, TypedDict, final
+from typing import (
+    Any,
+    ClassVar,
+    Final,
+    Literal,
+    Mapping,
+    NotRequired,
+    Sequence,
+    TypedDict,
+    final,
+)
 
 from typing_extensions import Self
 
@@ -63,6 +73,7 @@ class _LeaderState(TypedDict):
     velocity: _F64Array
     acceleration: _F64Array
     jerk: _F64Array
+    torque: NotRequired[_F64Array]
 
 class ScenarioError(ValueError):
     """A malformed or inconsistent scenario or initial state."""
@@ -236,6 +247,10 @@ class Trajectory:
         """``{"max": {metric: (intervals,)}, "rms": {...}}``: the max and RMS of each error over
         the last ``settle.window`` seconds of each dwell interval, over the recorded samples
         (every period: the sweep's values for the run); NaN where none."""
+    @property
+    def leader(self) -> dict[str, _F64Array] | None:
+        """A master arm's path at the samples, ``{"q", "qd", "a", "tau"}`` each (K, m);
+        ``None`` for an analytic leader."""
     def animate(
         self,
         path: str | PathLike[str],
@@ -312,6 +327,7 @@ class Simulation:
         *,
         torque: _ArrayLike2 | None = None,
         estimate: _ArrayLike2 | None = None,
+        leader_torque: _ArrayLike1 | None = None,
     ) -> _Errors: ...
     def run(self, until: float | None = None, every: int = 1) -> Trajectory: ...
     def set_state(
