@@ -90,29 +90,55 @@ pub fn integrate_torque_profile<T, A, F, const M: usize>(
         integrator,
         q,
         qd,
-        |since, q, qd| model.forward_dynamics(q, qd, &torque_at(since)),
+        &TorqueProfile { model, torque_at },
         first_acceleration,
         h,
         substeps,
     );
 }
 
-/// The one integrator of the crate: advances (q, q̇) over h = `substeps` · δ with q̈ given
-/// by `acceleration_at(time since the start of the period, q, q̇)` at each stage (the stage
-/// times of [`integrate_torque_profile`]). A torque that depends on the stage's state, such
-/// as a master arm's continuous servo, goes through here.
+/// What drives (q, q̇) over a period: q̈ at a stage's time since the start of the period and
+/// its (q, q̇).
+pub trait AccelerationLaw<T: Real, const M: usize> {
+    /// q̈ at `since` seconds into the period, at (q, q̇).
+    fn acceleration(&self, since: f64, q: &Vector<T, M>, qd: &Vector<T, M>) -> Vector<T, M>;
+}
+
+/// An arm's forward dynamics under a torque that depends on time only.
+struct TorqueProfile<'a, A: ?Sized, F> {
+    model: &'a A,
+    torque_at: F,
+}
+
+impl<T, A, F, const M: usize> AccelerationLaw<T, M> for TorqueProfile<'_, A, F>
+where
+    T: Real,
+    A: Manipulator<T, M> + ?Sized,
+    F: Fn(f64) -> Vector<T, M>,
+{
+    // Inlined into the stages like the forward dynamics it calls: the kernels' one period
+    // is compiled as one body.
+    #[inline(always)]
+    fn acceleration(&self, since: f64, q: &Vector<T, M>, qd: &Vector<T, M>) -> Vector<T, M> {
+        self.model.forward_dynamics(q, qd, &(self.torque_at)(since))
+    }
+}
+
+/// The one integrator of the crate: advances (q, q̇) over h = `substeps` · δ with q̈ from
+/// `law` at each stage (the stage times of [`integrate_torque_profile`]). A torque that
+/// depends on the stage's state, such as a master arm's continuous servo, goes through here.
 #[inline(always)]
-pub fn integrate_accelerations<T, F, const M: usize>(
+pub fn integrate_accelerations<T, L, const M: usize>(
     integrator: Integrator,
     q: &mut Vector<T, M>,
     qd: &mut Vector<T, M>,
-    acceleration_at: F,
+    law: &L,
     mut first_acceleration: Option<Vector<T, M>>,
     h: f64,
     substeps: u32,
 ) where
     T: Real,
-    F: Fn(f64, &Vector<T, M>, &Vector<T, M>) -> Vector<T, M>,
+    L: AccelerationLaw<T, M> + ?Sized,
 {
     let delta_s = h / substeps as f64;
     let half_s = delta_s * 0.5;
@@ -126,27 +152,27 @@ pub fn integrate_accelerations<T, F, const M: usize>(
                 let (q0, v0) = (*q, *qd);
                 let a1 = first_acceleration
                     .take()
-                    .unwrap_or_else(|| acceleration_at(start, &q0, &v0));
+                    .unwrap_or_else(|| law.acceleration(start, &q0, &v0));
                 let (q2, v2) = (q0 + v0 * half, v0 + a1 * half);
-                let a2 = acceleration_at(start + half_s, &q2, &v2);
+                let a2 = law.acceleration(start + half_s, &q2, &v2);
                 let (q3, v3) = (q0 + v2 * half, v0 + a2 * half);
-                let a3 = acceleration_at(start + half_s, &q3, &v3);
+                let a3 = law.acceleration(start + half_s, &q3, &v3);
                 let (q4, v4) = (q0 + v3 * delta, v0 + a3 * delta);
-                let a4 = acceleration_at(start + delta_s, &q4, &v4);
+                let a4 = law.acceleration(start + delta_s, &q4, &v4);
                 *q = q0 + (v0 + v2 * two + v3 * two + v4) * sixth;
                 *qd = v0 + (a1 + a2 * two + a3 * two + a4) * sixth;
             }
             Integrator::SemiImplicitEuler => {
                 let acc = first_acceleration
                     .take()
-                    .unwrap_or_else(|| acceleration_at(start, q, qd));
+                    .unwrap_or_else(|| law.acceleration(start, q, qd));
                 *qd += acc * delta;
                 *q += *qd * delta;
             }
             Integrator::Euler => {
                 let acc = first_acceleration
                     .take()
-                    .unwrap_or_else(|| acceleration_at(start, q, qd));
+                    .unwrap_or_else(|| law.acceleration(start, q, qd));
                 *q += *qd * delta;
                 *qd += acc * delta;
             }

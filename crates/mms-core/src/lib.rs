@@ -74,8 +74,8 @@ pub use initial::{
     uniform_fill_values,
 };
 pub use integrator::{
-    Integrator, integrate_accelerations, integrate_held_torque, integrate_held_torque_from,
-    integrate_torque_profile,
+    AccelerationLaw, Integrator, integrate_accelerations, integrate_held_torque,
+    integrate_held_torque_from, integrate_torque_profile,
 };
 #[cfg(feature = "std")]
 pub use isa::IsaError;

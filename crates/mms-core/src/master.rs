@@ -8,7 +8,7 @@
 //! the path there and it is integrated again as far as it is read.
 
 use crate::Vector;
-use crate::integrator::{integrate_accelerations, integrate_held_torque_from};
+use crate::integrator::{AccelerationLaw, integrate_accelerations, integrate_held_torque_from};
 use crate::leader::{Leader, LeaderState, StandardLeader};
 use crate::model::Manipulator;
 use crate::network::Stepping;
@@ -201,14 +201,15 @@ impl<const M: usize> MasterLeader<M> {
                     s.substeps,
                 );
             } else {
-                let (arm, drive, t0) = (&*self.arm, &self.drive, s.time(j));
+                let servo = ContinuousServo {
+                    master: self,
+                    start: s.time(j),
+                };
                 integrate_accelerations(
                     s.integrator,
                     &mut q,
                     &mut qd,
-                    |since, q, qd| {
-                        arm.forward_dynamics(q, qd, &drive.torque(arm, t0 + since, q, qd))
-                    },
+                    &servo,
                     Some(last.a),
                     s.dt,
                     s.substeps,
@@ -268,6 +269,21 @@ impl<const M: usize> MasterLeader<M> {
             }
         }
         out
+    }
+}
+
+/// The master under its continuous servo over the period starting at `start`: the drive's
+/// torque at each stage's time and state.
+struct ContinuousServo<'a, const M: usize> {
+    master: &'a MasterLeader<M>,
+    start: f64,
+}
+
+impl<const M: usize> AccelerationLaw<f64, M> for ContinuousServo<'_, M> {
+    fn acceleration(&self, since: f64, q: &Vector<f64, M>, qd: &Vector<f64, M>) -> Vector<f64, M> {
+        let arm = &*self.master.arm;
+        let tau = self.master.drive.torque(arm, self.start + since, q, qd);
+        arm.forward_dynamics(q, qd, &tau)
     }
 }
 
