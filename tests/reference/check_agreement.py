@@ -22,11 +22,22 @@ With --imperfections, five more cases on the same scenario and initial state as
   (g) delay 3 periods
   (h) all four at once
 
+Always, four cases with a manipulator as the leader (docs/model.md#master-arm), on the same
+initial state as (a), implicit-local, 5.0 s: besides the final (q, q̇, a), the
+master's (q0, q̇0, a0, τ0) and the five errors at every sample of mms-cli's
+``--out`` trajectory (its ``leader`` object) must agree to the same tolerance:
+
+  (i)   scenarios/master-slave.json (track, continuous servo)
+  (ii)  scenarios/master-slave-sampled.json (track, sampled servo)
+  (iii) master-slave.json with --set leader.drive=<a torque drive> (continuous)
+  (iv)  the same drive, servo sampled, and the master started at rest
+        (--set leader.initial={"q": [30, 0]}, qd left to its default)
+
 The Rust CLI is called as
 
   MMS_CLI simulate SCENARIO --initial INITIAL.json --final FINAL.json \
       --set simulation.duration=D --set simulation.discretization=X \
-      [--set imperfections=JSON]
+      [--set imperfections=JSON] [--set leader.drive=JSON ...] [--out TRAJ.json --every 1]
 
 (the whole object in one override, so it works whether or not the file has the
 key).  Until mms accepts ``imperfections`` these cases fail (mms-cli's error is
@@ -66,28 +77,76 @@ def random_initial(n: int, m: int, seed: int) -> dict:
 
 
 def run_rust(mms: Path, scenario: Path, initial: dict, duration: float,
-             discretization: str, workdir: Path, extra: list[str] = ()) -> dict:
+             discretization: str, workdir: Path, extra: list[str] = (),
+             trajectory: bool = False):
+    """mms-cli's final state; with ``trajectory`` also its --out trajectory
+    (JSON, every period): returns (final, trajectory or None)."""
     init_path = workdir / "initial.json"
     final_path = workdir / "final.json"
+    traj_path = workdir / "traj.json"
     init_path.write_text(json.dumps(initial))
-    if final_path.exists():
-        final_path.unlink()
+    for path in (final_path, traj_path):
+        if path.exists():
+            path.unlink()
     cmd = [str(mms), "simulate", str(scenario),
            "--initial", str(init_path), "--final", str(final_path),
            "--set", f"simulation.duration={duration!r}",
            "--set", f"simulation.discretization={discretization}"]
+    if trajectory:
+        cmd += ["--out", str(traj_path), "--every", "1"]
     for assignment in extra:
         cmd += ["--set", assignment]
     proc = subprocess.run(cmd, capture_output=True, text=True)
     if proc.returncode != 0:
         raise RuntimeError(f"mms-cli exited {proc.returncode}: {shlex.join(cmd)}\n"
                            f"{proc.stderr.strip()}")
-    return json.loads(final_path.read_text())
+    traj = json.loads(traj_path.read_text()) if trajectory else None
+    return json.loads(final_path.read_text()), traj
+
+
+def max_abs_diff(rust, ref) -> tuple[float, str | None]:
+    """max |rust − ref| (inf if mms-cli's values are not finite), or a shape complaint."""
+    r, p = np.asarray(rust, dtype=float), np.asarray(ref, dtype=float)
+    if r.shape != p.shape:
+        return float("inf"), f"shape {r.shape} from mms-cli, {p.shape} from the reference"
+    if not np.all(np.isfinite(r)):
+        return float("inf"), None
+    return float(np.max(np.abs(r - p))), None
+
+
+def compare_master_trajectory(sc, periods: int, traj: dict, tol: float):
+    """The master leader's samples of mms-cli's --out trajectory (its ``leader``
+    object: q, qd, a, tau per sample) against the reference's master_run at
+    t_0 .. t_N.  Returns (ok, {key: max |difference|}, complaints)."""
+    ok, diffs, notes = True, {}, []
+    lead = traj.get("leader")
+    if not isinstance(lead, dict):
+        return False, diffs, ["the --out trajectory has no 'leader' object"]
+    ref = rm.master_run(sc, periods)
+    t_rust = np.asarray(traj.get("t", []), dtype=float)
+    if t_rust.shape != ref["t"].shape or np.max(np.abs(t_rust - ref["t"])) > 1e-12:
+        return False, diffs, [f"trajectory times: {t_rust.shape[0]} samples from mms-cli, "
+                              f"{ref['t'].shape[0]} expected (t_0..t_{periods})"]
+    for key in ("q", "qd", "a", "tau"):
+        if key not in lead:
+            ok = False
+            notes.append(f"leader.{key}: missing from the --out trajectory")
+            continue
+        diffs[key], note = max_abs_diff(lead[key], ref[key])
+        if note:
+            notes.append(f"leader.{key}: {note}")
+        elif diffs[key] > tol:
+            k = int(np.argmax(np.max(np.abs(np.asarray(lead[key]) - ref[key]), axis=-1)))
+            notes.append(f"leader.{key}: largest difference at sample {k} "
+                         f"(t = {float(ref['t'][k])!r}): mms-cli {lead[key][k]}, "
+                         f"reference {ref[key][k].tolist()}")
+        ok &= diffs[key] <= tol
+    return ok, diffs, notes
 
 
 def run_case(name: str, mms: Path, scenario: Path, duration: float,
              discretization: str, seed: int, tol: float, workdir: Path,
-             extra: list[str] = ()) -> bool:
+             extra: list[str] = (), master: bool = False) -> bool:
     spec = json.loads(scenario.read_text())
     spec = rm.apply_set(spec, f"simulation.duration={duration!r}")
     spec = rm.apply_set(spec, f"simulation.discretization={discretization}")
@@ -97,26 +156,51 @@ def run_case(name: str, mms: Path, scenario: Path, duration: float,
     periods = int(round(duration / sc.h))
     initial = random_initial(sc.n, sc.m, seed)
 
-    ref = rm.run(spec, initial, periods)
-    rust = run_rust(mms, scenario, initial, duration, discretization, workdir, extra)
+    if master and sc.master is None:
+        raise ValueError(f"{scenario}: the leader is not an arm")
+    # with a master, the five errors at every sample t_0..t_N as well (docs/model.md#master-arm:
+    # those of t_{k+1} use the master's state and a0 at t_{k+1})
+    errors = [sc.metrics(0.0, sc.with_master(rm.load_state(initial, sc.n, sc.m)))]
+    record = (lambda k, t, st: errors.append(sc.metrics(t, st))) if master else None
+    ref = rm.run(spec, initial, periods, record)
+    rust, traj = run_rust(mms, scenario, initial, duration, discretization, workdir, extra,
+                          trajectory=master)
 
     ok = True
     diffs = {}
+    notes = []
     for key in ("q", "qd", "a"):
-        r, p = np.asarray(rust[key], dtype=float), np.asarray(ref[key], dtype=float)
-        if r.shape != p.shape:
-            print(f"  {key}: shape {r.shape} from mms-cli, {p.shape} from the reference")
+        diffs[key], note = max_abs_diff(rust[key], ref[key])
+        if note:
+            notes.append(f"{key}: {note}")
+            del diffs[key]
             ok = False
             continue
-        diffs[key] = float(np.max(np.abs(r - p))) if np.all(np.isfinite(r)) else float("inf")
         ok &= diffs[key] <= tol
     dt_t = abs(float(rust.get("t", float("nan"))) - ref["t"])
     if not dt_t <= 1e-12:
-        print(f"  t: mms-cli {rust.get('t')!r}, reference {ref['t']!r}")
+        notes.append(f"t: mms-cli {rust.get('t')!r}, reference {ref['t']!r}")
         ok = False
-    verdict = "PASS" if ok else "FAIL"
     shown = ", ".join(f"max|d{k}| = {v:.3e}" for k, v in diffs.items())
+    if master:
+        # the master leader at every sample of the trajectory (docs/model.md#master-arm)
+        ok_l, diffs_l, notes_l = compare_master_trajectory(sc, periods, traj, tol)
+        ok &= ok_l
+        notes += notes_l
+        shown += "; leader " + ", ".join(f"max|d{k}0| = {v:.3e}" for k, v in diffs_l.items())
+        worst = 0.0
+        for metric in rm.METRICS:
+            d, note = max_abs_diff(traj.get("errors", {}).get(metric, []),
+                                   [e[metric] for e in errors])
+            if note:
+                notes.append(f"errors.{metric}: {note}")
+            worst = max(worst, d)
+        ok &= worst <= tol
+        shown += f"; errors max|d| = {worst:.3e}"
+    verdict = "PASS" if ok else "FAIL"
     print(f"{verdict} {name}: {discretization}, {duration} s ({periods} periods): {shown}")
+    for note in notes:
+        print(f"  {note}")
     return ok
 
 
@@ -140,6 +224,35 @@ def imperfection_cases(scenario: Path) -> list[tuple[str, dict]]:
             ("(f) disturbance", {"disturbance": parts["disturbance"]}),
             ("(g) delay", {"delay": parts["delay"]}),
             ("(h) all four", parts)]
+
+
+# Cases (i)-(iv): a master arm as the leader (docs/model.md#master-arm), always run, from the
+# same seeded initial state as (a), implicit-local, 5.0 s; the final (q, q̇, a)
+# and the master's (q0, q̇0, a0, τ0) at every sample of mms-cli's --out
+# trajectory must agree.  The torque drive of (iii)/(iv) replaces
+# master-slave.json's track drive: joint 2's push stays below its largest
+# gravity torque (4.9 N·m), so the arm swings without flipping over
+# (|q̇0| ≤ 11 rad/s, |a0| ≤ 68 rad/s²) and a 1e-12 change of q0(0) grows only
+# to ~5e-11 in 5 s.  A stronger push such as offset (5, 10), amplitude
+# (20, 8) spins the arm chaotically (|q̇0| up to 170 rad/s): there a 1-ulp
+# difference grows ten-fold every 0.2 s and reaches 1e-9 by t ≈ 3.5 s, so two
+# correct implementations cannot be compared to 1e-9 over 5 s.
+TORQUE_DRIVE = {"type": "torque", "offset": [2.0, 1.0], "amplitude": [6.0, 2.0],
+                "frequency": 0.3, "phase": [0.0, 1.0]}
+
+
+def master_cases(scenarios: Path) -> list[tuple[str, Path, list[str]]]:
+    """(label, scenario file, --set overrides) of cases (i)-(iv).  (iv) also
+    starts the master at rest at (30, 0) with ``initial.qd`` left out (its
+    default, zeros)."""
+    slave = scenarios / "master-slave.json"
+    sampled = scenarios / "master-slave-sampled.json"
+    torque = lambda servo: f"leader.drive={json.dumps({**TORQUE_DRIVE, 'servo': servo})}"
+    return [("(i) master, track, continuous", slave, []),
+            ("(ii) master, track, sampled", sampled, []),
+            ("(iii) master, torque, continuous", slave, [torque("continuous")]),
+            ("(iv) master, torque, sampled, from rest", slave,
+             [torque("sampled"), 'leader.initial={"q": [30.0, 0.0]}'])]
 
 
 def main(argv=None) -> int:
@@ -170,8 +283,8 @@ def main(argv=None) -> int:
         print(f"error: scenario not found: {scenario}", file=sys.stderr)
         return 2
 
-    cases = [("(a)", scenario, 5.0, "implicit-local", args.seed, []),
-             ("(b)", scenario, 0.1, "explicit", args.seed, [])]
+    cases = [("(a)", scenario, 5.0, "implicit-local", args.seed, [], False),
+             ("(b)", scenario, 0.1, "explicit", args.seed, [], False)]
     if args.switching:
         sw = Path(args.switching)
         if not sw.is_file():
@@ -180,7 +293,7 @@ def main(argv=None) -> int:
         duration = args.switching_duration
         if duration is None:
             duration = float(json.loads(sw.read_text())["simulation"]["duration"])
-        cases.append(("(c)", sw, duration, "implicit-local", args.seed + 1, []))
+        cases.append(("(c)", sw, duration, "implicit-local", args.seed + 1, [], False))
     if args.imperfections:
         try:
             extra_cases = imperfection_cases(scenario)
@@ -189,14 +302,19 @@ def main(argv=None) -> int:
             return 2
         for label, imp in extra_cases:
             cases.append((label, scenario, 5.0, "implicit-local", args.seed,
-                          [f"imperfections={json.dumps(imp)}"]))
+                          [f"imperfections={json.dumps(imp)}"], False))
+    for label, path, extra in master_cases(REPO / "scenarios"):
+        if not path.is_file():
+            print(f"error: scenario not found: {path}", file=sys.stderr)
+            return 2
+        cases.append((label, path, 5.0, "implicit-local", args.seed, extra, True))
 
     passed = failed = 0
     with tempfile.TemporaryDirectory(prefix="mms-agree-") as tmp:
-        for name, path, duration, disc, seed, extra in cases:
+        for name, path, duration, disc, seed, extra, master in cases:
             try:
                 ok = run_case(name, mms, path, duration, disc, seed, args.tol, Path(tmp),
-                              extra)
+                              extra, master)
             except (RuntimeError, OSError, ValueError, KeyError) as exc:
                 print(f"FAIL {name}: {disc}, {duration} s: {exc}")
                 ok = False

@@ -7,8 +7,20 @@ NumPy only.  Sections of docs/model.md implemented here:
 
 * docs/model.md#agents  -- planar 2-link arm: H(q), C(q, q̇), g(q); forward dynamics
   q̈ = H⁻¹(τ − C q̇ − g) (explicit 2×2 inverse) and inverse dynamics.
-* docs/model.md#leader  -- leaders ``circle``, ``constant``, ``polynomial`` with analytic
-  position, velocity, acceleration and jerk.
+* docs/model.md#leader  -- leaders ``circle``, ``constant``, ``polynomial``, ``sinusoid``
+  with analytic position, velocity, acceleration and jerk.
+* docs/model.md#master-arm -- a manipulator as the leader: ``"leader": {"type": "arm", "arm": ARM,
+  "initial": {"q", "qd" (default zeros)}, "drive": DRIVE}`` (ARM: planar2, the team's
+  m joints).  DRIVE ``track`` (computed torque onto an analytic leader,
+  τ0 = H0 (q̈_r + kd (q̇_r − q̇0) + kp (q_r − q0)) + C0 q̇0 + g0) or ``torque``
+  (τ0 = offset + amplitude ⊙ sin(2π f t + phase)); ``servo`` ``continuous``
+  (default: τ0 at every integrator stage from the stage's time and master state)
+  or ``sampled`` (τ0 of t_k held over the period).  The master (q0, q̇0) is
+  integrated with the agents' scheme and sub-steps, on its own, and travels in
+  ``State.q0``, ``State.qd0``; pinned agents and the errors of t_k use
+  x0 = q0(t_k), v0 = q̇0(t_k), a0(t_k) = H0⁻¹ (τ0(t_k) − C0 q̇0 − g0) at the state
+  of t_k.  ``master_run`` gives the master's samples, ``master_jerk`` its
+  measured jerk ‖a0(t_{k+1}) − a0(t_k)‖ / h per period.
 * docs/model.md#graph-and-pinning  -- undirected weighted graph with pinning, fixed or switching.
 * docs/model.md#formations  -- switching formations.
 * docs/model.md#control-law  -- the distributed estimator-based inverse-dynamics controller
@@ -53,7 +65,8 @@ Command line::
 
 INITIAL.json is {"q": n×m, "qd": n×m, "a": n×m}; FINAL.json is
 {"t": t_N, "q", "qd", "a", "errors": {"formation", "centroid", "velocity",
-"estimator", "tracking"}}, floats written with ``repr`` (round-trip exact).
+"estimator", "tracking"}} and, with a master leader, "leader": {"q", "qd", "a",
+"tau"} at t_N; floats written with ``repr`` (round-trip exact).
 """
 
 from __future__ import annotations
@@ -242,7 +255,33 @@ class PolynomialLeader:
         return self._eval(t, 3)
 
 
-def make_leader(spec: dict):
+class SinusoidLeader:
+    """x0_k(t) = offset_k + A_k sin(ω_k t + φ_k), per axis (docs/scenario.md, leader)."""
+
+    def __init__(self, amplitude, omega, phase=None, offset=None):
+        self.A = np.asarray(amplitude, dtype=float)
+        self.w = np.asarray(omega, dtype=float)
+        m = self.A.shape
+        self.phase = np.zeros(m) if phase is None else np.asarray(phase, dtype=float)
+        self.offset = np.zeros(m) if offset is None else np.asarray(offset, dtype=float)
+        if not (self.A.ndim == 1 and self.w.shape == m and self.phase.shape == m
+                and self.offset.shape == m):
+            raise ValueError("leader (sinusoid): amplitude, omega, phase, offset need "
+                             "the same number of axes")
+
+    def state(self, t: float):
+        arg = self.w * t + self.phase
+        s, c = np.sin(arg), np.cos(arg)
+        return (self.offset + self.A * s, self.A * self.w * c,
+                -self.A * self.w * self.w * s)
+
+    def jerk(self, t: float) -> np.ndarray:
+        return -self.A * self.w ** 3 * np.cos(self.w * t + self.phase)
+
+
+def make_leader(spec: dict, where: str = "leader"):
+    """An analytic leader (docs/model.md#leader).  A leader of type ``arm`` (a
+    master manipulator) is not analytic: ``make_master`` builds it."""
     kind = spec.get("type")
     if kind == "circle":
         return CircleLeader(spec["radius"], spec["omega"], spec.get("center", (0.0, 0.0)))
@@ -250,7 +289,10 @@ def make_leader(spec: dict):
         return ConstantLeader(spec["position"])
     if kind == "polynomial":
         return PolynomialLeader(spec["coefficients"])
-    raise ValueError(f"leader.type: unsupported {kind!r}")
+    if kind == "sinusoid":
+        return SinusoidLeader(spec["amplitude"], spec["omega"], spec.get("phase"),
+                              spec.get("offset"))
+    raise ValueError(f"{where}.type: unsupported {kind!r}")
 
 
 # ---------------------------------------------------------------------------
@@ -420,19 +462,195 @@ def solve_velocity_root(r: np.ndarray, c: np.ndarray, psi: Gain, alpha2: float,
 
 
 # ---------------------------------------------------------------------------
+# docs/model.md#sampled-data-stepping: the fixed-step integrators
+# ---------------------------------------------------------------------------
+
+def integrate(f: Callable, q: np.ndarray, qd: np.ndarray, t0: float, h: float,
+              substeps: int, integrator: str):
+    """Integrate q̈ = f(t, q, q̇) over [t0, t0 + h] in ``substeps`` equal steps
+    δ = h / substeps.  Sub-step j starts at s = t0 + j δ; RK4 evaluates f at
+    s, s + δ/2, s + δ/2, s + δ, the Euler schemes at s.  Used for the agents'
+    plants and for a master arm alike."""
+    dl = h / substeps
+    for j in range(substeps):
+        s = t0 + j * dl
+        if integrator == "rk4":
+            k1q, k1v = qd, f(s, q, qd)
+            k2q, k2v = (qd + 0.5 * dl * k1v,
+                        f(s + 0.5 * dl, q + 0.5 * dl * k1q, qd + 0.5 * dl * k1v))
+            k3q, k3v = (qd + 0.5 * dl * k2v,
+                        f(s + 0.5 * dl, q + 0.5 * dl * k2q, qd + 0.5 * dl * k2v))
+            k4q, k4v = qd + dl * k3v, f(s + dl, q + dl * k3q, qd + dl * k3v)
+            q = q + dl / 6.0 * (k1q + 2.0 * k2q + 2.0 * k3q + k4q)
+            qd = qd + dl / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v)
+        elif integrator == "semi-implicit-euler":
+            qd = qd + dl * f(s, q, qd)
+            q = q + dl * qd
+        else:  # euler: both from the old values
+            q, qd = q + dl * qd, qd + dl * f(s, q, qd)
+    return q, qd
+
+
+# ---------------------------------------------------------------------------
+# docs/model.md#master-arm: a manipulator as the leader (master arm)
+# ---------------------------------------------------------------------------
+
+SERVOS = ("continuous", "sampled")
+
+
+def _vector(x, m: int, where: str) -> np.ndarray:
+    z = np.asarray(x, dtype=float)
+    if z.shape != (m,) or not np.all(np.isfinite(z)):
+        raise ValueError(f"{where}: need {m} finite numbers (one per joint)")
+    return z
+
+
+def _check_keys(spec: dict, allowed: Sequence[str], where: str):
+    if not isinstance(spec, dict):
+        raise ValueError(f"{where}: expected an object")
+    unknown = sorted(set(spec) - set(allowed))
+    if unknown:
+        raise ValueError(f"{where}: unknown key(s) {unknown}, expected one of "
+                         f"{', '.join(allowed)}")
+
+
+@dataclass(frozen=True)
+class TrackDrive:
+    """Computed torque onto an analytic reference (q_r, q̇_r, q̈_r)(t):
+    τ0 = H0(q0) (q̈_r + kd (q̇_r − q̇0) + kp (q_r − q0)) + C0(q0, q̇0) q̇0 + g0(q0)."""
+
+    reference: object
+    kp: float
+    kd: float
+
+    def __call__(self, arm: Planar2, t: float, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+        qr, vr, ar = self.reference.state(t)
+        return arm.inverse(q, qd, ar + self.kd * (vr - qd) + self.kp * (qr - q))
+
+
+@dataclass(frozen=True)
+class TorqueDrive:
+    """Open loop: τ0(t) = offset + amplitude ⊙ sin(2π f t + phase)."""
+
+    offset: np.ndarray
+    amplitude: np.ndarray
+    frequency: float
+    phase: np.ndarray
+
+    def __call__(self, arm: Planar2, t: float, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+        return self.offset + self.amplitude * np.sin(2.0 * math.pi * self.frequency * t
+                                                     + self.phase)
+
+
+class MasterArm:
+    """A manipulator as the leader (docs/model.md#master-arm): H0 q̈0 + C0 q̇0 + g0 = τ0 with
+    x0 = q0, v0 = q̇0 and a0 the forward dynamics at the torque of the drive.
+
+    servo ``continuous``: τ0 is evaluated at every integrator stage from the
+    stage's time and master state; ``sampled``: τ0 is computed at t_k from the
+    state at t_k and held over [t_k, t_{k+1}).  Either way a0(t) at a sampling
+    instant is H0⁻¹ (τ0(t, q0, q̇0) − C0 q̇0 − g0) with τ0 evaluated there.
+    The master is integrated with the agents' scheme and sub-steps, on its own
+    (the agents do not act on it)."""
+
+    def __init__(self, arm: Planar2, q: np.ndarray, qd: np.ndarray, drive, servo: str):
+        self.arm = arm
+        self.q_init = np.asarray(q, dtype=float)
+        self.qd_init = np.asarray(qd, dtype=float)
+        self.drive = drive
+        if servo not in SERVOS:
+            raise ValueError(f"leader.drive.servo: expected one of {', '.join(SERVOS)}, "
+                             f"got {servo!r}")
+        self.servo = servo
+
+    def torque(self, t: float, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+        """τ0 as the drive computes it at time t from the master state (q, q̇)."""
+        return self.drive(self.arm, t, q, qd)
+
+    def acceleration(self, t: float, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+        """a0 = q̈0 at a sampling instant t, τ0 evaluated at (t, q, q̇)."""
+        return self.arm.forward(q, qd, self.torque(t, q, qd))
+
+    def advance(self, t0: float, q: np.ndarray, qd: np.ndarray, h: float, substeps: int,
+                integrator: str):
+        """(q0, q̇0) at t0 + h from (q0, q̇0) at the sampling instant t0."""
+        if self.servo == "sampled":
+            tau = self.torque(t0, q, qd)          # held over the period
+            f = lambda t_, q_, qd_: self.arm.forward(q_, qd_, tau)
+        else:
+            f = lambda t_, q_, qd_: self.arm.forward(q_, qd_, self.torque(t_, q_, qd_))
+        return integrate(f, q, qd, t0, h, substeps, integrator)
+
+
+def make_master(spec: dict, m: int, where: str = "leader") -> MasterArm:
+    """Parse ``{"type": "arm", "arm": ARM, "initial": {"q", "qd"?}, "drive": DRIVE}``
+    (docs/model.md#master-arm).  ARM: planar2 only here; it must have the team's m joints."""
+    _check_keys(spec, ("type", "arm", "initial", "drive"), where)
+    for key in ("arm", "initial", "drive"):
+        if key not in spec:
+            raise ValueError(f"{where}.{key}: missing")
+    arm = make_model(spec["arm"], f"{where}.arm")
+    if arm.dof != m:
+        raise ValueError(f"{where}.arm: has {arm.dof} joints, the team {m}")
+    init = spec["initial"]
+    _check_keys(init, ("q", "qd"), f"{where}.initial")
+    if "q" not in init:
+        raise ValueError(f"{where}.initial.q: missing")
+    q = _vector(init["q"], m, f"{where}.initial.q")
+    qd = _vector(init.get("qd", [0.0] * m), m, f"{where}.initial.qd")
+
+    drive, w = spec["drive"], f"{where}.drive"
+    kind = drive.get("type") if isinstance(drive, dict) else None
+    if kind == "track":
+        _check_keys(drive, ("type", "reference", "kp", "kd", "servo"), w)
+        for key in ("reference", "kp", "kd"):
+            if key not in drive:
+                raise ValueError(f"{w}.{key}: missing")
+        ref = drive["reference"]
+        if not isinstance(ref, dict):
+            raise ValueError(f"{w}.reference: expected an analytic leader object")
+        reference = make_leader(ref, f"{w}.reference")
+        x_r = reference.state(0.0)[0]
+        if x_r.shape != (m,):
+            raise ValueError(f"{w}.reference: has {x_r.shape[0]} axes, the team {m}")
+        kp, kd = _number(drive["kp"], f"{w}.kp"), _number(drive["kd"], f"{w}.kd")
+        if kp <= 0 or kd <= 0:
+            raise ValueError(f"{w}.kp, {w}.kd: must be > 0")
+        law = TrackDrive(reference, kp, kd)
+    elif kind == "torque":
+        _check_keys(drive, ("type", "offset", "amplitude", "frequency", "phase", "servo"), w)
+        for key in ("amplitude", "frequency"):
+            if key not in drive:
+                raise ValueError(f"{w}.{key}: missing")
+        law = TorqueDrive(_vector(drive.get("offset", [0.0] * m), m, f"{w}.offset"),
+                          _vector(drive["amplitude"], m, f"{w}.amplitude"),
+                          _number(drive["frequency"], f"{w}.frequency"),
+                          _vector(drive.get("phase", [0.0] * m), m, f"{w}.phase"))
+    else:
+        raise ValueError(f"{w}.type: expected 'track' or 'torque', got {kind!r}")
+    return MasterArm(arm, q, qd, law, drive.get("servo", "continuous"))
+
+
+# ---------------------------------------------------------------------------
 # Scenario: everything needed to step the closed loop
 # ---------------------------------------------------------------------------
 
 @dataclass
 class State:
-    """Closed-loop state at t_k: joint angles q, rates qd, estimates a; (n, m)."""
+    """Closed-loop state at t_k: joint angles q, rates qd, estimates a; (n, m).
+
+    With a master arm as the leader (docs/model.md#master-arm) also the master's q0, q̇0, (m,):
+    None means "not set yet", i.e. the scenario's leader.initial at t = 0."""
 
     q: np.ndarray
     qd: np.ndarray
     a: np.ndarray
+    q0: np.ndarray | None = None
+    qd0: np.ndarray | None = None
 
     def copy(self) -> "State":
-        return State(self.q.copy(), self.qd.copy(), self.a.copy())
+        cp = lambda z: None if z is None else z.copy()
+        return State(self.q.copy(), self.qd.copy(), self.a.copy(), cp(self.q0), cp(self.qd0))
 
 
 @dataclass(frozen=True)
@@ -512,12 +730,7 @@ class Imperfections:
         where = "imperfections"
         if spec is None:
             return cls()
-        if not isinstance(spec, dict):
-            raise ValueError(f"{where}: expected an object")
-        unknown = sorted(set(spec) - set(IMPERFECTION_KEYS))
-        if unknown:
-            raise ValueError(f"{where}: unknown key(s) {unknown}, expected one of "
-                             f"{', '.join(IMPERFECTION_KEYS)}")
+        _check_keys(spec, IMPERFECTION_KEYS, where)
         out = cls()
 
         plant = spec.get("plant")
@@ -600,7 +813,11 @@ class Scenario:
         # the nominal arm, the controller's model (docs/scenario.md, agents)
         self.model = make_arms(agents, self.n, "agents")
         self.m = self.model.dof
-        self.leader = make_leader(spec["leader"])
+        lead = spec["leader"]
+        if isinstance(lead, dict) and lead.get("type") == "arm":
+            self.leader = make_master(lead, self.m)        # docs/model.md#master-arm
+        else:
+            self.leader = make_leader(lead)
 
         graph = spec["graph"]
         if isinstance(graph, dict):
@@ -643,6 +860,40 @@ class Scenario:
         # the true arm the plant integrates: the nominal one unless given
         self.plant = self.imperfections.plant or self.model
 
+    @property
+    def master(self) -> MasterArm | None:
+        """The master arm if the leader is one (docs/model.md#master-arm), else None."""
+        return self.leader if isinstance(self.leader, MasterArm) else None
+
+    def with_master(self, st: State) -> State:
+        """st with the master's initial state filled in if it has none (t = 0)."""
+        if self.master is None or st.q0 is not None:
+            return st
+        return State(st.q, st.qd, st.a, self.master.q_init.copy(), self.master.qd_init.copy())
+
+    def leader_state(self, t: float, st: State | None = None):
+        """(x0, v0, a0) at the sampling instant t: the analytic leader's, or the
+        master's (q0, q̇0, a0) carried by st (docs/model.md#master-arm)."""
+        master = self.master
+        if master is None:
+            return self.leader.state(t)
+        if st is None or st.q0 is None:
+            if t != 0.0:
+                raise ValueError("a master leader's state at t > 0 must come with the State")
+            q0, qd0 = master.q_init, master.qd_init
+        else:
+            q0, qd0 = st.q0, st.qd0
+        return q0, qd0, master.acceleration(t, q0, qd0)
+
+    def advance_master(self, k: int, st: State):
+        """The master's (q0, q̇0) at t_{k+1} from st at t_k (None, None without one)."""
+        master = self.master
+        if master is None:
+            return None, None
+        st = self.with_master(st)
+        return master.advance(self.time(k), st.q0, st.qd0, self.h, self.substeps,
+                              self.integrator)
+
     # -- time ---------------------------------------------------------------
 
     def time(self, k: int) -> float:
@@ -662,10 +913,11 @@ class Scenario:
         """(s_q, s_v, s_a), each (n, m), with graph, formation, leader at t.
 
         Agent i's own terms use st and the formation at t; its neighbours' use
-        the packets ``nbr`` (default: the current ones, no delay)."""
+        the packets ``nbr`` (default: the current ones, no delay).  A master
+        leader's (x0, v0, a0) = (q0, q̇0, a0) of st (docs/model.md#master-arm)."""
         topo = self.graph.at(t, self.h)
         eta = self.formations.at(t, self.h)
-        x0, v0, a0 = self.leader.state(t)
+        x0, v0, a0 = self.leader_state(t, st)
         W, p = topo.W, topo.p[:, None]
         if nbr is None:
             nbr = Packet(st.q, st.qd, st.a, eta)
@@ -724,31 +976,15 @@ class Scenario:
             f = lambda t_, q_, qd_: self.plant.forward(q_, qd_, tau)
         else:
             f = lambda t_, q_, qd_: self.plant.forward(q_, qd_, tau + dist(t_, n))
-        dl = self.h / self.substeps
-        for j in range(self.substeps):
-            s = t0 + j * dl
-            if self.integrator == "rk4":
-                k1q, k1v = qd, f(s, q, qd)
-                k2q, k2v = (qd + 0.5 * dl * k1v,
-                            f(s + 0.5 * dl, q + 0.5 * dl * k1q, qd + 0.5 * dl * k1v))
-                k3q, k3v = (qd + 0.5 * dl * k2v,
-                            f(s + 0.5 * dl, q + 0.5 * dl * k2q, qd + 0.5 * dl * k2v))
-                k4q, k4v = qd + dl * k3v, f(s + dl, q + dl * k3q, qd + dl * k3v)
-                q = q + dl / 6.0 * (k1q + 2.0 * k2q + 2.0 * k3q + k4q)
-                qd = qd + dl / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v)
-            elif self.integrator == "semi-implicit-euler":
-                qd = qd + dl * f(s, q, qd)
-                q = q + dl * qd
-            else:  # euler: both from the old values
-                q, qd = q + dl * qd, qd + dl * f(s, q, qd)
-        return q, qd
+        return integrate(f, q, qd, t0, self.h, self.substeps, self.integrator)
 
     def step(self, k: int, st: State, nbr: Packet | None = None) -> State:
         """Advance the closed loop from t_k to t_{k+1}; ``nbr`` are the
         neighbours' packets in use at t_k (default: current, no delay)."""
         tau, a_next = self.control(k, st, nbr)
         q, qd = self.integrate_plant(st.q, st.qd, self.applied_torque(tau), self.time(k))
-        return State(q, qd, a_next)
+        q0, qd0 = self.advance_master(k, st)
+        return State(q, qd, a_next, q0, qd0)
 
     def simulate(self, st: State, periods: int,
                  record: Callable[[int, float, State], None] | None = None) -> State:
@@ -759,8 +995,9 @@ class Scenario:
         t_k) and sends it into the network; the packets delivered at t_k are
         those sampled at t_max(k−d, 0); the law runs with the agent's own
         current values and the delivered neighbours' packets; the plant gets
-        the clipped torque."""
-        st = st.copy()
+        the clipped torque.  A master leader (docs/model.md#master-arm) is integrated alongside,
+        from its leader.initial unless st carries its state."""
+        st = self.with_master(st.copy())
         line = DelayLine(self.imperfections.delay)
         for k in range(periods):
             nbr = line.push(self.packet(self.time(k), st))
@@ -774,7 +1011,7 @@ class Scenario:
     def metrics(self, t: float, st: State) -> dict:
         """The five errors at t, with the formation in force at t."""
         eta = self.formations.at(t, self.h)
-        x0, v0, a0 = self.leader.state(t)
+        x0, v0, a0 = self.leader_state(t, st)
         e = st.q - eta
         norm = lambda z: np.linalg.norm(z, axis=-1)
         return {
@@ -784,6 +1021,44 @@ class Scenario:
             "estimator": float(np.max(norm(st.a - a0))),
             "tracking": float(np.max(norm(e - x0))),
         }
+
+
+# ---------------------------------------------------------------------------
+# docs/model.md#master-arm: the master's own trajectory and its measured jerk
+# ---------------------------------------------------------------------------
+
+def master_run(sc: Scenario, periods: int) -> dict:
+    """The master leader alone over ``periods`` periods from leader.initial
+    (it does not depend on the agents): arrays over the sampling instants
+    k = 0..periods of t_k, q0, q̇0, a0 and τ0 (the torque evaluated at t_k
+    from the state at t_k; for a sampled servo the one held from t_k on)."""
+    master = sc.master
+    if master is None:
+        raise ValueError("master_run: the scenario's leader is not an arm")
+    q, qd = master.q_init.copy(), master.qd_init.copy()
+    out = {key: [] for key in ("t", "q", "qd", "a", "tau")}
+    for k in range(periods + 1):
+        t = sc.time(k)
+        tau = master.torque(t, q, qd)
+        out["t"].append(t)
+        out["q"].append(q)
+        out["qd"].append(qd)
+        out["tau"].append(tau)
+        out["a"].append(master.arm.forward(q, qd, tau))
+        if k < periods:
+            q, qd = master.advance(t, q, qd, sc.h, sc.substeps, sc.integrator)
+    return {key: np.array(v) for key, v in out.items()}
+
+
+def master_jerk(sc: Scenario, periods: int | None = None, traj: dict | None = None):
+    """The master's measured jerk per period, docs/model.md#master-arm: for k = 0..N−1,
+    j_k = ‖a0(t_{k+1}) − a0(t_k)‖ / h.  Returns (t_k, j_k) as arrays;
+    max_k j_k is the value reported against β.  ``traj``: a master_run result
+    to reuse."""
+    if traj is None:
+        traj = master_run(sc, sc.default_periods() if periods is None else periods)
+    jerk = np.linalg.norm(np.diff(traj["a"], axis=0), axis=-1) / sc.h
+    return traj["t"][:-1], jerk
 
 
 # ---------------------------------------------------------------------------
@@ -826,15 +1101,22 @@ def load_state(obj: dict, n: int, m: int) -> State:
     return State(*arrays)
 
 
-def run(spec: dict, initial: dict, periods: int | None = None) -> dict:
-    """Simulate and return the FINAL.json object."""
+def run(spec: dict, initial: dict, periods: int | None = None,
+        record: Callable[[int, float, State], None] | None = None) -> dict:
+    """Simulate and return the FINAL.json object (with a master leader also
+    its final "leader": {q, qd, a, tau}).  ``record`` as for Scenario.simulate."""
     sc = Scenario(spec)
     st = load_state(initial, sc.n, sc.m)
     N = sc.default_periods() if periods is None else int(periods)
-    st = sc.simulate(st, N)
+    st = sc.simulate(st, N, record)
     t = sc.time(N)
-    return {"t": t, "q": st.q.tolist(), "qd": st.qd.tolist(), "a": st.a.tolist(),
-            "errors": sc.metrics(t, st)}
+    out = {"t": t, "q": st.q.tolist(), "qd": st.qd.tolist(), "a": st.a.tolist(),
+           "errors": sc.metrics(t, st)}
+    if sc.master is not None:
+        x0, v0, a0 = sc.leader_state(t, st)
+        out["leader"] = {"q": x0.tolist(), "qd": v0.tolist(), "a": a0.tolist(),
+                         "tau": sc.master.torque(t, x0, v0).tolist()}
+    return out
 
 
 def main(argv=None) -> int:

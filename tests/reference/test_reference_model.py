@@ -109,6 +109,8 @@ LEADERS = [
     {"type": "circle", "radius": 2.0, "omega": -1.3, "center": [0.5, -1.0]},
     {"type": "constant", "position": [1.0, -2.0]},
     {"type": "polynomial", "coefficients": [[1.0, 0.5, -0.25, 0.125], [0.0, 2.0]]},
+    {"type": "sinusoid", "amplitude": [10.0, 5.0], "omega": [0.2, 0.3],
+     "phase": [0.0, 0.5 * math.pi], "offset": [0.0, 1.0]},
 ]
 
 
@@ -592,3 +594,318 @@ def test_neutral_random_imperfections_are_the_ideal_run():
 def test_bad_imperfections_are_errors(imp, match):
     with pytest.raises(ValueError, match=match):
         rm.Scenario(implicit_paper(imp))
+
+
+# --- a manipulator as the leader (master arm, docs/model.md#master-arm) ------------------------------
+
+R_CIRCLE, W_CIRCLE = 30.0, 0.05 * math.pi
+CIRCLE = {"type": "circle", "radius": R_CIRCLE, "omega": W_CIRCLE}
+
+# scenarios/master-slave.json, written out: the paper team led by a planar2 master with
+# the paper's arm, started on the circle (q0 = (30, 0), q̇0 = (0, 1.5π)), tracking it by
+# computed torque (kp = 100, kd = 20), servo continuous, implicit-local
+MASTER_SLAVE = copy.deepcopy(PAPER)
+MASTER_SLAVE["leader"] = {
+    "type": "arm", "arm": PAPER["agents"]["model"],
+    "initial": {"q": [30.0, 0.0], "qd": [0.0, R_CIRCLE * W_CIRCLE]},
+    "drive": {"type": "track", "reference": CIRCLE, "kp": 100.0, "kd": 20.0,
+              "servo": "continuous"},
+}
+MASTER_SLAVE["simulation"]["discretization"] = "implicit-local"
+
+
+def master_spec(*assignments):
+    spec = MASTER_SLAVE
+    for a in assignments:
+        spec = rm.apply_set(spec, a)
+    return spec
+
+
+def circle_along(t):
+    """The circle's (x, v, a) at the instants t, each (len(t), 2)."""
+    L = rm.make_leader(CIRCLE)
+    return tuple(np.array(z) for z in zip(*(L.state(x) for x in t)))
+
+
+def test_master_slave_scenario_file_is_the_check_case():
+    # the repository's scenario is the one written out here (skipped without it)
+    path = os.path.join(os.path.dirname(rm.__file__), "..", "..", "scenarios",
+                        "master-slave.json")
+    if not os.path.exists(path):
+        pytest.skip("scenarios/master-slave.json not present")
+    with open(path) as fh:
+        leader = json.load(fh)["leader"]
+    assert leader["initial"]["q"] == [30.0, 0.0]
+    assert leader["initial"]["qd"][1] == pytest.approx(1.5 * math.pi, rel=1e-15)
+    drive = leader["drive"]
+    assert (drive["type"], drive["kp"], drive["kd"], drive.get("servo", "continuous")) == \
+        ("track", 100.0, 20.0, "continuous")
+    assert drive["reference"]["radius"] == 30.0
+    assert drive["reference"]["omega"] == pytest.approx(W_CIRCLE, rel=1e-15)
+    assert leader["arm"] == pytest.approx(PAPER["agents"]["model"])
+
+
+def test_master_parsing_and_defaults():
+    sc = rm.Scenario(MASTER_SLAVE)
+    assert sc.master is sc.leader and sc.master.servo == "continuous"
+    assert sc.master.arm == ARM
+    assert isinstance(sc.master.drive, rm.TrackDrive)
+    # qd and servo default to zeros and "continuous"; offset and phase to zeros
+    spec = master_spec('leader.initial={"q": [1.0, 2.0]}',
+                       'leader.drive={"type": "torque", "amplitude": [1, 2], "frequency": 0.5}')
+    sc = rm.Scenario(spec)
+    assert np.array_equal(sc.master.qd_init, [0.0, 0.0])
+    assert sc.master.servo == "continuous"
+    drive = sc.master.drive
+    assert isinstance(drive, rm.TorqueDrive)
+    assert np.array_equal(drive.offset, [0, 0]) and np.array_equal(drive.phase, [0, 0])
+    # an analytic leader is not a master
+    assert rm.Scenario(PAPER).master is None
+
+
+@pytest.mark.parametrize("assignment,match", [
+    ('leader.drive.servo="held"', "servo"),
+    ('leader.drive.type="pid"', "track.*torque"),
+    ("leader.drive.kp=0", "kp"),
+    ('leader.drive.reference={"type": "constant", "position": [1, 2, 3]}', "axes"),
+    ('leader.drive.reference={"type": "arm"}', "unsupported"),
+    ('leader.initial={"q": [1, 2, 3]}', "initial.q"),
+    ('leader.initial={"qd": [0, 0]}', "initial.q: missing"),
+    ('leader.initial={"q": [0, 0], "a": [0, 0]}', "unknown"),
+    ('leader.drive={"type": "torque", "amplitude": [1], "frequency": 1}', "amplitude"),
+    ('leader.drive={"type": "torque", "amplitude": [1, 1]}', "frequency"),
+    ("leader.speed=3", "unknown"),
+    ('leader.arm.type="ur5"', "planar2"),
+])
+def test_bad_master_is_an_error(assignment, match):
+    with pytest.raises((ValueError, NotImplementedError), match=match):
+        rm.Scenario(master_spec(assignment))
+
+
+def test_master_stays_on_its_circle_with_rk4_order_4():
+    # started on the circle, computed torque keeps it there but for the integration
+    # error: over 3 s (the error has levelled off by then) max |q0 − x_circle| is
+    # 9.5e-9, 5.7e-10, 3.5e-11 with 1, 2, 4 substeps (measured): ratios 16.7, 16.4.
+    # τ0 held over a period, or evaluated at the wrong stage times, would not be 4th order.
+    errs = []
+    for substeps in (1, 2, 4):
+        sc = rm.Scenario(master_spec(f"simulation.substeps={substeps}"))
+        traj = rm.master_run(sc, 300)
+        x, v, a = circle_along(traj["t"])
+        errs.append(np.max(np.abs(traj["q"] - x)))
+        if substeps == 1:
+            assert errs[0] < 2e-8
+            assert np.max(np.abs(traj["qd"] - v)) < 5e-7
+            # a0 = q̈_r + kd ė + kp e: on the circle's a0 to 1e-4 relative of R ω²
+            assert np.max(np.abs(traj["a"] - a)) < 1e-4 * R_CIRCLE * W_CIRCLE ** 2
+    ratios = [errs[i] / errs[i + 1] for i in range(2)]
+    assert all(12.0 < r < 20.0 for r in ratios), (errs, ratios)
+
+
+@pytest.mark.parametrize("integrator,ratio", [("rk4", 16.0), ("semi-implicit-euler", 2.0),
+                                              ("euler", 2.0)])
+def test_master_off_its_reference_follows_the_closed_form(integrator, ratio):
+    # continuous computed torque makes e = q_r − q0 obey ë + kd ė + kp e = 0 exactly;
+    # with kp = 100, kd = 20 (double root −10): e(t) = (e0 + (ė0 + 10 e0) t) e^{−10 t}.
+    # From (29, 0.5) at rest: e0 = (1, −0.5), ė0 = (0, R ω).  Max error over 2 s
+    # against it, substeps 1, 2, 4 (measured rk4 1.1e-6, 6.4e-8, 3.9e-9, ratios
+    # 16.9, 16.4; the Euler schemes 0.03, 0.016, 0.008 and 0.017, 0.008, 0.004, ratios 2.0)
+    errs = []
+    for substeps in (1, 2, 4):
+        sc = rm.Scenario(master_spec('leader.initial={"q": [29.0, 0.5]}',
+                                     f"simulation.substeps={substeps}",
+                                     f"simulation.integrator={integrator}"))
+        traj = rm.master_run(sc, 200)
+        t = traj["t"]
+        x, _, _ = circle_along(t)
+        e0, ed0 = np.array([1.0, -0.5]), np.array([0.0, R_CIRCLE * W_CIRCLE])
+        e = (e0 + np.outer(t, ed0 + 10.0 * e0)) * np.exp(-10.0 * t)[:, None]
+        errs.append(np.max(np.abs(traj["q"] - (x - e))))
+    ratios = [errs[i] / errs[i + 1] for i in range(2)]
+    assert all(0.75 * ratio < r < 1.25 * ratio for r in ratios), (errs, ratios)
+    if integrator == "rk4":
+        assert errs[0] < 2e-6
+        # the sampled servo holds τ0 over the period: not this solution (off by > 1e-3)
+        sc = rm.Scenario(master_spec('leader.initial={"q": [29.0, 0.5]}',
+                                     "leader.drive.servo=sampled"))
+        traj = rm.master_run(sc, 200)
+        x, _, _ = circle_along(traj["t"])
+        e = (e0 + np.outer(traj["t"], ed0 + 10.0 * e0)) * np.exp(-10.0 * traj["t"])[:, None]
+        assert np.max(np.abs(traj["q"] - (x - e))) > 1e-3
+
+
+@pytest.mark.parametrize("servo", rm.SERVOS)
+@pytest.mark.parametrize("integrator", rm.INTEGRATORS)
+def test_torque_drive_holding_gravity_keeps_the_arm_at_rest(servo, integrator):
+    # τ0 = g0(q0) at rest: H0 q̈0 = τ0 − C0·0 − g0 = 0, exactly, at every stage
+    q0 = np.array([0.7, -1.1])
+    g0 = ARM.gravity(q0)
+    drive = {"type": "torque", "offset": g0.tolist(), "amplitude": [0.0, 0.0],
+             "frequency": 3.0, "phase": [0.4, 2.0], "servo": servo}
+    sc = rm.Scenario(master_spec(f"leader.initial={json.dumps({'q': q0.tolist()})}",
+                                 f"leader.drive={json.dumps(drive)}",
+                                 f"simulation.integrator={integrator}", "simulation.substeps=3"))
+    traj = rm.master_run(sc, 50)
+    assert np.all(traj["q"] == q0) and np.all(traj["qd"] == 0.0) and np.all(traj["a"] == 0.0)
+    # and not vacuous: without the offset the arm falls
+    sc = rm.Scenario(master_spec(f"leader.initial={json.dumps({'q': q0.tolist()})}",
+                                 'leader.drive={"type": "torque", "amplitude": [0, 0], '
+                                 '"frequency": 1}'))
+    assert np.max(np.abs(rm.master_run(sc, 5)["q"][-1] - q0)) > 1e-3
+
+
+def test_torque_drive_values_and_acceleration_by_hand():
+    drive = {"type": "torque", "offset": [5.0, 10.0], "amplitude": [20.0, 8.0],
+             "frequency": 0.3, "phase": [0.0, 1.0]}
+    sc = rm.Scenario(master_spec(f"leader.drive={json.dumps(drive)}"))
+    rng = np.random.default_rng(30)
+    for t in (0.0, 0.37, 2.9):
+        q, qd = rng.uniform(-3, 3, 2), rng.uniform(-3, 3, 2)
+        want = [5.0 + 20.0 * math.sin(2 * math.pi * 0.3 * t),
+                10.0 + 8.0 * math.sin(2 * math.pi * 0.3 * t + 1.0)]
+        tau = sc.master.torque(t, q, qd)
+        assert np.allclose(tau, want, rtol=0, atol=1e-13)
+        # a0 solves H0 a0 = τ0 − C0 q̇0 − g0 (numpy's general solver)
+        b = tau - ARM.C(q, qd) @ qd - ARM.gravity(q)
+        assert np.allclose(sc.master.acceleration(t, q, qd), np.linalg.solve(ARM.H(q), b),
+                           rtol=0, atol=1e-12)
+
+
+def test_track_drive_is_computed_torque_by_hand():
+    sc = rm.Scenario(MASTER_SLAVE)
+    rng = np.random.default_rng(31)
+    t = 1.7
+    q, qd = rng.uniform(-3, 3, 2), rng.uniform(-3, 3, 2)
+    x, v, a = rm.make_leader(CIRCLE).state(t)
+    qdd = a + 20.0 * (v - qd) + 100.0 * (x - q)
+    tau = ARM.H(q) @ qdd + ARM.C(q, qd) @ qd + ARM.gravity(q)
+    assert np.allclose(sc.master.torque(t, q, qd), tau, rtol=0, atol=1e-10)
+    assert np.allclose(sc.master.acceleration(t, q, qd), qdd, rtol=0, atol=1e-10)
+
+
+@pytest.mark.parametrize("integrator,order", [("rk4", 4), ("semi-implicit-euler", 1)])
+def test_continuous_torque_is_evaluated_at_the_stage_times(integrator, order):
+    # a fast torque drive over one period of 0.2 s split into more and more substeps:
+    # the continuous servo keeps the scheme's order only if τ0 is evaluated at each
+    # stage's own time; the sampled servo is the plant with τ0(t_k) held
+    drive = {"type": "torque", "offset": [1.0, 0.5], "amplitude": [30.0, 20.0],
+             "frequency": 3.0, "phase": [0.0, 0.7]}
+    q, qd, t0 = np.array([0.3, -0.8]), np.array([1.0, -2.0]), 0.3
+
+    def advance(substeps, servo="continuous", integ=integrator):
+        spec = master_spec(f"leader.drive={json.dumps({**drive, 'servo': servo})}",
+                           "simulation.dt=0.2", f"simulation.substeps={substeps}",
+                           f"simulation.integrator={integ}")
+        sc = rm.Scenario(spec)
+        return sc, sc.master.advance(t0, q, qd, sc.h, sc.substeps, sc.integrator)[0]
+
+    ref = advance(2000, integ="rk4")[1]
+    errs = [np.max(np.abs(advance(s)[1] - ref)) for s in (16, 32, 64)]
+    rates = [math.log2(errs[i] / errs[i + 1]) for i in range(2)]
+    # (measured 4.50, 4.42 and 0.95, 0.98; with τ0 evaluated at the sub-step's start
+    # only, RK4 would be first order)
+    assert all(abs(r - order) < 0.6 for r in rates), rates
+    sc, held = advance(8, "sampled")
+    tau = sc.master.torque(t0, q, qd)
+    plant = sc.integrate_plant(q[None, :], qd[None, :], tau[None, :], t0)[0][0]
+    assert np.allclose(held, plant, rtol=0, atol=1e-14)
+    assert np.max(np.abs(held - advance(8)[1])) > 1e-3
+
+
+def test_master_feeds_pinned_agents_and_the_errors():
+    sc = rm.Scenario(MASTER_SLAVE)
+    rng = np.random.default_rng(32)
+    st = random_state(rng)
+    st.q0, st.qd0 = rng.uniform(-3, 3, 2), rng.uniform(-3, 3, 2)
+    k = 37
+    t = sc.time(k)
+    a0 = sc.master.acceleration(t, st.q0, st.qd0)
+    eta = sc.formations.at(t, sc.h)
+    s_q, s_v, s_a = sc.errors_of_consensus(t, st)
+    # agent 1: pinned, no neighbours
+    assert np.allclose(s_q[1], st.q[1] - eta[1] - st.q0, rtol=0, atol=1e-13)
+    assert np.allclose(s_v[1], st.qd[1] - st.qd0, rtol=0, atol=1e-13)
+    assert np.allclose(s_a[1], st.a[1] - a0, rtol=0, atol=1e-13)
+    m = sc.metrics(t, st)
+    assert m["centroid"] == pytest.approx(np.linalg.norm(st.q.mean(axis=0) - st.q0))
+    assert m["estimator"] == pytest.approx(np.max(np.linalg.norm(st.a - a0, axis=1)))
+    # at t > 0 the master's state must come with the State
+    st.q0 = st.qd0 = None
+    with pytest.raises(ValueError, match="master"):
+        sc.errors_of_consensus(t, st)
+
+
+def test_closed_loop_carries_the_masters_own_trajectory():
+    # the master inside the closed loop is the master alone (it is not acted on),
+    # bit for bit, for both servos; the final state and rm.run's "leader" say so
+    for servo in rm.SERVOS:
+        spec = master_spec(f"leader.drive.servo={servo}")
+        sc = rm.Scenario(spec)
+        seen = []
+        st0 = random_state(np.random.default_rng(33))
+        final = sc.simulate(st0, 40, lambda k, t, st: seen.append((st.q0, st.qd0)))
+        traj = rm.master_run(sc, 40)
+        assert np.array_equal(np.array([q for q, _ in seen]), traj["q"][1:])
+        assert np.array_equal(np.array([v for _, v in seen]), traj["qd"][1:])
+        init = {"q": st0.q.tolist(), "qd": st0.qd.tolist(), "a": st0.a.tolist()}
+        out = rm.run(spec, init, 40)
+        assert out["q"] == final.q.tolist()
+        assert out["leader"]["q"] == traj["q"][-1].tolist()
+        assert out["leader"]["a"] == traj["a"][-1].tolist()
+        assert out["leader"]["tau"] == traj["tau"][-1].tolist()
+
+
+def test_master_on_the_circle_leads_like_the_analytic_circle():
+    # The check case is the analytic-leader run to within integration error
+    # (docs/model.md#master-arm): after 3 s max |difference| of (q, q̇, a) is 1.2e-6 (measured; the
+    # master's a0 is off the circle's by up to 2.5e-6); the sampled master is not
+    # (0.2, measured)
+    st0 = random_state(np.random.default_rng(9))
+    analytic = rm.apply_set(MASTER_SLAVE, f"leader={json.dumps(CIRCLE)}")
+    ref = rm.Scenario(analytic).simulate(st0, 300)
+
+    def worst(spec):
+        fin = rm.Scenario(spec).simulate(st0, 300)
+        return max(np.max(np.abs(getattr(fin, k) - getattr(ref, k))) for k in ("q", "qd", "a"))
+
+    assert worst(MASTER_SLAVE) < 1e-5
+    assert worst(master_spec("leader.drive.servo=sampled")) > 1e-2
+
+
+def test_jerk_of_the_sampled_master_breaks_a2():
+    # scenarios/master-slave-sampled.json: about 47 in the first period and about
+    # 18 > β = 4 after the first second (measured here 46.76 and 18.02 at t = 17.4 s;
+    # tolerance 5 %)
+    sc = rm.Scenario(master_spec("leader.drive.servo=sampled"))
+    t, jerk = rm.master_jerk(sc, 2000)
+    assert jerk[0] == pytest.approx(47.0, rel=0.05)
+    late = jerk[t >= 1.0 - 1e-9]
+    assert late.max() == pytest.approx(18.0, rel=0.05)
+    assert late.max() > sc.beta
+    # the continuous check case keeps A2: its jerk is the circle's R ω³ = 0.1163
+    t, jerk = rm.master_jerk(rm.Scenario(MASTER_SLAVE), 1000)
+    assert jerk.max() == pytest.approx(R_CIRCLE * W_CIRCLE ** 3, rel=1e-3)
+
+
+def test_jerk_of_a_master_started_off_its_reference():
+    # From (29, 0.5) at rest: about 1900 in the first period, ≥ 4 until t ≈ 0.7 s,
+    # then 0.116 (docs/model.md#master-arm; measured here 1898.05; the last period with j ≥ 4
+    # starts at 0.71 s; over [5, 10) s max 0.116273 = R ω³ to 3e-6). Tolerances:
+    # 5 %, ±0.1 s, 1e-3 relative
+    sc = rm.Scenario(master_spec('leader.initial={"q": [29.0, 0.5]}'))
+    t, jerk = rm.master_jerk(sc, 1000)
+    assert jerk[0] == pytest.approx(1900.0, rel=0.05)
+    assert 0.6 <= t[jerk >= 4.0].max() <= 0.8
+    assert np.all(jerk[t < 0.6] >= 4.0)
+    assert jerk[t >= 5.0].max() == pytest.approx(R_CIRCLE * W_CIRCLE ** 3, rel=1e-3)
+
+
+def test_master_jerk_is_the_difference_quotient_of_a0():
+    sc = rm.Scenario(master_spec("leader.drive.servo=sampled"))
+    traj = rm.master_run(sc, 20)
+    t, jerk = rm.master_jerk(sc, traj=traj)
+    assert np.array_equal(t, traj["t"][:-1]) and jerk.shape == (20,)
+    k = 7
+    assert jerk[k] == pytest.approx(np.linalg.norm(traj["a"][k + 1] - traj["a"][k]) / 0.01)
+    # a0 of a sample is the forward dynamics at that sample's own torque
+    assert np.allclose(traj["a"][k], ARM.forward(traj["q"][k], traj["qd"][k], traj["tau"][k]))
