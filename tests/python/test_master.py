@@ -114,3 +114,44 @@ def test_the_operator_example_passes(repo):
     )
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert "back on it and every error is below its tolerance" in proc.stdout
+
+
+def test_a_batch_pushes_each_runs_master_as_the_simulation_does(master):
+    batch = mms.Batch(master, seed=1, runs=range(3))
+    push = np.full((3, 2), np.nan)
+    push[1] = [30.0, -5.0]                      # only run 1's master is pushed
+    batch.step(leader_torque=push)
+    batch.step(20)
+    for r in range(3):
+        sim = mms.Simulation(master, seed=1, run=r)
+        if r == 1:
+            sim.step(leader_torque=[30.0, -5.0])
+        else:
+            sim.step()
+        sim.step(20)
+        np.testing.assert_array_equal(batch.q[r], sim.q)
+        np.testing.assert_array_equal(batch.a[r], sim.a)
+    assert not np.array_equal(batch.q[1], batch.q[0])
+
+
+@pytest.mark.parametrize(
+    ("value", "message"),
+    [
+        (np.zeros((2, 2)), "leader_torque: expected a float64 array of shape (3, 2)"),
+        (np.array([[0.0, 0.0], [0.0, np.nan], [0.0, 0.0]]),
+         "leader_torque[1][1]: expected a finite number, got NaN"),
+    ],
+)
+def test_a_batchs_leader_torque_is_validated_and_changes_nothing_on_error(master, value, message):
+    batch = mms.Batch(master, seed=1, runs=range(3))
+    q = batch.q.copy()
+    with pytest.raises(ValueError) as e:
+        batch.step(leader_torque=value)
+    assert message in str(e.value)
+    assert batch.k == 0
+    np.testing.assert_array_equal(batch.q, q)
+    with pytest.raises(ValueError, match="torque"):
+        batch.step(torque=np.zeros((2, 6, 2)), leader_torque=np.zeros((3, 2)))
+    assert batch.k == 0
+    with pytest.raises(ValueError, match="analytic curve"):
+        mms.Batch(mms.Scenario.paper(), runs=range(2)).step(leader_torque=np.zeros((2, 2)))

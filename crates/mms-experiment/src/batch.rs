@@ -6,7 +6,8 @@
 //! An ideal scenario's runs are carried in SIMD lanes ([`Batch`] packs of 8 by default, or
 //! of the width [`Experiment::start_batch_in`](crate::Experiment::start_batch_in) is given;
 //! a tail in packs of 4 or 1), an imperfect scenario's one [`AnySimulation`] each (they
-//! carry their own random streams). The packs, or the runs, are independent of each other and stepped in
+//! carry their own random streams), and so a master arm's scenario's (each run's master can
+//! be pushed on its own, [`AnyBatch::hold_leader_torques`]). The packs, or the runs, are independent of each other and stepped in
 //! parallel over the current rayon pool; the results do not depend on the thread count.
 //!
 //! Arrays cross the interface row-major and run-major: a state array is R × n × m, the
@@ -73,6 +74,10 @@ pub trait AnyBatch: Send + Sync + Debug {
     fn errors(&self, out: &mut [f64]);
     /// Which runs' states are not finite (R).
     fn diverged(&self, out: &mut [bool]);
+    /// Holds a torque on each run's master arm over the coming period instead of its drive's
+    /// (`torques` R × m; a run whose row is `None` keeps its drive). An error where the
+    /// leader is no arm, or a row is not m finite numbers; then no run's master is changed.
+    fn hold_leader_torques(&mut self, torques: &[Option<Vec<f64>>]) -> Result<(), String>;
 }
 
 /// A part of a batch: some consecutive runs, stepped together (a lane pack or one run).
@@ -96,6 +101,8 @@ pub(crate) trait Unit: Send + Sync + Debug {
     fn errors(&self, out: &mut [f64]);
     /// Which of its runs are not finite (len).
     fn diverged(&self, out: &mut [bool]);
+    /// Holds `torques[r]` on run r's master over the coming period, where given.
+    fn hold_leader_torques(&mut self, torques: &[Option<Vec<f64>>]) -> Result<(), String>;
 }
 
 /// Copies lanes `0..out.len() / (n·M)` of per-agent lane vectors into run-major rows.
@@ -256,6 +263,13 @@ where
             *d = !f;
         }
     }
+    fn hold_leader_torques(&mut self, torques: &[Option<Vec<f64>>]) -> Result<(), String> {
+        // The runs of a pack share one leader; a master scenario's batch has no packs.
+        match torques.iter().all(Option::is_none) {
+            true => Ok(()),
+            false => Err("leader_torque: the scenario's leader is an analytic curve; give leader.type = \"arm\" for a master arm".to_owned()),
+        }
+    }
 }
 
 /// One run of its own (an imperfect scenario's, with its random streams).
@@ -343,6 +357,26 @@ impl Unit for OneRun {
     }
     fn diverged(&self, out: &mut [bool]) {
         out[0] = !self.finite;
+    }
+    fn hold_leader_torques(&mut self, torques: &[Option<Vec<f64>>]) -> Result<(), String> {
+        match &torques[0] {
+            Some(tau) => self.sim.hold_leader_torque(tau),
+            None => Ok(()),
+        }
+    }
+}
+
+/// `tau` is m finite numbers: the reason it is not, after the field name, otherwise.
+pub fn check_leader_torque(tau: &[f64], m: usize) -> Result<(), String> {
+    if tau.len() != m {
+        return Err(format!(
+            ": expected {m} values (the master's joints), got {}",
+            tau.len()
+        ));
+    }
+    match tau.iter().position(|x| !x.is_finite()) {
+        Some(j) => Err(format!("[{j}]: expected a finite number, got {}", tau[j])),
+        None => Ok(()),
     }
 }
 
@@ -533,5 +567,27 @@ impl AnyBatch for Batched {
         for (unit, part) in self.units.iter().zip(slabs(&self.lens, out, 1)) {
             unit.diverged(part);
         }
+    }
+    fn hold_leader_torques(&mut self, torques: &[Option<Vec<f64>>]) -> Result<(), String> {
+        if torques.len() != self.lens.iter().sum::<usize>() {
+            return Err(format!(
+                "leader_torque: expected {} rows (the runs), got {}",
+                self.lens.iter().sum::<usize>(),
+                torques.len()
+            ));
+        }
+        // Checked for every run first, so that an error changes no master.
+        for (r, tau) in torques.iter().enumerate() {
+            if let Some(tau) = tau {
+                check_leader_torque(tau, self.joints)
+                    .map_err(|e| format!("leader_torque[{r}]{e}"))?;
+            }
+        }
+        let mut offset = 0;
+        for unit in &mut self.units {
+            unit.hold_leader_torques(&torques[offset..offset + unit.len()])?;
+            offset += unit.len();
+        }
+        Ok(())
     }
 }

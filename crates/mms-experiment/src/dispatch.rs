@@ -396,7 +396,13 @@ impl<A: PlantArm<M>, const M: usize, S: Widths> Runner for Typed<A, M, S> {
             .clone()
             .map(|run| scenario.initial_state(seed, run))
             .collect();
-        let units: Vec<Box<dyn Unit>> = match &self.packs {
+        // A master arm is one per pack in lanes: a batch whose masters may each be pushed
+        // (`AnyBatch::hold_leader_torques`) steps its runs one by one.
+        let packs = self
+            .packs
+            .as_ref()
+            .filter(|_| !matches!(scenario.leader, mms_scenario::LeaderSpec::Arm { .. }));
+        let units: Vec<Box<dyn Unit>> = match packs {
             Some(p) => lane_units(
                 (&p.one, LaneBatch::step),
                 (&p.four, LaneBatch::step),

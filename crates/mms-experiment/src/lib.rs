@@ -62,7 +62,7 @@ mod summary;
 mod sweep;
 mod ultimate;
 
-pub use batch::{AnyBatch, ERRORS_PER_RUN, RunDiverged};
+pub use batch::{AnyBatch, ERRORS_PER_RUN, RunDiverged, check_leader_torque};
 pub use chunk::{CHUNK_FORMAT, ChunkError, SweepChunk};
 pub use dispatch::Runner;
 pub use effort::{Effort, TeamEffort};

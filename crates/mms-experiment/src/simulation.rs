@@ -179,18 +179,7 @@ where
         }
     }
     fn hold_leader_torque(&mut self, tau: &[f64]) -> Result<(), String> {
-        if tau.len() != M {
-            return Err(format!(
-                "leader_torque: expected {M} values (the master's joints), got {}",
-                tau.len()
-            ));
-        }
-        if let Some(j) = tau.iter().position(|x| !x.is_finite()) {
-            return Err(format!(
-                "leader_torque[{j}]: expected a finite number, got {}",
-                tau[j]
-            ));
-        }
+        crate::batch::check_leader_torque(tau, M).map_err(|e| format!("leader_torque{e}"))?;
         let k = Simulation::period(self);
         let Some(master) = self.leader_mut().master_mut() else {
             return Err(

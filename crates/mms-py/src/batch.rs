@@ -250,13 +250,20 @@ impl PyBatch {
     /// Advances every run `n` periods under the built-in law (GIL released) and returns
     /// the errors at the new t, (R, 5). With `torque` (R, n_agents, m), one period with
     /// those torques held instead of the built-in law's (an all-NaN row leaves that agent of
-    /// that run to the law; the estimators advance by their law). A run that diverges
-    /// raises `SimulationError` (with `.run`) after every run has taken the step.
-    #[pyo3(signature = (n = Natural::ONE, *, torque = None), text_signature = "($self, n=1, *, torque=None)")]
+    /// that run to the law; the estimators advance by their law). With `leader_torque`
+    /// (R, m), each run's master arm held at its row's torque over this one period instead
+    /// of its drive's (an all-NaN row leaves that run's master to its drive; the leader must
+    /// be an arm). A run that diverges raises `SimulationError` (with `.run`) after every
+    /// run has taken the step.
+    #[pyo3(
+        signature = (n = Natural::ONE, *, torque = None, leader_torque = None),
+        text_signature = "($self, n=1, *, torque=None, leader_torque=None)"
+    )]
     fn step<'py>(
         mut slf: PyRefMut<'py, Self>,
         n: Natural<Periods>,
         torque: Option<&Bound<'py, PyAny>>,
+        leader_torque: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let n = n.get();
         let py = slf.py();
@@ -264,9 +271,27 @@ impl PyBatch {
         let mut errors = vec![0.0; shape[0] * ERRORS_PER_RUN];
         let batch = slf.batch.as_mut();
         let mut first = None;
+        // Shape checked here, held once the torques are checked too: an error changes nothing.
+        let leader_torque = match leader_torque {
+            Some(lt) => {
+                crate::convert::one_period(n, "leader_torque")?;
+                let lt = borrow_shaped::<numpy::Ix2>(lt, "leader_torque", &[shape[0], shape[2]])?;
+                let rows: Vec<Option<Vec<f64>>> = lt
+                    .as_array()
+                    .rows()
+                    .into_iter()
+                    .map(|r| (!r.iter().all(|x| x.is_nan())).then(|| r.to_vec()))
+                    .collect();
+                Some(rows)
+            }
+            None => None,
+        };
         match torque {
             None if n == 0 => batch.errors(&mut errors),
             None => {
+                if let Some(rows) = &leader_torque {
+                    batch.hold_leader_torques(rows).map_err(Error::Argument)?;
+                }
                 let agent_periods = (shape[0] * shape[1]).max(1) as u64;
                 let chunk = (CHUNK_AGENT_PERIODS / agent_periods).max(1);
                 let mut left = n;
@@ -279,16 +304,14 @@ impl PyBatch {
                 }
             }
             Some(torque) => {
-                if n != 1 {
-                    return Err(Error::Argument(format!(
-                        "n: torque drives exactly one period, got n = {n}"
-                    ))
-                    .into());
-                }
+                crate::convert::one_period(n, "torque")?;
                 let torque = borrow_shaped::<Ix3>(torque, "torque", &shape)?;
                 let view = torque.as_array();
                 for (run, rows) in view.axis_iter(Axis(0)).enumerate() {
                     check_override(&rows, &format!("torque[{run}]"))?;
+                }
+                if let Some(rows) = &leader_torque {
+                    batch.hold_leader_torques(rows).map_err(Error::Argument)?;
                 }
                 let mut tau = vec![0.0; shape.iter().product()];
                 py.detach(|| batch.control());

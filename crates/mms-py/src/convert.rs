@@ -287,6 +287,16 @@ pub(crate) fn lanes_of(lanes: Option<i64>) -> PyResult<Option<Lanes>> {
     }
 }
 
+/// An override of one period (`torque`, `leader_torque`, …) given with `n` ≠ 1 periods.
+pub(crate) fn one_period(n: u64, what: &str) -> Result<(), Error> {
+    match n {
+        1 => Ok(()),
+        _ => Err(Error::Argument(format!(
+            "n: {what} drives exactly one period, got n = {n}"
+        ))),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

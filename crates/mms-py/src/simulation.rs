@@ -431,18 +431,22 @@ impl PySimulation {
         let py = slf.py();
         let sim = slf.sim.as_mut();
         let (agents, m) = (sim.agents(), sim.joints());
-        if let Some(tau) = leader_torque {
-            if n != 1 {
-                return Err(Error::Argument(format!(
-                    "n: leader_torque drives exactly one period, got n = {n}"
-                ))
-                .into());
+        // Checked here, held once every other argument is checked: an error changes nothing.
+        let leader_torque = match leader_torque {
+            Some(tau) => {
+                crate::convert::one_period(n, "leader_torque")?;
+                let tau = crate::convert::borrow_shaped::<numpy::Ix1>(tau, "leader_torque", &[m])?;
+                let tau: Vec<f64> = tau.as_array().iter().copied().collect();
+                mms_experiment::check_leader_torque(&tau, m)
+                    .map_err(|e| Error::Argument(format!("leader_torque{e}")))?;
+                Some(tau)
             }
-            let tau = crate::convert::borrow_shaped::<numpy::Ix1>(tau, "leader_torque", &[m])?;
-            let tau: Vec<f64> = tau.as_array().iter().copied().collect();
-            sim.hold_leader_torque(&tau).map_err(Error::Argument)?;
-        }
+            None => None,
+        };
         if torque.is_none() && estimate.is_none() {
+            if let Some(tau) = &leader_torque {
+                sim.hold_leader_torque(tau).map_err(Error::Argument)?;
+            }
             let errors = match n {
                 0 => sim.errors(),
                 1 => sim.step().map_err(Error::from)?,
@@ -470,6 +474,9 @@ impl PySimulation {
         }
         if let Some(e) = &estimate {
             check_override(&e.as_array(), "estimate")?;
+        }
+        if let Some(tau) = &leader_torque {
+            sim.hold_leader_torque(tau).map_err(Error::Argument)?;
         }
         sim.control();
         if let Some(t) = &torque {

@@ -390,7 +390,13 @@ class Batch:
     @property
     def diverged(self) -> npt.NDArray[np.bool_]: ...
     def errors(self) -> _F64Array: ...
-    def step(self, n: int = 1, *, torque: _ArrayLike3 | None = None) -> _F64Array: ...
+    def step(
+        self,
+        n: int = 1,
+        *,
+        torque: _ArrayLike3 | None = None,
+        leader_torque: _ArrayLike2 | None = None,
+    ) -> _F64Array: ...
     def set_state(
         self,
         *,
