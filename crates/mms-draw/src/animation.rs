@@ -351,8 +351,9 @@ fn grid(n: usize, w: f64, h: f64) -> (usize, usize) {
 }
 
 impl Animation {
-    /// Prepares the animation of `traj`, a recorded run of `experiment`'s scenario (only
-    /// its `t` and `q` are read), with `options` (checked here too).
+    /// Prepares the animation of `traj`, a recorded run of `experiment`'s scenario (its `t`
+    /// and `q` are read, and a master arm's recorded `q0` where it has one), with `options`
+    /// (checked here too).
     pub fn new(
         experiment: &Experiment,
         traj: &Trajectory,
@@ -408,7 +409,13 @@ impl Animation {
             };
             let q = traj.sample(&traj.q, s);
             reference.formation_at(t, &mut eta);
-            let x0 = reference.leader_at(t).position;
+            // A master arm's recorded path (pushed by an operator, maybe), else the leader.
+            let x0 = match &traj.master {
+                Some(master) if master.q.len() >= (s + 1) * m => {
+                    master.q[s * m..(s + 1) * m].to_vec()
+                }
+                _ => reference.leader_at(t).position,
+            };
             let pick = |v: &[f64]| match view {
                 JointView::Plane(i, j) => (v[i], v[j]),
                 JointView::Time => (t, v[0]),

@@ -263,3 +263,24 @@ fn a_master_arm_is_drawn_in_black_after_the_agents_at_its_own_path() {
     // And it moves: the master turns on the circle.
     assert_ne!(animation.arm_pixels(0, 6), animation.arm_pixels(last, 6));
 }
+
+#[test]
+fn the_master_is_drawn_where_the_recorded_run_put_it() {
+    // A run whose master was pushed (an operator's torque) differs from the drive's path:
+    // the animation draws the recorded q0, not the scenario's master.
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/master-slave.json");
+    let overrides = ["simulation.duration=1".to_owned()];
+    let scenario = mms_scenario::Scenario::from_path_with_overrides(&path, &overrides).unwrap();
+    let experiment = Experiment::new(scenario);
+    let initial = experiment.scenario().initial_state(1, 0);
+    let run = experiment.simulate(&initial, 1, 0, 10);
+    let mut pushed = run.trajectory.clone();
+    for q in pushed.master.as_mut().unwrap().q.iter_mut() {
+        *q += 0.7;
+    }
+    let options = AnimationOptions::default();
+    let drawn = Animation::new(&experiment, &run.trajectory, &options).unwrap();
+    let moved = Animation::new(&experiment, &pushed, &options).unwrap();
+    let last = drawn.frames() - 1;
+    assert_ne!(drawn.arm_pixels(last, 6), moved.arm_pixels(last, 6));
+}

@@ -660,6 +660,21 @@ impl Trajectory {
             k: self.k.bind(py).readonly().as_array().to_vec(),
             t: self.t.bind(py).readonly().as_array().to_vec(),
             q: q.as_array().iter().copied().collect(),
+            master: match &self.leader {
+                Some(leader) => Some(mms_experiment::MasterTrajectory {
+                    q: leader
+                        .bind(py)
+                        .get_item("q")?
+                        .ok_or_else(|| Error::Argument("leader: no \"q\"".to_owned()))?
+                        .extract::<numpy::PyReadonlyArray2<f64>>()?
+                        .as_array()
+                        .iter()
+                        .copied()
+                        .collect(),
+                    ..mms_experiment::MasterTrajectory::default()
+                }),
+                None => None,
+            },
             ..mms_experiment::Trajectory::default()
         };
         let options = mms_draw::AnimationOptions {
