@@ -237,14 +237,20 @@ fn sharply_folded_links_paint_nothing_far_from_them() {
     }
 }
 
-#[test]
-fn a_master_arm_is_drawn_in_black_after_the_agents_at_its_own_path() {
+/// master-slave.json over `duration` seconds, run 0 of seed 1 recorded every 10 periods.
+fn master_run(duration: f64) -> (Experiment, mms_experiment::RecordedRun) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/master-slave.json");
-    let overrides = ["simulation.duration=2".to_owned()];
+    let overrides = [format!("simulation.duration={duration}")];
     let scenario = mms_scenario::Scenario::from_path_with_overrides(&path, &overrides).unwrap();
     let experiment = Experiment::new(scenario);
     let initial = experiment.scenario().initial_state(1, 0);
     let run = experiment.simulate(&initial, 1, 0, 10);
+    (experiment, run)
+}
+
+#[test]
+fn a_master_arm_is_drawn_in_black_after_the_agents_at_its_own_path() {
+    let (experiment, run) = master_run(2.0);
     let animation =
         Animation::new(&experiment, &run.trajectory, &AnimationOptions::default()).unwrap();
     assert_eq!(animation.cells(), 7, "six agents and the master");
@@ -268,12 +274,7 @@ fn a_master_arm_is_drawn_in_black_after_the_agents_at_its_own_path() {
 fn the_master_is_drawn_where_the_recorded_run_put_it() {
     // A run whose master was pushed (an operator's torque) differs from the drive's path:
     // the animation draws the recorded q0, not the scenario's master.
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/master-slave.json");
-    let overrides = ["simulation.duration=1".to_owned()];
-    let scenario = mms_scenario::Scenario::from_path_with_overrides(&path, &overrides).unwrap();
-    let experiment = Experiment::new(scenario);
-    let initial = experiment.scenario().initial_state(1, 0);
-    let run = experiment.simulate(&initial, 1, 0, 10);
+    let (experiment, run) = master_run(1.0);
     let mut pushed = run.trajectory.clone();
     for q in pushed.master.as_mut().unwrap().q.iter_mut() {
         *q += 0.7;
