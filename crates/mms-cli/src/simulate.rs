@@ -29,7 +29,7 @@ fn gcd(a: u64, b: u64) -> u64 {
 pub fn run(args: &SimulateArgs) -> Result<ExitCode> {
     let scenario = load::scenario(&args.scenario)?;
     let (initial, origin) = initial_state(&scenario, args)?;
-    let experiment = Experiment::new(scenario);
+    let experiment = Experiment::new(scenario)?;
     let scenario = experiment.scenario();
     if let Some(p) = &args.final_state {
         check_output_file("--final", p)?;

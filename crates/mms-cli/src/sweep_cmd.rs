@@ -28,7 +28,7 @@ pub fn run(args: &SweepArgs) -> Result<ExitCode> {
         check_output_file("--csv", csv)?;
     }
     load::warn(&scenario);
-    let experiment = Experiment::new(scenario);
+    let experiment = Experiment::new(scenario)?;
     let scenario = experiment.scenario();
 
     let options = SweepOptions {

@@ -13,7 +13,7 @@ fn paper_run() -> (Experiment, Trajectory) {
         &["simulation.duration=20".to_owned()],
     )
     .unwrap();
-    let experiment = Experiment::new(scenario);
+    let experiment = Experiment::new(scenario).unwrap();
     let initial = experiment.scenario().initial_state(1, 0);
     let run = experiment.simulate(&initial, 1, 0, 10);
     (experiment, run.trajectory)
@@ -201,7 +201,7 @@ fn distance_to(path: &[(i32, i32)], (x, y): (i32, i32)) -> f64 {
 fn sharply_folded_links_paint_nothing_far_from_them() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/ur5-team.json");
     let scenario = mms_scenario::Scenario::from_path_with_overrides(&path, &[]).unwrap();
-    let experiment = Experiment::new(scenario);
+    let experiment = Experiment::new(scenario).unwrap();
     let seed = experiment.scenario().sweep.seed;
     let initial = experiment.scenario().initial_state(seed, 0);
     // As `mms-cli simulate --animate ur5.gif --fps 10` records it: 100 frames of 2000 periods.
@@ -242,7 +242,7 @@ fn master_run(duration: f64) -> (Experiment, mms_experiment::RecordedRun) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/master-slave.json");
     let overrides = [format!("simulation.duration={duration}")];
     let scenario = mms_scenario::Scenario::from_path_with_overrides(&path, &overrides).unwrap();
-    let experiment = Experiment::new(scenario);
+    let experiment = Experiment::new(scenario).unwrap();
     let initial = experiment.scenario().initial_state(1, 0);
     let run = experiment.simulate(&initial, 1, 0, 10);
     (experiment, run)

@@ -10,7 +10,7 @@ use crate::simulation::AnySimulation;
 use crate::ultimate::UltimateBound;
 use core::sync::atomic::AtomicBool;
 use mms_core::{ControlLaw, Diverged, Isa, Stepping};
-use mms_scenario::{InitialState, Scenario};
+use mms_scenario::{InitialState, Scenario, ScenarioError};
 
 /// A scenario, built once: the set-up every run shares and the dispatch to its arm type.
 #[derive(Debug)]
@@ -59,16 +59,23 @@ pub struct FinalState {
 }
 
 impl Experiment {
-    /// Builds the experiment of a validated scenario: the set-up and the simulation
-    /// template, once. Its lane packs run in the instruction set of this process
-    /// ([`Isa::chosen`]: the best this CPU has, or the one `MMS_ISA` names).
-    pub fn new(scenario: Scenario) -> Experiment {
+    /// Builds the experiment of a scenario: the set-up and the simulation template, once.
+    /// Its lane packs run in the instruction set of this process ([`Isa::chosen`]: the best
+    /// this CPU has, or the one `MMS_ISA` names). A scenario built or edited in code is
+    /// checked first ([`Scenario::check`]): the loader's error where it could not be loaded.
+    pub fn new(scenario: Scenario) -> Result<Experiment, ScenarioError> {
         Experiment::new_in(scenario, Isa::chosen())
     }
 
     /// [`Experiment::new`] with its lane packs in instruction set `isa` (the portable build
     /// where this CPU lacks it). Every instruction set gives the same bits.
-    pub fn new_in(scenario: Scenario, isa: Isa) -> Experiment {
+    pub fn new_in(scenario: Scenario, isa: Isa) -> Result<Experiment, ScenarioError> {
+        scenario.check()?;
+        Ok(Experiment::of_checked(scenario, isa))
+    }
+
+    /// The experiment of a scenario the loader made (or [`Scenario::check`] passed).
+    pub(crate) fn of_checked(scenario: Scenario, isa: Isa) -> Experiment {
         let isa = if isa.is_supported() {
             isa
         } else {

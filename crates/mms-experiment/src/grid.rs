@@ -351,13 +351,16 @@ impl Grid {
         let cells = self
             .cells()
             .into_iter()
-            .map(|cell| match load(&cell.overrides) {
-                Ok(scenario) => Ok((cell, scenario)),
-                Err(source) => Err(GridError::Cell {
-                    cell: cell.label,
-                    source,
-                }),
-            })
+            // `load` may build scenarios in code: each is checked as the loader checks a file.
+            .map(
+                |cell| match load(&cell.overrides).and_then(|s| s.check().map(|()| s)) {
+                    Ok(scenario) => Ok((cell, scenario)),
+                    Err(source) => Err(GridError::Cell {
+                        cell: cell.label,
+                        source,
+                    }),
+                },
+            )
             .collect::<Result<_, _>>()?;
         Ok(GridPlan {
             axes: self.axes.clone(),
@@ -406,7 +409,8 @@ impl GridPlan {
             .cells
             .iter()
             .map(|(cell, scenario)| {
-                let summary = Experiment::new(scenario.clone()).sweep(options, progress, cancel)?;
+                let summary = Experiment::of_checked(scenario.clone(), mms_core::Isa::chosen())
+                    .sweep(options, progress, cancel)?;
                 Ok(CellSummary {
                     cell: cell.clone(),
                     summary,

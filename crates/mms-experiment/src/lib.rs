@@ -35,7 +35,7 @@
 //!     &["simulation.duration=0.5".to_owned()],
 //! )
 //! .unwrap();
-//! let experiment = Experiment::new(scenario);
+//! let experiment = Experiment::new(scenario).unwrap();
 //! let options = SweepOptions { runs: Some(4), ..SweepOptions::default() };
 //! let never = std::sync::atomic::AtomicBool::new(false);
 //! let summary = experiment.sweep(options, &|| {}, &never).unwrap();

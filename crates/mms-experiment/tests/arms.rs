@@ -19,6 +19,7 @@ fn scenario(name: &str) -> Scenario {
 fn all_settle(scenario: Scenario) {
     let name = scenario.name.clone();
     let summary = Experiment::new(scenario)
+        .unwrap()
         .sweep(
             SweepOptions {
                 runs: Some(20),
@@ -86,7 +87,10 @@ fn payload_difference(dt: f64) -> (f64, f64) {
         .unwrap();
     value["agents"]["arm"] = first;
     let same = Scenario::from_value(value).unwrap();
-    let (a, b) = (Experiment::new(mixed), Experiment::new(same));
+    let (a, b) = (
+        Experiment::new(mixed).unwrap(),
+        Experiment::new(same).unwrap(),
+    );
     let (mut x, mut y) = (a.start_run(1, 3), b.start_run(1, 3));
     let periods = (2.0 / dt).round() as usize;
     for _ in 0..periods {
@@ -147,7 +151,7 @@ fn one_arm_three_ways_gives_one_run() {
     let runs: Vec<Vec<f64>> = [paper, as_planar, as_urdf]
         .into_iter()
         .map(|s| {
-            let e = Experiment::new(s);
+            let e = Experiment::new(s).unwrap();
             let mut sim = e.start_run(1, 0);
             for _ in 0..500 {
                 sim.step().unwrap();
@@ -201,7 +205,7 @@ fn every_example_builds_and_steps() {
             continue;
         }
         let scenario = Scenario::from_path(&path).unwrap();
-        let experiment = Experiment::new(scenario);
+        let experiment = Experiment::new(scenario).unwrap();
         let mut sim = experiment.start_run(1, 0);
         for _ in 0..5 {
             sim.step()

@@ -11,7 +11,7 @@ fn experiment(file: &str) -> Experiment {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../../scenarios")
         .join(file);
-    Experiment::new(Scenario::from_path(&path).unwrap())
+    Experiment::new(Scenario::from_path(&path).unwrap()).unwrap()
 }
 
 const SEED: u64 = 11;

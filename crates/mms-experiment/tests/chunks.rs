@@ -21,6 +21,7 @@ fn short_paper(extra: &[&str]) -> Experiment {
     Experiment::new(
         Scenario::from_json_with_overrides(mms_scenario::PAPER_JSON, &overrides).unwrap(),
     )
+    .unwrap()
 }
 
 fn whole(experiment: &Experiment, runs: u64, seed: u64) -> String {
@@ -206,7 +207,8 @@ fn chunks_of_another_scenario_are_refused() {
     let want = format!("{:032x}", beta.scenario().fingerprint());
     assert!(message.contains(&format!("instead of {want}")), "{message}");
     let ur5 =
-        Experiment::new(Scenario::from_path(&root().join("scenarios/ur5-team.json")).unwrap());
+        Experiment::new(Scenario::from_path(&root().join("scenarios/ur5-team.json")).unwrap())
+            .unwrap();
     let e = summarize_bytes(&ur5, &bytes).unwrap_err();
     assert!(
         matches!(
@@ -299,7 +301,7 @@ fn chunked_paper_sweep_is_the_fixture() {
     let mut want: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&fixture).unwrap()).unwrap();
     want.as_object_mut().unwrap().remove("notes");
-    let experiment = Experiment::new(scenario);
+    let experiment = Experiment::new(scenario).unwrap();
     let chunks = chunked(&experiment, 1, &[0, 7, 37, 38, 100], &[3, 2, 1, 0], 2);
     let mut got = experiment
         .summarize(chunks, timing(&experiment, 100))

@@ -82,7 +82,8 @@ fn assert_team(o: &mms_experiment::RunOutcome, want: &[Effort], what: &str) {
 
 #[test]
 fn every_run_path_streams_the_effort_the_trajectory_shows() {
-    let experiment = Experiment::new(scenario("paper-implicit", &["simulation.duration=20"]));
+    let experiment =
+        Experiment::new(scenario("paper-implicit", &["simulation.duration=20"])).unwrap();
     assert_eq!(experiment.setup().dwell_intervals.len(), 2);
     let never = AtomicBool::new(false);
     let eight = experiment.run_pack(1, 0..6, Lanes::Eight, &never).unwrap();
@@ -103,8 +104,9 @@ fn every_run_path_streams_the_effort_the_trajectory_shows() {
 /// largest limit, and the brute force over the recorded (clipped) torques.
 #[test]
 fn under_a_torque_limit_the_effort_is_the_clipped_torques() {
-    let limited = Experiment::new(scenario("robust-torque-limit", &["simulation.duration=10"]));
-    let ideal = Experiment::new(scenario("paper-implicit", &["simulation.duration=10"]));
+    let limited =
+        Experiment::new(scenario("robust-torque-limit", &["simulation.duration=10"])).unwrap();
+    let ideal = Experiment::new(scenario("paper-implicit", &["simulation.duration=10"])).unwrap();
     for run in 0..3 {
         let want = brute_force(&limited, run);
         assert_team(&limited.run_one(1, run), &want, "limited run");
@@ -120,7 +122,8 @@ fn under_a_torque_limit_the_effort_is_the_clipped_torques() {
 /// The summary's statistics are the runs' team values (the largest agent's).
 #[test]
 fn the_summary_gives_the_runs_statistics() {
-    let experiment = Experiment::new(scenario("paper-implicit", &["simulation.duration=20"]));
+    let experiment =
+        Experiment::new(scenario("paper-implicit", &["simulation.duration=20"])).unwrap();
     let summary = experiment
         .sweep(
             SweepOptions {

@@ -28,6 +28,7 @@ fn check(name: &str) {
         ..SweepOptions::default()
     };
     let got = Experiment::new(scenario)
+        .unwrap()
         .sweep(options, &|| {}, &AtomicBool::new(false))
         .unwrap()
         .to_json_without_timing();

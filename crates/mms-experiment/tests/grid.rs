@@ -50,6 +50,7 @@ fn every_cell_is_the_plain_sweep_with_its_overrides() {
         .concat();
         let plain =
             Experiment::new(Scenario::from_json_with_overrides(PAPER_JSON, &overrides).unwrap())
+                .unwrap()
                 .sweep(options(), &|| {}, &never)
                 .unwrap();
         assert_eq!(

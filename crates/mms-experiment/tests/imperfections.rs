@@ -19,6 +19,7 @@ fn paper(overrides: &[&str]) -> Scenario {
 
 fn summary(scenario: Scenario, runs: u64) -> serde_json::Value {
     Experiment::new(scenario)
+        .unwrap()
         .sweep(
             SweepOptions {
                 runs: Some(runs),
@@ -35,7 +36,7 @@ fn summary(scenario: Scenario, runs: u64) -> serde_json::Value {
 
 /// Steps a run of `scenario` for `periods`, returning (q, a) after each period.
 fn trajectory(scenario: Scenario, run: u64, periods: usize) -> Vec<(Vec<f64>, Vec<f64>)> {
-    let experiment = Experiment::new(scenario);
+    let experiment = Experiment::new(scenario).unwrap();
     let mut sim = experiment.start_run(1, run);
     (0..periods)
         .map(|_| {
@@ -62,7 +63,7 @@ fn a_limit_above_every_torque_changes_nothing() {
     let limited = trajectory(paper(&["imperfections.torque_limit=[1e6, 1e6]"]), 2, 800);
     assert!(ideal == limited);
     let scenario = paper(&["imperfections.torque_limit=[1e6, 1e6]"]);
-    let experiment = Experiment::new(scenario);
+    let experiment = Experiment::new(scenario).unwrap();
     assert_eq!(experiment.run_one(1, 0).clip_fraction, Some(0.0));
 }
 
@@ -83,6 +84,7 @@ fn the_estimator_does_not_see_the_clip() {
     );
     assert!(ideal.iter().zip(&clipped).all(|(x, y)| x.1 == y.1));
     let fraction = Experiment::new(paper(&["imperfections.torque_limit=[40, 15]"]))
+        .unwrap()
         .run_one(1, 4)
         .clip_fraction
         .unwrap();

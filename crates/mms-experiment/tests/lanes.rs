@@ -41,7 +41,7 @@ fn same_for_every_width(experiment: &Experiment, runs: u64) -> serde_json::Value
     let reference = summary(experiment, runs, Lanes::One, 1);
     let scenario = experiment.scenario();
     for isa in Isa::ALL.into_iter().filter(|i| i.is_supported()) {
-        let experiment = Experiment::new_in(scenario.clone(), isa);
+        let experiment = Experiment::new_in(scenario.clone(), isa).unwrap();
         for lanes in [Lanes::One, Lanes::Four, Lanes::Eight] {
             for threads in [1, 2] {
                 let got = summary(&experiment, runs, lanes, threads);
@@ -82,25 +82,25 @@ fn expected_run(experiment: &Experiment, lanes: Lanes, isa: Isa) -> (Lanes, Isa)
 #[test]
 fn paper_explicit_is_the_same_in_lanes() {
     // 11 runs: one full pack of 8 and a tail of 3 (and of 4 + 4 + 3).
-    let e = Experiment::new(scenario("paper.json", &["simulation.duration=16"]));
+    let e = Experiment::new(scenario("paper.json", &["simulation.duration=16"])).unwrap();
     same_for_every_width(&e, 11);
 }
 
 #[test]
 fn paper_implicit_is_the_same_in_lanes() {
-    let e = Experiment::new(scenario("paper-implicit.json", &["simulation.duration=16"]));
+    let e = Experiment::new(scenario("paper-implicit.json", &["simulation.duration=16"])).unwrap();
     same_for_every_width(&e, 11);
 }
 
 #[test]
 fn switching_is_the_same_in_lanes() {
-    let e = Experiment::new(scenario("switching.json", &["simulation.duration=12"]));
+    let e = Experiment::new(scenario("switching.json", &["simulation.duration=12"])).unwrap();
     same_for_every_width(&e, 9);
 }
 
 #[test]
 fn a_serial_arm_team_is_the_same_in_lanes() {
-    let e = Experiment::new(scenario("ur5-team.json", &["simulation.duration=3"]));
+    let e = Experiment::new(scenario("ur5-team.json", &["simulation.duration=3"])).unwrap();
     same_for_every_width(&e, 9);
 }
 
@@ -116,7 +116,7 @@ fn a_master_arm_team_is_the_same_in_lanes() {
             "leader.initial.qd=[0, 0]",
         ],
     ] {
-        let e = Experiment::new(scenario("master-slave.json", overrides));
+        let e = Experiment::new(scenario("master-slave.json", overrides)).unwrap();
         let s = same_for_every_width(&e, 9);
         assert!(s["master_jerk"]["max"].as_f64().unwrap() > 0.0);
     }
@@ -133,7 +133,8 @@ fn a_diverging_lane_does_not_disturb_its_neighbours() {
             "simulation.duration=5",
             "initial.qd.uniform=[-100, 100]",
         ],
-    ));
+    ))
+    .unwrap();
     let s = same_for_every_width(&e, 16);
     let diverged = s["diverged"].as_array().unwrap().len();
     assert!(
@@ -145,7 +146,7 @@ fn a_diverging_lane_does_not_disturb_its_neighbours() {
 #[test]
 fn a_large_team_run_split_over_threads_is_the_same() {
     // One run of a 1000-agent ring on 2 threads: its agents split over both per period.
-    let e = Experiment::new(scenario("ring-1000.json", &["simulation.duration=0.3"]));
+    let e = Experiment::new(scenario("ring-1000.json", &["simulation.duration=0.3"])).unwrap();
     same_for_every_width(&e, 1);
     // And two runs: a pack of two on two threads splits too.
     same_for_every_width(&e, 2);
@@ -153,7 +154,7 @@ fn a_large_team_run_split_over_threads_is_the_same() {
 
 #[test]
 fn an_imperfect_team_runs_one_at_a_time_and_says_so() {
-    let e = Experiment::new(scenario("robust-delay.json", &["simulation.duration=2"]));
+    let e = Experiment::new(scenario("robust-delay.json", &["simulation.duration=2"])).unwrap();
     same_for_every_width(&e, 3);
     assert_eq!(e.runs_in(Lanes::Eight), (Lanes::One, Isa::Portable));
     let s = summary_with_timing(&e, 2, Lanes::Eight);
@@ -165,7 +166,7 @@ fn an_imperfect_team_runs_one_at_a_time_and_says_so() {
 fn the_timing_names_the_instruction_set_that_ran() {
     let sc = scenario("paper.json", &["simulation.duration=1"]);
     for isa in Isa::ALL.into_iter().filter(|i| i.is_supported()) {
-        let e = Experiment::new_in(sc.clone(), isa);
+        let e = Experiment::new_in(sc.clone(), isa).unwrap();
         let s = summary_with_timing(&e, 8, Lanes::Eight);
         let (lanes, ran) = expected_run(&e, Lanes::Eight, isa);
         assert_eq!(s["timing"]["lanes"], lanes.count());

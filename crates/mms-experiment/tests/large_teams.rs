@@ -45,6 +45,7 @@ fn a_ring_of_ten_thousand_validates_and_sweeps_a_short_horizon() {
         lanes: None,
     };
     let summary = Experiment::new(scenario)
+        .unwrap()
         .sweep(opts, &|| {}, &AtomicBool::new(false))
         .expect("sweep");
     let swept = start.elapsed();
@@ -68,6 +69,7 @@ fn ring_1000(overrides: &[&str], runs: u64) -> mms_experiment::Summary {
         lanes: None,
     };
     Experiment::new(scenario)
+        .unwrap()
         .sweep(opts, &|| {}, &AtomicBool::new(false))
         .expect("sweep")
 }

@@ -108,7 +108,7 @@ fn from_trajectory(experiment: &Experiment, run: u64) -> Vec<Option<f64>> {
 #[test]
 fn every_run_path_counts_the_instants_outside_as_the_trajectory_shows_them() {
     let dir = tempfile::tempdir().unwrap();
-    let experiment = Experiment::new(crossing(dir.path()));
+    let experiment = Experiment::new(crossing(dir.path())).unwrap();
     let limits = experiment.setup().position_limits.clone().unwrap();
     // Agent by agent: the continuous shoulder unbounded, the elbow [−1, 1].
     assert_eq!(limits.lower[..2], [f64::NEG_INFINITY, ELBOW.0]);
@@ -141,7 +141,7 @@ fn a_tracking_team_is_outside_where_its_reference_is() {
     let dir = tempfile::tempdir().unwrap();
     let scenario = crossing(dir.path());
     let leader = scenario.leader_model::<2>();
-    let setup = Experiment::new(scenario.clone()).setup().clone();
+    let setup = Experiment::new(scenario.clone()).unwrap().setup().clone();
     let reference = |s: usize, offsets: &[f64]| {
         let iv = setup.dwell_intervals[s];
         let instants: Vec<f64> = (1..=setup.periods)
@@ -162,6 +162,7 @@ fn a_tracking_team_is_outside_where_its_reference_is() {
     };
     let expected = [reference(0, &[OFFSET, -OFFSET]), reference(1, &[0.0])];
     let summary = Experiment::new(scenario)
+        .unwrap()
         .sweep(options(8), &|| {}, &AtomicBool::new(false))
         .unwrap();
     assert!(summary.diverged.is_empty());
@@ -193,6 +194,7 @@ fn a_tracking_team_is_outside_where_its_reference_is() {
 fn the_summary_gives_median_and_max_and_nothing_without_limits() {
     let dir = tempfile::tempdir().unwrap();
     let summary = Experiment::new(crossing(dir.path()))
+        .unwrap()
         .sweep(options(5), &|| {}, &AtomicBool::new(false))
         .unwrap();
     for (s, iv) in summary.intervals.iter().enumerate() {
@@ -211,6 +213,7 @@ fn the_summary_gives_median_and_max_and_nothing_without_limits() {
     assert!(json["per_run"][0]["outside_limits"].is_array());
 
     let paper = Experiment::new(Scenario::paper())
+        .unwrap()
         .sweep(options(2), &|| {}, &AtomicBool::new(false))
         .unwrap();
     assert!(paper.intervals.iter().all(|iv| iv.outside_limits.is_none()));

@@ -25,6 +25,7 @@ fn sweep(scenario: Scenario, runs: u64) -> mms_experiment::Summary {
         lanes: None,
     };
     Experiment::new(scenario)
+        .unwrap()
         .sweep(options, &|| {}, &AtomicBool::new(false))
         .unwrap()
 }
@@ -53,8 +54,8 @@ fn a_master_on_the_leaders_trajectory_gives_the_analytic_leader_run() {
     // both runs take more sub-steps.
     let worst = |substeps: &str| {
         let set = ["simulation.duration=20", substeps];
-        let master = Experiment::new(scenario("master-slave.json", &set));
-        let analytic = Experiment::new(scenario("paper-implicit.json", &set));
+        let master = Experiment::new(scenario("master-slave.json", &set)).unwrap();
+        let analytic = Experiment::new(scenario("paper-implicit.json", &set)).unwrap();
         (0..2)
             .map(|run| {
                 let mut a = master.start_run(1, run);
@@ -139,7 +140,8 @@ fn a_master_started_off_its_reference_has_a_large_jerk_at_first() {
     let e = Experiment::new(scenario(
         "master-slave.json",
         &["leader.initial.q=[29, 0.5]", "leader.initial.qd=[0, 0]"],
-    ));
+    ))
+    .unwrap();
     let j = e.setup().master_jerk.unwrap();
     assert!((1800.0..2000.0).contains(&j.max) && j.at == 0.0, "{j:?}");
     let last = j.last_at_least_beta.unwrap();
@@ -161,7 +163,7 @@ fn a_master_started_off_its_reference_has_a_large_jerk_at_first() {
 
 #[test]
 fn a_recorded_run_keeps_what_the_master_did() {
-    let e = Experiment::new(scenario("master-slave.json", &["simulation.duration=2"]));
+    let e = Experiment::new(scenario("master-slave.json", &["simulation.duration=2"])).unwrap();
     let initial = e.scenario().initial_state(1, 0);
     let recorded = e.simulate(&initial, 1, 0, 10);
     let traj = &recorded.trajectory;
@@ -178,7 +180,8 @@ fn a_recorded_run_keeps_what_the_master_did() {
     let plain = Experiment::new(scenario(
         "paper-implicit.json",
         &["simulation.duration=0.1"],
-    ));
+    ))
+    .unwrap();
     let initial = plain.scenario().initial_state(1, 0);
     assert!(
         plain
@@ -191,7 +194,7 @@ fn a_recorded_run_keeps_what_the_master_did() {
 
 #[test]
 fn an_operators_torque_is_checked_and_held_for_one_period() {
-    let e = Experiment::new(scenario("master-slave.json", &["simulation.duration=1"]));
+    let e = Experiment::new(scenario("master-slave.json", &["simulation.duration=1"])).unwrap();
     let mut sim = e.start_run(1, 0);
     assert!(sim.has_master());
     let wrong = sim.hold_leader_torque(&[1.0]).unwrap_err();
@@ -237,8 +240,9 @@ fn an_operators_torque_is_checked_and_held_for_one_period() {
         "the team heard it"
     );
 
-    let mut plain =
-        Experiment::new(scenario("paper.json", &["simulation.duration=0.1"])).start_run(1, 0);
+    let mut plain = Experiment::new(scenario("paper.json", &["simulation.duration=0.1"]))
+        .unwrap()
+        .start_run(1, 0);
     assert!(!plain.has_master());
     let curve = plain.hold_leader_torque(&[0.0, 0.0]).unwrap_err();
     assert!(curve.contains("analytic"), "{curve}");
@@ -249,7 +253,7 @@ fn an_open_loop_torque_drives_the_master() {
     let drive = r#"leader.drive={"type": "torque", "offset": [5, 10], "amplitude": [20, 8], "frequency": 0.3, "phase": [0, 1]}"#;
     let s = scenario("master-slave.json", &[drive, "simulation.duration=3"]);
     assert!(s.jerk_sup().is_nan(), "no estimate before the run");
-    let e = Experiment::new(s);
+    let e = Experiment::new(s).unwrap();
     let sim = e.start_run(1, 0);
     let tau = sim.leader_at(0.5).torque.unwrap();
     let w = 2.0 * std::f64::consts::PI * 0.3;

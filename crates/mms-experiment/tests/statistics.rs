@@ -93,7 +93,7 @@ fn a_sweeps_summary_carries_the_intervals_of_its_runs() {
         ],
     )
     .unwrap();
-    let experiment = Experiment::new(scenario);
+    let experiment = Experiment::new(scenario).unwrap();
     let sweep = |threads| {
         experiment
             .sweep(

@@ -28,6 +28,7 @@ fn run_sweep(sc: &Scenario, runs: u64, threads: usize) -> mms_experiment::Summar
         lanes: None,
     };
     Experiment::new(sc.clone())
+        .unwrap()
         .sweep(opts, &|| {}, &AtomicBool::new(false))
         .expect("sweep")
 }
@@ -80,7 +81,7 @@ fn streaming_settle_matches_stored_trajectory() {
     let sc = short_paper("implicit-local", 20.0);
     assert_eq!(sc.simulation.dt, 0.01);
     let tol = sc.tolerances();
-    let experiment = Experiment::new(sc.clone());
+    let experiment = Experiment::new(sc.clone()).unwrap();
     let mut sim = experiment.start_run(3, 1);
     let mut samples: Vec<(usize, f64, [f64; 5])> = Vec::new();
     let out = drive(
@@ -127,7 +128,7 @@ fn drive_stored(
     seed: u64,
     run: u64,
 ) -> (mms_experiment::RunSettle, Samples, mms_experiment::Setup) {
-    let experiment = Experiment::new(sc.clone());
+    let experiment = Experiment::new(sc.clone()).unwrap();
     let mut sim = experiment.start_run(seed, run);
     let mut samples = Vec::new();
     let out = drive(
@@ -254,7 +255,9 @@ fn summary_has_ultimate_bounds() {
         }
     }
     // Run 2's velocity bound in interval 1, as the per-run row and as the streaming run.
-    let direct = Experiment::new(short_paper("explicit", 20.0)).run_one(7, 2);
+    let direct = Experiment::new(short_paper("explicit", 20.0))
+        .unwrap()
+        .run_one(7, 2);
     let bound = direct.ultimate[1][Metric::Velocity as usize].unwrap();
     assert_eq!(
         explicit["per_run"][2]["ultimate"]["max"]["velocity"][1],
@@ -288,7 +291,7 @@ fn diverged_runs_have_no_ultimate_bound() {
         ],
     )
     .unwrap();
-    let experiment = Experiment::new(sc);
+    let experiment = Experiment::new(sc).unwrap();
     let out = experiment.run_one(1, 0);
     assert!(out.diverged.is_some(), "beta = 1e300 diverges");
     assert!(out.ultimate.iter().all(|u| u.iter().all(Option::is_none)));
@@ -301,7 +304,7 @@ fn diverged_runs_have_no_ultimate_bound() {
 
 #[test]
 fn estimator_settles_within_its_bound() {
-    let experiment = Experiment::new(short_paper("implicit-local", 15.0));
+    let experiment = Experiment::new(short_paper("implicit-local", 15.0)).unwrap();
     for run in 0..5 {
         let out = experiment.run_one(11, run);
         let ratio = out.bound_ratio().expect("bound and settle time exist");
@@ -319,6 +322,7 @@ fn cancelled_sweep_reports_cancellation() {
         lanes: None,
     };
     let err = Experiment::new(sc)
+        .unwrap()
         .sweep(opts, &|| {}, &AtomicBool::new(true))
         .unwrap_err();
     assert!(matches!(err, mms_experiment::SweepError::Cancelled));
@@ -327,7 +331,7 @@ fn cancelled_sweep_reports_cancellation() {
 /// A run gives up between its periods once cancel is set, not only between runs.
 #[test]
 fn cancel_stops_a_run_in_flight() {
-    let experiment = Experiment::new(short_paper("explicit", 50.0));
+    let experiment = Experiment::new(short_paper("explicit", 50.0)).unwrap();
     let cancel = AtomicBool::new(false);
     let mut sim = experiment.start_run(1, 0);
     let mut steps = 0u64;
@@ -406,7 +410,7 @@ fn a_large_rings_setup_is_a_one_off() {
     value["simulation"]["discretization"] = "implicit-local".into();
     let ring = Scenario::from_value(value).unwrap();
     let start = std::time::Instant::now();
-    let experiment = Experiment::new(ring);
+    let experiment = Experiment::new(ring).unwrap();
     let setup_time = start.elapsed();
     let bound = &experiment.setup().bound;
     assert!(bound.reachable && bound.lambda_min > 0.0 && bound.lambda_min < 1e-6);
@@ -423,7 +427,7 @@ fn a_large_rings_setup_is_a_one_off() {
 /// A trajectory recorded every period has the run's own ultimate bounds.
 #[test]
 fn a_recorded_trajectory_has_the_runs_ultimate_bounds() {
-    let experiment = Experiment::new(short_paper("explicit", 20.0));
+    let experiment = Experiment::new(short_paper("explicit", 20.0)).unwrap();
     let initial = experiment.scenario().initial_state(7, 2);
     let recorded = experiment.simulate(&initial, 7, 2, 1);
     let outcome = experiment.run_one(7, 2);

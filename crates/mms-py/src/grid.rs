@@ -305,7 +305,7 @@ pub(crate) fn _merge_grid(
         .zip(&chunks)
         .enumerate()
         .map(|(c, ((cell, scenario), chunks))| {
-            let experiment = Experiment::new(scenario.clone());
+            let experiment = Experiment::new(scenario.clone()).map_err(Error::from)?;
             let name = format!("chunks[{c}]");
             Ok(CellSummary {
                 cell: cell.clone(),

@@ -51,13 +51,16 @@ impl PyScenario {
     /// `MMS_ISA` names no instruction set this CPU runs.
     pub(crate) fn experiment_to_run(&self) -> PyResult<Arc<Experiment>> {
         crate::check_isa()?;
-        Ok(self.experiment())
+        self.experiment()
     }
 
-    pub(crate) fn experiment(&self) -> Arc<Experiment> {
-        self.experiment
-            .get_or_init(|| Arc::new(Experiment::new(self.inner.clone())))
-            .clone()
+    /// The scenario's experiment, built once.
+    pub(crate) fn experiment(&self) -> PyResult<Arc<Experiment>> {
+        if let Some(built) = self.experiment.get() {
+            return Ok(Arc::clone(built));
+        }
+        let built = Arc::new(Experiment::new(self.inner.clone()).map_err(Error::from)?);
+        Ok(Arc::clone(self.experiment.get_or_init(|| built)))
     }
 }
 
@@ -260,7 +263,7 @@ impl PyScenario {
     fn estimator_bound(&self, a: &Bound<'_, PyAny>) -> PyResult<Option<f64>> {
         let borrowed = borrow_rows(a, "a", self.inner.agents(), self.inner.joints())?;
         Ok(self
-            .experiment()
+            .experiment()?
             .estimator_bound(&flat(&borrowed.as_array())))
     }
 

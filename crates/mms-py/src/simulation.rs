@@ -730,9 +730,9 @@ impl Trajectory {
         errors: Py<PyDict>,
         ultimate: Py<PyDict>,
         leader: Option<Py<PyDict>>,
-    ) -> Trajectory {
-        Trajectory {
-            experiment: scenario.experiment(),
+    ) -> PyResult<Trajectory> {
+        Ok(Trajectory {
+            experiment: scenario.experiment()?,
             k,
             t,
             q,
@@ -742,7 +742,7 @@ impl Trajectory {
             errors,
             ultimate,
             leader,
-        }
+        })
     }
 
     fn __len__(&self, py: Python<'_>) -> usize {
@@ -780,7 +780,7 @@ mod tests {
             ],
         )
         .unwrap();
-        let experiment = Experiment::new(scenario);
+        let experiment = Experiment::new(scenario).unwrap();
         let mut sim = experiment.start_run(1, 0);
         sim.write(Var::Tau, &[9.0; 6]);
         apply_override(&ok.view(), sim.as_mut(), Var::Tau);

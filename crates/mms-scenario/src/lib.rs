@@ -152,6 +152,24 @@ impl Scenario {
         serde_json::to_value(self).unwrap_or(Value::Null)
     }
 
+    /// Checks a scenario built or edited in code (its fields are public) as the loader checks
+    /// a file: its canonical form must load, and load back to the same scenario. A loaded
+    /// scenario passes; one with, say, a formation of the wrong size, an edge to no agent or
+    /// a NaN gain gets the loader's error for that field.
+    pub fn check(&self) -> Result<(), ScenarioError> {
+        let again = Scenario::from_value(self.to_value())?;
+        if again == *self {
+            Ok(())
+        } else {
+            Err(ScenarioError::Inconsistent {
+                path: String::new(),
+                message: "the scenario differs from what its canonical form loads as (a value \
+                          the file format cannot hold, or a URDF chain that is not its file's)"
+                    .to_owned(),
+            })
+        }
+    }
+
     /// Number of agents n.
     pub fn agents(&self) -> usize {
         self.agents.count

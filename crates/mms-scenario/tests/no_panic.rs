@@ -22,7 +22,7 @@ fn exercise(result: Result<Scenario, mms_scenario::ScenarioError>) -> Result<(),
             let x = s.initial_state(1, 0);
             let _ = s.estimator_bound(&x.a);
             let substeps = s.simulation.substeps;
-            let experiment = mms_experiment::Experiment::new(s.clone());
+            let experiment = mms_experiment::Experiment::new(s.clone()).unwrap();
             let mut sim = experiment.start(&x, 1, 0);
             // One period (unless a mutation asked for millions of plant sub-steps).
             if substeps <= 1000 {
