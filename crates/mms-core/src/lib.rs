@@ -84,7 +84,10 @@ pub use kinematics::ArmPoints;
 pub use lanes::{F64x4, F64x8, Mask, Mask4, Mask8, Real, real};
 pub use leader::{Leader, LeaderState, MAX_POLY_COEFFS, StandardLeader};
 #[cfg(feature = "alloc")]
-pub use master::{Drive, MasterArm, MasterLeader, MasterSample, MeasuredJerk, Servo, TeamLeader};
+pub use master::{
+    Drive, MASTER_PATH_SAMPLES, MASTER_WINDOW, MasterArm, MasterLeader, MasterSample, MeasuredJerk,
+    Servo, TeamLeader,
+};
 pub use metrics::{Errors, Metric, record_errors};
 pub use model::{CoriolisMatrix, Manipulator};
 pub use network::{Diverged, Network, Stepping};

@@ -105,14 +105,28 @@ pub struct MasterSample<const M: usize> {
 /// A master arm's dynamics, shared by every copy of its path.
 pub type MasterArm<const M: usize> = Arc<dyn Manipulator<f64, M> + Send + Sync>;
 
+/// The most samples of a master's path kept whole (about 60 MB for 7 joints): a longer
+/// horizon keeps a window of the last [`MASTER_WINDOW`] instead, each copy integrating its
+/// own as it goes.
+pub const MASTER_PATH_SAMPLES: u64 = 1 << 18;
+/// The samples a windowed path keeps behind the last one reached.
+pub const MASTER_WINDOW: usize = 4096;
+
 /// A master arm leading the team: its arm, drive and servo, and its path at the sampling
-/// instants t_0, t_1, … as far as it has been integrated.
+/// instants t_first, …, as far as it has been integrated (from t_0, unless the horizon is
+/// longer than [`MASTER_PATH_SAMPLES`]).
 #[derive(Clone)]
 pub struct MasterLeader<const M: usize> {
     arm: MasterArm<M>,
     drive: Drive<M>,
     servo: Servo,
     stepping: Stepping<f64>,
+    /// The state at t = 0, to integrate again from where a window has moved past.
+    start: (Vector<f64, M>, Vector<f64, M>),
+    /// The period index of `path[0]`.
+    first: u64,
+    /// Keep only a window of the path.
+    windowed: bool,
     path: Vec<MasterSample<M>>,
 }
 
@@ -138,17 +152,36 @@ impl<const M: usize> MasterLeader<M> {
         q: Vector<f64, M>,
         qd: Vector<f64, M>,
     ) -> Self {
+        let periods = stepping.periods();
         let mut master = MasterLeader {
             arm,
             drive,
             servo,
             stepping,
+            start: (q, qd),
+            first: 0,
+            windowed: periods >= MASTER_PATH_SAMPLES,
             path: Vec::new(),
         };
-        let first = master.sample(0, q, qd);
-        master.path.push(first);
-        master.extend_to(stepping.periods());
+        master.restart();
+        if !master.windowed {
+            master.extend_to(periods);
+        }
         master
+    }
+
+    /// The path back to its one sample at t_0.
+    fn restart(&mut self) {
+        let (q, qd) = self.start;
+        let first = self.sample(0, q, qd);
+        self.path.clear();
+        self.path.push(first);
+        self.first = 0;
+    }
+
+    /// The period index one past the last sample integrated.
+    fn end(&self) -> u64 {
+        self.first + self.path.len() as u64
     }
 
     /// The drive.
@@ -163,7 +196,7 @@ impl<const M: usize> MasterLeader<M> {
     pub fn arm(&self) -> &MasterArm<M> {
         &self.arm
     }
-    /// The samples integrated so far (t_0 onward).
+    /// The samples integrated and kept (t_0 onward, but for a windowed path).
     pub fn path(&self) -> &[MasterSample<M>] {
         &self.path
     }
@@ -185,8 +218,8 @@ impl<const M: usize> MasterLeader<M> {
     /// Integrates the path up to t_k.
     pub fn extend_to(&mut self, k: u64) {
         let s = self.stepping;
-        while (self.path.len() as u64) <= k {
-            let j = self.path.len() as u64 - 1;
+        while self.end() <= k {
+            let j = self.end() - 1;
             let last = self.path[self.path.len() - 1];
             let (mut q, mut qd) = (last.q, last.qd);
             if last.given || self.servo == Servo::Sampled {
@@ -217,25 +250,47 @@ impl<const M: usize> MasterLeader<M> {
             }
             let next = self.sample(j + 1, q, qd);
             self.path.push(next);
+            if self.windowed && self.path.len() >= 2 * MASTER_WINDOW {
+                let drop = self.path.len() - MASTER_WINDOW;
+                self.path.drain(..drop);
+                self.first += drop as u64;
+            }
         }
+    }
+
+    /// Makes t_k's sample one the path holds: integrated up to it, or, where a window
+    /// has passed it, integrated again from t_0 (a path that was never given a torque).
+    fn keep(&mut self, k: u64) {
+        if k < self.first {
+            self.restart();
+        }
+        self.extend_to(k);
     }
 
     /// Holds `tau` on the master over [t_k, t_{k+1}) in place of its drive (an operator's
     /// hand): a0(t_k) becomes the forward dynamics with `tau`, and the path after t_k is
     /// integrated again when it is read. `k` must be reached already.
     pub fn hold_torque(&mut self, k: u64, tau: Vector<f64, M>) {
-        self.extend_to(k);
-        self.path.truncate(k as usize + 1);
-        let at = &mut self.path[k as usize];
+        self.keep(k);
+        let i = (k - self.first) as usize;
+        self.path.truncate(i + 1);
+        let at = &mut self.path[i];
         at.a = self.arm.forward_dynamics(&at.q, &at.qd, &tau);
         at.tau = tau;
         at.given = true;
     }
 
-    /// The sample at t_k (the last integrated one beyond it; [`Leader::reach`] first).
-    pub fn at(&self, k: u64) -> &MasterSample<M> {
+    /// The sample at t_k (the last integrated one beyond it, [`Leader::reach`] first; one
+    /// a window has passed is integrated again from t_0, slowly).
+    pub fn at(&self, k: u64) -> MasterSample<M> {
+        if k < self.first {
+            let mut again = self.clone();
+            again.restart();
+            again.extend_to(k);
+            return again.path[(k - again.first) as usize];
+        }
         let last = self.path.len() - 1;
-        &self.path[(k as usize).min(last)]
+        self.path[((k - self.first) as usize).min(last)]
     }
 
     /// The sampled jerk ‖a0(t_k) − a0(t_{k−1})‖ / h at t_k (0 at t_0).
@@ -254,9 +309,24 @@ impl<const M: usize> MasterLeader<M> {
             at: 0.0,
             last_at_least_beta: None,
         };
-        let upto = periods.min(self.path.len() as u64 - 1);
+        // A windowed path is measured by integrating a copy of its own from t_0 as it goes.
+        let mut stream = self.windowed.then(|| {
+            let mut copy = self.clone();
+            copy.restart();
+            copy
+        });
+        let upto = match &stream {
+            Some(_) => periods,
+            None => periods.min(self.end() - 1),
+        };
         for k in 1..=upto {
-            let j = self.jerk_at(k).norm();
+            let j = match &mut stream {
+                Some(copy) => {
+                    copy.extend_to(k);
+                    copy.jerk_at(k).norm()
+                }
+                None => self.jerk_at(k).norm(),
+            };
             // A master that left the finite numbers has the largest jerk of all.
             let j = if j.is_nan() { f64::INFINITY } else { j };
             let t = self.stepping.time(k - 1);
@@ -347,7 +417,7 @@ impl<const M: usize> Leader<f64, M> for TeamLeader<M> {
     #[inline]
     fn reach(&mut self, k: u64) {
         if let TeamLeader::Master(m) = self
-            && m.path.len() as u64 <= k
+            && m.end() <= k
         {
             Arc::make_mut(m).extend_to(k);
         }
@@ -363,6 +433,6 @@ fn master_state<const M: usize>(m: &MasterLeader<M>, t: f64) -> LeaderState<f64,
         position: s.q,
         velocity: s.qd,
         acceleration: s.a,
-        jerk: m.jerk_at(k.min(m.path.len() as u64 - 1)),
+        jerk: m.jerk_at(k.min(m.end() - 1)),
     }
 }

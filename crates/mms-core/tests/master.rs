@@ -98,16 +98,16 @@ fn a_sampled_servo_makes_a0_jump_and_a_continuous_one_does_not() {
 #[test]
 fn a_held_torque_is_integrated_once_and_the_rest_again() {
     let mut m = tracking(Servo::Continuous, 1, 1.0);
-    let before = *m.at(50);
+    let before = m.at(50);
     let tau = Vector2::new(3.0, -2.0);
     m.hold_torque(50, tau);
     assert_eq!(m.path().len(), 51, "the path after t_50 is dropped");
-    let at = *m.at(50);
+    let at = m.at(50);
     assert_eq!((at.q, at.qd, at.tau), (before.q, before.qd, tau));
     assert!(at.given);
     let mut leader = TeamLeader::Master(Arc::new(m.clone()));
     leader.reach(51);
-    let next = *leader.master().unwrap().at(51);
+    let next = leader.master().unwrap().at(51);
     // By hand: the torque held over the period from t_50's state.
     let (mut q, mut qd) = (at.q, at.qd);
     mms_core::integrate_held_torque(
@@ -158,4 +158,27 @@ fn an_open_loop_torque_of_gravity_holds_the_arm_still() {
     for s in m.path() {
         assert!((s.q - q).norm() < 1e-12 && s.qd.norm() < 1e-12, "{s:?}");
     }
+}
+
+#[test]
+fn a_long_horizon_keeps_a_window_of_the_path_and_the_same_samples() {
+    // Past MASTER_PATH_SAMPLES periods the path is not stored whole: each copy integrates
+    // its own, keeping a window, and gives the samples of the whole path.
+    let k = mms_core::MASTER_PATH_SAMPLES + 10_000;
+    let duration = k as f64 * 0.01;
+    let mut long = TeamLeader::Master(Arc::new(tracking(Servo::Continuous, 1, duration)));
+    assert_eq!(
+        long.master().unwrap().path().len(),
+        1,
+        "nothing integrated ahead"
+    );
+    let mut whole = tracking(Servo::Continuous, 1, 1.0);
+    whole.extend_to(k);
+    long.reach(k);
+    let m = long.master().unwrap();
+    assert!(m.path().len() < 2 * mms_core::MASTER_WINDOW);
+    for j in [k, k - 1, 5, 0] {
+        assert_eq!(m.at(j), whole.at(j), "sample {j}");
+    }
+    assert_eq!(m.measured_jerk(k, 4.0), whole.measured_jerk(k, 4.0));
 }
