@@ -155,3 +155,11 @@ def test_a_batchs_leader_torque_is_validated_and_changes_nothing_on_error(master
     assert batch.k == 0
     with pytest.raises(ValueError, match="analytic curve"):
         mms.Batch(mms.Scenario.paper(), runs=range(2)).step(leader_torque=np.zeros((2, 2)))
+
+
+def test_an_all_nan_leader_torque_leaves_the_master_to_its_drive(master):
+    given, plain = mms.Simulation(master), mms.Simulation(master)
+    given.step(leader_torque=[np.nan, np.nan])
+    plain.step()
+    np.testing.assert_array_equal(given.leader["position"], plain.leader["position"])
+    np.testing.assert_array_equal(given.q, plain.q)

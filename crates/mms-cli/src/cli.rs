@@ -213,7 +213,8 @@ pub struct SimulateArgs {
     /// PATH). Each frame shows every agent's arm drawn as its links at q_i(t), each at its
     /// own base, side by side (planar arms in their vertical plane, URDF arms in an oblique
     /// side view, x right, z up, y receding), with a grey ghost of the arm at its target
-    /// x0 + η_i; beside them the joint-space view of --plane (each agent's q_i as a dot
+    /// x0 + η_i (and a master arm as the leader in black after them, at its q0); beside
+    /// them the joint-space view of --plane (each agent's q_i as a dot
     /// with a trail, its target as a ring, the leader x0 as a cross on its path); the time,
     /// the formation and the graph in force, and a red frame with a label for half a second
     /// after the formation or the graph switches. The frames sample the run evenly from

@@ -134,7 +134,7 @@ fn describe(f: &Facts, description: &str) -> String {
             };
             let _ = writeln!(
                 out,
-                "  sup‖ȧ0‖ {jerk}; every run measures the master's max ‖Δa0‖/h, and T_f uses it"
+                "  sup‖ȧ0‖ {jerk}; a sweep measures the master's max ‖Δa0‖/h and takes T_f from that"
             );
         }
     }
@@ -219,7 +219,15 @@ fn describe(f: &Facts, description: &str) -> String {
             } else {
                 "an upper bound over the box"
             };
-            let _ = writeln!(out, "estimator bound T_f = {tf:.4} s ({how})");
+            if f.master.is_some() {
+                let _ = writeln!(
+                    out,
+                    "estimator bound T_f ≈ {tf:.4} s ({how}, from the estimate of sup‖ȧ0‖; \
+                     a sweep takes it from the master's measured jerk, or reports none)"
+                );
+            } else {
+                let _ = writeln!(out, "estimator bound T_f = {tf:.4} s ({how})");
+            }
         }
         None => {
             let why = if f.master.is_some() && !f.jerk_sup.is_finite() {

@@ -250,6 +250,9 @@ impl<const M: usize> MasterLeader<M> {
             }
             let next = self.sample(j + 1, q, qd);
             self.path.push(next);
+            // A path reached past MASTER_PATH_SAMPLES (a run stepped or set far beyond its
+            // horizon) becomes a window too: memory stays bounded however far it goes.
+            self.windowed |= self.end() > MASTER_PATH_SAMPLES;
             if self.windowed && self.path.len() >= 2 * MASTER_WINDOW {
                 let drop = self.path.len() - MASTER_WINDOW;
                 self.path.drain(..drop);
@@ -378,7 +381,52 @@ pub enum TeamLeader<const M: usize> {
     Master(Arc<MasterLeader<M>>),
 }
 
+impl<const M: usize> MasterLeader<M> {
+    /// This master with its path up to t_k only (for a run that changes it there: what comes
+    /// after is integrated again anyway).
+    fn cut_at(&self, k: u64) -> MasterLeader<M> {
+        let keep = if k < self.first {
+            0
+        } else {
+            ((k - self.first) as usize + 1).min(self.path.len())
+        };
+        let mut cut = MasterLeader {
+            arm: Arc::clone(&self.arm),
+            drive: self.drive,
+            servo: self.servo,
+            stepping: self.stepping,
+            start: self.start,
+            first: self.first,
+            windowed: self.windowed,
+            path: self.path[..keep].to_vec(),
+        };
+        if keep == 0 {
+            cut.restart();
+        }
+        cut
+    }
+}
+
 impl<const M: usize> TeamLeader<M> {
+    /// Holds `tau` on the master over [t_k, t_{k+1}) ([`MasterLeader::hold_torque`]), this
+    /// copy's own path from then on (a shared one is copied up to t_k, not whole). `false`
+    /// where the leader is an analytic curve.
+    pub fn hold_master_torque(&mut self, k: u64, tau: Vector<f64, M>) -> bool {
+        let TeamLeader::Master(m) = self else {
+            return false;
+        };
+        if Arc::get_mut(m).is_none() {
+            *m = Arc::new(m.cut_at(k));
+        }
+        match Arc::get_mut(m) {
+            Some(own) => {
+                own.hold_torque(k, tau);
+                true
+            }
+            None => false,
+        }
+    }
+
     /// The master arm, if the leader is one.
     pub fn master(&self) -> Option<&MasterLeader<M>> {
         match self {

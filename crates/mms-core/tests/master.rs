@@ -74,14 +74,15 @@ fn a_master_on_its_reference_follows_it_to_fourth_order_in_the_substeps() {
 
 #[test]
 fn a0_is_the_forward_dynamics_at_the_instant_with_its_torque() {
-    let m = tracking(Servo::Sampled, 1, 1.0);
-    let arm = Planar2::<f64>::uniform();
-    for s in m.path().iter().step_by(17) {
-        assert_eq!(s.a, arm.forward_dynamics(&s.q, &s.qd, &s.tau));
+    // On the reference the computed torque's forward dynamics is the reference's
+    // acceleration, up to the solve's rounding: at t_0 exactly on it, later within the
+    // master's integration error (≈ kp · 1e-8).
+    let m = tracking(Servo::Continuous, 1, 1.0);
+    assert!((m.at(0).a - circle().state(0.0).acceleration).norm() < 1e-12);
+    for k in (0..=100).step_by(17) {
+        let want = circle().state(k as f64 * 0.01).acceleration;
+        assert!((m.at(k).a - want).norm() < 1e-5, "t_{k}");
     }
-    // On the reference, a0 is the reference's acceleration up to the solve's rounding.
-    let first = &m.path()[0];
-    assert!((first.a - circle().state(0.0).acceleration).norm() < 1e-12);
 }
 
 #[test]

@@ -267,7 +267,7 @@ where
         // The runs of a pack share one leader; a master scenario's batch has no packs.
         match torques.iter().all(Option::is_none) {
             true => Ok(()),
-            false => Err("leader_torque: the scenario's leader is an analytic curve; give leader.type = \"arm\" for a master arm".to_owned()),
+            false => Err(crate::simulation::NOT_A_MASTER.to_owned()),
         }
     }
 }

@@ -12,7 +12,8 @@ use serde::{Deserialize, Serialize};
 /// the same master path, so it is measured once.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct MasterJerk {
-    /// max_k ‖a0(t_{k+1}) − a0(t_k)‖ / h over the horizon (∞ where a0 left the finite numbers).
+    /// max_k ‖a0(t_{k+1}) − a0(t_k)‖ / h over the horizon (∞, `null` in JSON, where a0 left
+    /// the finite numbers).
     pub max: f64,
     /// The t_k where it is largest (s).
     pub at: f64,

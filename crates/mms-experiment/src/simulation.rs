@@ -7,6 +7,9 @@ use mms_core::{
 };
 use std::fmt::Debug;
 
+/// The error of a leader torque given to an analytic leader.
+pub(crate) const NOT_A_MASTER: &str = "leader_torque: the scenario's leader is an analytic curve; give leader.type = \"arm\" for a master arm";
+
 /// Which per-agent array.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Var {
@@ -181,13 +184,12 @@ where
     fn hold_leader_torque(&mut self, tau: &[f64]) -> Result<(), String> {
         crate::batch::check_leader_torque(tau, M).map_err(|e| format!("leader_torque{e}"))?;
         let k = Simulation::period(self);
-        let Some(master) = self.leader_mut().master_mut() else {
-            return Err(
-                "leader_torque: the scenario's leader is an analytic curve; give leader.type = \"arm\" for a master arm".to_owned(),
-            );
-        };
-        master.hold_torque(k, Vector::<f64, M>::from_column_slice(tau));
-        Ok(())
+        let tau = Vector::<f64, M>::from_column_slice(tau);
+        if self.leader_mut().hold_master_torque(k, tau) {
+            Ok(())
+        } else {
+            Err(NOT_A_MASTER.to_owned())
+        }
     }
     fn has_master(&self) -> bool {
         self.leader().master().is_some()

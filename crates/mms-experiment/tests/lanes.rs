@@ -118,7 +118,10 @@ fn a_master_arm_team_is_the_same_in_lanes() {
     ] {
         let e = Experiment::new(scenario("master-slave.json", overrides)).unwrap();
         let s = same_for_every_width(&e, 9);
-        assert!(s["master_jerk"]["max"].as_f64().unwrap() > 0.0);
+        assert_eq!(
+            s["master_jerk"]["beta"], 4.0,
+            "the summary reports the master's jerk"
+        );
     }
 }
 

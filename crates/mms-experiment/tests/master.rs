@@ -119,8 +119,8 @@ fn the_sweep_measures_the_masters_jerk_against_beta() {
 
     let sampled = sweep(scenario("master-slave-sampled.json", &[]), 4);
     let j = sampled.master_jerk.unwrap();
-    // SPEC-independent facts of a sampled servo at 10 ms: a0 jumps by ≈ 0.47 rad/s² in the
-    // first period, and stays above β = 4 per period for most of the run.
+    // A sampled servo at 10 ms: a0 jumps by ≈ 0.47 rad/s² in the first period, and by
+    // more than β·h per period for most of the run (the NumPy reference measures the same).
     assert!((45.0..50.0).contains(&j.max) && j.at == 0.0, "{j:?}");
     assert!(j.last_at_least_beta.is_some_and(|t| t > 40.0), "{j:?}");
     assert!(sampled.per_run.iter().all(|r| r.bound.is_none()));
@@ -208,7 +208,7 @@ fn an_operators_torque_is_checked_and_held_for_one_period() {
         "{nan}"
     );
 
-    // Pushing the master with its own gravity torque for a period, then letting go.
+    // Letting the master go limp (zero torque) for one period, then the drive again.
     let drive = sim.leader_at(0.0);
     let mut pushed = sim.clone();
     pushed.hold_leader_torque(&[0.0, 0.0]).unwrap();

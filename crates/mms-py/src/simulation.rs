@@ -414,7 +414,7 @@ impl PySimulation {
     /// law. Without `estimate`, the estimators advance by the built-in estimator law (they
     /// depend only on the a_j, not on the torques). With `leader_torque` (m,), a master
     /// arm's torque τ0 held over this one period instead of its drive's, as an operator's
-    /// hand would (the leader must be an arm). Stepping past the scenario's horizon is
+    /// hand would (all NaN: its drive's; the leader must be an arm). Stepping past the scenario's horizon is
     /// allowed, and goes on as a run with a longer horizon would.
     #[pyo3(
         signature = (n = Natural::ONE, *, torque = None, estimate = None, leader_torque = None),
@@ -437,9 +437,14 @@ impl PySimulation {
                 crate::convert::one_period(n, "leader_torque")?;
                 let tau = crate::convert::borrow_shaped::<numpy::Ix1>(tau, "leader_torque", &[m])?;
                 let tau: Vec<f64> = tau.as_array().iter().copied().collect();
-                mms_experiment::check_leader_torque(&tau, m)
-                    .map_err(|e| Error::Argument(format!("leader_torque{e}")))?;
-                Some(tau)
+                // All NaN: the drive's, as an all-NaN row of `torque` leaves an agent to the law.
+                if tau.iter().all(|x| x.is_nan()) {
+                    None
+                } else {
+                    mms_experiment::check_leader_torque(&tau, m)
+                        .map_err(|e| Error::Argument(format!("leader_torque{e}")))?;
+                    Some(tau)
+                }
             }
             None => None,
         };

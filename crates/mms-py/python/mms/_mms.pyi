@@ -7,13 +7,12 @@ from typing import (
     Final,
     Literal,
     Mapping,
-    NotRequired,
     Sequence,
     TypedDict,
     final,
 )
 
-from typing_extensions import Self
+from typing_extensions import NotRequired, Self
 
 import numpy as np
 import numpy.typing as npt
