@@ -29,7 +29,7 @@ pub trait Leader<T: RealField + Copy, const M: usize> {
     fn jerk_bound(&self, horizon: T) -> T;
     /// Makes the leader known at t_k before it is read there: a master arm is integrated up
     /// to t_k; an analytic leader is known everywhere.
-    #[inline(always)]
+    #[inline]
     fn reach(&mut self, _k: u64) {}
 }
 

@@ -296,6 +296,11 @@ impl<const M: usize> MasterLeader<M> {
         self.path[((k - self.first) as usize).min(last)]
     }
 
+    /// The index k of the sampling instant nearest t (0 before t_0).
+    pub fn period_at(&self, t: f64) -> u64 {
+        libm::round(t / self.stepping.dt).max(0.0) as u64
+    }
+
     /// The sampled jerk ‖a0(t_k) − a0(t_{k−1})‖ / h at t_k (0 at t_0).
     pub fn jerk_at(&self, k: u64) -> Vector<f64, M> {
         if k == 0 {
@@ -456,7 +461,7 @@ impl<const M: usize> Leader<f64, M> for TeamLeader<M> {
         match self {
             TeamLeader::Curve(c) => c.jerk_bound(horizon),
             TeamLeader::Master(m) => {
-                let periods = libm::round(horizon / m.stepping.dt).max(0.0) as u64;
+                let periods = m.period_at(horizon);
                 m.measured_jerk(periods, f64::INFINITY).max
             }
         }
@@ -475,7 +480,7 @@ impl<const M: usize> Leader<f64, M> for TeamLeader<M> {
 /// The master's (q0, q̇0, a0) at the sampling instant nearest t, and its sampled jerk.
 #[inline(never)]
 fn master_state<const M: usize>(m: &MasterLeader<M>, t: f64) -> LeaderState<f64, M> {
-    let k = libm::round(t / m.stepping.dt).max(0.0) as u64;
+    let k = m.period_at(t);
     let s = m.at(k);
     LeaderState {
         position: s.q,

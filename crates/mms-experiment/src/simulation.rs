@@ -175,10 +175,7 @@ where
             velocity: v(s.velocity),
             acceleration: v(s.acceleration),
             jerk: v(s.jerk),
-            torque: self.leader().master().map(|m| {
-                let k = (t / self.stepping().dt).round().max(0.0) as u64;
-                v(m.at(k).tau)
-            }),
+            torque: self.leader().master().map(|m| v(m.at(m.period_at(t)).tau)),
         }
     }
     fn hold_leader_torque(&mut self, tau: &[f64]) -> Result<(), String> {
