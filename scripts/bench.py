@@ -380,7 +380,7 @@ extension; no figures here unless measured):
 
 | what | command |
 |---|---|
-| one paper run (6 agents × 5000 periods), either discretisation, criterion | `cargo bench -p mms-core --bench paper_run` |
+| one paper run (6 agents × 5000 periods), either discretisation, best of 20 | `cargo bench -p mms-core --bench paper_run` |
 | the lane kernels alone, 1 / 4 / 8 lanes, every instruction set of the CPU | `cargo bench -p mms-core --bench lanes` (one cell for a profiler: `-- explicit avx2 8 20000`) |
 | sine-cosine and power ports against the scalar path and the C library | `cargo bench -p mms-core --bench vmath` |
 | one call of an arm's inverse / forward dynamics, H, bias, gravity | `cargo bench -p mms-core --bench dynamics` |

@@ -2,11 +2,10 @@
 //! LDLᵀ), mass matrix (CRBA), bias and gravity: a UR5-like 6-joint arm, a 7-joint arm with
 //! seeded random geometry and inertias, and the paper's Planar2 with its n-link twin.
 //! Each call evaluates one of 64 seeded states in turn, so that no result can be hoisted.
-//! After the criterion groups the bench prints ns per call (best of several timed loops).
+//! The bench prints ns per call: the best of 10 timed loops of 200 000 calls.
 //!
 //! Run: `cargo bench -p mms-core --bench dynamics`.
 
-use criterion::{Criterion, criterion_group};
 use mms_core::{Joint, Manipulator, Planar2, PlanarArm, Pose, RigidInertia, SerialArm, Vector};
 use nalgebra::{Matrix3, Vector3};
 use rand_chacha::ChaCha8Rng;
@@ -133,21 +132,6 @@ fn calls<'a, A: Manipulator<f64, M>, const M: usize>(
     ]
 }
 
-fn bench_arm<A: Manipulator<f64, M>, const M: usize>(c: &mut Criterion, name: &str, arm: &A) {
-    let states = states::<M>(M as u64);
-    let mut group = c.benchmark_group(name);
-    for (call, f) in calls(arm, &states) {
-        let mut k = 0;
-        group.bench_function(call, |b| {
-            b.iter(|| {
-                k = (k + 1) % STATES;
-                black_box(f(k))
-            })
-        });
-    }
-    group.finish();
-}
-
 /// ns per call: the best of 10 loops of 200 000 calls.
 fn report<A: Manipulator<f64, M>, const M: usize>(name: &str, arm: &A) {
     let states = states::<M>(M as u64);
@@ -167,23 +151,7 @@ fn report<A: Manipulator<f64, M>, const M: usize>(name: &str, arm: &A) {
     }
 }
 
-fn dynamics(c: &mut Criterion) {
-    bench_arm(c, "ur5_like", &ur5_like());
-    bench_arm(c, "random7", &random7());
-    bench_arm(c, "planar2", &Planar2::<f64>::uniform());
-    bench_arm(
-        c,
-        "planar_arm2",
-        &PlanarArm::from_planar2(&Planar2::uniform()).unwrap(),
-    );
-}
-
-criterion_group!(benches, dynamics);
-
 fn main() {
-    benches();
-    Criterion::default().configure_from_args().final_summary();
-    println!();
     report("ur5_like", &ur5_like());
     report("random7", &random7());
     report("planar2", &Planar2::<f64>::uniform());

@@ -1,7 +1,6 @@
 //! One paper run (docs/scenario.md: 6 agents × 5000 periods of 10 ms, RK4 plant, seeded initial
-//! state of run 0, seed 1) under each discretisation. Criterion reports elements/s with one
-//! element = one agent-step; after the groups the bench prints ns per agent-step from a few
-//! timed runs.
+//! state of run 0, seed 1) under each discretisation: ns per agent-step, the best of 20 timed
+//! runs after a warm-up run, and the mean.
 //!
 //! Run: `cargo bench -p mms-core --bench paper_run`.
 
@@ -9,11 +8,10 @@
 mod common;
 
 use common::*;
-use criterion::{BenchmarkId, Criterion, Throughput, criterion_group};
 use mms_core::Discretization;
 use nalgebra::Vector2;
 use std::hint::black_box;
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 const AGENTS: u64 = 6;
 const PERIODS: u64 = 5000;
@@ -46,23 +44,8 @@ fn name(disc: Discretization) -> &'static str {
     }
 }
 
-fn paper_run(c: &mut Criterion) {
-    let mut group = c.benchmark_group("paper_run");
-    group.throughput(Throughput::Elements(AGENT_STEPS));
-    group.sample_size(30);
-    group.measurement_time(Duration::from_secs(10));
-    for disc in [Discretization::Explicit, Discretization::ImplicitLocal] {
-        let (mut sim, initial) = setup(disc);
-        group.bench_function(BenchmarkId::new("rk4", name(disc)), |b| {
-            b.iter(|| black_box(run(&mut sim, black_box(&initial))))
-        });
-    }
-    group.finish();
-}
-
 /// ns per agent-step: the best of a few timed runs (after a warm-up run), per discretisation.
 fn report_ns_per_agent_step() {
-    println!();
     for disc in [Discretization::Explicit, Discretization::ImplicitLocal] {
         let (mut sim, initial) = setup(disc);
         black_box(run(&mut sim, &initial));
@@ -86,10 +69,6 @@ fn report_ns_per_agent_step() {
     }
 }
 
-criterion_group!(benches, paper_run);
-
 fn main() {
-    benches();
-    Criterion::default().configure_from_args().final_summary();
     report_ns_per_agent_step();
 }

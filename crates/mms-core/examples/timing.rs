@@ -1,4 +1,4 @@
-//! Quick timing of paper runs (ns per agent-step); criterion bench is benches/paper_run.rs.
+//! Quick timing of paper runs (ns per agent-step); the bench is benches/paper_run.rs.
 #[path = "../tests/common/mod.rs"]
 mod common;
 use common::*;
