@@ -69,6 +69,17 @@ impl<T: Copy> Errors<T> {
         ]
     }
 
+    /// From values in the order of [`Metric::ALL`] (the inverse of [`Errors::values`]).
+    pub fn from_values([formation, centroid, velocity, estimator, tracking]: [T; 5]) -> Self {
+        Errors {
+            formation,
+            centroid,
+            velocity,
+            estimator,
+            tracking,
+        }
+    }
+
     /// One of them.
     pub fn get(&self, metric: Metric) -> T {
         self.values()[metric as usize]

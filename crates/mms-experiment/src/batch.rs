@@ -53,6 +53,8 @@ pub trait AnyBatch: Send + Sync + Debug {
     fn period(&self) -> u64;
     /// t_k.
     fn time(&self) -> f64;
+    /// The dwell interval (formation piece) t_k belongs to.
+    fn dwell_interval(&self) -> usize;
     /// Copies one array of every run (R × n × m) into `out`.
     fn read(&self, var: Var, out: &mut [f64]);
     /// Sets one array of every run (R × n × m). Writing q, q̇ or a invalidates the last law
@@ -74,6 +76,9 @@ pub trait AnyBatch: Send + Sync + Debug {
     fn errors(&self, out: &mut [f64]);
     /// Which runs' states are not finite (R).
     fn diverged(&self, out: &mut [bool]);
+    /// Per run, the fraction of agent-periods so far whose torque the limit clipped (R;
+    /// `None` without a torque limit).
+    fn clip_fractions(&self, out: &mut [Option<f64>]);
     /// Holds a torque on each run's master arm over the coming period instead of its drive's
     /// (`torques` R × m; a run whose row is `None` keeps its drive). An error where the
     /// leader is no arm, or a row is not m finite numbers; then no run's master is changed.
@@ -86,6 +91,7 @@ pub(crate) trait Unit: Send + Sync + Debug {
     fn len(&self) -> usize;
     fn period(&self) -> u64;
     fn time(&self) -> f64;
+    fn dwell_interval(&self) -> usize;
     /// Its runs' array (len × n × m).
     fn read(&self, var: Var, out: &mut [f64]);
     /// Sets its runs' array (len × n × m).
@@ -101,6 +107,8 @@ pub(crate) trait Unit: Send + Sync + Debug {
     fn errors(&self, out: &mut [f64]);
     /// Which of its runs are not finite (len).
     fn diverged(&self, out: &mut [bool]);
+    /// Its runs' clip fractions (len).
+    fn clip_fractions(&self, out: &mut [Option<f64>]);
     /// Holds `torques[r]` on run r's master over the coming period, where given.
     fn hold_leader_torques(&mut self, torques: &[Option<Vec<f64>>]) -> Result<(), String>;
 }
@@ -215,6 +223,9 @@ where
     fn time(&self) -> f64 {
         self.batch.time()
     }
+    fn dwell_interval(&self) -> usize {
+        self.batch.network().dwell_interval(self.batch.period())
+    }
     fn read(&self, var: Var, out: &mut [f64]) {
         let rows = match var {
             Var::Q => self.batch.q(),
@@ -262,6 +273,10 @@ where
         for (d, f) in out.iter_mut().zip(&self.finite) {
             *d = !f;
         }
+    }
+    fn clip_fractions(&self, out: &mut [Option<f64>]) {
+        // Lane packs run ideal scenarios: no torque limit.
+        out.fill(None);
     }
     fn hold_leader_torques(&mut self, torques: &[Option<Vec<f64>>]) -> Result<(), String> {
         // The runs of a pack share one leader; a master scenario's batch has no packs.
@@ -325,6 +340,9 @@ impl Unit for OneRun {
     fn time(&self) -> f64 {
         self.sim.time()
     }
+    fn dwell_interval(&self) -> usize {
+        self.sim.dwell_interval()
+    }
     fn read(&self, var: Var, out: &mut [f64]) {
         self.sim.read(var, out);
     }
@@ -357,6 +375,9 @@ impl Unit for OneRun {
     }
     fn diverged(&self, out: &mut [bool]) {
         out[0] = !self.finite;
+    }
+    fn clip_fractions(&self, out: &mut [Option<f64>]) {
+        out[0] = self.sim.clip_fraction();
     }
     fn hold_leader_torques(&mut self, torques: &[Option<Vec<f64>>]) -> Result<(), String> {
         match &torques[0] {
@@ -519,6 +540,9 @@ impl AnyBatch for Batched {
     fn time(&self) -> f64 {
         self.units.first().map_or(0.0, |u| u.time())
     }
+    fn dwell_interval(&self) -> usize {
+        self.units.first().map_or(0, |u| u.dwell_interval())
+    }
     fn read(&self, var: Var, out: &mut [f64]) {
         for (unit, part) in self
             .units
@@ -566,6 +590,11 @@ impl AnyBatch for Batched {
     fn diverged(&self, out: &mut [bool]) {
         for (unit, part) in self.units.iter().zip(slabs(&self.lens, out, 1)) {
             unit.diverged(part);
+        }
+    }
+    fn clip_fractions(&self, out: &mut [Option<f64>]) {
+        for (unit, part) in self.units.iter().zip(slabs(&self.lens, out, 1)) {
+            unit.clip_fractions(part);
         }
     }
     fn hold_leader_torques(&mut self, torques: &[Option<Vec<f64>>]) -> Result<(), String> {

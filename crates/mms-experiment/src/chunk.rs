@@ -275,15 +275,7 @@ impl Experiment {
         progress: &(dyn Fn() + Sync),
         cancel: &AtomicBool,
     ) -> Result<SweepChunk, SweepError> {
-        let threads = resolve_threads(threads);
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .thread_name(|i| format!("mms-sweep-{i}"))
-            .build()
-            .map_err(|e| SweepError::ThreadPool {
-                threads,
-                message: e.to_string(),
-            })?;
+        let pool = sweep_pool(resolve_threads(threads))?;
         let lanes = lanes.unwrap_or_else(Lanes::default_for_this_machine);
         let width = lanes.count() as u64;
         let (first, stop) = (runs.start, runs.end.max(runs.start));
@@ -310,12 +302,17 @@ impl Experiment {
             .collect::<Option<Vec<_>>>()
             .map(|p| p.into_iter().flatten().collect());
         let outcomes = outcomes.ok_or(SweepError::Cancelled)?;
-        Ok(SweepChunk {
+        Ok(self.chunk_of(seed, outcomes))
+    }
+
+    /// The chunk of `outcomes`, runs of this experiment's sweep with seed `seed`.
+    pub(crate) fn chunk_of(&self, seed: u64, outcomes: Vec<RunOutcome>) -> SweepChunk {
+        SweepChunk {
             seed,
             scenario: self.scenario().fingerprint(),
             shape: Shape::of(self),
             outcomes,
-        })
+        }
     }
 
     /// The summary of a sweep from its chunks, of any sizes and in any order: together they
@@ -377,6 +374,18 @@ fn foreign_scenario_note(found: Shape, want: Shape) -> String {
         note += &format!(": it has {}", differences.join(", "));
     }
     note + ")"
+}
+
+/// The worker pool of a sweep: `threads` threads named `mms-sweep-i`.
+pub(crate) fn sweep_pool(threads: usize) -> Result<rayon::ThreadPool, SweepError> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .thread_name(|i| format!("mms-sweep-{i}"))
+        .build()
+        .map_err(|e| SweepError::ThreadPool {
+            threads,
+            message: e.to_string(),
+        })
 }
 
 /// `threads`, or the machine's available parallelism (1 if unknown).

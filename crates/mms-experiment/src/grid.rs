@@ -404,19 +404,27 @@ impl GridPlan {
         progress: &(dyn Fn() + Sync),
         cancel: &AtomicBool,
     ) -> Result<GridSummary, SweepError> {
+        self.sweep_each(|experiment| experiment.sweep(options, progress, cancel))
+    }
+
+    /// Every cell in turn, swept by `sweep` (say [`Experiment::sweep_law`] under a law of
+    /// the caller's) from its experiment; the first error stops the grid.
+    pub fn sweep_each<E>(
+        &self,
+        mut sweep: impl FnMut(&Experiment) -> Result<Summary, E>,
+    ) -> Result<GridSummary, E> {
         let start = Instant::now();
         let cells = self
             .cells
             .iter()
             .map(|(cell, scenario)| {
-                let summary = Experiment::of_checked(scenario.clone(), mms_core::Isa::chosen())
-                    .sweep(options, progress, cancel)?;
+                let experiment = Experiment::of_checked(scenario.clone(), mms_core::Isa::chosen());
                 Ok(CellSummary {
                     cell: cell.clone(),
-                    summary,
+                    summary: sweep(&experiment)?,
                 })
             })
-            .collect::<Result<Vec<_>, SweepError>>()?;
+            .collect::<Result<Vec<_>, E>>()?;
         Ok(GridSummary {
             axes: self.axes.clone(),
             cells,

@@ -51,6 +51,7 @@ mod dispatch;
 mod effort;
 mod experiment;
 mod grid;
+mod law;
 mod pack;
 mod record;
 mod run;
@@ -71,6 +72,7 @@ pub use grid::{
     Axis, Cell, CellSummary, CellSummaryView, CellView, Grid, GridError, GridPlan, GridRow,
     GridSummary, GridView, MAX_GRID_CELLS, show_value,
 };
+pub use law::{LAW_PACK_AGENT_RUNS, Law, LawCommand, LawInput, LawSweepError};
 pub use mms_core::Isa;
 pub use pack::Lanes;
 pub use record::{MasterTrajectory, Recorder, Trajectory};

@@ -78,6 +78,9 @@ pub trait AnySimulation: Send + Sync + Debug {
     fn has_master(&self) -> bool;
     /// The graph schedule.
     fn topology(&self) -> TopologySchedule<'_, f64>;
+    /// The fraction of agent-periods so far whose torque the limit clipped (`None` without a
+    /// torque limit).
+    fn clip_fraction(&self) -> Option<f64>;
     /// An independent copy, state and all.
     fn clone_box(&self) -> Box<dyn AnySimulation>;
 
@@ -193,6 +196,9 @@ where
     }
     fn topology(&self) -> TopologySchedule<'_, f64> {
         self.network().topology
+    }
+    fn clip_fraction(&self) -> Option<f64> {
+        Simulation::clip_fraction(self)
     }
     fn clone_box(&self) -> Box<dyn AnySimulation> {
         Box::new(self.clone())

@@ -5,16 +5,15 @@
 //! trajectory's torques; under a torque limit, the clipped torque's; the summary's
 //! statistics are those of the runs' values.
 
+mod common;
+
 use mms_experiment::{Effort, Experiment, Lanes, SweepOptions, TeamEffort};
 use mms_scenario::Scenario;
 use std::num::NonZeroUsize;
-use std::path::Path;
 use std::sync::atomic::AtomicBool;
 
 fn scenario(name: &str, overrides: &[&str]) -> Scenario {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../../scenarios/{name}.json"));
-    let overrides: Vec<String> = overrides.iter().map(|s| (*s).to_owned()).collect();
-    Scenario::from_path_with_overrides(&path, &overrides).unwrap()
+    common::scenario(&format!("{name}.json"), overrides)
 }
 
 /// Run `run`'s effort recomputed from its trajectory recorded every period: the torque of

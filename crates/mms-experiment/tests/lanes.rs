@@ -4,20 +4,12 @@
 //! serial-arm (URDF) team, a team led by a master arm, and a team in which some runs
 //! diverge next to healthy ones.
 
-use mms_experiment::{Experiment, Isa, Lanes, SweepOptions};
-use mms_scenario::Scenario;
-use std::num::NonZeroUsize;
-use std::path::Path;
-use std::sync::atomic::AtomicBool;
+mod common;
 
-fn scenario(file: &str, overrides: &[&str]) -> Scenario {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../scenarios")
-        .join(file);
-    let text = std::fs::read_to_string(&path).unwrap();
-    let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
-    Scenario::from_json_in(&text, &overrides, path.parent().unwrap()).unwrap()
-}
+use common::scenario;
+use mms_experiment::{Experiment, Isa, Lanes, SweepOptions};
+use std::num::NonZeroUsize;
+use std::sync::atomic::AtomicBool;
 
 /// The summary as JSON without its wall-clock figures.
 fn summary(experiment: &Experiment, runs: u64, lanes: Lanes, threads: usize) -> serde_json::Value {

@@ -3,19 +3,13 @@
 //! measures its jerk against β and takes T_f from it; what it did is recorded; an
 //! operator's torque is validated and held for one period.
 
+mod common;
+
+use common::scenario;
 use mms_experiment::{AnySimulation, Experiment, SweepOptions, Var};
 use mms_scenario::Scenario;
 use std::num::NonZeroUsize;
-use std::path::Path;
 use std::sync::atomic::AtomicBool;
-
-fn scenario(file: &str, overrides: &[&str]) -> Scenario {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../scenarios")
-        .join(file);
-    let overrides: Vec<String> = overrides.iter().map(|s| (*s).to_owned()).collect();
-    Scenario::from_path_with_overrides(&path, &overrides).unwrap()
-}
 
 fn sweep(scenario: Scenario, runs: u64) -> mms_experiment::Summary {
     let options = SweepOptions {
