@@ -220,9 +220,10 @@ fn axes(spec: &Bound<'_, PyAny>) -> PyResult<Vec<Axis>> {
 /// `Scenario.with_overrides`), every cell over the same seeds and runs, exactly as
 /// `mms-cli sweep --grid`. At most 1000000 cells (the product of the axes' value counts):
 /// more raises `ValueError`, before anything runs. Every cell is validated first. Releases
-/// the GIL; Ctrl-C cancels it with `KeyboardInterrupt`.
+/// the GIL; Ctrl-C cancels it with `KeyboardInterrupt`. With `controller`, every cell is
+/// swept under that Python law, as `sweep(..., controller=...)` sweeps.
 #[pyfunction]
-#[pyo3(signature = (scenario, axes, runs = None, seed = None, threads = None))]
+#[pyo3(signature = (scenario, axes, runs = None, seed = None, threads = None, controller = None))]
 pub(crate) fn grid(
     py: Python<'_>,
     scenario: &Bound<'_, PyScenario>,
@@ -230,6 +231,7 @@ pub(crate) fn grid(
     runs: Option<Natural<Runs>>,
     seed: Option<Natural<Seed>>,
     threads: Option<Natural<Threads>>,
+    controller: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<GridResult> {
     let (runs, seed) = (opt(runs), opt(seed));
     crate::check_isa()?;
@@ -239,9 +241,17 @@ pub(crate) fn grid(
         threads: thread_count(threads),
         lanes: None,
     };
+    if let Some(law) = controller {
+        crate::controller::check_callable(law)?;
+    }
     let plan = plan(py, scenario, axes)?;
-    let summary = run_interruptible(py, |cancel| plan.sweep(options, &|| {}, cancel))?
-        .map_err(Error::from)?;
+    let summary = match controller {
+        Some(law) => plan.sweep_each(|experiment| {
+            crate::controller::sweep_controlled(py, experiment, options, law)
+        })?,
+        None => run_interruptible(py, |cancel| plan.sweep(options, &|| {}, cancel))?
+            .map_err(Error::from)?,
+    };
     GridResult::from_json(py, summary.to_json(&python_set))
 }
 

@@ -25,6 +25,7 @@
 mod args;
 mod arm;
 mod batch;
+mod controller;
 mod convert;
 mod grid;
 mod scenario;
@@ -213,6 +214,7 @@ fn _mms(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<simulation::Trajectory>()?;
     m.add_class::<batch::PyBatch>()?;
     m.add_class::<sweep::SweepResult>()?;
+    m.add_class::<controller::LawState>()?;
     m.add_function(wrap_pyfunction!(sweep::sweep, m)?)?;
     m.add_class::<grid::GridResult>()?;
     m.add_function(wrap_pyfunction!(grid::grid, m)?)?;

@@ -167,7 +167,28 @@ fn shaping_dict<'py>(py: Python<'py>, s: &Shaping<f64>) -> PyResult<Bound<'py, P
     Ok(d)
 }
 
-fn leader_dict<'py>(
+/// The graph's weights w_ij in force at t, a dense (n, n) array.
+pub(crate) fn dense_weights<'py>(
+    py: Python<'py>,
+    sim: &dyn AnySimulation,
+    t: f64,
+    dt: f64,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let n = sim.agents();
+    let schedule = sim.topology();
+    let graph = schedule.at(t, dt);
+    let mut w = vec![0.0; n * n];
+    for i in 0..n {
+        for (j, wij) in graph.neighbors(i) {
+            w[i * n + j] = wij;
+        }
+    }
+    PyArray1::from_vec(py, w).reshape([n, n])
+}
+
+/// The leader at t as a dict: `position`, `velocity`, `acceleration`, `jerk` (m,), and a
+/// master arm's `torque`.
+pub(crate) fn leader_dict<'py>(
     py: Python<'py>,
     sim: &dyn AnySimulation,
     t: f64,
@@ -347,16 +368,8 @@ impl PySimulation {
     /// The graph's weights w_ij in force at t, a dense (n, n) array.
     #[getter]
     fn weights<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let n = self.sim.agents();
-        let schedule = self.sim.topology();
-        let graph = schedule.at(self.sim.time(), self.experiment.setup().dt);
-        let mut w = vec![0.0; n * n];
-        for i in 0..n {
-            for (j, wij) in graph.neighbors(i) {
-                w[i * n + j] = wij;
-            }
-        }
-        PyArray1::from_vec(py, w).reshape([n, n])
+        let dt = self.experiment.setup().dt;
+        dense_weights(py, self.sim.as_ref(), self.sim.time(), dt)
     }
     /// The pinning gains p_i in force at t, (n,).
     #[getter]

@@ -225,8 +225,12 @@ fn runs_by_intervals<'py>(
 /// `lanes` (runs stepped together in SIMD lanes: 1, 4 or 8) to 8; the result is the same
 /// for any `threads` and `lanes`. Releases the GIL; Ctrl-C cancels it with
 /// `KeyboardInterrupt`.
+///
+/// With `controller`, a Python callable, the same runs go under that law instead of the
+/// built-in one (`crate::controller`): it is called once per sampling instant with the
+/// state of a pack of runs and returns their torques.
 #[pyfunction]
-#[pyo3(signature = (scenario, runs = None, seed = None, threads = None, lanes = None))]
+#[pyo3(signature = (scenario, runs = None, seed = None, threads = None, lanes = None, controller = None))]
 pub(crate) fn sweep(
     py: Python<'_>,
     scenario: &Bound<'_, PyScenario>,
@@ -234,6 +238,7 @@ pub(crate) fn sweep(
     seed: Option<Natural<Seed>>,
     threads: Option<Natural<Threads>>,
     lanes: Option<i64>,
+    controller: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<SweepResult> {
     let (runs, seed) = (opt(runs), opt(seed));
     let lanes = lanes_of(lanes)?;
@@ -244,8 +249,11 @@ pub(crate) fn sweep(
         lanes,
     };
     let experiment = scenario.get().experiment_to_run()?;
-    let summary = run_interruptible(py, |cancel| experiment.sweep(options, &|| {}, cancel))?
-        .map_err(Error::from)?;
+    let summary = match controller {
+        Some(law) => crate::controller::sweep_controlled(py, &experiment, options, law)?,
+        None => run_interruptible(py, |cancel| experiment.sweep(options, &|| {}, cancel))?
+            .map_err(Error::from)?,
+    };
     SweepResult::from_json(py, &summary.to_json(&python_set))
 }
 

@@ -3,6 +3,7 @@
 from os import PathLike
 from typing import (
     Any,
+    Callable,
     ClassVar,
     Final,
     Literal,
@@ -26,6 +27,7 @@ __all__ = [
     "Batch",
     "Trajectory",
     "SweepResult",
+    "LawState",
     "sweep",
     "GridResult",
     "grid",
@@ -430,13 +432,71 @@ class SweepResult:
         position limits (the limits are not enforced)."""
     def __reduce__(self) -> tuple[Any, ...]: ...
 
+@final
+class LawState:
+    """What a ``controller`` of :func:`sweep` or :func:`grid` sees at one sampling instant
+    t_k, for the R runs of a pack; arrays are (R, n, m) unless said."""
+    @property
+    def k(self) -> int: ...
+    @property
+    def t(self) -> float: ...
+    @property
+    def dt(self) -> float: ...
+    @property
+    def runs(self) -> range:
+        """The runs of the pack (their indices in the sweep), in the order of every array."""
+    @property
+    def q(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def qd(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def a(self) -> npt.NDArray[np.float64]:
+        """The estimates of the leader's acceleration."""
+    @property
+    def tau(self) -> npt.NDArray[np.float64]:
+        """The built-in law's torques at this instant."""
+    @property
+    def diverged(self) -> npt.NDArray[np.bool_]:
+        """(R,): runs that diverged before t_k (their answers are not looked at)."""
+    @property
+    def formation(self) -> npt.NDArray[np.float64]:
+        """(n, m): the formation offsets in force."""
+    @property
+    def weights(self) -> npt.NDArray[np.float64]:
+        """(n, n), read-only: the graph's weights w_ij in force."""
+    @property
+    def pinning(self) -> npt.NDArray[np.float64]:
+        """(n,), read-only: the pinning gains in force."""
+    @property
+    def leader(self) -> dict[str, npt.NDArray[np.float64]]:
+        """The leader at t_k: position, velocity, acceleration, jerk (m,), and a master
+        arm's torque."""
+    def gravity(self) -> npt.NDArray[np.float64]:
+        """g_i(q_i) of every agent of every run (the nominal arms)."""
+    def bias(self) -> npt.NDArray[np.float64]:
+        """C_i(q_i, q̇_i) q̇_i + g_i(q_i) of every agent of every run."""
+    def mass(self) -> npt.NDArray[np.float64]:
+        """(R, n, m, m): H_i(q_i) of every agent of every run."""
+
+_Answer = (
+    npt.ArrayLike
+    | tuple[npt.ArrayLike, npt.ArrayLike | None]
+    | Mapping[str, npt.ArrayLike | None]
+)
+
 def sweep(
     scenario: Scenario,
     runs: int | None = None,
     seed: int | None = None,
     threads: int | None = None,
     lanes: int | None = None,
-) -> SweepResult: ...
+    controller: Callable[[LawState], _Answer] | None = None,
+) -> SweepResult:
+    """The Monte-Carlo sweep of ``mms-cli sweep``. With ``controller``, every period's
+    torques come from ``controller(state)`` (once per sampling instant per pack of runs):
+    an (R, n, m) array of torques, or ``(torques, estimates)`` with the estimates at the
+    next instant (None: the built-in estimator's), or a dict with ``"torque"`` and
+    ``"estimate"``."""
 
 @final
 class GridResult:
@@ -476,6 +536,7 @@ def grid(
     runs: int | None = None,
     seed: int | None = None,
     threads: int | None = None,
+    controller: Callable[[LawState], _Answer] | None = None,
 ) -> GridResult:
     """One full sweep per combination of the axes' values (dotted paths as in
     ``Scenario.with_overrides``; values a sequence, or a ``"start:stop:count"`` /
