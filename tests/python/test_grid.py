@@ -109,6 +109,16 @@ def test_pickles(result: mms.GridResult) -> None:
     cell = pickle.loads(pickle.dumps(result.cells[3]))
     assert cell.summary == result.cells[3].summary
     np.testing.assert_array_equal(cell.ultimate["max"]["formation"], result.cells[3].ultimate["max"]["formation"])
+    # A fresh result's arrays come from the typed summaries, a pickled one's from the JSON:
+    # the same numbers.
+    for fresh, again in zip(result.cells, back.cells):
+        for metric in mms.METRICS:
+            np.testing.assert_array_equal(fresh.settle[metric], again.settle[metric])
+            for kind in ("max", "rms"):
+                np.testing.assert_array_equal(fresh.ultimate[kind][metric], again.ultimate[kind][metric])
+        for kind in ("peak", "rms"):
+            np.testing.assert_array_equal(fresh.effort[kind], again.effort[kind])
+        assert (fresh.outside_limits is None) == (again.outside_limits is None)
 
 
 def test_equals_the_cli_grid(run_cli, scenario_file, tmp_path, short, result) -> None:

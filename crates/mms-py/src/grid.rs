@@ -38,12 +38,41 @@ pub(crate) struct GridResult {
 }
 
 impl GridResult {
+    /// The result of a grid's JSON (a pickled result).
     fn from_json(py: Python<'_>, json: Value) -> PyResult<GridResult> {
         let view = GridView::from_json(&json).map_err(Error::Grid)?;
         let cells = PyList::empty(py);
         for c in json["cells"].as_array().into_iter().flatten() {
             cells.append(SweepResult::from_json(py, &c["summary"])?)?;
         }
+        GridResult::new(py, json, view, cells)
+    }
+
+    /// The result of a grid: its JSON for `summary`, the view and the cells' arrays from
+    /// the typed summaries (not read back from the JSON).
+    fn from_summary(py: Python<'_>, grid: &GridSummary) -> PyResult<GridResult> {
+        let json = grid.to_json(&python_set);
+        let cells = PyList::empty(py);
+        for (c, cell) in json["cells"]
+            .as_array()
+            .into_iter()
+            .flatten()
+            .zip(&grid.cells)
+        {
+            let summary = &cell.summary;
+            let result =
+                SweepResult::new(py, &c["summary"], &summary.per_run, summary.intervals.len())?;
+            cells.append(result)?;
+        }
+        GridResult::new(py, json, grid.view(), cells)
+    }
+
+    fn new(
+        py: Python<'_>,
+        json: Value,
+        view: GridView,
+        cells: Bound<'_, PyList>,
+    ) -> PyResult<GridResult> {
         let axes = PyList::empty(py);
         for a in &view.axes {
             let values = value_to_py(py, &Value::Array(a.values.clone()))?;
@@ -252,7 +281,7 @@ pub(crate) fn grid(
         None => run_interruptible(py, |cancel| plan.sweep(options, &|| {}, cancel))?
             .map_err(Error::from)?,
     };
-    GridResult::from_json(py, summary.to_json(&python_set))
+    GridResult::from_summary(py, &summary)
 }
 
 /// Every cell of the grid of `scenario` over `axes`, validated (what `grid` runs).
@@ -334,5 +363,5 @@ pub(crate) fn _merge_grid(
         cells,
         wall_seconds,
     };
-    GridResult::from_json(py, summary.to_json(&python_set))
+    GridResult::from_summary(py, &summary)
 }

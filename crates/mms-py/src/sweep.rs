@@ -89,17 +89,37 @@ impl SweepResult {
         let per_run: Vec<PerRun> = serde_json::from_value(value["per_run"].clone())
             .map_err(|e| Error::Argument(format!("sweep summary: per_run: {e}")))?;
         let intervals = value["intervals"].as_array().map_or(0, Vec::len);
+        SweepResult::new(py, value, &per_run, intervals)
+    }
+
+    /// The result of a sweep's summary: its JSON for `summary`, the arrays from the typed
+    /// per-run values (not read back from the JSON).
+    pub(crate) fn from_summary(
+        py: Python<'_>,
+        summary: &mms_experiment::Summary,
+    ) -> PyResult<SweepResult> {
+        let value = summary.to_json(&python_set);
+        SweepResult::new(py, &value, &summary.per_run, summary.intervals.len())
+    }
+
+    /// The result of a summary's JSON `value`, whose runs are `per_run`.
+    pub(crate) fn new(
+        py: Python<'_>,
+        value: &Value,
+        per_run: &[PerRun],
+        intervals: usize,
+    ) -> PyResult<SweepResult> {
         let ultimate = PyDict::new(py);
         ultimate.set_item(
             "max",
-            per_run_arrays(py, &per_run, intervals, |r| &r.ultimate.max)?,
+            per_run_arrays(py, per_run, intervals, |r| &r.ultimate.max)?,
         )?;
         ultimate.set_item(
             "rms",
-            per_run_arrays(py, &per_run, intervals, |r| &r.ultimate.rms)?,
+            per_run_arrays(py, per_run, intervals, |r| &r.ultimate.rms)?,
         )?;
         let array = |pick: &dyn Fn(&PerRun) -> &[Option<f64>]| {
-            runs_by_intervals(py, &per_run, intervals, pick).map(Bound::unbind)
+            runs_by_intervals(py, per_run, intervals, pick).map(Bound::unbind)
         };
         let outside_limits = if per_run.iter().any(|r| r.outside_limits.is_some()) {
             Some(array(&|r| r.outside_limits.as_deref().unwrap_or(&[]))?)
@@ -111,7 +131,7 @@ impl SweepResult {
         effort.set_item("rms", array(&|r| &r.effort.rms)?)?;
         Ok(SweepResult {
             summary: value_to_py(py, value)?.cast_into::<PyDict>()?.unbind(),
-            settle: per_run_arrays(py, &per_run, intervals, |r| &r.settle)?.unbind(),
+            settle: per_run_arrays(py, per_run, intervals, |r| &r.settle)?.unbind(),
             ultimate: ultimate.unbind(),
             outside_limits,
             effort: effort.unbind(),
@@ -254,7 +274,7 @@ pub(crate) fn sweep(
         None => run_interruptible(py, |cancel| experiment.sweep(options, &|| {}, cancel))?
             .map_err(Error::from)?,
     };
-    SweepResult::from_json(py, &summary.to_json(&python_set))
+    SweepResult::from_summary(py, &summary)
 }
 
 /// Runs the runs `start <= k < stop` of seed `seed` (default `sweep.seed`) of the sweep of
@@ -343,5 +363,5 @@ pub(crate) fn merge_chunks(
         wall_seconds,
         threads.count(),
     )?;
-    SweepResult::from_json(py, &summary.to_json(&python_set))
+    SweepResult::from_summary(py, &summary)
 }
