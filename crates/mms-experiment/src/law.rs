@@ -22,12 +22,17 @@ use core::fmt::{Debug, Display};
 use core::ops::Range;
 use core::sync::atomic::AtomicBool;
 use mms_core::{Diverged, Errors};
+use rayon::prelude::*;
 use std::time::Instant;
 
 /// A law is called for at most this many agent-runs (R · n) at once: the runs of a sweep
 /// go in packs of `LAW_PACK_AGENT_RUNS / n` runs (at least one), so that the arrays a call
 /// sees stay a few megabytes whatever the sweep's size.
 pub const LAW_PACK_AGENT_RUNS: usize = 1 << 16;
+
+/// Runs watched per task of the pool after each period (a run's bookkeeping is about a
+/// hundred nanoseconds).
+const WATCH_RUNS_PER_TASK: usize = 64;
 
 /// What a law outside mms sees at one sampling instant t_k of a pack of R runs. Every array
 /// is run-major, R × n × m.
@@ -207,6 +212,13 @@ impl<'e> LawPack<'e> {
             (0..count).map(|_| RunMonitor::new(setup)).collect();
         let mut meters: Vec<EffortMeter<f64>> = (0..count).map(|_| EffortMeter::new(n)).collect();
         let limits = setup.position_limits.is_some();
+        // Only a torque limit makes the torques the plants received differ from the law's.
+        let clipped = self
+            .experiment
+            .scenario()
+            .imperfections
+            .as_ref()
+            .is_some_and(|i| i.torque_limit.is_some());
         let mut diverged = vec![false; count];
         let mut now = vec![false; count];
         let mut command = LawCommand {
@@ -267,33 +279,48 @@ impl<'e> LawPack<'e> {
                 batch.errors(&mut errors);
             }
             batch.diverged(&mut now);
-            // The torques the plants received (clipped, under a torque limit).
-            batch.read(Var::Tau, &mut command.torque);
+            if clipped {
+                // The torques the plants received.
+                batch.read(Var::Tau, &mut command.torque);
+            }
             if limits {
                 batch.read(Var::Q, &mut q);
             }
             let (t, interval) = (batch.time(), batch.dwell_interval());
-            for r in 0..count {
-                if diverged[r] {
-                    continue;
+            let batch = &*batch;
+            let (torque, q, errors) = (&command.torque, &q, &errors);
+            // Each run's bookkeeping is its own: the runs are watched in parallel.
+            let watch = |r: usize,
+                         (monitor, meter): (&mut RunMonitor<'_>, &mut EffortMeter<f64>),
+                         diverged: &mut bool| {
+                if *diverged {
+                    return;
                 }
-                let monitor = &mut monitors[r];
                 if now[r] {
-                    diverged[r] = true;
+                    *diverged = true;
                     let agent = first_non_finite_agent(batch, r);
                     monitor.diverge(Diverged { time: t, agent });
-                    continue;
+                    return;
                 }
                 let rows = r * per_run..(r + 1) * per_run;
-                let tau = command.torque[rows.clone()].chunks(m.max(1));
-                meters[r].observe(period_interval, tau, core::slice::from_mut(monitor));
+                let tau = torque[rows.clone()].chunks(m.max(1));
+                meter.observe(period_interval, tau, core::slice::from_mut(monitor));
                 let e = &errors[r * ERRORS_PER_RUN..(r + 1) * ERRORS_PER_RUN];
                 let e = Errors::from_values(e.try_into().expect("5 errors per run"));
                 monitor.observe(interval, t, &e);
                 if limits {
                     monitor.observe_positions(interval, q[rows].iter().copied());
                 }
-            }
+            };
+            pool.install(|| {
+                monitors
+                    .par_iter_mut()
+                    .zip(meters.par_iter_mut())
+                    .zip(diverged.par_iter_mut())
+                    .with_min_len(WATCH_RUNS_PER_TASK)
+                    .enumerate()
+                    .for_each(|(r, (run, d))| watch(r, run, d));
+            });
             if diverged.iter().all(|d| *d) {
                 break;
             }
