@@ -143,6 +143,15 @@ def test_bad_answers_name_the_run_and_the_period(short):
         mms.grid(short, {"controller.beta": [3, 5]}, runs=2, controller="pd")
 
 
+def test_any_numbers_are_read_as_float64(short):
+    zeros = mms.sweep(short, runs=3, controller=lambda s: np.zeros(s.q.shape))
+    as_ints = mms.sweep(short, runs=3, controller=lambda s: np.zeros(s.q.shape, dtype=np.int32))
+    as_lists = mms.sweep(short, runs=3, controller=lambda s: np.zeros(s.q.shape).tolist())
+    assert untimed(zeros) == untimed(as_ints) == untimed(as_lists)
+    with pytest.raises(ValueError, match=r"controller's torque at period 0 .*: expected numbers"):
+        mms.sweep(short, runs=3, controller=lambda s: "limp")
+
+
 def test_the_controllers_own_exception_propagates(short):
     def boom(s):
         if s.k == 3:

@@ -227,6 +227,13 @@ impl<'e> LawPack<'e> {
         };
         let mut errors = vec![0.0; count * ERRORS_PER_RUN];
         let mut q = vec![0.0; count * per_run];
+        let mut builtin = vec![0.0; count * per_run];
+        // Where a run newly diverged: its first non-finite agent, and its clip fraction then
+        // (a diverged run is stepped on with its pack, but its outcome is fixed, as `drive`
+        // fixes it by stopping).
+        let mut first_bad = vec![0usize; count];
+        let mut clip_at_divergence: Vec<Option<Option<f64>>> = vec![None; count];
+        let mut clips = vec![None; count];
         while self.batch.period() < setup.periods {
             let (k, t) = (self.batch.period(), self.batch.time());
             if cancelled(k, cancel) {
@@ -236,7 +243,8 @@ impl<'e> LawPack<'e> {
             let period_interval = self.batch.dwell_interval();
             let batch = self.batch.as_mut();
             pool.install(|| batch.control());
-            batch.read(Var::Tau, &mut command.torque);
+            batch.read(Var::Tau, &mut builtin);
+            command.torque.copy_from_slice(&builtin);
             command.estimate = None;
             self.shared.set_period(k);
             let input = LawInput {
@@ -261,9 +269,11 @@ impl<'e> LawPack<'e> {
                 period: k,
                 time: t,
             };
-            at.check(&command.torque, "torque")?;
+            // A torque the built-in law gave itself is kept whatever it is: a run about to
+            // diverge under the built-in law may get an infinite torque first.
+            at.check(&command.torque, "torque", Some(&builtin))?;
             if let Some(estimate) = &command.estimate {
-                at.check(estimate, "estimate")?;
+                at.check(estimate, "estimate", None)?;
             }
             batch.write(Var::Tau, &command.torque);
             // Which runs diverged is read below, all of them, not only the first.
@@ -287,8 +297,20 @@ impl<'e> LawPack<'e> {
                 batch.read(Var::Q, &mut q);
             }
             let (t, interval) = (batch.time(), batch.dwell_interval());
-            let batch = &*batch;
-            let (torque, q, errors) = (&command.torque, &q, &errors);
+            let fresh: Vec<usize> = (0..count).filter(|&r| now[r] && !diverged[r]).collect();
+            if !fresh.is_empty() {
+                let states = [Var::Q, Var::Qd, Var::A].map(|var| {
+                    let mut values = vec![0.0; count * per_run];
+                    batch.read(var, &mut values);
+                    values
+                });
+                batch.clip_fractions(&mut clips);
+                for &r in &fresh {
+                    first_bad[r] = first_non_finite_agent(&states, r, n, m);
+                    clip_at_divergence[r] = Some(clips[r]);
+                }
+            }
+            let (torque, q, errors, first_bad) = (&command.torque, &q, &errors, &first_bad);
             // Each run's bookkeeping is its own: the runs are watched in parallel.
             let watch = |r: usize,
                          (monitor, meter): (&mut RunMonitor<'_>, &mut EffortMeter<f64>),
@@ -298,7 +320,7 @@ impl<'e> LawPack<'e> {
                 }
                 if now[r] {
                     *diverged = true;
-                    let agent = first_non_finite_agent(batch, r);
+                    let agent = first_bad[r];
                     monitor.diverge(Diverged { time: t, agent });
                     return;
                 }
@@ -325,8 +347,12 @@ impl<'e> LawPack<'e> {
                 break;
             }
         }
-        let mut clips = vec![None; count];
         self.batch.clip_fractions(&mut clips);
+        for (clip, fixed) in clips.iter_mut().zip(clip_at_divergence) {
+            if let Some(at_divergence) = fixed {
+                *clip = at_divergence;
+            }
+        }
         Ok(self
             .runs
             .clone()
@@ -354,11 +380,12 @@ struct Checked<'a> {
 
 impl Checked<'_> {
     /// `values` (R × n × m) has the right length and is finite in every run that has not
-    /// diverged.
+    /// diverged, or is, bit for bit, the built-in law's value `builtin` there.
     fn check<E: Debug + Display>(
         &self,
         values: &[f64],
         what: &'static str,
+        builtin: Option<&[f64]>,
     ) -> Result<(), LawSweepError<E>> {
         let (n, m) = (self.agents, self.joints);
         let per_run = (n * m).max(1);
@@ -372,10 +399,11 @@ impl Checked<'_> {
                 expected,
             });
         }
-        let bad = values
-            .iter()
-            .enumerate()
-            .find(|(i, x)| !x.is_finite() && !self.diverged[i / per_run]);
+        let bad = values.iter().enumerate().find(|&(i, x)| {
+            !x.is_finite()
+                && !self.diverged[i / per_run]
+                && builtin.is_none_or(|b| b[i].to_bits() != x.to_bits())
+        });
         match bad {
             None => Ok(()),
             Some((i, &value)) => Err(LawSweepError::NotFinite {
@@ -391,19 +419,17 @@ impl Checked<'_> {
     }
 }
 
-/// The first agent of run `r` (its index in the batch) whose q, q̇ or a is not finite, as
-/// the core reports a divergence.
-fn first_non_finite_agent(batch: &dyn AnyBatch, r: usize) -> usize {
-    let (n, m) = (batch.agents(), batch.joints());
-    let count = batch.runs().end - batch.runs().start;
-    let mut bad = vec![false; n];
-    let mut values = vec![0.0; count as usize * n * m];
-    for var in [Var::Q, Var::Qd, Var::A] {
-        batch.read(var, &mut values);
-        let run = &values[r * n * m..(r + 1) * n * m];
-        for (i, row) in run.chunks(m.max(1)).enumerate() {
-            bad[i] |= row.iter().any(|x| !x.is_finite());
-        }
-    }
-    bad.iter().position(|b| *b).unwrap_or(0)
+/// The first agent of run `r` (its index in the pack) whose q, q̇ or a (`states`, each
+/// R × n × m) is not finite, as the core reports a divergence.
+fn first_non_finite_agent(states: &[Vec<f64>; 3], r: usize, n: usize, m: usize) -> usize {
+    let rows = r * n * m..(r + 1) * n * m;
+    (0..n)
+        .find(|&i| {
+            states.iter().any(|values| {
+                values[rows.clone()][i * m..(i + 1) * m]
+                    .iter()
+                    .any(|x| !x.is_finite())
+            })
+        })
+        .unwrap_or(0)
 }

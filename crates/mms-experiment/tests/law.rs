@@ -206,3 +206,52 @@ fn bad_answers_name_the_run_and_the_period() {
         Err(LawSweepError::Sweep(_))
     ));
 }
+
+#[test]
+fn keeping_the_builtin_command_gives_the_builtin_divergences() {
+    // At 0.2 s and explicit Euler runs diverge, and the built-in law itself hands some of
+    // them an infinite torque a period before their state overflows: kept, it is applied
+    // (clipped under the torque limit) as the built-in sweep applies it, and each diverged
+    // run's clip fraction is the one at its divergence.
+    let cancel = AtomicBool::new(false);
+    let set = ["simulation.dt=0.2", "simulation.integrator=euler"];
+    for file in ["robust-torque-limit.json", "robust-all.json"] {
+        let experiment = Experiment::new(scenario(file, &set)).unwrap();
+        let builtin = experiment
+            .sweep(options(8, 2, Lanes::Eight), &|| {}, &cancel)
+            .unwrap();
+        let json = untimed(&builtin);
+        assert!(
+            !json["diverged"].as_array().unwrap().is_empty(),
+            "{file}: none diverged"
+        );
+        let mut law = keep_builtin;
+        let swept = experiment
+            .sweep_law(options(8, 2, Lanes::Eight), &mut law, &|| {}, &cancel)
+            .unwrap();
+        assert_eq!(untimed(&swept), json, "{file}");
+    }
+}
+
+#[test]
+fn a_large_team_goes_in_several_packs() {
+    // 1000 agents: packs of LAW_PACK_AGENT_RUNS / 1000 = 65 runs.
+    let experiment =
+        Experiment::new(scenario("ring-1000.json", &["simulation.duration=0.03"])).unwrap();
+    let cancel = AtomicBool::new(false);
+    let builtin = experiment
+        .sweep(options(70, 2, Lanes::Eight), &|| {}, &cancel)
+        .unwrap();
+    let mut packs = Vec::new();
+    let mut law = |input: &LawInput<'_>, _: &mut LawCommand| -> Result<(), String> {
+        if input.period == 0 {
+            packs.push(input.runs.clone());
+        }
+        Ok(())
+    };
+    let swept = experiment
+        .sweep_law(options(70, 2, Lanes::Eight), &mut law, &|| {}, &cancel)
+        .unwrap();
+    assert_eq!(packs, [0..65, 65..70]);
+    assert_eq!(untimed(&swept), untimed(&builtin));
+}

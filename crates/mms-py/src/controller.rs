@@ -60,7 +60,8 @@ impl Models {
 /// What a controller sees at one sampling instant t_k, for the R runs of a pack: the
 /// runs' states (R, n, m), the built-in law's torques, and what every run shares (the
 /// formation, the graph, the leader). `gravity()`, `bias()` and `mass()` give each agent's
-/// own nominal model at its state.
+/// own nominal model at its state. The states are the true ones: under measurement noise,
+/// delay or packet loss only the built-in torques come from what the agents measured.
 #[pyclass(name = "LawState", module = "mms", frozen)]
 #[derive(Debug)]
 pub(crate) struct LawState {
@@ -259,8 +260,14 @@ fn read_answer(
     } else {
         (answer.clone(), None)
     };
+    let py = answer.py();
     let copy = |obj: &Bound<'_, PyAny>, name: &str, out: &mut [f64]| -> PyResult<()> {
-        let array = borrow_shaped::<Ix3>(obj, &format!("controller's {name} {at}"), &shape)?;
+        let name = format!("controller's {name} {at}");
+        // Any numeric array or nested sequence, as float64 (no copy for a float64 array).
+        let obj = numpy::get_array_module(py)?
+            .call_method1("asarray", (obj, "float64"))
+            .map_err(|e| Error::Argument(format!("{name}: expected numbers ({e})")))?;
+        let array = borrow_shaped::<Ix3>(&obj, &name, &shape)?;
         for (o, x) in out.iter_mut().zip(array.as_array().iter()) {
             *o = *x;
         }

@@ -249,8 +249,9 @@ fn axes(spec: &Bound<'_, PyAny>) -> PyResult<Vec<Axis>> {
 /// `Scenario.with_overrides`), every cell over the same seeds and runs, exactly as
 /// `mms-cli sweep --grid`. At most 1000000 cells (the product of the axes' value counts):
 /// more raises `ValueError`, before anything runs. Every cell is validated first. Releases
-/// the GIL; Ctrl-C cancels it with `KeyboardInterrupt`. With `controller`, every cell is
-/// swept under that Python law, as `sweep(..., controller=...)` sweeps.
+/// the GIL (held with `controller`); Ctrl-C cancels it with `KeyboardInterrupt`. With
+/// `controller`, every cell is swept under that Python law, as `sweep(..., controller=...)`
+/// sweeps.
 #[pyfunction]
 #[pyo3(signature = (scenario, axes, runs = None, seed = None, threads = None, controller = None))]
 pub(crate) fn grid(

@@ -248,7 +248,8 @@ fn runs_by_intervals<'py>(
 ///
 /// With `controller`, a Python callable, the same runs go under that law instead of the
 /// built-in one (`crate::controller`): it is called once per sampling instant with the
-/// state of a pack of runs and returns their torques.
+/// state of a pack of runs and returns their torques; the GIL is then held, between the
+/// periods' Rust work.
 #[pyfunction]
 #[pyo3(signature = (scenario, runs = None, seed = None, threads = None, lanes = None, controller = None))]
 pub(crate) fn sweep(

@@ -435,7 +435,8 @@ class SweepResult:
 @final
 class LawState:
     """What a ``controller`` of :func:`sweep` or :func:`grid` sees at one sampling instant
-    t_k, for the R runs of a pack; arrays are (R, n, m) unless said."""
+    t_k, for the R runs of a pack; arrays are (R, n, m) unless said. The states are the
+    true ones (under noise, delay or loss only ``tau`` comes from what agents measured)."""
     @property
     def k(self) -> int: ...
     @property
