@@ -297,15 +297,15 @@ impl<'e> LawPack<'e> {
                 batch.read(Var::Q, &mut q);
             }
             let (t, interval) = (batch.time(), batch.dwell_interval());
-            let fresh: Vec<usize> = (0..count).filter(|&r| now[r] && !diverged[r]).collect();
-            if !fresh.is_empty() {
+            let is_fresh = |r: &usize| now[*r] && !diverged[*r];
+            if (0..count).any(|r| is_fresh(&r)) {
                 let states = [Var::Q, Var::Qd, Var::A].map(|var| {
                     let mut values = vec![0.0; count * per_run];
                     batch.read(var, &mut values);
                     values
                 });
                 batch.clip_fractions(&mut clips);
-                for &r in &fresh {
+                for r in (0..count).filter(is_fresh) {
                     first_bad[r] = first_non_finite_agent(&states, r, n, m);
                     clip_at_divergence[r] = Some(clips[r]);
                 }
